@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.20)
+project(geardyn VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Time-domain dynamics of geared torsional drivetrains")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+option(GEARDYN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GEARDYN_BUILD_BENCHMARKS "Build the Google Benchmark harnesses" OFF)
+option(GEARDYN_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS REQUIRED)
+find_package(Boost REQUIRED COMPONENTS program_options)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+# Warnings for our own targets only.
+add_library(geardyn_warnings INTERFACE)
+target_compile_options(geardyn_warnings INTERFACE -Wall -Wextra -Wpedantic)
+if(GEARDYN_SANITIZE)
+  target_compile_options(geardyn_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(geardyn_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_library(geardyn
+  src/units.cpp
+  src/model.cpp
+  src/model_file.cpp
+  src/loads.cpp
+  src/modal.cpp
+)
+add_library(geardyn::geardyn ALIAS geardyn)
+target_include_directories(geardyn PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_compile_definitions(geardyn PUBLIC GEARDYN_VERSION="${PROJECT_VERSION}")
+target_link_libraries(geardyn
+  PUBLIC Eigen3::Eigen
+  PRIVATE tomlplusplus::tomlplusplus
+          SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+          SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
+          $<BUILD_INTERFACE:geardyn_warnings>)
+
+add_executable(geardyn_cli cli/main.cpp)
+set_target_properties(geardyn_cli PROPERTIES OUTPUT_NAME geardyn)
+target_compile_definitions(geardyn_cli PRIVATE
+  GEARDYN_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_link_libraries(geardyn_cli PRIVATE geardyn Boost::program_options
+  nlohmann_json::nlohmann_json geardyn_warnings)
+
+if(GEARDYN_BUILD_TESTS)
+  enable_testing()
+  include(CTest)
+  add_subdirectory(tests)
+endif()
+if(GEARDYN_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+include(GNUInstallDirs)
+install(TARGETS geardyn geardyn_cli EXPORT geardynTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/geardyn DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/geardyn)

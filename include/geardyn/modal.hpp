@@ -1,0 +1,55 @@
+// geardyn — modal analysis of the undamped network and its damping.
+//
+// Solves K φ = ω² M φ (M checked positive definite with a Cholesky factorisation first). Modes are
+// sorted by ascending frequency. A mode is a rigid-body mode when its eigenvalue of the
+// mass-weighted stiffness L⁻¹KL⁻ᵀ (M = LLᵀ) satisfies  λ ≤ kRigidTolerance · λ_max  (λ_max the
+// largest eigenvalue; every mode is rigid if K = 0). Rigid modes are reported with ω = 0 exactly.
+// This finds the null space of K numerically, for any topology (branches, several meshes, loops).
+//
+// Shapes: `shapes_mass_normalized` Φ with ΦᵀMΦ = I; `shapes` the same columns scaled to unit
+// Euclidean norm. Sign: each column's largest-magnitude component is positive.
+//
+// Damping: the modal damping matrix Ĉ = ΦᵀCΦ. Classical (proportional) modal damping keeps only
+// its diagonal: ζ_j = Ĉ_jj / (2 ω_j), undefined for rigid modes. The coupling matrix over elastic
+// modes is |Ĉ_ij| / sqrt(Ĉ_ii Ĉ_jj) (undefined when Ĉ_ii or Ĉ_jj is 0); its largest off-diagonal
+// entry is the non-proportionality index (0 for C = αM + βK). Undefined values are NaN here and
+// `null` in JSON.
+//
+// Strain-energy share: for elastic mode j and element e, ½ k_e (g_e·φ_j)² over the mode's total
+// ½ φ_jᵀKφ_j (= ½ ω_j² for mass-normalised φ). It explains why ζ_j differs from the element ratios:
+// for a lightly coupled mode ζ_j ≈ Σ_e share_e · ζ_e-ish, weighted by where the energy sits.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "geardyn/model.hpp"
+
+namespace geardyn {
+
+/// Relative eigenvalue threshold below which a mode counts as rigid (see above).
+inline constexpr double kRigidTolerance = 1e-12;
+
+struct ModalAnalysis {
+  std::vector<std::string> dofs;           ///< rotor names, state order
+  std::vector<std::string> element_names;  ///< "shaft I", "mesh main", ... (rows of strain_energy_share)
+  Eigen::VectorXd omega_rad_s;             ///< ω_j, rad/s, ascending; 0 for rigid modes
+  Eigen::VectorXd frequency_hz;            ///< ω_j / 2π, Hz
+  std::vector<bool> rigid;                 ///< rigid-body flag per mode
+  std::size_t rigid_count = 0;
+  Eigen::MatrixXd shapes_mass_normalized;  ///< Φ (columns), ΦᵀMΦ = I, units 1/sqrt(kg·m²)
+  Eigen::MatrixXd shapes;                  ///< unit Euclidean norm columns
+  Eigen::MatrixXd modal_damping;           ///< ΦᵀCΦ, 1/s
+  Eigen::VectorXd damping_ratio;           ///< ζ_j, NaN for rigid modes
+  Eigen::MatrixXd coupling;                ///< modes × modes, NaN where undefined (rigid rows/cols)
+  double non_proportionality_index = 0.0;  ///< NaN when fewer than two damped elastic modes
+  Eigen::MatrixXd strain_energy_share;     ///< elements × modes, fractions summing to 1 per elastic mode; NaN for rigid
+};
+
+/// Throws InputError if M is not positive definite or K is indefinite (an eigenvalue below
+/// −kRigidTolerance·λ_max).
+ModalAnalysis analyze_modes(const Model& model, const Matrices& mats);
+inline ModalAnalysis analyze_modes(const Model& model) { return analyze_modes(model, assemble(model)); }
+
+}  // namespace geardyn

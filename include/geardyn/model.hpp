@@ -1,0 +1,168 @@
+// geardyn — the torsional network model.
+//
+// Units: SI throughout (kg·m², N·m/rad, N·m·s/rad, N/m, N·s/m, N·m, m, s, rad, rad/s).
+//
+// Degrees of freedom: one absolute rotation angle θ_i [rad] per rotor, in the order the rotors are
+// listed in the model file (Model::rotors). This order is the "dofs" order of every output.
+//
+// Sign convention (the seed paper's equations (27)): every rotor's positive rotation is its own
+// driven direction. Elements connect rotors and each has a scalar deflection that is linear in θ:
+//   shaft  a→b:          twist      φ = θ_a − θ_b                          [rad]
+//   mesh   pinion→wheel: deflection δ = rb_p·θ_p − rb_w·θ_w                [m]
+//   ground on rotor r:   twist      φ = θ_r                                [rad]
+// and carries an elastic + viscous load  F = k·(deflection) + c·(deflection rate)  (shaft and ground:
+// torque in N·m; mesh: force along the line of action in N). With the deflection written g·θ
+// (g the element's "deflection row"), K = Σ k gᵀg and C = Σ c gᵀg.
+//
+// Worked example (the paper's traction pair): pinion z = 18, wheel z = 34, module 3 mm, α = 20°:
+// rb_p = 18·3·cos20°/2 = 25.373 mm, rb_w = 47.927 mm. When the pinion turns +1 rad with the wheel
+// held, δ = +25.373 mm (teeth pressed together: positive mesh force pushes the wheel forward). A
+// rigid mesh (δ ≡ 0) turns the wheel +rb_p/rb_w = +18/34 = +0.5294 rad: both positive, unlike
+// tools (e.g. Chrono's ChShaftsGear, ratio −0.5294) that measure both gears in one frame.
+//
+// External torques act on rotors; positive torque accelerates the rotor in its positive direction.
+#pragma once
+
+#include <Eigen/Dense>
+#include <cstddef>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace geardyn {
+
+struct Rotor {
+  std::string name;
+  double inertia = 0.0;  ///< polar moment of inertia J, kg·m² (> 0)
+};
+
+struct Shaft {
+  std::string name;
+  std::size_t from = 0;    ///< rotor index a
+  std::size_t to = 0;      ///< rotor index b
+  double stiffness = 0.0;  ///< K, N·m/rad (> 0)
+  double damping = 0.0;    ///< C, N·m·s/rad (≥ 0)
+};
+
+struct Mesh {
+  std::string name;
+  std::size_t pinion = 0;            ///< rotor index of the pinion (gear 1 of δ)
+  std::size_t wheel = 0;             ///< rotor index of the wheel (gear 2 of δ)
+  double base_radius_pinion = 0.0;   ///< rb_p, m (> 0)
+  double base_radius_wheel = 0.0;    ///< rb_w, m (> 0)
+  double stiffness = 0.0;            ///< Ka, N/m along the line of action (> 0)
+  double damping = 0.0;              ///< Ca, N·s/m (≥ 0)
+};
+
+/// A spring/damper from a rotor to the fixed frame.
+struct Ground {
+  std::string name;        ///< defaults to the rotor's name
+  std::size_t rotor = 0;
+  double stiffness = 0.0;  ///< N·m/rad (≥ 0)
+  double damping = 0.0;    ///< N·m·s/rad (≥ 0)
+};
+
+/// (time s, value) pairs, strictly increasing in time.
+using TimeSeries = std::vector<std::pair<double, double>>;
+
+/// An external torque on one rotor: the sum of every part that is given.
+///   constant:  value                                        for all t ≥ 0
+///   schedule:  piecewise constant; 0 before the first time, the last value after the last;
+///              right-continuous (at a listed time the new value applies)
+///   ramp:      piecewise linear between the listed points; 0 before the first time (a jump if
+///              the first value is not 0), the last value after the last
+///   harmonic:  amplitude·sin(2π·frequency·t + phase)        for all t ≥ 0
+/// Several [[torque]] entries on one rotor add up.
+struct TorqueLoad {
+  std::size_t rotor = 0;
+  double value = 0.0;         ///< N·m
+  TimeSeries schedule;        ///< (s, N·m)
+  TimeSeries ramp;            ///< (s, N·m)
+  double amplitude = 0.0;     ///< N·m
+  double frequency_hz = 0.0;  ///< Hz
+  double phase = 0.0;         ///< rad
+};
+
+enum class InitialState {
+  Rest,         ///< all angles 0, all deflections 0, speeds 0 unless given
+  QuasiStatic,  ///< elastic deflections that the t = 0 loads produce in steady (rigid) acceleration
+};
+
+/// The [simulation] table. Every field is validated when a file is read.
+struct SimulationSettings {
+  double t_end = 8.0;     ///< s, end time (> 0)
+  double dt = 1e-4;       ///< s, output step (0 < dt ≤ t_end)
+  double rtol = 1e-10;    ///< relative tolerance (0 < rtol < 1)
+  double atol = 1e-12;    ///< absolute tolerance on angle-like states, rad (> 0); see solver docs
+  std::string solver = "cvode";  ///< cvode | exact | modal | arkode
+  std::string method = "bdf";    ///< CVODE linear multistep family: bdf | adams
+  int max_order = 0;             ///< 0 = CVODE's default (5 for BDF, 12 for Adams)
+  long max_steps = 2000000;      ///< CVODE steps allowed per output interval
+  bool stab_lim_det = false;     ///< CVODE BDF stability-limit detection
+  long max_samples = 10000000;   ///< refuse runs that would write more output rows than this
+  InitialState initial_state = InitialState::Rest;
+  std::map<std::string, double> initial_speed;  ///< rotor name → rad/s
+};
+
+struct Model {
+  std::string name;
+  std::string description;
+  std::string source;  ///< file the model was read from ("" if built in code)
+  std::vector<Rotor> rotors;
+  std::vector<Shaft> shafts;
+  std::vector<Mesh> meshes;
+  std::vector<Ground> grounds;
+  std::vector<TorqueLoad> torques;
+  SimulationSettings simulation;
+
+  std::size_t dofs() const { return rotors.size(); }
+  /// Index of the rotor called `name`, or throws InputError.
+  std::size_t rotor_index(const std::string& name) const;
+};
+
+/// One elastic element seen uniformly: deflection = g·θ, load = k·deflection + c·rate.
+struct Element {
+  enum class Kind { Shaft, Mesh, Ground };
+  Kind kind = Kind::Shaft;
+  std::string name;
+  std::size_t index = 0;  ///< position within its kind's vector in Model
+  Eigen::VectorXd g;      ///< deflection row (length dofs()), rad per rad or m per rad
+  double stiffness = 0.0;
+  double damping = 0.0;
+  /// "shaft", "mesh" or "ground".
+  const char* kind_name() const;
+};
+
+/// Shafts, then meshes, then grounds, in file order.
+std::vector<Element> elements(const Model& m);
+
+struct Matrices {
+  Eigen::MatrixXd M;  ///< kg·m²
+  Eigen::MatrixXd C;  ///< N·m·s/rad
+  Eigen::MatrixXd K;  ///< N·m/rad
+};
+
+Matrices assemble(const Model& m);
+
+/// Checks indices, positivity, finiteness and connectivity (every rotor reachable from every other
+/// through elements, the frame counting as one node). Throws InputError naming what is wrong.
+void validate(const Model& m);
+
+/// Damping from a ratio: shafts C = 2ξ·sqrt(K / (1/Ja + 1/Jb)); meshes
+/// Ca = 2ξ·sqrt(Ka / (rb_p²/J_p + rb_w²/J_w)); grounds C = 2ξ·sqrt(K·J).
+double shaft_damping_from_ratio(double ratio, double stiffness, double inertia_a, double inertia_b);
+double mesh_damping_from_ratio(double ratio, double stiffness, double rb_p, double j_p, double rb_w,
+                               double j_w);
+
+/// The seed paper's mesh stiffness formula ("acta2022"), evaluated as the paper does: d1 in mm and
+/// E in MPa give N/mm, returned here in N/m. The formula is not dimensionally homogeneous.
+///   Ka = 4/3 · sqrt(i·d1·cos αt·tan αtp / (2(1+i)·cos β)) / ((1−ν1²)/E1 + (1−ν2²)/E2)
+/// @param pitch_diameter_pinion  d1, m     @param ratio  i (as the paper: 1.8 for 34/18)
+/// @param pressure_angle  αt, rad          @param operating_pressure_angle  αtp, rad
+/// @param helix_angle  β, rad              @param e_pinion, e_wheel  Pa    @param nu_pinion, nu_wheel  1
+double acta2022_mesh_stiffness(double pitch_diameter_pinion, double ratio, double pressure_angle,
+                               double operating_pressure_angle, double helix_angle, double e_pinion,
+                               double nu_pinion, double e_wheel, double nu_wheel);
+
+}  // namespace geardyn

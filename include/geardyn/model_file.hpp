@@ -1,0 +1,39 @@
+// geardyn — reading models from TOML files.
+//
+// See README.md "Model file reference" for every table and key. In short: a bare number is SI, a
+// string "value unit" is converted (units.hpp); unknown tables and keys are errors; every error is a
+// single line "FILE:LINE: key 'K' = V: what is wrong".
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "geardyn/model.hpp"
+
+namespace geardyn {
+
+/// One --set KEY=VALUE override. KEY addresses a model value:
+///   rotor.NAME.KEY, shaft.NAME.KEY, mesh.NAME.KEY   (NAME may be `*`: every element of that kind)
+///   ground.ROTOR.KEY                                (ROTOR may be `*`)
+///   torque.N.KEY                                    (N = 0-based position in the file, or `*`)
+///   simulation.KEY, model.KEY
+/// VALUE is parsed as a TOML value (number, boolean, array, quoted string); anything else is taken
+/// as a string, so `12 mm` and `quasi-static` need no quotes. Setting a value that is otherwise
+/// derived (a shaft's stiffness when it has geometry, a damping when a ratio is given) replaces the
+/// derivation. A KEY that matches no element is an error.
+struct Override {
+  std::string key;
+  std::string value;
+};
+
+/// Parses "KEY=VALUE" (throws InputError on a missing '=' or empty key).
+Override parse_override(const std::string& text);
+
+/// Reads, applies overrides to, validates and builds a model. Throws InputError.
+Model load_model_file(const std::string& path, const std::vector<Override>& overrides = {});
+
+/// Same from TOML text; `source_name` appears in error messages in place of the file name.
+Model load_model_string(const std::string& toml_text, const std::string& source_name,
+                        const std::vector<Override>& overrides = {});
+
+}  // namespace geardyn

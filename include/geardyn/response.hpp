@@ -1,0 +1,93 @@
+// geardyn — a time response, its summary, and its CSV form. Shared by every solver.
+#pragma once
+
+#include <Eigen/Dense>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "geardyn/coordinates.hpp"
+#include "geardyn/model.hpp"
+
+namespace geardyn {
+
+/// Integrator statistics over a whole run (summed over every restart). Fields a solver does not
+/// have stay 0.
+struct SolverStats {
+  long steps = 0;
+  long rhs_evals = 0;
+  long jac_evals = 0;
+  long lin_setups = 0;
+  long err_test_fails = 0;
+  long nonlin_iters = 0;
+  long nonlin_conv_fails = 0;
+  long restarts = 0;               ///< re-initialisations at load breakpoints
+  std::vector<double> stop_times;  ///< times the solver stopped exactly at a breakpoint, s
+  long matrix_exponentials = 0;    ///< exact solver: distinct step lengths exponentiated
+};
+
+/// A response on an output grid. Rows are samples; columns follow the model's order.
+struct Response {
+  std::string solver;               ///< "cvode", "exact", "modal", ...
+  std::vector<std::string> rotors;  ///< column names of theta/omega
+  std::vector<std::string> shafts;
+  std::vector<std::string> meshes;
+  Eigen::VectorXd t;                ///< s
+  Eigen::MatrixXd theta;            ///< rad
+  Eigen::MatrixXd omega;            ///< rad/s
+  Eigen::MatrixXd mesh_deflection;  ///< m
+  Eigen::MatrixXd mesh_force;       ///< N, Ka·δ + Ca·δ̇
+  Eigen::MatrixXd shaft_torque;     ///< N·m, K·φ + C·φ̇
+  /// Extra samples of the element loads between output times: the solver's own step points and
+  /// located extrema (roots of the load's time derivative). Columns: shafts then meshes.
+  /// Used by summarize() so that peaks are not limited to the output grid.
+  std::vector<double> extra_t;
+  std::vector<Eigen::VectorXd> extra_loads;
+  std::vector<double> breakpoints;  ///< load breakpoints inside (0, t_end), s
+  SolverStats stats;
+  double solve_seconds = 0.0;       ///< wall time of the solve, excluding I/O
+};
+
+/// Allocates a response for `samples` output times and fills the names.
+Response make_response(const Model& m, const std::string& solver, Eigen::Index samples);
+
+/// Writes the output row `i` of `r` from the modal state x = [q, q̇] (coordinates.hpp).
+void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index i, Response& r);
+
+/// Shaft torques then mesh forces for state x (length shafts+meshes). Raw pointers: hot path.
+void element_loads(const Coordinates& co, const double* x, double* loads);
+
+/// Output grid 0, dt, 2dt, … up to t_end (t_end itself included when it is not a multiple).
+/// Throws InputError when it would have more than max_samples rows.
+Eigen::VectorXd output_grid(double t_end, double dt, long max_samples);
+
+struct SignalSegmentStats {
+  double t0 = 0.0, t1 = 0.0;  ///< segment bounds, s
+  double max = 0.0, t_max = 0.0, min = 0.0, t_min = 0.0;
+  double mean = 0.0, rms = 0.0;  ///< time averages (trapezoid on the output grid)
+  double quasi_static_max_abs = 0.0;
+  double dynamic_factor = 0.0;   ///< max|F| / max|F_qs|; NaN when max|F_qs| < 1e-3 of its run maximum
+};
+
+struct SignalSummary {
+  std::string name;  ///< e.g. "mesh_force_main_N"
+  std::string unit;  ///< "N" or "N*m"
+  std::vector<SignalSegmentStats> segments;
+  long sign_changes = 0;           ///< contact loss (meshes): times F changes sign
+  double first_sign_change = 0.0;  ///< s, NaN if none
+};
+
+struct Summary {
+  std::vector<SignalSummary> shafts;
+  std::vector<SignalSummary> meshes;
+};
+
+/// Per load segment (between breakpoints) max/min/mean/RMS of every shaft torque and mesh force,
+/// peaks taken over the output grid *and* the extra samples; dynamic factors per mesh and
+/// segment; contact loss per mesh.
+Summary summarize(const Model& m, const Coordinates& co, const Response& r);
+
+/// CSV: header names every column with its unit; values printed with 17 significant digits.
+void write_csv(std::ostream& os, const Response& r);
+
+}  // namespace geardyn

@@ -1,0 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per library concept (tests mirror src/). Add new ones to this list.
+set(GEARDYN_TESTS
+  units_test
+  model_test
+  model_file_test
+  loads_test
+  modal_test
+  paper_test
+  cli_test
+)
+
+foreach(t IN LISTS GEARDYN_TESTS)
+  add_executable(${t} ${t}.cpp)
+  target_link_libraries(${t} PRIVATE geardyn GTest::gtest_main geardyn_warnings)
+  target_compile_definitions(${t} PRIVATE
+    GEARDYN_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+    GEARDYN_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    GEARDYN_CLI="$<TARGET_FILE:geardyn_cli>")
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60)
+endforeach()
+
+# cli_test runs the real executable: it must be built first.
+add_dependencies(cli_test geardyn_cli)
