@@ -33,6 +33,9 @@ add_library(geardyn
   src/model_file.cpp
   src/loads.cpp
   src/modal.cpp
+  src/cvode_solver.cpp
+  src/coordinates.cpp
+  src/response.cpp
 )
 add_library(geardyn::geardyn ALIAS geardyn)
 target_include_directories(geardyn PUBLIC
@@ -46,7 +49,7 @@ target_link_libraries(geardyn
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
           $<BUILD_INTERFACE:geardyn_warnings>)
 
-add_executable(geardyn_cli cli/main.cpp)
+add_executable(geardyn_cli cli/main.cpp cli/common.cpp cli/cmd_modes.cpp)
 set_target_properties(geardyn_cli PROPERTIES OUTPUT_NAME geardyn)
 target_compile_definitions(geardyn_cli PRIVATE
   GEARDYN_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

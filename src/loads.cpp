@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "geardyn/units.hpp"
+
 namespace geardyn {
 namespace {
 
-constexpr double kTwoPi = 6.28318530717958647692;
+constexpr double kTwoPi = 2.0 * kPi;
 
 // Index of the last point with time ≤ t, or -1 if t is before the first point.
 long last_at_or_before(const TimeSeries& p, double t) {

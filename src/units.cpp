@@ -10,8 +10,6 @@
 namespace geardyn {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // Dimension exponents: {kg, m, s, rad}.
 constexpr Dimension dim(int kg, int m, int s, int rad) { return Dimension{{kg, m, s, rad}}; }
 

@@ -42,6 +42,7 @@ struct Coordinates {
   Eigen::VectorXd c;           ///< element damping (N·m·s/rad or N·s/m)
   std::vector<std::size_t> shaft_rows;  ///< rows of G that are shafts, in model order
   std::vector<std::size_t> mesh_rows;   ///< rows of G that are meshes, in model order
+  std::vector<std::size_t> ground_rows; ///< rows of G that are grounds, in model order
 
   /// Builds everything from a model (assembles and analyses it).
   static Coordinates from_model(const Model& m);

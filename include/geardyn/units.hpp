@@ -16,6 +16,8 @@
 
 namespace geardyn {
 
+inline constexpr double kPi = 3.141592653589793238462643383279502884;
+
 /// Exponents of mass (kg), length (m), time (s) and plane angle (rad).
 struct Dimension {
   std::array<int, 4> exp{0, 0, 0, 0};

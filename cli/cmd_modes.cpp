@@ -1,0 +1,123 @@
+// geardyn modes — modal analysis of a model: table or JSON.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "geardyn/modal.hpp"
+
+namespace geardyn::cli {
+namespace {
+
+nlohmann::json matrix_json(const Eigen::MatrixXd& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    nlohmann::json r = nlohmann::json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) r.push_back(number(m(i, j)));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+nlohmann::json vector_json(const Eigen::VectorXd& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(number(v[i]));
+  return a;
+}
+
+std::string fmt(const char* f, double v) {
+  if (std::isnan(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+void print_table(const Model& m, const Matrices& mats, const ModalAnalysis& a) {
+  const Eigen::Index n = a.omega_rad_s.size();
+  std::printf("model: %s (%s)\n", m.name.c_str(), m.source.c_str());
+  if (!m.description.empty()) std::printf("%s\n", m.description.substr(0, m.description.find('\n')).c_str());
+  std::printf("%zu degrees of freedom (rotor angles, rad):", a.dofs.size());
+  for (const auto& d : a.dofs) std::printf(" %s", d.c_str());
+  std::printf("\n\n%4s  %16s  %16s  %5s  %13s\n", "mode", "frequency_hz", "omega_rad_s", "rigid", "damping_ratio");
+  for (Eigen::Index j = 0; j < n; ++j)
+    std::printf("%4ld  %16.9g  %16.9g  %5s  %13s\n", static_cast<long>(j + 1), a.frequency_hz[j], a.omega_rad_s[j],
+                a.rigid[static_cast<std::size_t>(j)] ? "yes" : "no", fmt("%.6g", a.damping_ratio[j]).c_str());
+
+  auto header = [&](const char* first) {
+    std::printf("%-14s", first);
+    for (Eigen::Index j = 0; j < n; ++j) std::printf("  %12s", ("mode " + std::to_string(j + 1)).c_str());
+    std::printf("\n");
+  };
+  std::printf("\nmode shapes (unit Euclidean norm, largest component positive):\n");
+  header("rotor");
+  for (std::size_t i = 0; i < a.dofs.size(); ++i) {
+    std::printf("%-14s", a.dofs[i].c_str());
+    for (Eigen::Index j = 0; j < n; ++j) std::printf("  %12.7f", a.shapes(static_cast<Eigen::Index>(i), j));
+    std::printf("\n");
+  }
+  if (a.strain_energy_share.rows() > 0) {
+    std::printf("\nstrain-energy share per mode [%%]:\n");
+    header("element");
+    for (Eigen::Index e = 0; e < a.strain_energy_share.rows(); ++e) {
+      std::printf("%-14s", a.element_names[static_cast<std::size_t>(e)].c_str());
+      for (Eigen::Index j = 0; j < n; ++j) std::printf("  %12s", fmt("%.4f", 100.0 * a.strain_energy_share(e, j)).c_str());
+      std::printf("\n");
+    }
+  }
+  std::printf("\nmodal damping coupling |c_ij|/sqrt(c_ii*c_jj) of PhiT*C*Phi (elastic modes; '-' undefined):\n");
+  header("");
+  for (Eigen::Index i = 0; i < n; ++i) {
+    std::printf("%-14s", ("mode " + std::to_string(i + 1)).c_str());
+    for (Eigen::Index j = 0; j < n; ++j) std::printf("  %12s", fmt("%.6f", a.coupling(i, j)).c_str());
+    std::printf("\n");
+  }
+  std::printf("\nnon-proportionality index (largest off-diagonal coupling; 0 = classical damping is exact): %s\n",
+              fmt("%.6g", a.non_proportionality_index).c_str());
+  (void)mats;
+}
+
+}  // namespace
+
+int cmd_modes(const Args& args) {
+  return run("modes", [&] {
+    po::options_description opts("geardyn modes options");
+    po::positional_options_description pos;
+    add_model_options(opts, pos);
+    opts.add_options()("json", "print one JSON object instead of the table");
+    po::variables_map vm;
+    if (!parse_args(args, "usage: geardyn modes [MODEL.toml] [--json] [--set KEY=VALUE ...]", opts, pos, vm)) return 0;
+    const Model m = load_model(vm);
+    const Matrices mats = assemble(m);
+    const ModalAnalysis a = analyze_modes(m, mats);
+    if (!vm.count("json")) {
+      print_table(m, mats, a);
+      return 0;
+    }
+    nlohmann::json j;
+    j["model"] = {{"name", m.name}, {"description", m.description}, {"source", m.source}};
+    j["dofs"] = a.dofs;
+    j["rigid_tolerance"] = kRigidTolerance;
+    nlohmann::json modes = nlohmann::json::array();
+    for (Eigen::Index k = 0; k < a.omega_rad_s.size(); ++k) {
+      modes.push_back({{"index", k + 1},
+                       {"frequency_hz", a.frequency_hz[k]},
+                       {"omega_rad_s", a.omega_rad_s[k]},
+                       {"rigid_body", static_cast<bool>(a.rigid[static_cast<std::size_t>(k)])},
+                       {"damping_ratio", number(a.damping_ratio[k])},
+                       {"shape", vector_json(a.shapes.col(k))},
+                       {"shape_mass_normalized", vector_json(a.shapes_mass_normalized.col(k))},
+                       {"strain_energy_share", vector_json(a.strain_energy_share.col(k))}});
+    }
+    j["modes"] = modes;
+    j["elements"] = a.element_names;
+    j["modal_damping_coupling"] = matrix_json(a.coupling);
+    j["non_proportionality_index"] = number(a.non_proportionality_index);
+    j["matrices"] = {{"M", matrix_json(mats.M)}, {"C", matrix_json(mats.C)}, {"K", matrix_json(mats.K)},
+                     {"units", {{"M", "kg*m^2"}, {"C", "N*m*s/rad"}, {"K", "N*m/rad"}}}};
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  });
+}
+
+}  // namespace geardyn::cli

@@ -1,0 +1,14 @@
+// geardyn CLI — the subcommands. Each takes the arguments after its name and returns an exit
+// status (common.hpp). To add one: write cli/cmd_NAME.cpp, declare it here, list it in main.cpp.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace geardyn::cli {
+
+using Args = std::vector<std::string>;
+
+int cmd_modes(const Args& args);
+
+}  // namespace geardyn::cli

@@ -1,0 +1,59 @@
+// geardyn CLI — helpers shared by every subcommand. The CLI only parses options, calls the
+// library and prints; everything a test or benchmark needs lives in the library.
+#pragma once
+
+#include <boost/program_options.hpp>
+#include <functional>
+#include <iosfwd>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "geardyn/model.hpp"
+#include "geardyn/model_file.hpp"
+
+namespace geardyn::cli {
+
+/// Exit statuses, for every command.
+enum Exit : int {
+  kOk = 0,          ///< success
+  kFailure = 1,     ///< solver or internal failure
+  kBadInput = 2,    ///< bad input, usage, or a missing required tool
+  kGateFailed = 3,  ///< a regression gate exceeded (compare --fail-above)
+  kSweepFailed = 4, ///< a sweep finished with some failed points
+};
+
+namespace po = boost::program_options;
+
+/// The bundled paper model (data/paper2022.toml). $GEARDYN_DATA_DIR overrides the data folder.
+std::string data_dir();
+std::string default_model_path();
+
+/// Adds the positional MODEL and --set KEY=VALUE (repeatable) to a command's options.
+void add_model_options(po::options_description& opts, po::positional_options_description& pos);
+
+/// Parses args (after the subcommand name) against opts/pos; prints help and returns false on
+/// --help. Throws po::error on bad usage.
+bool parse_args(const std::vector<std::string>& args, const std::string& usage, const po::options_description& opts,
+                const po::positional_options_description& pos, po::variables_map& vm);
+
+/// Loads MODEL (or the bundled default) with the --set overrides.
+Model load_model(const po::variables_map& vm);
+
+/// Writes a file atomically: `write` fills a temporary file in the same directory, which is then
+/// renamed over `path`. On any exception the temporary file is removed and `path` is untouched.
+void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
+
+/// Checks before a long run that `path`'s directory exists and is writable (InputError if not).
+void check_writable(const std::string& path);
+
+/// JSON of a double: NaN/inf become null.
+nlohmann::json number(double v);
+
+/// Runs a command body, mapping exceptions to messages on stderr and exit statuses.
+int run(const std::string& command, const std::function<int()>& body);
+
+/// True when stderr is a terminal (progress bars are drawn only then).
+bool stderr_is_terminal();
+
+}  // namespace geardyn::cli

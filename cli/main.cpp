@@ -1,0 +1,55 @@
+// geardyn — command-line front end. Parses the subcommand and hands over; no model logic here.
+#include <cstring>
+#include <iostream>
+
+#include "commands.hpp"
+#include "common.hpp"
+
+namespace {
+
+struct Command {
+  const char* name;
+  int (*run)(const geardyn::cli::Args&);
+  const char* summary;
+};
+
+const Command kCommands[] = {
+    {"modes", geardyn::cli::cmd_modes, "natural frequencies, mode shapes, modal damping and its coupling"},
+};
+
+void usage(std::ostream& os) {
+  os << "geardyn " GEARDYN_VERSION " — time-domain dynamics of geared torsional drivetrains\n\n"
+        "usage: geardyn COMMAND [MODEL.toml] [options]   (MODEL defaults to the bundled paper model)\n\n"
+        "commands:\n";
+  for (const Command& c : kCommands) {
+    os << "  " << c.name;
+    for (std::size_t i = std::strlen(c.name); i < 10; ++i) os << ' ';
+    os << c.summary << "\n";
+  }
+  os << "\n'geardyn COMMAND --help' lists a command's options. Units are SI; see README.md.\n"
+        "exit status: 0 ok, 1 solver/internal failure, 2 bad input or usage, 3 regression gate exceeded,\n"
+        "             4 sweep finished with failed points\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    usage(std::cerr);
+    return geardyn::cli::kBadInput;
+  }
+  const std::string cmd = argv[1];
+  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+    usage(std::cout);
+    return 0;
+  }
+  if (cmd == "--version" || cmd == "-V") {
+    std::cout << "geardyn " GEARDYN_VERSION "\n";
+    return 0;
+  }
+  const geardyn::cli::Args args(argv + 2, argv + argc);
+  for (const Command& c : kCommands)
+    if (cmd == c.name) return c.run(args);
+  std::cerr << "geardyn: unknown command '" << cmd << "' (see geardyn --help)\n";
+  return geardyn::cli::kBadInput;
+}

@@ -1,0 +1,93 @@
+// geardyn — direct time integration of the damped network with SUNDIALS CVODE.
+//
+// What is integrated: the first-order form of the scaled modal equations of coordinates.hpp,
+//     x = [q, q̇]  (rad, rad/s),   ẋ = [q̇,  −Λ q − Ĉ q̇ + B u(t)],
+// an exact change of variables of M θ̈ + C θ̇ + K θ = u. The Jacobian is constant and analytic,
+//     J = [[0, I], [−Λ, −Ĉ]].
+// Element loads (mesh forces, shaft torques) come from the elastic coordinates only, so they stay
+// accurate while the rigid-body coordinate grows to ~1e4 rad (the numerical trap).
+//
+// Loads: on each segment between load breakpoints (loads.hpp) the torque is a polynomial of degree
+// ≤ 1 plus harmonics; the right-hand side uses *that segment's* expression, never a jump. CVODE stops
+// exactly at each breakpoint (CVodeSetStopTime) and is re-initialised there (CVodeReInit, counted in
+// SolverStats::restarts; the times are SolverStats::stop_times).
+//
+// Tolerances. CVODE's local error test uses, per state i, the weight 1 / (rtol·|x_i| + atol_i):
+//   rtol     relative tolerance, the same for every state (dimensionless).
+//   atol     absolute tolerance on every modal coordinate q_j, in rad. Because each column of Ψ has
+//            largest component +1, q_j is the rotation (rad) of the rotor that moves most in mode j,
+//            so atol bounds the local error of mode j's contribution to any rotor angle.
+//   q̇_j      gets atol·ω_j (rad/s) for an elastic mode j: the rate of an oscillation of amplitude atol
+//            at that mode's frequency, so potential and kinetic parts of a mode weigh alike. A rigid
+//            mode's rate gets atol·ω_min (ω_min the lowest elastic frequency; 1 rad/s if there is none).
+// See cvode_absolute_tolerances(). These are local (per-step) tolerances; the global error on the
+// output grid is typically 10–100× larger, which is why the defaults are tight.
+//
+// max_steps: steps allowed between two consecutive output times (CVODE's mxstep semantics, applied
+// to the whole output interval also when stepping with CV_ONE_STEP). Exceeding it raises a
+// SolverError naming CV_TOO_MUCH_WORK.
+//
+// Output: every output time is interpolated from CVODE's dense output (CVodeGetDky), never by
+// constraining the step. With `record_steps` (default), the element loads at every internal step and
+// at every located extremum (root of d(load)/dt on the step's dense output) are appended to
+// Response::extra_t / extra_loads (columns: shafts then meshes), so peaks are found between samples.
+//
+// Errors: every negative CVODE flag becomes a SolverError "CVODE_FUNCTION failed with FLAG_NAME at
+// t = … s: CVODE's message; hint". Invalid options raise InputError.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "geardyn/coordinates.hpp"
+#include "geardyn/model.hpp"
+#include "geardyn/response.hpp"
+
+namespace geardyn {
+
+enum class CvodeMethod {
+  Bdf,    ///< backward differentiation formulas, orders 1–5 (stiff; the default)
+  Adams,  ///< Adams–Moulton, orders 1–12 (non-stiff; for comparison). Newton iteration in both.
+};
+
+/// Parses "bdf" / "adams" (case-sensitive). Throws InputError naming the value.
+CvodeMethod parse_cvode_method(const std::string& name);
+
+struct CvodeOptions {
+  double t_end = 8.0;           ///< s, end time (> 0)
+  double dt = 1e-4;             ///< s, output step (0 < dt ≤ t_end)
+  long max_samples = 10000000;  ///< refuse grids with more rows than this
+  double rtol = 1e-10;          ///< relative tolerance (0 < rtol < 1), see the header comment
+  double atol = 1e-12;          ///< rad, absolute tolerance on modal coordinates (> 0)
+  CvodeMethod method = CvodeMethod::Bdf;
+  int max_order = 0;            ///< 0 = CVODE's default (5 BDF, 12 Adams); else 1..5 / 1..12
+  long max_steps = 2000000;     ///< steps allowed per output interval (> 0)
+  bool stab_lim_det = false;    ///< BDF stability-limit detection (CVodeSetStabLimDet)
+  /// Step with CV_ONE_STEP and record element loads at every internal step and located extremum
+  /// (Response::extra_t/extra_loads). false: CV_NORMAL to each output time, no extra samples.
+  bool record_steps = true;
+  /// Locate extrema of each shaft torque / mesh force inside steps (needs record_steps).
+  bool locate_extrema = true;
+  /// Wall-clock budget for the solve, s; 0 = unlimited. Exceeding it raises a SolverError.
+  double wall_budget_seconds = 0.0;
+  /// Called with the current time (s) about every 0.5 % of t_end of progress and at the end; may be
+  /// empty. Runs on the solving thread; exceptions it throws abort the solve and propagate.
+  std::function<void(double t, double t_end)> progress;
+
+  /// t_end, dt, max_samples, rtol, atol, method, max_order, max_steps, stab_lim_det from [simulation].
+  static CvodeOptions from_settings(const SimulationSettings& s);
+};
+
+/// Integrates `m` (with its coordinates `co` = Coordinates::from_model(m)) from the initial state
+/// co.initial_state(m) over the output grid output_grid(opt.t_end, opt.dt, opt.max_samples).
+/// Fills every output row, extra samples (see above), breakpoints, stats and solve_seconds.
+/// Throws InputError for invalid options, SolverError when CVODE fails.
+Response solve_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt);
+
+/// Same with CvodeOptions::from_settings(m.simulation).
+Response solve_cvode(const Model& m, const Coordinates& co);
+
+/// The per-state absolute tolerances used for x = [q, q̇] (length 2n), see the header comment.
+std::vector<double> cvode_absolute_tolerances(const Coordinates& co, double atol);
+
+}  // namespace geardyn

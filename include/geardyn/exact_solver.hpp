@@ -1,0 +1,72 @@
+// geardyn — the exact solution of a linear time-invariant network (the ground truth).
+//
+// What is solved: the first-order form of the scaled modal equations of coordinates.hpp,
+//     x = [q, q̇] (rad, rad/s),   ẋ = A x + [0; B] u(t),   A = [[0, I], [−Λ, −Ĉ]]   (Ĉ full),
+// with the loads of loads.hpp. On each load segment between breakpoints the torque is
+// u(t) = p + s·(t − t0) + Σ_h a_h sin(Ω_h t + φ_h); an exosystem w generates it exactly
+// (w = [p_r…, s_r…, (a sin, a cos)_h…]: ṗ = s, ṡ = 0, harmonic pairs rotate), so the augmented
+// system z = [x; w] is autonomous and z(t + h) = exp(A_aug·h) z(t) holds exactly (the Van Loan
+// block exponential; zero- and first-order hold are its special cases). Only rotors that carry a
+// polynomial load get p states, only rotors with a ramp get s states.
+//
+// Exactness: one matrix exponential per distinct step length (the output step dt, the partial
+// steps to and from each breakpoint that lies between output times, a short last step), cached;
+// breakpoints are hit exactly. The state matrix is never inverted (it is singular with a rigid-body
+// mode). Outputs are linear in z, so whole blocks of samples come from one matrix product with the
+// stacked powers [C·E, C·E², …] of the step exponential E (one small mat-vec per sample).
+//
+// Conditioning: the raw matrix spans ~16 orders of magnitude. Internally time is in units of
+// 1/ω_ref (ω_ref = the highest natural frequency), rates are q̇/ω_ref and the exosystem is scaled so
+// that its coupling into the rates is O(1); entries of exactly zero structure (e.g. a rigid-body
+// coordinate's column, which is exactly e_j in exp(A h)) are restored exactly after the Padé
+// exponential, so the ~1e4 rad rigid-body angle never leaks into an elastic coordinate.
+// The core is templated on the scalar: `ExactPrecision::LongDouble` runs everything (exponentials,
+// propagation, loads) in 80-bit long double; used to prove the double result's accuracy.
+//
+// Peaks: with `locate_peaks`, each step is scanned on a sub-grid (ω_max·h_sub ≤ π/4) for sign
+// changes of d(load)/dt of every shaft torque and mesh force; each root is refined on the exact
+// Taylor expansion of the load about the sub-grid point (Newton, safeguarded by bisection) and the
+// loads of all shafts and meshes there are appended to Response::extra_t / extra_loads (columns:
+// shafts then meshes), as are the states at breakpoints between output times.
+#pragma once
+
+#include <vector>
+
+#include "geardyn/coordinates.hpp"
+#include "geardyn/model.hpp"
+#include "geardyn/response.hpp"
+
+namespace geardyn {
+
+enum class ExactPrecision { Double, LongDouble };
+
+struct ExactOptions {
+  double t_end = 8.0;           ///< s, end time (> 0)
+  double dt = 1e-4;             ///< s, output step (0 < dt ≤ t_end)
+  long max_samples = 10000000;  ///< refuse grids with more rows than this
+  bool locate_peaks = true;     ///< find extrema of element loads between samples (see above)
+  ExactPrecision precision = ExactPrecision::Double;
+  /// Samples per block of the stacked-power product (performance only; results do not depend on
+  /// it beyond round-off). 0 = default (64).
+  int block = 0;
+
+  /// t_end, dt, max_samples from [simulation].
+  static ExactOptions from_settings(const SimulationSettings& s);
+};
+
+/// Exact response of `m` (coordinates `co` = Coordinates::from_model(m)) from co.initial_state(m)
+/// on output_grid(opt.t_end, opt.dt, opt.max_samples). Response::solver = "exact".
+/// stats.matrix_exponentials counts the distinct step lengths exponentiated; stats.steps the
+/// propagation steps (samples plus partial steps); stats.stop_times the breakpoints hit.
+/// Throws InputError for invalid options.
+Response solve_exact(const Model& m, const Coordinates& co, const ExactOptions& opt);
+/// Same with ExactOptions::from_settings(m.simulation).
+Response solve_exact(const Model& m, const Coordinates& co);
+/// Same from an explicit initial modal state x0 = [q0, q̇0] (length 2n), e.g. an impulse response.
+Response solve_exact(const Model& m, const Coordinates& co, const Eigen::VectorXd& x0, const ExactOptions& opt);
+
+/// Output-time modal states x(t_k) = [q, q̇] (2n × samples, column k = sample k) of the same exact
+/// solution; for tests and for other tools that need the state rather than the outputs.
+Eigen::MatrixXd exact_states(const Model& m, const Coordinates& co, const Eigen::VectorXd& x0, const ExactOptions& opt);
+
+}  // namespace geardyn

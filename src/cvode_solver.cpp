@@ -1,0 +1,593 @@
+#include "geardyn/cvode_solver.hpp"
+
+#include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.hpp>
+#include <sundials/sundials_version.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "geardyn/error.hpp"
+#include "geardyn/loads.hpp"
+
+namespace geardyn {
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// RAII for the SUNDIALS handles. Declaration order in solve() = reverse destruction order:
+// context, vectors, matrix, linear solver, CVODE memory (freed first; it refers to the others).
+struct NVectorDeleter {
+  void operator()(N_Vector v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(SUNMatrix a) const { SUNMatDestroy(a); }
+};
+struct LinSolDeleter {
+  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
+};
+struct CvodeDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+using NVectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, NVectorDeleter>;
+using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
+using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter>;
+using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
+
+// ---------------------------------------------------------------------------------------------
+// Everything the callbacks read: plain arrays, set up once per segment, no allocation in the hot path.
+struct OdeData {
+  int n = 0;                   // modes; the state has 2n entries
+  std::vector<double> omega2;  // Λ diagonal, 1/s²
+  std::vector<double> chat;    // Ĉ row-major n×n, 1/s
+  // Forcing B·u(t) on the current segment: f0 + f1·(t − t0) + Σ_h coef_h · sin(Ω_h t + φ_h)
+  double t0 = 0.0;
+  std::vector<double> f0, f1;  // rad/s², rad/s³
+  std::vector<double> h_omega, h_phase, h_coef;  // h_coef row h = B column of its rotor · amplitude
+  std::string cvode_message;   // last message from CVODE's error handler
+  std::string rhs_error;       // what an exception in the RHS said
+};
+
+extern "C" int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+  try {
+    const OdeData& d = *static_cast<const OdeData*>(user_data);
+    const double* x = N_VGetArrayPointer(y);
+    double* f = N_VGetArrayPointer(ydot);
+    const int n = d.n;
+    const double* q = x;
+    const double* v = x + n;
+    const double* w2 = d.omega2.data();
+    const double* c = d.chat.data();
+    const double* f0 = d.f0.data();
+    const double* f1 = d.f1.data();
+    const double s = t - d.t0;
+    for (int i = 0; i < n; ++i) f[i] = v[i];
+    for (int i = 0; i < n; ++i) {
+      double a = f0[i] + f1[i] * s - w2[i] * q[i];
+      const double* ci = c + static_cast<std::ptrdiff_t>(i) * n;
+      for (int j = 0; j < n; ++j) a -= ci[j] * v[j];
+      f[n + i] = a;
+    }
+    const std::size_t nh = d.h_omega.size();
+    for (std::size_t h = 0; h < nh; ++h) {
+      const double sn = std::sin(d.h_omega[h] * t + d.h_phase[h]);
+      const double* b = d.h_coef.data() + h * static_cast<std::size_t>(n);
+      for (int i = 0; i < n; ++i) f[n + i] += b[i] * sn;
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    try {
+      static_cast<OdeData*>(user_data)->rhs_error = e.what();
+    } catch (...) {
+    }
+    return -1;
+  } catch (...) {
+    return -1;
+  }
+}
+
+// Constant Jacobian [[0, I], [−Λ, −Ĉ]]. CVODE zeroes J before the call.
+extern "C" int jac_fn(sunrealtype, N_Vector, N_Vector, SUNMatrix J, void* user_data, N_Vector,
+                      N_Vector, N_Vector) {
+  try {
+    const OdeData& d = *static_cast<const OdeData*>(user_data);
+    const sunindextype n = d.n;
+    for (sunindextype i = 0; i < n; ++i) {
+      SM_ELEMENT_D(J, i, n + i) = 1.0;
+      SM_ELEMENT_D(J, n + i, i) = -d.omega2[static_cast<std::size_t>(i)];
+      for (sunindextype j = 0; j < n; ++j)
+        SM_ELEMENT_D(J, n + i, n + j) = -d.chat[static_cast<std::size_t>(i * n + j)];
+    }
+    return 0;
+  } catch (...) {
+    return -1;
+  }
+}
+
+#if SUNDIALS_VERSION_MAJOR < 7
+extern "C" void err_handler(int, const char*, const char*, char* msg, void* user_data) {
+  try {
+    static_cast<OdeData*>(user_data)->cvode_message = msg ? msg : "";
+  } catch (...) {
+  }
+}
+#endif
+
+std::string flag_name(int flag) {
+  char* p = CVodeGetReturnFlagName(flag);  // malloc'd by SUNDIALS
+  std::string s = p ? p : ("flag " + std::to_string(flag));
+  std::free(p);
+  return s;
+}
+
+const char* hint_for(int flag) {
+  switch (flag) {
+    case CV_TOO_MUCH_WORK:
+      return "raise simulation.max_steps (steps allowed per output interval) or loosen rtol/atol";
+    case CV_TOO_MUCH_ACC:
+      return "loosen rtol (or raise atol): the tolerances are below what double precision can reach";
+    case CV_ERR_FAILURE:
+      return "repeated error-test failures: loosen rtol/atol or check the model for a singularity";
+    case CV_CONV_FAILURE:
+      return "Newton iteration kept failing: loosen rtol/atol or use method = bdf";
+    case CV_LSETUP_FAIL:
+    case CV_LSOLVE_FAIL:
+      return "the dense linear solver failed (singular iteration matrix)";
+    case CV_RHSFUNC_FAIL:
+    case CV_FIRST_RHSFUNC_ERR:
+    case CV_REPTD_RHSFUNC_ERR:
+    case CV_UNREC_RHSFUNC_ERR:
+      return "the right-hand side failed";
+    case CV_MEM_FAIL:
+      return "out of memory";
+    case CV_ILL_INPUT:
+      return "invalid input to CVODE (tolerances, times or options)";
+    default:
+      return "see the CVODE documentation for this flag";
+  }
+}
+
+[[noreturn]] void fail(const char* function, int flag, double t, const OdeData& d) {
+  std::ostringstream os;
+  os.precision(17);
+  os << function << " failed with " << flag_name(flag) << " at t = " << t << " s";
+  if (!d.cvode_message.empty()) os << ": " << d.cvode_message;
+  if (!d.rhs_error.empty()) os << " (right-hand side: " << d.rhs_error << ")";
+  os << "; hint: " << hint_for(flag);
+  throw SolverError(os.str());
+}
+
+void check(int flag, const char* function, double t, const OdeData& d) {
+  if (flag < 0) fail(function, flag, t, d);
+}
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw InputError("cvode options: " + what);
+}
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+void validate_options(const CvodeOptions& o) {
+  require(std::isfinite(o.t_end) && o.t_end > 0.0, "t_end = " + num(o.t_end) + " s must be > 0");
+  require(std::isfinite(o.dt) && o.dt > 0.0 && o.dt <= o.t_end,
+          "dt = " + num(o.dt) + " s must satisfy 0 < dt <= t_end = " + num(o.t_end));
+  require(std::isfinite(o.rtol) && o.rtol > 0.0 && o.rtol < 1.0,
+          "rtol = " + num(o.rtol) + " must satisfy 0 < rtol < 1");
+  require(std::isfinite(o.atol) && o.atol > 0.0, "atol = " + num(o.atol) + " rad must be > 0");
+  const int top = o.method == CvodeMethod::Bdf ? 5 : 12;
+  require(o.max_order >= 0 && o.max_order <= top,
+          "max_order = " + std::to_string(o.max_order) + " must be 0 (default) or 1.." +
+              std::to_string(top) + (o.method == CvodeMethod::Bdf ? " for BDF" : " for Adams"));
+  require(o.max_steps > 0, "max_steps = " + std::to_string(o.max_steps) + " must be > 0");
+  require(std::isfinite(o.wall_budget_seconds) && o.wall_budget_seconds >= 0.0,
+          "wall_budget_seconds = " + num(o.wall_budget_seconds) + " must be >= 0");
+}
+
+// Element loads as one dense (shafts + meshes) × 2n matrix acting on x = [q, q̇]:
+// L = [k_e G_e, c_e G_e]. Applied to ẋ it gives d(load)/dt (the model is linear).
+struct LoadMap {
+  int rows = 0, cols = 0;
+  std::vector<double> a;  // row-major
+  void apply(const double* x, double* out) const {
+    for (int r = 0; r < rows; ++r) {
+      const double* ar = a.data() + static_cast<std::ptrdiff_t>(r) * cols;
+      double s = 0.0;
+      for (int j = 0; j < cols; ++j) s += ar[j] * x[j];
+      out[r] = s;
+    }
+  }
+};
+
+LoadMap make_load_map(const Coordinates& co) {
+  LoadMap L;
+  const int n = static_cast<int>(co.n);
+  std::vector<std::size_t> rows = co.shaft_rows;
+  rows.insert(rows.end(), co.mesh_rows.begin(), co.mesh_rows.end());
+  L.rows = static_cast<int>(rows.size());
+  L.cols = 2 * n;
+  L.a.assign(static_cast<std::size_t>(L.rows * L.cols), 0.0);
+  for (int r = 0; r < L.rows; ++r) {
+    const auto e = static_cast<Eigen::Index>(rows[static_cast<std::size_t>(r)]);
+    for (int j = 0; j < n; ++j) {
+      L.a[static_cast<std::size_t>(r * L.cols + j)] = co.k[e] * co.G(e, j);
+      L.a[static_cast<std::size_t>(r * L.cols + n + j)] = co.c[e] * co.G(e, j);
+    }
+  }
+  return L;
+}
+
+class Solver {
+ public:
+  Solver(const Model& m, const Coordinates& co, const CvodeOptions& opt)
+      : m_(m), co_(co), opt_(opt), loads_(m), n_(static_cast<int>(co.n)), lmap_(make_load_map(co)) {}
+
+  Response run();
+
+ private:
+  void setup_data();
+  void set_segment(double t0);
+  void process_step(void* mem, double t_prev, double t, const double* y);
+  void locate_extrema(void* mem, double t_prev, double t);
+  void emit_outputs(void* mem, double t, bool final_stop, const double* y);
+  void add_stats(void* mem);
+  void check_budget(double t);
+
+  const Model& m_;
+  const Coordinates& co_;
+  const CvodeOptions& opt_;
+  LoadSet loads_;
+  int n_;
+  LoadMap lmap_;
+  OdeData d_;
+  Response r_;
+  Eigen::VectorXd grid_;
+  Eigen::Index next_out_ = 0;
+  long steps_since_output_ = 0;
+  long step_count_ = 0;
+  std::chrono::steady_clock::time_point start_;
+  double next_progress_ = 0.0;
+  // scratch (allocated once)
+  N_Vector tmp_ = nullptr;  // dense-output vector (owned by run())
+  Eigen::VectorXd xs_;
+  std::vector<double> dl0_, dl1_, dlm_, lv_;
+  std::vector<double> u0_, s0_;
+};
+
+void Solver::setup_data() {
+  const auto n = static_cast<std::size_t>(n_);
+  d_.n = n_;
+  d_.omega2.resize(n);
+  d_.chat.resize(n * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    d_.omega2[i] = co_.rigid[i] ? 0.0 : co_.omega2[static_cast<Eigen::Index>(i)];
+    for (std::size_t j = 0; j < n; ++j) {
+      // A rigid mode deflects no element, so C·ψ_rigid = 0 and Ĉ's rigid rows and columns are 0
+      // exactly; keep round-off there out of the dynamics (times q̇_rigid ~ 1e4 rad/s it would
+      // act as a spurious force on the elastic modes).
+      const bool zero = co_.rigid[i] || co_.rigid[j];
+      d_.chat[i * n + j] =
+          zero ? 0.0 : co_.Chat(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+    }
+  }
+  d_.f0.assign(n, 0.0);
+  d_.f1.assign(n, 0.0);
+  for (const Harmonic& h : loads_.harmonics()) {
+    d_.h_omega.push_back(h.omega);
+    d_.h_phase.push_back(h.phase);
+    for (std::size_t i = 0; i < n; ++i)
+      d_.h_coef.push_back(co_.B(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(h.rotor)) *
+                          h.amplitude);
+  }
+  u0_.assign(n, 0.0);
+  s0_.assign(n, 0.0);
+}
+
+// Forcing for the segment that starts at t0: u(t) = p + s·(t − t0) + harmonics.
+void Solver::set_segment(double t0) {
+  loads_.polynomial(t0, u0_.data(), s0_.data());
+  d_.t0 = t0;
+  for (int i = 0; i < n_; ++i) {
+    double a = 0.0, b = 0.0;
+    for (int j = 0; j < n_; ++j) {
+      a += co_.B(i, j) * u0_[static_cast<std::size_t>(j)];
+      b += co_.B(i, j) * s0_[static_cast<std::size_t>(j)];
+    }
+    d_.f0[static_cast<std::size_t>(i)] = a;
+    d_.f1[static_cast<std::size_t>(i)] = b;
+  }
+}
+
+void Solver::check_budget(double t) {
+  if (opt_.wall_budget_seconds > 0.0) {
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (el > opt_.wall_budget_seconds)
+      throw SolverError("CVode stopped at t = " + num(t) + " s: wall-clock budget of " +
+                        num(opt_.wall_budget_seconds) + " s exceeded; hint: raise the budget or loosen rtol");
+  }
+  if (opt_.progress && t >= next_progress_) {
+    opt_.progress(t, opt_.t_end);
+    next_progress_ = t + 0.005 * opt_.t_end;
+  }
+}
+
+// Output samples with times in (previous step, t]; at the final stop all remaining ones.
+void Solver::emit_outputs(void* mem, double t, bool final_stop, const double* y) {
+  const Eigen::Index N = grid_.size();
+  double* tv = N_VGetArrayPointer(tmp_);
+  while (next_out_ < N && (grid_[next_out_] <= t || final_stop)) {
+    const double tq = std::min(grid_[next_out_], t);
+    if (tq == t) {
+      std::copy(y, y + 2 * n_, xs_.data());
+    } else {
+      check(CVodeGetDky(mem, tq, 0, tmp_), "CVodeGetDky", tq, d_);
+      std::copy(tv, tv + 2 * n_, xs_.data());
+    }
+    store_sample(co_, xs_, next_out_, r_);
+    ++next_out_;
+    steps_since_output_ = 0;
+  }
+}
+
+// Extrema of each element load inside the last step [t_prev, t]: sign changes of d(load)/dt on
+// the step's dense output, refined by the Illinois variant of regula falsi.
+void Solver::locate_extrema(void* mem, double t_prev, double t) {
+  const int E = lmap_.rows;
+  if (E == 0 || !(t > t_prev)) return;
+  double* tv = N_VGetArrayPointer(tmp_);
+  check(CVodeGetDky(mem, t_prev, 1, tmp_), "CVodeGetDky", t_prev, d_);
+  lmap_.apply(tv, dl0_.data());
+  check(CVodeGetDky(mem, t, 1, tmp_), "CVodeGetDky", t, d_);
+  lmap_.apply(tv, dl1_.data());
+  constexpr int kMaxIterations = 40;
+  const double t_tol = 1e-9 * (t - t_prev) + 4.0 * std::numeric_limits<double>::epsilon() * std::abs(t);
+  for (int e = 0; e < E; ++e) {
+    double fa = dl0_[static_cast<std::size_t>(e)], fb = dl1_[static_cast<std::size_t>(e)];
+    if (!(fa * fb < 0.0)) continue;
+    double a = t_prev, b = t;
+    int side = 0;
+    double tr = 0.5 * (a + b);
+    for (int it = 0; it < kMaxIterations && (b - a) > t_tol; ++it) {
+      tr = (a * fb - b * fa) / (fb - fa);
+      if (!(tr > a && tr < b)) tr = 0.5 * (a + b);
+      check(CVodeGetDky(mem, tr, 1, tmp_), "CVodeGetDky", tr, d_);
+      lmap_.apply(tv, dlm_.data());
+      const double fr = dlm_[static_cast<std::size_t>(e)];
+      if (fr == 0.0) break;
+      if ((fr < 0.0) == (fa < 0.0)) {
+        a = tr;
+        fa = fr;
+        if (side == -1) fb *= 0.5;
+        side = -1;
+      } else {
+        b = tr;
+        fb = fr;
+        if (side == 1) fa *= 0.5;
+        side = 1;
+      }
+    }
+    check(CVodeGetDky(mem, tr, 0, tmp_), "CVodeGetDky", tr, d_);
+    lmap_.apply(tv, lv_.data());
+    r_.extra_t.push_back(tr);
+    r_.extra_loads.emplace_back(Eigen::Map<const Eigen::VectorXd>(lv_.data(), E));
+  }
+}
+
+void Solver::process_step(void* mem, double t_prev, double t, const double* y) {
+  if (opt_.locate_extrema) locate_extrema(mem, t_prev, t);
+  const int E = lmap_.rows;
+  if (E > 0) {
+    lmap_.apply(y, lv_.data());
+    r_.extra_t.push_back(t);
+    r_.extra_loads.emplace_back(Eigen::Map<const Eigen::VectorXd>(lv_.data(), E));
+  }
+}
+
+void Solver::add_stats(void* mem) {
+  long v = 0;
+  SolverStats& s = r_.stats;
+  const double t = d_.t0;
+  check(CVodeGetNumSteps(mem, &v), "CVodeGetNumSteps", t, d_);
+  s.steps += v;
+  check(CVodeGetNumRhsEvals(mem, &v), "CVodeGetNumRhsEvals", t, d_);
+  s.rhs_evals += v;
+  check(CVodeGetNumJacEvals(mem, &v), "CVodeGetNumJacEvals", t, d_);
+  s.jac_evals += v;
+  check(CVodeGetNumLinSolvSetups(mem, &v), "CVodeGetNumLinSolvSetups", t, d_);
+  s.lin_setups += v;
+  check(CVodeGetNumErrTestFails(mem, &v), "CVodeGetNumErrTestFails", t, d_);
+  s.err_test_fails += v;
+  check(CVodeGetNumNonlinSolvIters(mem, &v), "CVodeGetNumNonlinSolvIters", t, d_);
+  s.nonlin_iters += v;
+  check(CVodeGetNumNonlinSolvConvFails(mem, &v), "CVodeGetNumNonlinSolvConvFails", t, d_);
+  s.nonlin_conv_fails += v;
+}
+
+Response Solver::run() {
+  validate_options(opt_);
+  start_ = std::chrono::steady_clock::now();
+  grid_ = output_grid(opt_.t_end, opt_.dt, opt_.max_samples);
+  r_ = make_response(m_, "cvode", grid_.size());
+  r_.t = grid_;
+  r_.breakpoints = loads_.breakpoints(opt_.t_end);
+  std::vector<double> bounds{0.0};
+  bounds.insert(bounds.end(), r_.breakpoints.begin(), r_.breakpoints.end());
+  bounds.push_back(opt_.t_end);
+
+  const Eigen::VectorXd x0 = co_.initial_state(m_);
+  const sunindextype N = 2 * n_;
+  setup_data();
+  const auto E = static_cast<std::size_t>(lmap_.rows);
+  dl0_.assign(E, 0.0);
+  dl1_.assign(E, 0.0);
+  dlm_.assign(E, 0.0);
+  lv_.assign(E, 0.0);
+  xs_.resize(N);
+
+  sundials::Context ctx;
+  NVectorPtr y(N_VNew_Serial(N, ctx));
+  NVectorPtr tmp(N_VNew_Serial(N, ctx));
+  NVectorPtr abstol(N_VNew_Serial(N, ctx));
+  if (!y || !tmp || !abstol) throw SolverError("N_VNew_Serial failed: out of memory");
+  tmp_ = tmp.get();
+  double* yv = N_VGetArrayPointer(y.get());
+  std::copy(x0.data(), x0.data() + N, yv);
+  const std::vector<double> atol = cvode_absolute_tolerances(co_, opt_.atol);
+  std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(abstol.get()));
+
+  MatrixPtr A(SUNDenseMatrix(N, N, ctx));
+  if (!A) throw SolverError("SUNDenseMatrix failed: out of memory");
+  LinSolPtr LS(SUNLinSol_Dense(y.get(), A.get(), ctx));
+  if (!LS) throw SolverError("SUNLinSol_Dense failed");
+  CvodePtr mem(CVodeCreate(opt_.method == CvodeMethod::Bdf ? CV_BDF : CV_ADAMS, ctx));
+  if (!mem) throw SolverError("CVodeCreate failed: out of memory");
+  void* cv = mem.get();
+
+#if SUNDIALS_VERSION_MAJOR < 7
+  check(CVodeSetErrHandlerFn(cv, err_handler, &d_), "CVodeSetErrHandlerFn", 0.0, d_);
+#endif
+  set_segment(0.0);
+  check(CVodeInit(cv, rhs_fn, 0.0, y.get()), "CVodeInit", 0.0, d_);
+  check(CVodeSetUserData(cv, &d_), "CVodeSetUserData", 0.0, d_);
+  check(CVodeSVtolerances(cv, opt_.rtol, abstol.get()), "CVodeSVtolerances", 0.0, d_);
+  check(CVodeSetLinearSolver(cv, LS.get(), A.get()), "CVodeSetLinearSolver", 0.0, d_);
+  check(CVodeSetJacFn(cv, jac_fn), "CVodeSetJacFn", 0.0, d_);
+  check(CVodeSetMaxNumSteps(cv, opt_.max_steps), "CVodeSetMaxNumSteps", 0.0, d_);
+  if (opt_.max_order > 0) check(CVodeSetMaxOrd(cv, opt_.max_order), "CVodeSetMaxOrd", 0.0, d_);
+  if (opt_.method == CvodeMethod::Bdf && opt_.stab_lim_det)
+    check(CVodeSetStabLimDet(cv, SUNTRUE), "CVodeSetStabLimDet", 0.0, d_);
+
+  // Sample at t = 0 straight from the initial state.
+  next_out_ = 0;
+  while (next_out_ < grid_.size() && grid_[next_out_] <= 0.0) {
+    store_sample(co_, x0, next_out_, r_);
+    ++next_out_;
+  }
+  if (lmap_.rows > 0) {
+    lmap_.apply(x0.data(), lv_.data());
+    r_.extra_t.push_back(0.0);
+    r_.extra_loads.emplace_back(Eigen::Map<const Eigen::VectorXd>(lv_.data(), lmap_.rows));
+  }
+
+  double t = 0.0;
+  const std::size_t segments = bounds.size() - 1;
+  for (std::size_t s = 0; s < segments; ++s) {
+    const double ta = bounds[s], tb = bounds[s + 1];
+    if (s > 0) {
+      add_stats(cv);  // CVodeReInit resets the counters
+      set_segment(ta);
+      check(CVodeReInit(cv, ta, y.get()), "CVodeReInit", ta, d_);
+      ++r_.stats.restarts;
+    }
+    check(CVodeSetStopTime(cv, tb), "CVodeSetStopTime", ta, d_);
+    const bool last = s + 1 == segments;
+    if (opt_.record_steps) {
+      double t_prev = ta;
+      for (;;) {
+        const int flag = CVode(cv, tb, y.get(), &t, CV_ONE_STEP);
+        check(flag, "CVode", t_prev, d_);
+        if (++steps_since_output_ > opt_.max_steps) {
+          std::ostringstream os;
+          os.precision(17);
+          os << "CVode failed with CV_TOO_MUCH_WORK at t = " << t << " s: more than max_steps = "
+             << opt_.max_steps << " steps since the last output time; hint: " << hint_for(CV_TOO_MUCH_WORK);
+          throw SolverError(os.str());
+        }
+        const bool at_stop = flag == CV_TSTOP_RETURN;
+        if (at_stop) t = tb;  // the returned value is tb itself (interpolated in 6.4.1)
+        process_step(cv, t_prev, t, yv);
+        emit_outputs(cv, t, at_stop && last, yv);
+        if (++step_count_ % 256 == 0) check_budget(t);
+        t_prev = t;
+        if (at_stop) break;
+      }
+    } else {
+      // CV_NORMAL: one call per output time in (ta, tb], then on to tb.
+      for (;;) {
+        const bool has_out = next_out_ < grid_.size() && grid_[next_out_] <= tb;
+        const double tout = has_out ? grid_[next_out_] : tb;
+        const int flag = CVode(cv, tout, y.get(), &t, CV_NORMAL);
+        check(flag, "CVode", t, d_);
+        const bool at_stop = flag == CV_TSTOP_RETURN;
+        if (at_stop) t = tb;
+        if (has_out) {
+          std::copy(yv, yv + N, xs_.data());
+          store_sample(co_, xs_, next_out_, r_);
+          ++next_out_;
+        }
+        if (at_stop && last) emit_outputs(cv, t, true, yv);
+        check_budget(t);
+        if (at_stop) break;
+      }
+    }
+    if (!last) r_.stats.stop_times.push_back(t);
+  }
+  add_stats(cv);
+  if (opt_.progress) opt_.progress(opt_.t_end, opt_.t_end);
+  r_.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  tmp_ = nullptr;
+  return std::move(r_);
+}
+
+}  // namespace
+
+CvodeMethod parse_cvode_method(const std::string& name) {
+  if (name == "bdf") return CvodeMethod::Bdf;
+  if (name == "adams") return CvodeMethod::Adams;
+  throw InputError("method = '" + name + "': expected 'bdf' or 'adams'");
+}
+
+CvodeOptions CvodeOptions::from_settings(const SimulationSettings& s) {
+  CvodeOptions o;
+  o.t_end = s.t_end;
+  o.dt = s.dt;
+  o.max_samples = s.max_samples;
+  o.rtol = s.rtol;
+  o.atol = s.atol;
+  o.method = parse_cvode_method(s.method);
+  o.max_order = s.max_order;
+  o.max_steps = s.max_steps;
+  o.stab_lim_det = s.stab_lim_det;
+  return o;
+}
+
+std::vector<double> cvode_absolute_tolerances(const Coordinates& co, double atol) {
+  const auto n = static_cast<Eigen::Index>(co.n);
+  double omega_min = std::numeric_limits<double>::infinity();
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (!co.rigid[static_cast<std::size_t>(j)] && co.omega[j] > 0.0) omega_min = std::min(omega_min, co.omega[j]);
+  if (!std::isfinite(omega_min)) omega_min = 1.0;
+  std::vector<double> a(static_cast<std::size_t>(2 * n));
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const bool rigid = co.rigid[static_cast<std::size_t>(j)] || !(co.omega[j] > 0.0);
+    a[static_cast<std::size_t>(j)] = atol;
+    a[static_cast<std::size_t>(n + j)] = atol * (rigid ? omega_min : co.omega[j]);
+  }
+  return a;
+}
+
+Response solve_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt) {
+  Solver s(m, co, opt);
+  return s.run();
+}
+
+Response solve_cvode(const Model& m, const Coordinates& co) {
+  return solve_cvode(m, co, CvodeOptions::from_settings(m.simulation));
+}
+
+}  // namespace geardyn

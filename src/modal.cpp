@@ -1,0 +1,101 @@
+#include "geardyn/modal.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "geardyn/error.hpp"
+#include "geardyn/units.hpp"
+
+namespace geardyn {
+
+ModalAnalysis analyze_modes(const Model& model, const Matrices& mats) {
+  const Eigen::Index n = mats.M.rows();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (n == 0) throw InputError(model.source + ": the model has no rotors");
+  if (!mats.M.allFinite() || !mats.K.allFinite() || !mats.C.allFinite())
+    throw InputError(model.source + ": the assembled matrices contain non-finite values");
+
+  // Eigen 3.4's GeneralizedSelfAdjointEigenSolver does not check M > 0: factorise it ourselves.
+  Eigen::LLT<Eigen::MatrixXd> llt(mats.M);
+  if (llt.info() != Eigen::Success)
+    throw InputError(model.source + ": the mass matrix is not positive definite (check every rotor inertia)");
+  const Eigen::MatrixXd L = llt.matrixL();
+  // A = L⁻¹ K L⁻ᵀ: symmetric, same eigenvalues as M⁻¹K.
+  Eigen::MatrixXd A = L.triangularView<Eigen::Lower>().solve(mats.K);
+  A = L.triangularView<Eigen::Lower>().solve(A.transpose()).transpose();
+  A = 0.5 * (A + A.transpose());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
+  if (es.info() != Eigen::Success) throw SolverError(model.source + ": eigenvalue solver did not converge");
+  const Eigen::VectorXd lambda = es.eigenvalues();  // ascending
+  const double lmax = lambda.cwiseAbs().maxCoeff();
+  const double thresh = kRigidTolerance * lmax;
+  if (lambda[0] < -thresh) {
+    std::ostringstream s;
+    s << model.source << ": the stiffness matrix is indefinite (eigenvalue " << lambda[0] << " 1/s^2)";
+    throw InputError(s.str());
+  }
+
+  ModalAnalysis r;
+  for (const Rotor& ro : model.rotors) r.dofs.push_back(ro.name);
+  const std::vector<Element> elems = elements(model);
+  for (const Element& e : elems) r.element_names.push_back(std::string(e.kind_name()) + " " + e.name);
+
+  r.omega_rad_s.resize(n);
+  r.frequency_hz.resize(n);
+  r.rigid.assign(static_cast<std::size_t>(n), false);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const bool rigid = lmax == 0.0 || lambda[j] <= thresh;
+    r.rigid[static_cast<std::size_t>(j)] = rigid;
+    r.rigid_count += rigid ? 1 : 0;
+    r.omega_rad_s[j] = rigid ? 0.0 : std::sqrt(lambda[j]);
+    r.frequency_hz[j] = r.omega_rad_s[j] / (2.0 * kPi);
+  }
+
+  // Φ = L⁻ᵀ V: ΦᵀMΦ = VᵀV = I.
+  Eigen::MatrixXd Phi = L.transpose().triangularView<Eigen::Upper>().solve(es.eigenvectors());
+  for (Eigen::Index j = 0; j < n; ++j) {
+    Eigen::Index imax = 0;
+    Phi.col(j).cwiseAbs().maxCoeff(&imax);
+    if (Phi(imax, j) < 0.0) Phi.col(j) = -Phi.col(j);
+  }
+  r.shapes_mass_normalized = Phi;
+  r.shapes = Phi;
+  for (Eigen::Index j = 0; j < n; ++j) r.shapes.col(j).normalize();
+
+  r.modal_damping = Phi.transpose() * mats.C * Phi;
+  r.damping_ratio = Eigen::VectorXd::Constant(n, nan);
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (!r.rigid[static_cast<std::size_t>(j)]) r.damping_ratio[j] = r.modal_damping(j, j) / (2.0 * r.omega_rad_s[j]);
+
+  r.coupling = Eigen::MatrixXd::Constant(n, n, nan);
+  r.non_proportionality_index = nan;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (r.rigid[static_cast<std::size_t>(i)] || r.rigid[static_cast<std::size_t>(j)]) continue;
+      const double cii = r.modal_damping(i, i), cjj = r.modal_damping(j, j);
+      if (!(cii > 0.0 && cjj > 0.0)) continue;
+      r.coupling(i, j) = std::abs(r.modal_damping(i, j)) / std::sqrt(cii * cjj);
+      if (i != j && (std::isnan(r.non_proportionality_index) || r.coupling(i, j) > r.non_proportionality_index))
+        r.non_proportionality_index = r.coupling(i, j);
+    }
+  }
+
+  const Eigen::Index ne = static_cast<Eigen::Index>(elems.size());
+  r.strain_energy_share = Eigen::MatrixXd::Constant(ne, n, nan);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (r.rigid[static_cast<std::size_t>(j)]) continue;
+    double total = 0.0;
+    Eigen::VectorXd en(ne);
+    for (Eigen::Index e = 0; e < ne; ++e) {
+      const Element& el = elems[static_cast<std::size_t>(e)];
+      const double d = el.g.dot(Phi.col(j));
+      en[e] = 0.5 * el.stiffness * d * d;
+      total += en[e];
+    }
+    if (total > 0.0) r.strain_energy_share.col(j) = en / total;
+  }
+  return r;
+}
+
+}  // namespace geardyn

@@ -1,0 +1,667 @@
+// TOML model files: parsing, --set overrides, validation, derivations. See README "Model file reference".
+#include "geardyn/model_file.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "geardyn/error.hpp"
+#include "geardyn/units.hpp"
+
+namespace geardyn {
+namespace {
+
+constexpr std::size_t kMaxFileBytes = 16u << 20;  // model files are small; refuse anything huge
+
+using Keys = std::set<std::string>;
+
+std::string format_number(double v) {
+  std::ostringstream s;
+  s.precision(15);
+  s << v;
+  return s.str();
+}
+
+std::string render(const toml::node* n) {
+  if (!n) return "(missing)";
+  if (auto s = n->as_string()) return "\"" + s->get() + "\"";
+  if (auto i = n->as_integer()) return std::to_string(i->get());
+  if (auto f = n->as_floating_point()) return format_number(f->get());
+  if (auto b = n->as_boolean()) return b->get() ? "true" : "false";
+  std::ostringstream s;
+  if (auto a = n->as_array()) s << *a;
+  else if (n->is_table()) s << "{table}";
+  else s << "?";
+  std::string out = s.str();
+  if (out.size() > 60) out = out.substr(0, 57) + "...";
+  return out;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> d(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t prev = d[0];
+    d[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t cur = d[j];
+      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      prev = cur;
+    }
+  }
+  return d[b.size()];
+}
+
+std::string suggestion(const std::string& key, const Keys& allowed) {
+  std::string best;
+  std::size_t bd = 3;
+  for (const auto& k : allowed) {
+    const std::size_t d = edit_distance(key, k);
+    if (d < bd) { bd = d; best = k; }
+  }
+  return best.empty() ? "" : " (did you mean '" + best + "'?)";
+}
+
+// Reads one file's tables into a Model, with every error naming file, line, key and value.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  // Overrides remember where they came from, so errors about them name the --set option.
+  std::map<std::pair<const toml::table*, std::string>, std::string> origin;
+
+  [[noreturn]] void fail(const toml::table& t, const std::string& key, const std::string& path,
+                         const std::string& msg) const {
+    const toml::node* n = t.get(key);
+    std::string where;
+    auto o = origin.find({&t, key});
+    if (o != origin.end()) where = o->second;
+    else where = location(n ? n : &t);
+    throw InputError(where + ": " + path + " = " + render(n) + ": " + msg);
+  }
+
+  [[noreturn]] void fail_at(const toml::node* n, const std::string& msg) const {
+    throw InputError(location(n) + ": " + msg);
+  }
+
+  std::string location(const toml::node* n) const {
+    if (n && n->source().begin.line > 0) return file_ + ":" + std::to_string(n->source().begin.line);
+    return file_;
+  }
+
+  void check_keys(const toml::table& t, const Keys& allowed, const std::string& prefix) const {
+    for (auto&& [k, v] : t) {
+      const std::string key(k.str());
+      if (!allowed.count(key)) {
+        auto o = origin.find({&t, key});
+        const std::string where = o != origin.end() ? o->second : location(&v);
+        throw InputError(where + ": unknown key '" + prefix + key + "'" + suggestion(key, allowed));
+      }
+    }
+  }
+
+  bool has(const toml::table& t, const std::string& key) const { return t.get(key) != nullptr; }
+
+  double quantity(const toml::table& t, const std::string& key, const std::string& path, Quantity q) const {
+    const toml::node* n = t.get(key);
+    if (!n) fail(t, key, path, "missing (a " + quantity_name(q) + " in " + si_unit_name(q) + ")");
+    double v = 0.0;
+    if (auto i = n->as_integer()) v = static_cast<double>(i->get());
+    else if (auto f = n->as_floating_point()) v = f->get();
+    else if (auto s = n->as_string()) {
+      try {
+        v = parse_quantity(s->get(), q);
+      } catch (const InputError& e) {
+        fail(t, key, path, e.what());
+      }
+    } else {
+      fail(t, key, path, "expected a number or a \"value unit\" string (" + quantity_name(q) + ", " + si_unit_name(q) + ")");
+    }
+    if (!std::isfinite(v)) fail(t, key, path, "must be finite");
+    return v;
+  }
+
+  double optional_quantity(const toml::table& t, const std::string& key, const std::string& path, Quantity q,
+                           double fallback) const {
+    return has(t, key) ? quantity(t, key, path, q) : fallback;
+  }
+
+  double positive(const toml::table& t, const std::string& key, const std::string& path, Quantity q) const {
+    const double v = quantity(t, key, path, q);
+    if (!(v > 0.0)) fail(t, key, path, "must be > 0");
+    return v;
+  }
+
+  double non_negative(const toml::table& t, const std::string& key, const std::string& path, Quantity q) const {
+    const double v = quantity(t, key, path, q);
+    if (v < 0.0) fail(t, key, path, "must be >= 0");
+    return v;
+  }
+
+  std::string string(const toml::table& t, const std::string& key, const std::string& path) const {
+    const toml::node* n = t.get(key);
+    if (!n) fail(t, key, path, "missing (a string)");
+    if (auto s = n->as_string()) {
+      if (s->get().empty()) fail(t, key, path, "must not be empty");
+      return s->get();
+    }
+    fail(t, key, path, "expected a string");
+  }
+
+  long integer(const toml::table& t, const std::string& key, const std::string& path, long lo, long hi) const {
+    const toml::node* n = t.get(key);
+    long v = 0;
+    if (auto i = n->as_integer()) v = static_cast<long>(i->get());
+    else if (auto f = n->as_floating_point(); f && std::isfinite(f->get()) && f->get() == std::floor(f->get()) &&
+                                              std::abs(f->get()) < 9e15)
+      v = static_cast<long>(f->get());
+    else fail(t, key, path, "expected an integer");
+    if (v < lo || v > hi) fail(t, key, path, "must be between " + std::to_string(lo) + " and " + std::to_string(hi));
+    return v;
+  }
+
+  bool boolean(const toml::table& t, const std::string& key, const std::string& path) const {
+    const toml::node* n = t.get(key);
+    if (auto b = n->as_boolean()) return b->get();
+    if (auto s = n->as_string()) {
+      if (s->get() == "true") return true;
+      if (s->get() == "false") return false;
+    }
+    fail(t, key, path, "expected true or false");
+  }
+
+  TimeSeries series(const toml::table& t, const std::string& key, const std::string& path) const {
+    const toml::node* n = t.get(key);
+    const toml::array* a = n->as_array();
+    if (!a || a->empty()) fail(t, key, path, "expected a non-empty array of [time, torque] pairs");
+    TimeSeries out;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::array* p = (*a)[i].as_array();
+      if (!p || p->size() != 2) fail(t, key, path, "entry " + std::to_string(i) + " is not a [time, torque] pair");
+      toml::table pair;  // reuse the scalar readers with units on each element
+      pair.insert("t", *p->get(0));
+      pair.insert("value", *p->get(1));
+      double tv = 0, vv = 0;
+      try {
+        tv = quantity(pair, "t", path + "[" + std::to_string(i) + "][0]", Quantity::Time);
+        vv = quantity(pair, "value", path + "[" + std::to_string(i) + "][1]", Quantity::Torque);
+      } catch (const InputError& e) {
+        // Re-anchor the message at the array's own line.
+        std::string m = e.what();
+        fail(t, key, path, m.substr(m.find(": ") + 2));
+      }
+      if (tv < 0.0) fail(t, key, path, "time " + format_number(tv) + " s of entry " + std::to_string(i) + " is negative");
+      if (!out.empty() && !(tv > out.back().first))
+        fail(t, key, path, "times must be strictly increasing (entry " + std::to_string(i) + ": " + format_number(tv) +
+                               " s after " + format_number(out.back().first) + " s)");
+      out.emplace_back(tv, vv);
+    }
+    return out;
+  }
+
+ private:
+  std::string file_;
+};
+
+const toml::array* array_of_tables(const Reader& rd, const toml::table& root, const std::string& name) {
+  const toml::node* n = root.get(name);
+  if (!n) return nullptr;
+  const toml::array* a = n->as_array();
+  if (!a || !a->is_array_of_tables()) rd.fail_at(n, "'" + name + "' must be written as [[" + name + "]] tables");
+  return a;
+}
+
+std::string element_path(const std::string& kind, const toml::table& t, std::size_t i) {
+  const toml::node* n = t.get("name");
+  if (n && n->as_string()) return kind + "." + n->as_string()->get();
+  return kind + "[" + std::to_string(i) + "]";
+}
+
+std::size_t rotor_ref(const Reader& rd, const Model& m, const toml::table& t, const std::string& key,
+                      const std::string& path) {
+  const std::string name = rd.string(t, key, path);
+  for (std::size_t i = 0; i < m.rotors.size(); ++i)
+    if (m.rotors[i].name == name) return i;
+  std::string known;
+  for (const Rotor& r : m.rotors) known += (known.empty() ? "" : ", ") + r.name;
+  rd.fail(t, key, path, "no rotor named '" + name + "' (rotors: " + known + ")");
+}
+
+// Damping given directly or as a ratio; exactly one may be present.
+double damping(const Reader& rd, const toml::table& t, const std::string& p, Quantity q,
+               const std::function<double(double)>& from_ratio) {
+  const bool d = rd.has(t, "damping"), r = rd.has(t, "damping_ratio");
+  if (d && r) rd.fail(t, "damping", p + ".damping", "give either damping or damping_ratio, not both");
+  if (d) return rd.non_negative(t, "damping", p + ".damping", q);
+  if (r) {
+    const double xi = rd.non_negative(t, "damping_ratio", p + ".damping_ratio", Quantity::Dimensionless);
+    return from_ratio(xi);
+  }
+  return 0.0;
+}
+
+const Keys kRootKeys{"model", "rotor", "shaft", "mesh", "ground", "torque", "simulation"};
+const Keys kModelKeys{"name", "description"};
+const Keys kRotorKeys{"name", "inertia"};
+const Keys kShaftKeys{"name", "from", "to", "stiffness", "diameter", "length", "shear_modulus", "damping", "damping_ratio"};
+const Keys kShaftGeometry{"diameter", "length", "shear_modulus"};
+const Keys kMeshStiffnessModel{"stiffness_model", "youngs_modulus", "youngs_modulus_pinion", "youngs_modulus_wheel",
+                               "poisson_ratio", "poisson_ratio_pinion", "poisson_ratio_wheel", "ratio",
+                               "operating_pressure_angle", "helix_angle", "pitch_diameter_pinion"};
+const Keys kMeshKeys = [] {
+  Keys k{"name", "pinion", "wheel", "base_radius_pinion", "base_radius_wheel", "teeth_pinion", "teeth_wheel", "module",
+         "pressure_angle", "stiffness", "damping", "damping_ratio"};
+  k.insert(kMeshStiffnessModel.begin(), kMeshStiffnessModel.end());
+  return k;
+}();
+const Keys kGroundKeys{"name", "rotor", "stiffness", "damping", "damping_ratio"};
+const Keys kTorqueKeys{"rotor", "value", "schedule", "ramp", "amplitude", "frequency", "phase"};
+const Keys kSimulationKeys{"t_end", "dt", "rtol", "atol", "solver", "method", "max_order", "max_steps",
+                           "stab_lim_det", "max_samples", "initial_state", "initial_speed"};
+
+Model read_model(const Reader& rd, const toml::table& root, const std::string& file) {
+  Model m;
+  m.source = file;
+  rd.check_keys(root, kRootKeys, "");
+
+  if (const toml::node* n = root.get("model")) {
+    const toml::table* t = n->as_table();
+    if (!t) rd.fail_at(n, "[model] must be a table");
+    rd.check_keys(*t, kModelKeys, "model.");
+    if (rd.has(*t, "name")) m.name = rd.string(*t, "name", "model.name");
+    if (rd.has(*t, "description")) m.description = rd.string(*t, "description", "model.description");
+  }
+  if (m.name.empty()) {
+    std::string stem = file.substr(file.find_last_of('/') + 1);
+    m.name = stem.substr(0, stem.rfind(".toml"));
+  }
+
+  const toml::array* rotors = array_of_tables(rd, root, "rotor");
+  if (!rotors) throw InputError(file + ": the model has no [[rotor]] tables");
+  for (std::size_t i = 0; i < rotors->size(); ++i) {
+    const toml::table& t = *(*rotors)[i].as_table();
+    const std::string p = "rotor[" + std::to_string(i) + "]";
+    rd.check_keys(t, kRotorKeys, p + ".");
+    Rotor r;
+    r.name = rd.string(t, "name", p + ".name");
+    const std::string pp = "rotor." + r.name;
+    for (const Rotor& o : m.rotors)
+      if (o.name == r.name) rd.fail(t, "name", p + ".name", "duplicate rotor name");
+    r.inertia = rd.positive(t, "inertia", pp + ".inertia", Quantity::Inertia);
+    m.rotors.push_back(r);
+  }
+
+  std::set<std::string> element_names;
+  if (const toml::array* shafts = array_of_tables(rd, root, "shaft")) {
+    for (std::size_t i = 0; i < shafts->size(); ++i) {
+      const toml::table& t = *(*shafts)[i].as_table();
+      std::string p = element_path("shaft", t, i);
+      rd.check_keys(t, kShaftKeys, p + ".");
+      Shaft s;
+      s.name = rd.string(t, "name", p + ".name");
+      if (!element_names.insert("shaft " + s.name).second) rd.fail(t, "name", p + ".name", "duplicate shaft name");
+      s.from = rotor_ref(rd, m, t, "from", p + ".from");
+      s.to = rotor_ref(rd, m, t, "to", p + ".to");
+      if (s.from == s.to) rd.fail(t, "to", p + ".to", "a shaft must connect two different rotors");
+      const bool direct = rd.has(t, "stiffness");
+      const bool geometry = rd.has(t, "diameter") || rd.has(t, "length") || rd.has(t, "shear_modulus");
+      if (direct && geometry)
+        rd.fail(t, "stiffness", p + ".stiffness", "give either stiffness or (diameter, length, shear_modulus), not both");
+      if (direct) {
+        s.stiffness = rd.positive(t, "stiffness", p + ".stiffness", Quantity::TorsionalStiffness);
+      } else if (geometry) {
+        const double d = rd.positive(t, "diameter", p + ".diameter", Quantity::Length);
+        const double l = rd.positive(t, "length", p + ".length", Quantity::Length);
+        const double g = rd.positive(t, "shear_modulus", p + ".shear_modulus", Quantity::Pressure);
+        const double ip = kPi * std::pow(d, 4) / 32.0;  // polar second moment of area, m⁴
+        s.stiffness = g * ip / l;
+      } else {
+        rd.fail(t, "stiffness", p + ".stiffness", "missing: give stiffness (N*m/rad) or diameter, length and shear_modulus");
+      }
+      const double ja = m.rotors[s.from].inertia, jb = m.rotors[s.to].inertia;
+      s.damping = damping(rd, t, p, Quantity::TorsionalDamping,
+                          [&](double xi) { return shaft_damping_from_ratio(xi, s.stiffness, ja, jb); });
+      m.shafts.push_back(s);
+    }
+  }
+
+  if (const toml::array* meshes = array_of_tables(rd, root, "mesh")) {
+    for (std::size_t i = 0; i < meshes->size(); ++i) {
+      const toml::table& t = *(*meshes)[i].as_table();
+      std::string p = element_path("mesh", t, i);
+      rd.check_keys(t, kMeshKeys, p + ".");
+      Mesh g;
+      g.name = rd.string(t, "name", p + ".name");
+      if (!element_names.insert("mesh " + g.name).second) rd.fail(t, "name", p + ".name", "duplicate mesh name");
+      g.pinion = rotor_ref(rd, m, t, "pinion", p + ".pinion");
+      g.wheel = rotor_ref(rd, m, t, "wheel", p + ".wheel");
+      if (g.pinion == g.wheel) rd.fail(t, "wheel", p + ".wheel", "a mesh must connect two different rotors");
+      const bool teeth = rd.has(t, "teeth_pinion") || rd.has(t, "teeth_wheel") || rd.has(t, "module");
+      const bool rb_p = rd.has(t, "base_radius_pinion"), rb_w = rd.has(t, "base_radius_wheel");
+      double module = 0.0, alpha = 0.0;
+      long zp = 0, zw = 0;
+      if (teeth) {
+        zp = rd.integer(t, "teeth_pinion", p + ".teeth_pinion", 1, 100000);
+        zw = rd.integer(t, "teeth_wheel", p + ".teeth_wheel", 1, 100000);
+        module = rd.positive(t, "module", p + ".module", Quantity::Length);
+      }
+      if (rd.has(t, "pressure_angle")) {
+        alpha = rd.quantity(t, "pressure_angle", p + ".pressure_angle", Quantity::Angle);
+        if (!(alpha > 0.0 && alpha < kPi / 2)) rd.fail(t, "pressure_angle", p + ".pressure_angle", "must be between 0 and 90 deg");
+      }
+      if (rb_p || rb_w) {
+        // Given base radii take precedence over tooth geometry (which may still give the pitch diameter).
+        g.base_radius_pinion = rd.positive(t, "base_radius_pinion", p + ".base_radius_pinion", Quantity::Length);
+        g.base_radius_wheel = rd.positive(t, "base_radius_wheel", p + ".base_radius_wheel", Quantity::Length);
+      } else if (teeth) {
+        if (!rd.has(t, "pressure_angle"))
+          rd.fail(t, "pressure_angle", p + ".pressure_angle", "missing: tooth geometry needs the pressure angle");
+        g.base_radius_pinion = static_cast<double>(zp) * module * std::cos(alpha) / 2.0;
+        g.base_radius_wheel = static_cast<double>(zw) * module * std::cos(alpha) / 2.0;
+      } else {
+        rd.fail(t, "base_radius_pinion", p + ".base_radius_pinion",
+                "missing: give base_radius_pinion and base_radius_wheel, or teeth_pinion, teeth_wheel, module and pressure_angle");
+      }
+      const bool direct = rd.has(t, "stiffness"), model = rd.has(t, "stiffness_model");
+      if (direct && model) rd.fail(t, "stiffness", p + ".stiffness", "give either stiffness or stiffness_model, not both");
+      if (direct) {
+        for (const auto& k : kMeshStiffnessModel)
+          if (rd.has(t, k)) rd.fail(t, k, p + "." + k, "only used with stiffness_model (stiffness is given directly)");
+        g.stiffness = rd.positive(t, "stiffness", p + ".stiffness", Quantity::LinearStiffness);
+      } else if (model) {
+        const std::string sm = rd.string(t, "stiffness_model", p + ".stiffness_model");
+        if (sm != "acta2022") rd.fail(t, "stiffness_model", p + ".stiffness_model", "unknown model (known: acta2022)");
+        if (!rd.has(t, "pressure_angle")) rd.fail(t, "pressure_angle", p + ".pressure_angle", "missing: acta2022 needs the pressure angle");
+        auto material = [&](const std::string& base, Quantity q, double lo, double hi) {
+          const bool both = rd.has(t, base);
+          const bool split = rd.has(t, base + "_pinion") || rd.has(t, base + "_wheel");
+          if (both && split) rd.fail(t, base, p + "." + base, "give either " + base + " or " + base + "_pinion/_wheel");
+          std::pair<double, double> v;
+          if (both) v.first = v.second = rd.quantity(t, base, p + "." + base, q);
+          else {
+            v.first = rd.quantity(t, base + "_pinion", p + "." + base + "_pinion", q);
+            v.second = rd.quantity(t, base + "_wheel", p + "." + base + "_wheel", q);
+          }
+          for (const auto& [key, val] : {std::pair{both ? base : base + "_pinion", v.first}, std::pair{both ? base : base + "_wheel", v.second}})
+            if (!(val > lo && val < hi)) rd.fail(t, key, p + "." + key, "must be between " + format_number(lo) + " and " + format_number(hi));
+          return v;
+        };
+        const auto e = material("youngs_modulus", Quantity::Pressure, 0.0, 1e13);
+        const auto nu = material("poisson_ratio", Quantity::Dimensionless, -1.0, 0.5);
+        const double ratio = rd.positive(t, "ratio", p + ".ratio", Quantity::Dimensionless);
+        const double atp = rd.optional_quantity(t, "operating_pressure_angle", p + ".operating_pressure_angle", Quantity::Angle, alpha);
+        if (!(atp > 0.0 && atp < kPi / 2))
+          rd.fail(t, "operating_pressure_angle", p + ".operating_pressure_angle", "must be between 0 and 90 deg");
+        const double beta = rd.optional_quantity(t, "helix_angle", p + ".helix_angle", Quantity::Angle, 0.0);
+        if (!(beta >= 0.0 && beta < kPi / 2)) rd.fail(t, "helix_angle", p + ".helix_angle", "must be between 0 and 90 deg");
+        double d1 = 0.0;
+        if (rd.has(t, "pitch_diameter_pinion")) d1 = rd.positive(t, "pitch_diameter_pinion", p + ".pitch_diameter_pinion", Quantity::Length);
+        else if (teeth) d1 = static_cast<double>(zp) * module;
+        else rd.fail(t, "pitch_diameter_pinion", p + ".pitch_diameter_pinion", "missing: acta2022 needs the pinion pitch diameter (or teeth_pinion and module)");
+        g.stiffness = acta2022_mesh_stiffness(d1, ratio, alpha, atp, beta, e.first, nu.first, e.second, nu.second);
+      } else {
+        rd.fail(t, "stiffness", p + ".stiffness", "missing: give stiffness (N/m) or stiffness_model = \"acta2022\" with its parameters");
+      }
+      const double jp = m.rotors[g.pinion].inertia, jw = m.rotors[g.wheel].inertia;
+      g.damping = damping(rd, t, p, Quantity::LinearDamping, [&](double xi) {
+        return mesh_damping_from_ratio(xi, g.stiffness, g.base_radius_pinion, jp, g.base_radius_wheel, jw);
+      });
+      m.meshes.push_back(g);
+    }
+  }
+
+  if (const toml::array* grounds = array_of_tables(rd, root, "ground")) {
+    for (std::size_t i = 0; i < grounds->size(); ++i) {
+      const toml::table& t = *(*grounds)[i].as_table();
+      std::string p = "ground[" + std::to_string(i) + "]";
+      rd.check_keys(t, kGroundKeys, p + ".");
+      Ground g;
+      g.rotor = rotor_ref(rd, m, t, "rotor", p + ".rotor");
+      p = "ground." + m.rotors[g.rotor].name;
+      for (const Ground& o : m.grounds)
+        if (o.rotor == g.rotor) rd.fail(t, "rotor", p + ".rotor", "this rotor already has a [[ground]]");
+      g.name = rd.has(t, "name") ? rd.string(t, "name", p + ".name") : m.rotors[g.rotor].name;
+      g.stiffness = rd.has(t, "stiffness") ? rd.non_negative(t, "stiffness", p + ".stiffness", Quantity::TorsionalStiffness) : 0.0;
+      const double j = m.rotors[g.rotor].inertia;
+      g.damping = damping(rd, t, p, Quantity::TorsionalDamping, [&](double xi) {
+        if (!(g.stiffness > 0.0)) rd.fail(t, "damping_ratio", p + ".damping_ratio", "a damping ratio needs stiffness > 0");
+        return 2.0 * xi * std::sqrt(g.stiffness * j);
+      });
+      if (!(g.stiffness > 0.0 || g.damping > 0.0)) rd.fail(t, "rotor", p + ".rotor", "a ground needs stiffness or damping > 0");
+      m.grounds.push_back(g);
+    }
+  }
+
+  if (const toml::array* torques = array_of_tables(rd, root, "torque")) {
+    for (std::size_t i = 0; i < torques->size(); ++i) {
+      const toml::table& t = *(*torques)[i].as_table();
+      const std::string p = "torque." + std::to_string(i);
+      rd.check_keys(t, kTorqueKeys, p + ".");
+      TorqueLoad l;
+      l.rotor = rotor_ref(rd, m, t, "rotor", p + ".rotor");
+      bool any = false;
+      if (rd.has(t, "value")) { l.value = rd.quantity(t, "value", p + ".value", Quantity::Torque); any = true; }
+      if (rd.has(t, "schedule")) { l.schedule = rd.series(t, "schedule", p + ".schedule"); any = true; }
+      if (rd.has(t, "ramp")) { l.ramp = rd.series(t, "ramp", p + ".ramp"); any = true; }
+      const bool harmonic = rd.has(t, "amplitude") || rd.has(t, "frequency") || rd.has(t, "phase");
+      if (harmonic) {
+        l.amplitude = rd.quantity(t, "amplitude", p + ".amplitude", Quantity::Torque);
+        l.frequency_hz = rd.non_negative(t, "frequency", p + ".frequency", Quantity::Frequency);
+        l.phase = rd.optional_quantity(t, "phase", p + ".phase", Quantity::Angle, 0.0);
+        any = true;
+      }
+      if (!any) rd.fail(t, "value", p + ".value", "missing: give value, schedule, ramp or amplitude + frequency");
+      m.torques.push_back(l);
+    }
+  }
+
+  SimulationSettings& s = m.simulation;
+  if (const toml::node* n = root.get("simulation")) {
+    const toml::table* tp = n->as_table();
+    if (!tp) rd.fail_at(n, "[simulation] must be a table");
+    const toml::table& t = *tp;
+    rd.check_keys(t, kSimulationKeys, "simulation.");
+    if (rd.has(t, "t_end")) s.t_end = rd.positive(t, "t_end", "simulation.t_end", Quantity::Time);
+    if (rd.has(t, "dt")) s.dt = rd.positive(t, "dt", "simulation.dt", Quantity::Time);
+    if (s.dt > s.t_end) rd.fail(t, rd.has(t, "dt") ? "dt" : "t_end", "simulation.dt", "the output step dt must not exceed t_end = " + format_number(s.t_end) + " s");
+    if (rd.has(t, "rtol")) {
+      s.rtol = rd.quantity(t, "rtol", "simulation.rtol", Quantity::Dimensionless);
+      if (!(s.rtol >= 1e-14 && s.rtol < 1.0)) rd.fail(t, "rtol", "simulation.rtol", "must be in [1e-14, 1) (double precision cannot do better than ~1e-14)");
+    }
+    if (rd.has(t, "atol")) {
+      s.atol = rd.quantity(t, "atol", "simulation.atol", Quantity::Angle);
+      if (!(s.atol > 0.0 && s.atol < 1.0)) rd.fail(t, "atol", "simulation.atol", "must be in (0, 1) rad");
+    }
+    if (rd.has(t, "solver")) {
+      s.solver = rd.string(t, "solver", "simulation.solver");
+      if (s.solver != "cvode" && s.solver != "exact" && s.solver != "modal" && s.solver != "arkode")
+        rd.fail(t, "solver", "simulation.solver", "unknown solver (known: cvode, exact, modal, arkode)");
+    }
+    if (rd.has(t, "method")) {
+      s.method = rd.string(t, "method", "simulation.method");
+      if (s.method != "bdf" && s.method != "adams") rd.fail(t, "method", "simulation.method", "unknown method (known: bdf, adams)");
+    }
+    if (rd.has(t, "max_order")) s.max_order = static_cast<int>(rd.integer(t, "max_order", "simulation.max_order", 0, s.method == "adams" ? 12 : 5));
+    if (rd.has(t, "max_steps")) s.max_steps = rd.integer(t, "max_steps", "simulation.max_steps", 1, 2000000000L);
+    if (rd.has(t, "max_samples")) s.max_samples = rd.integer(t, "max_samples", "simulation.max_samples", 1, 2000000000L);
+    if (rd.has(t, "stab_lim_det")) s.stab_lim_det = rd.boolean(t, "stab_lim_det", "simulation.stab_lim_det");
+    if (rd.has(t, "initial_state")) {
+      const std::string v = rd.string(t, "initial_state", "simulation.initial_state");
+      if (v == "rest") s.initial_state = InitialState::Rest;
+      else if (v == "quasi-static") s.initial_state = InitialState::QuasiStatic;
+      else rd.fail(t, "initial_state", "simulation.initial_state", "must be \"rest\" or \"quasi-static\"");
+    }
+    if (const toml::node* sp = t.get("initial_speed")) {
+      const toml::table* st = sp->as_table();
+      if (!st) rd.fail(t, "initial_speed", "simulation.initial_speed", "expected a table of rotor = speed");
+      for (auto&& [k, v] : *st) {
+        const std::string rotor(k.str());
+        const std::string path = "simulation.initial_speed." + rotor;
+        bool known = false;
+        for (const Rotor& r : m.rotors) known = known || r.name == rotor;
+        if (!known) rd.fail(*st, rotor, path, "no rotor named '" + rotor + "'");
+        s.initial_speed[rotor] = rd.quantity(*st, rotor, path, Quantity::AngularVelocity);
+      }
+    }
+  }
+  // Reject runs whose grid alone would be absurd before any solver allocates it.
+  const double samples = std::floor(s.t_end / s.dt) + 2.0;
+  if (samples > static_cast<double>(s.max_samples))
+    throw InputError(file + ": simulation.dt = " + format_number(s.dt) + " s with t_end = " + format_number(s.t_end) +
+                     " s gives " + format_number(samples) + " output samples, more than simulation.max_samples = " +
+                     std::to_string(s.max_samples));
+
+  try {
+    validate(m);
+  } catch (const InputError& e) {
+    throw InputError(file + ": " + e.what());
+  }
+  return m;
+}
+
+// Parses an override's VALUE as a TOML value, or else takes it as a string.
+toml::node_view<toml::node> parsed_value(toml::table& holder, const std::string& value) {
+  try {
+    holder = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    holder = toml::table{};
+    holder.insert("v", value);
+  }
+  return holder["v"];
+}
+
+void apply_override(Reader& rd, toml::table& root, const Override& o) {
+  const std::string origin = "--set " + o.key + "=" + o.value;
+  std::vector<std::string> parts;
+  {
+    std::string cur;
+    for (char c : o.key) {
+      if (c == '.') { parts.push_back(cur); cur.clear(); }
+      else cur += c;
+    }
+    parts.push_back(cur);
+  }
+  for (const auto& p : parts)
+    if (p.empty()) throw InputError(origin + ": malformed key (expected KIND.NAME.KEY, simulation.KEY or model.KEY)");
+  const std::string& kind = parts[0];
+
+  std::vector<toml::table*> targets;
+  std::string key;
+  if (kind == "simulation" || kind == "model") {
+    if (parts.size() < 2 || parts.size() > 3 || (parts.size() == 3 && !(kind == "simulation" && parts[1] == "initial_speed")))
+      throw InputError(origin + ": malformed key (expected " + kind + ".KEY" + (kind == "simulation" ? " or simulation.initial_speed.ROTOR" : "") + ")");
+    toml::table* t = root.get_as<toml::table>(kind);
+    if (!t) {
+      root.insert(kind, toml::table{});
+      t = root.get_as<toml::table>(kind);
+    }
+    if (parts.size() == 3) {
+      toml::table* sp = t->get_as<toml::table>("initial_speed");
+      if (!sp) {
+        t->insert("initial_speed", toml::table{});
+        sp = t->get_as<toml::table>("initial_speed");
+      }
+      t = sp;
+    }
+    targets.push_back(t);
+    key = parts.back();
+  } else if (kind == "rotor" || kind == "shaft" || kind == "mesh" || kind == "ground" || kind == "torque") {
+    if (parts.size() != 3) throw InputError(origin + ": malformed key (expected " + kind + "." + (kind == "torque" ? "N" : kind == "ground" ? "ROTOR" : "NAME") + ".KEY)");
+    const std::string& sel = parts[1];
+    key = parts[2];
+    toml::array* a = root.get_as<toml::array>(kind);
+    if (kind == "torque" && sel != "*") {
+      std::size_t idx = 0;
+      try {
+        std::size_t used = 0;
+        idx = std::stoul(sel, &used);
+        if (used != sel.size()) throw std::invalid_argument("x");
+      } catch (const std::exception&) {
+        throw InputError(origin + ": torque entries are addressed by their 0-based position (torque.0.value), not '" + sel + "'");
+      }
+      if (a && idx < a->size() && (*a)[idx].as_table()) targets.push_back((*a)[idx].as_table());
+    } else if (a) {
+      for (auto& n : *a) {
+        toml::table* t = n.as_table();
+        if (!t) continue;
+        const char* id = kind == "ground" ? "rotor" : "name";
+        const toml::node* nm = t->get(id);
+        if (sel == "*" || (nm && nm->as_string() && nm->as_string()->get() == sel)) targets.push_back(t);
+      }
+    }
+    if (targets.empty())
+      throw InputError(origin + ": no " + kind + (sel == "*" ? "" : kind == "torque" ? " number " + sel : kind == "ground" ? " on rotor '" + sel + "'" : " named '" + sel + "'") + " in the model");
+  } else {
+    throw InputError(origin + ": unknown kind '" + kind + "' (known: rotor, shaft, mesh, ground, torque, simulation, model)");
+  }
+
+  for (toml::table* t : targets) {
+    // A value that is otherwise derived replaces its derivation.
+    auto drop = [&](const Keys& ks) {
+      for (const auto& k : ks) t->erase(k);
+    };
+    if (kind == "shaft" && key == "stiffness") drop(kShaftGeometry);
+    if (kind == "mesh" && key == "stiffness") drop(kMeshStiffnessModel);
+    if (key == "damping") t->erase("damping_ratio");
+    if (key == "damping_ratio") t->erase("damping");
+    toml::table holder;
+    auto v = parsed_value(holder, o.value);
+    t->insert_or_assign(key, *v.node());
+    rd.origin[{t, key}] = origin;
+  }
+}
+
+Model load(const std::string& text, const std::string& source, const std::vector<Override>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    std::string d(e.description());
+    throw InputError(source + ":" + std::to_string(e.source().begin.line) + ": TOML syntax error: " + d);
+  }
+  Reader rd(source);
+  for (const Override& o : overrides) apply_override(rd, root, o);
+  return read_model(rd, root, source);
+}
+
+}  // namespace
+
+Override parse_override(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError("--set " + text + ": expected KEY=VALUE (e.g. mesh.main.damping_ratio=0.1)");
+  Override o{text.substr(0, eq), text.substr(eq + 1)};
+  while (!o.key.empty() && o.key.back() == ' ') o.key.pop_back();
+  while (!o.value.empty() && o.value.front() == ' ') o.value.erase(0, 1);
+  if (o.value.empty()) throw InputError("--set " + text + ": empty value");
+  return o;
+}
+
+Model load_model_file(const std::string& path, const std::vector<Override>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the model file");
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw InputError(path + ": cannot read the model file (is it a directory?)");
+  if (static_cast<std::size_t>(size) > kMaxFileBytes)
+    throw InputError(path + ": the model file is " + std::to_string(size) + " bytes; refusing files over 16 MiB");
+  in.seekg(0);
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), size);
+  if (!in) throw InputError(path + ": cannot read the model file");
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) throw InputError(path + ": the model file is empty");
+  return load(text, path, overrides);
+}
+
+Model load_model_string(const std::string& toml_text, const std::string& source_name,
+                        const std::vector<Override>& overrides) {
+  if (toml_text.size() > kMaxFileBytes) throw InputError(source_name + ": model text over 16 MiB");
+  return load(toml_text, source_name, overrides);
+}
+
+}  // namespace geardyn

@@ -1,0 +1,215 @@
+#include "geardyn/response.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <ostream>
+
+#include "geardyn/error.hpp"
+#include "geardyn/loads.hpp"
+
+namespace geardyn {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// Dynamic factor undefined where the segment's quasi-static peak is below this share of the run's.
+constexpr double kDynamicFactorFloor = 1e-3;
+
+}  // namespace
+
+Response make_response(const Model& m, const std::string& solver, Eigen::Index samples) {
+  Response r;
+  r.solver = solver;
+  for (const Rotor& x : m.rotors) r.rotors.push_back(x.name);
+  for (const Shaft& x : m.shafts) r.shafts.push_back(x.name);
+  for (const Mesh& x : m.meshes) r.meshes.push_back(x.name);
+  const Eigen::Index n = static_cast<Eigen::Index>(m.rotors.size());
+  r.t.resize(samples);
+  r.theta.resize(samples, n);
+  r.omega.resize(samples, n);
+  r.mesh_deflection.resize(samples, static_cast<Eigen::Index>(m.meshes.size()));
+  r.mesh_force.resize(samples, static_cast<Eigen::Index>(m.meshes.size()));
+  r.shaft_torque.resize(samples, static_cast<Eigen::Index>(m.shafts.size()));
+  r.breakpoints = LoadSet(m).breakpoints(m.simulation.t_end);
+  return r;
+}
+
+void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index i, Response& r) {
+  const Eigen::Index n = static_cast<Eigen::Index>(co.n);
+  const auto q = x.head(n);
+  const auto qd = x.tail(n);
+  r.theta.row(i).noalias() = (co.Psi * q).transpose();
+  r.omega.row(i).noalias() = (co.Psi * qd).transpose();
+  for (std::size_t k = 0; k < co.shaft_rows.size(); ++k) {
+    const Eigen::Index e = static_cast<Eigen::Index>(co.shaft_rows[k]);
+    r.shaft_torque(i, static_cast<Eigen::Index>(k)) = co.k[e] * co.G.row(e).dot(q) + co.c[e] * co.G.row(e).dot(qd);
+  }
+  for (std::size_t k = 0; k < co.mesh_rows.size(); ++k) {
+    const Eigen::Index e = static_cast<Eigen::Index>(co.mesh_rows[k]);
+    const double d = co.G.row(e).dot(q);
+    r.mesh_deflection(i, static_cast<Eigen::Index>(k)) = d;
+    r.mesh_force(i, static_cast<Eigen::Index>(k)) = co.k[e] * d + co.c[e] * co.G.row(e).dot(qd);
+  }
+}
+
+void element_loads(const Coordinates& co, const double* x, double* loads) {
+  const std::size_t n = co.n;
+  std::size_t out = 0;
+  auto one = [&](std::size_t row) {
+    const Eigen::Index e = static_cast<Eigen::Index>(row);
+    double d = 0.0, v = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double g = co.G(e, static_cast<Eigen::Index>(j));
+      d += g * x[j];
+      v += g * x[n + j];
+    }
+    loads[out++] = co.k[e] * d + co.c[e] * v;
+  };
+  for (std::size_t row : co.shaft_rows) one(row);
+  for (std::size_t row : co.mesh_rows) one(row);
+}
+
+Eigen::VectorXd output_grid(double t_end, double dt, long max_samples) {
+  if (!(std::isfinite(t_end) && t_end > 0.0)) throw InputError("simulation.t_end must be finite and > 0");
+  if (!(std::isfinite(dt) && dt > 0.0 && dt <= t_end)) throw InputError("simulation.dt must be finite, > 0 and <= t_end");
+  const double steps = std::floor(t_end / dt * (1.0 + 1e-12));
+  const bool tail = t_end - steps * dt > 1e-12 * t_end;
+  const double count = steps + 1.0 + (tail ? 1.0 : 0.0);
+  if (count > static_cast<double>(max_samples))
+    throw InputError("t_end / dt gives " + std::to_string(static_cast<long long>(count)) +
+                     " output samples, more than simulation.max_samples = " + std::to_string(max_samples));
+  Eigen::VectorXd t(static_cast<Eigen::Index>(count));
+  for (Eigen::Index i = 0; i <= static_cast<Eigen::Index>(steps); ++i) t[i] = static_cast<double>(i) * dt;
+  t[static_cast<Eigen::Index>(steps)] = std::min(t[static_cast<Eigen::Index>(steps)], t_end);
+  if (tail) t[t.size() - 1] = t_end;
+  return t;
+}
+
+Summary summarize(const Model& m, const Coordinates& co, const Response& r) {
+  const LoadSet loads(m);
+  const Eigen::Index ns = r.t.size();
+  const std::size_t n_sh = r.shafts.size(), n_me = r.meshes.size();
+  // Segment bounds: 0, breakpoints, end.
+  std::vector<double> bounds{r.t.size() ? r.t[0] : 0.0};
+  for (double b : r.breakpoints) bounds.push_back(b);
+  bounds.push_back(ns ? r.t[ns - 1] : 0.0);
+  const std::size_t nseg = bounds.size() - 1;
+  auto segment_of = [&](double t) {
+    std::size_t s = static_cast<std::size_t>(std::upper_bound(bounds.begin() + 1, bounds.end() - 1, t) - (bounds.begin() + 1));
+    return std::min(s, nseg - 1);
+  };
+
+  // Quasi-static loads on the output grid (shafts then meshes, as element_loads()).
+  const std::size_t nl = n_sh + n_me;
+  Eigen::MatrixXd qs(ns, static_cast<Eigen::Index>(nl));
+  for (Eigen::Index i = 0; i < ns; ++i) {
+    const Eigen::VectorXd all = co.quasi_static_loads(loads.evaluate(r.t[i]));
+    for (std::size_t k = 0; k < n_sh; ++k) qs(i, static_cast<Eigen::Index>(k)) = all[static_cast<Eigen::Index>(co.shaft_rows[k])];
+    for (std::size_t k = 0; k < n_me; ++k) qs(i, static_cast<Eigen::Index>(n_sh + k)) = all[static_cast<Eigen::Index>(co.mesh_rows[k])];
+  }
+
+  auto signal = [&](std::size_t col, const std::string& name, const std::string& unit, bool mesh) {
+    SignalSummary s;
+    s.name = name;
+    s.unit = unit;
+    s.segments.resize(nseg);
+    for (std::size_t g = 0; g < nseg; ++g) {
+      s.segments[g].t0 = bounds[g];
+      s.segments[g].t1 = bounds[g + 1];
+      s.segments[g].max = -std::numeric_limits<double>::infinity();
+      s.segments[g].min = std::numeric_limits<double>::infinity();
+    }
+    auto value = [&](Eigen::Index i) {
+      return col < n_sh ? r.shaft_torque(i, static_cast<Eigen::Index>(col)) : r.mesh_force(i, static_cast<Eigen::Index>(col - n_sh));
+    };
+    // (t, F) over grid and extra samples, in time order, for extrema and sign changes.
+    std::vector<std::pair<double, double>> seq;
+    seq.reserve(static_cast<std::size_t>(ns) + r.extra_t.size());
+    for (Eigen::Index i = 0; i < ns; ++i) seq.emplace_back(r.t[i], value(i));
+    for (std::size_t i = 0; i < r.extra_t.size(); ++i) seq.emplace_back(r.extra_t[i], r.extra_loads[i][static_cast<Eigen::Index>(col)]);
+    std::stable_sort(seq.begin(), seq.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [t, f] : seq) {
+      SignalSegmentStats& st = s.segments[segment_of(t)];
+      if (f > st.max) { st.max = f; st.t_max = t; }
+      if (f < st.min) { st.min = f; st.t_min = t; }
+    }
+    // Time averages on the output grid (trapezoid), per segment.
+    std::vector<double> integral(nseg, 0.0), integral2(nseg, 0.0), span(nseg, 0.0);
+    for (Eigen::Index i = 0; i + 1 < ns; ++i) {
+      const std::size_t g = segment_of(0.5 * (r.t[i] + r.t[i + 1]));
+      const double h = r.t[i + 1] - r.t[i], a = value(i), b = value(i + 1);
+      integral[g] += 0.5 * h * (a + b);
+      integral2[g] += 0.5 * h * (a * a + b * b);
+      span[g] += h;
+    }
+    double qs_run_max = 0.0;
+    for (Eigen::Index i = 0; i < ns; ++i) qs_run_max = std::max(qs_run_max, std::abs(qs(i, static_cast<Eigen::Index>(col))));
+    std::vector<double> qs_seg_max(nseg, 0.0);
+    for (Eigen::Index i = 0; i < ns; ++i) {
+      const std::size_t g = segment_of(r.t[i]);
+      qs_seg_max[g] = std::max(qs_seg_max[g], std::abs(qs(i, static_cast<Eigen::Index>(col))));
+    }
+    for (std::size_t g = 0; g < nseg; ++g) {
+      SignalSegmentStats& st = s.segments[g];
+      st.mean = span[g] > 0 ? integral[g] / span[g] : kNaN;
+      st.rms = span[g] > 0 ? std::sqrt(integral2[g] / span[g]) : kNaN;
+      st.quasi_static_max_abs = qs_seg_max[g];
+      const double peak = std::max(std::abs(st.max), std::abs(st.min));
+      st.dynamic_factor = (qs_run_max > 0 && qs_seg_max[g] >= kDynamicFactorFloor * qs_run_max) ? peak / qs_seg_max[g] : kNaN;
+      if (!std::isfinite(st.max)) st.max = st.min = st.t_max = st.t_min = kNaN;
+    }
+    s.first_sign_change = kNaN;
+    if (mesh) {
+      int last = 0;
+      double t_last = 0.0, f_last = 0.0;
+      for (const auto& [t, f] : seq) {
+        const int sg = f > 0 ? 1 : (f < 0 ? -1 : 0);
+        if (sg != 0 && last != 0 && sg != last) {
+          ++s.sign_changes;
+          if (s.sign_changes == 1) s.first_sign_change = t_last + (t - t_last) * f_last / (f_last - f);
+        }
+        if (sg != 0) { last = sg; t_last = t; f_last = f; }
+      }
+    }
+    return s;
+  };
+
+  Summary out;
+  for (std::size_t k = 0; k < n_sh; ++k) out.shafts.push_back(signal(k, "shaft_torque_" + r.shafts[k] + "_Nm", "N*m", false));
+  for (std::size_t k = 0; k < n_me; ++k) out.meshes.push_back(signal(n_sh + k, "mesh_force_" + r.meshes[k] + "_N", "N", true));
+  return out;
+}
+
+void write_csv(std::ostream& os, const Response& r) {
+  os << "t_s";
+  for (const auto& n : r.rotors) os << ",theta_" << n << "_rad";
+  for (const auto& n : r.rotors) os << ",omega_" << n << "_rad_s";
+  for (const auto& n : r.meshes) os << ",mesh_deflection_" << n << "_m";
+  for (const auto& n : r.meshes) os << ",mesh_force_" << n << "_N";
+  for (const auto& n : r.shafts) os << ",shaft_torque_" << n << "_Nm";
+  os << '\n';
+  std::string line;
+  char buf[32];
+  auto put = [&](double v) {
+    // Shortest representation that round-trips exactly (lossless).
+    auto res = std::to_chars(buf, buf + sizeof buf, v);
+    line.append(buf, res.ptr);
+  };
+  for (Eigen::Index i = 0; i < r.t.size(); ++i) {
+    line.clear();
+    put(r.t[i]);
+    auto row = [&](const Eigen::MatrixXd& m) {
+      for (Eigen::Index j = 0; j < m.cols(); ++j) { line += ','; put(m(i, j)); }
+    };
+    row(r.theta);
+    row(r.omega);
+    row(r.mesh_deflection);
+    row(r.mesh_force);
+    row(r.shaft_torque);
+    line += '\n';
+    os << line;
+  }
+}
+
+}  // namespace geardyn
