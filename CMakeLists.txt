@@ -36,6 +36,7 @@ add_library(geardyn
   src/cvode_solver.cpp
   src/coordinates.cpp
   src/response.cpp
+  src/exact_solver.cpp
 )
 add_library(geardyn::geardyn ALIAS geardyn)
 target_include_directories(geardyn PUBLIC
