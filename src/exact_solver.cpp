@@ -104,11 +104,21 @@ class ExactRun {
     const double bmax = co_.B.cwiseAbs().maxCoeff();
     U_ = bmax > 0.0 ? wref_ * wref_ / static_cast<S>(bmax) : S(1);
 
+    // Ĉ couples a rigid-body mode to nothing unless a damper acts on the frame: every shaft and
+    // mesh row g satisfies g·φ_rigid = 0, so C·φ_rigid = 0 exactly. The entries the eigenvector
+    // round-off leaves there (~1e-15 of Ĉ) are removed: multiplied by a 1e4 rad/s rigid-body rate
+    // they would feed the elastic modes, and a diagonal entry makes the rigid rate decay.
+    bool frame_damper = false;
+    for (const Ground& g : m.grounds) frame_damper = frame_damper || g.damping != 0.0;
     A_ = Mat<S>::Zero(nz_, nz_);
     for (Index j = 0; j < n_; ++j) {
       A_(j, n_ + j) = S(1);
       A_(n_ + j, j) = -static_cast<S>(co_.omega2[j]) / (wref_ * wref_);
-      for (Index i = 0; i < n_; ++i) A_(n_ + j, n_ + i) = -static_cast<S>(co_.Chat(j, i)) / wref_;
+      for (Index i = 0; i < n_; ++i) {
+        const bool rigid = co_.rigid[static_cast<std::size_t>(i)] || co_.rigid[static_cast<std::size_t>(j)];
+        if (rigid && !frame_damper) continue;
+        A_(n_ + j, n_ + i) = -static_cast<S>(co_.Chat(j, i)) / wref_;
+      }
     }
     const S bscale = U_ / (wref_ * wref_);
     for (Index a = 0; a < np; ++a)
@@ -140,10 +150,13 @@ class ExactRun {
           }
       }
     }
-    zero_col_.assign(static_cast<std::size_t>(nz_), true);
+    // A state on no cycle of A's graph has (A^k)_jj = 0 for k ≥ 1, so exp(A h)_jj = 1 exactly (a
+    // rigid-body coordinate, its rate, the polynomial load states). Restoring the exact 1 matters:
+    // one ulp below 1 on a rigid-body rate compounds into a relative error growing like N·eps.
+    acyclic_.assign(static_cast<std::size_t>(nz_), true);
     for (Index j = 0; j < nz_; ++j)
-      for (Index i = 0; i < nz_; ++i)
-        if (A_(i, j) != S(0)) zero_col_[static_cast<std::size_t>(j)] = false;
+      for (Index c = 0; c < nz_; ++c)
+        if (A_(c, j) != S(0) && reach_[static_cast<std::size_t>(c * nz_ + j)]) acyclic_[static_cast<std::size_t>(j)] = false;
 
     // Output map in scaled state: x = [q, ω_ref·ṽ].
     ny_ = Cy.rows();
@@ -195,7 +208,7 @@ class ExactRun {
       for (Index i = 0; i < nz_; ++i)
         if (!reach_[static_cast<std::size_t>(j * nz_ + i)]) E(i, j) = S(0);
     for (Index j = 0; j < nz_; ++j)
-      if (zero_col_[static_cast<std::size_t>(j)]) E(j, j) = S(1);
+      if (acyclic_[static_cast<std::size_t>(j)]) E(j, j) = S(1);
     return E;
   }
 
@@ -481,7 +494,7 @@ class ExactRun {
   std::vector<Index> prot_, srot_;
   std::vector<Harmonic> harm_;
   Mat<S> A_, Cy_, R_, Rd_, Tay_;
-  std::vector<bool> reach_, zero_col_;
+  std::vector<bool> reach_, acyclic_;
   std::map<S, StepData<S>> cache_;
   long sub_exponentials_ = 0;
   Vec<S> x_;

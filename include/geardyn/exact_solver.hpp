@@ -17,9 +17,12 @@
 //
 // Conditioning: the raw matrix spans ~16 orders of magnitude. Internally time is in units of
 // 1/ω_ref (ω_ref = the highest natural frequency), rates are q̇/ω_ref and the exosystem is scaled so
-// that its coupling into the rates is O(1); entries of exactly zero structure (e.g. a rigid-body
-// coordinate's column, which is exactly e_j in exp(A h)) are restored exactly after the Padé
-// exponential, so the ~1e4 rad rigid-body angle never leaks into an elastic coordinate.
+// that its coupling into the rates is O(1). After the Padé exponential, entries that are zero by
+// the structure of A (no path in A's graph) are set to exactly 0, and the diagonal of every state on
+// no cycle of A (rigid-body angle and rate, polynomial load states) to exactly 1, so the ~1e4 rad
+// rigid-body angle never leaks into an elastic coordinate and the rigid-body rate does not drift by
+// an ulp per step. Ĉ's entries coupling a rigid-body mode are dropped unless a ground damper exists
+// (C·φ_rigid = 0 exactly for shafts and meshes; what is there is eigenvector round-off).
 // The core is templated on the scalar: `ExactPrecision::LongDouble` runs everything (exponentials,
 // propagation, loads) in 80-bit long double; used to prove the double result's accuracy.
 //
