@@ -37,6 +37,8 @@ add_library(geardyn
   src/coordinates.cpp
   src/response.cpp
   src/exact_solver.cpp
+  src/modal_solver.cpp
+  src/frf.cpp
 )
 add_library(geardyn::geardyn ALIAS geardyn)
 target_include_directories(geardyn PUBLIC

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "geardyn/error.hpp"
+#include "geardyn/model_file.hpp"
 #include "geardyn/units.hpp"
 
 namespace geardyn {
@@ -184,6 +185,40 @@ TEST(Modal, RejectsNonPositiveDefiniteMass) {
   x = assemble(m);
   x.K(0, 0) = -1e6;  // indefinite stiffness
   EXPECT_THROW(analyze_modes(m, x), InputError);
+}
+
+}  // namespace
+}  // namespace geardyn
+
+namespace geardyn {
+namespace {
+
+const std::string kTestData = GEARDYN_TEST_DATA_DIR;
+
+TEST(ModalFromFiles, FiveRotorChain) {
+  const ModalAnalysis a = analyze_modes(load_model_file(kTestData + "/five_rotor_chain.toml"));
+  const double J = 300e-7, k = 1.2;
+  ASSERT_EQ(a.rigid_count, 1u);
+  for (int j = 0; j < 5; ++j) EXPECT_NEAR(a.omega_rad_s[j], 2 * std::sqrt(k / J) * std::sin(j * kPi / 10), 1e-9) << j;
+}
+
+TEST(ModalFromFiles, BranchedNetworkWithTwoMeshes) {
+  const Model m = load_model_file(kTestData + "/branched_two_meshes.toml");
+  const ModalAnalysis a = analyze_modes(m);
+  const double c = std::cos(20 * kPi / 180), rp = 20 * 0.002 * c / 2, rw = 60 * 0.002 * c / 2;
+  const double Jp = 200e-6, Jw = 5000e-6, k = 2e8;
+  ASSERT_EQ(a.rigid_count, 1u);
+  EXPECT_NEAR(a.omega_rad_s[1], std::sqrt(k * rw * rw / Jw), 1e-9 * a.omega_rad_s[1]);
+  EXPECT_NEAR(a.omega_rad_s[2], std::sqrt(k * (2 * rp * rp / Jp + rw * rw / Jw)), 1e-9 * a.omega_rad_s[2]);
+}
+
+TEST(ModalFromFiles, RotorWithGroundSpring) {
+  const ModalAnalysis a = analyze_modes(load_model_file(kTestData + "/ground_spring.toml"));
+  const double J1 = 1.0, J2 = 3.0, k = 50.0, kg = 20.0;
+  const double b = k * (J1 + J2) + kg * J1, disc = std::sqrt(b * b - 4 * J1 * J2 * k * kg);
+  EXPECT_EQ(a.rigid_count, 0u);
+  EXPECT_NEAR(a.omega_rad_s[0], std::sqrt((b - disc) / (2 * J1 * J2)), 1e-10);
+  EXPECT_NEAR(a.omega_rad_s[1], std::sqrt((b + disc) / (2 * J1 * J2)), 1e-10);
 }
 
 }  // namespace

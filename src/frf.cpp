@@ -1,0 +1,109 @@
+// geardyn — frequency response functions (see frf.hpp).
+#include "geardyn/frf.hpp"
+
+#include <cmath>
+
+#include "geardyn/error.hpp"
+#include "geardyn/units.hpp"
+
+namespace geardyn {
+namespace {
+
+using Eigen::Index;
+using cd = std::complex<double>;
+
+bool has_frame_damper(const Model& m) {
+  for (const Ground& g : m.grounds)
+    if (g.damping != 0.0) return true;
+  return false;
+}
+
+/// Ĉ with the round-off couplings of rigid-body modes removed (C·φ_rigid = 0 exactly unless a
+/// ground damper exists); the same cleaning as the exact solver.
+Eigen::MatrixXd clean_chat(const Model& m, const Coordinates& co) {
+  Eigen::MatrixXd C = co.Chat;
+  if (has_frame_damper(m)) return C;
+  for (Index i = 0; i < C.rows(); ++i)
+    for (Index j = 0; j < C.cols(); ++j)
+      if (co.rigid[static_cast<std::size_t>(i)] || co.rigid[static_cast<std::size_t>(j)]) C(i, j) = 0.0;
+  return C;
+}
+
+Eigen::VectorXcd loads_of(const Coordinates& co, const Eigen::VectorXcd& Q, double w) {
+  std::vector<std::size_t> rows(co.mesh_rows);
+  rows.insert(rows.end(), co.shaft_rows.begin(), co.shaft_rows.end());
+  Eigen::VectorXcd out(static_cast<Index>(rows.size()));
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Index e = static_cast<Index>(rows[k]);
+    const cd defl = co.G.row(e).cast<cd>().dot(Q);  // dot() conjugates its first argument: G is real
+    out[static_cast<Index>(k)] = cd(co.k[e], w * co.c[e]) * defl;
+  }
+  return out;
+}
+
+void check_rotor(const Coordinates& co, std::size_t rotor) {
+  if (rotor >= co.n) throw InputError("frf: rotor index " + std::to_string(rotor) + " out of range");
+}
+
+Eigen::VectorXcd direct_impl(const Coordinates& co, const Eigen::MatrixXd& Chat, std::size_t rotor, double w) {
+  const Index n = static_cast<Index>(co.n);
+  Eigen::MatrixXcd D(n, n);
+  for (Index i = 0; i < n; ++i)
+    for (Index j = 0; j < n; ++j) D(i, j) = cd(i == j ? co.omega2[i] - w * w : 0.0, w * Chat(i, j));
+  const Eigen::VectorXcd rhs = co.B.col(static_cast<Index>(rotor)).cast<cd>();
+  const Eigen::VectorXcd Q = D.fullPivLu().solve(rhs);
+  if (!Q.allFinite()) throw SolverError("frf: singular dynamic stiffness at omega = " + std::to_string(w) + " rad/s");
+  return loads_of(co, Q, w);
+}
+
+Eigen::VectorXcd modal_impl(const Coordinates& co, const Eigen::MatrixXd& Chat, std::size_t rotor, double w) {
+  const Index n = static_cast<Index>(co.n);
+  Eigen::VectorXcd Q(n);
+  for (Index j = 0; j < n; ++j) {
+    const cd d(co.omega2[j] - w * w, w * Chat(j, j));
+    Q[j] = co.B(j, static_cast<Index>(rotor)) / d;
+  }
+  if (!Q.allFinite()) throw SolverError("frf: singular modal dynamic stiffness at omega = " + std::to_string(w) + " rad/s");
+  return loads_of(co, Q, w);
+}
+
+}  // namespace
+
+Eigen::VectorXcd frf_direct(const Model& m, const Coordinates& co, std::size_t rotor, double omega_rad_s) {
+  check_rotor(co, rotor);
+  return direct_impl(co, clean_chat(m, co), rotor, omega_rad_s);
+}
+
+Eigen::VectorXcd frf_modal(const Model& m, const Coordinates& co, std::size_t rotor, double omega_rad_s) {
+  check_rotor(co, rotor);
+  return modal_impl(co, clean_chat(m, co), rotor, omega_rad_s);
+}
+
+FrfResult frequency_response(const Model& m, const Coordinates& co, const FrfOptions& opt) {
+  check_rotor(co, opt.rotor);
+  if (!(std::isfinite(opt.f_min_hz) && opt.f_min_hz > 0.0))
+    throw InputError("frf: f_min must be finite and > 0 Hz, got " + std::to_string(opt.f_min_hz));
+  if (!(std::isfinite(opt.f_max_hz) && opt.f_max_hz > opt.f_min_hz))
+    throw InputError("frf: f_max must be finite and > f_min, got " + std::to_string(opt.f_max_hz));
+  if (opt.points < 2) throw InputError("frf: points must be >= 2, got " + std::to_string(opt.points));
+  FrfResult r;
+  r.input_rotor = m.rotors[opt.rotor].name;
+  for (const Mesh& x : m.meshes) { r.outputs.push_back("mesh_force_" + x.name); r.units.push_back("N/(N*m)"); }
+  for (const Shaft& x : m.shafts) { r.outputs.push_back("shaft_torque_" + x.name); r.units.push_back("N*m/(N*m)"); }
+  const Eigen::MatrixXd Chat = clean_chat(m, co);
+  const Index np = opt.points, no = static_cast<Index>(r.outputs.size());
+  r.frequency_hz.resize(np);
+  r.direct.resize(np, no);
+  r.modal.resize(np, no);
+  const double l0 = std::log(opt.f_min_hz), l1 = std::log(opt.f_max_hz);
+  for (Index i = 0; i < np; ++i) {
+    const double f = i == 0 ? opt.f_min_hz : (i == np - 1 ? opt.f_max_hz : std::exp(l0 + (l1 - l0) * static_cast<double>(i) / static_cast<double>(np - 1)));
+    r.frequency_hz[i] = f;
+    const double w = 2.0 * kPi * f;
+    r.direct.row(i) = direct_impl(co, Chat, opt.rotor, w).transpose();
+    r.modal.row(i) = modal_impl(co, Chat, opt.rotor, w).transpose();
+  }
+  return r;
+}
+
+}  // namespace geardyn

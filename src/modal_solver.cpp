@@ -1,0 +1,252 @@
+// geardyn — modal superposition with closed-form per-mode responses (see modal_solver.hpp).
+#include "geardyn/modal_solver.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "geardyn/error.hpp"
+#include "geardyn/loads.hpp"
+
+namespace geardyn {
+namespace {
+
+using Eigen::Index;
+
+/// |ω² − σ²| below this share of max(ω², σ²) counts as critical damping.
+constexpr double kCriticalTolerance = 1e-12;
+
+struct HarmonicForce {
+  double a = 0.0;      ///< modal amplitude (B u)_j, rad/s²
+  double omega = 0.0;  ///< rad/s (> 0)
+  double psi0 = 0.0;   ///< phase at the segment start, rad
+};
+
+/// One mode q̈ + c q̇ + w² q = f0 + f1 τ + Σ a sin(Ω τ + ψ0), τ = t − t0.
+class Mode {
+ public:
+  Mode(double w, double c) : w_(w), c_(c), s_(0.5 * c) {
+    const double disc = w * w - s_ * s_;
+    const double scale = std::max(w * w, s_ * s_);
+    if (std::abs(disc) <= kCriticalTolerance * scale) kind_ = Kind::Critical;
+    else if (disc > 0) { kind_ = Kind::Under; wd_ = std::sqrt(disc); }
+    else { kind_ = Kind::Over; mu_ = std::sqrt(-disc); }
+  }
+
+  void set_forcing(double f0, double f1, std::vector<HarmonicForce> h) {
+    f0_ = f0;
+    f1_ = f1;
+    h_.clear();
+    for (const HarmonicForce& x : h) {
+      if (x.omega == 0.0) f0_ += x.a * std::sin(x.psi0);  // a constant
+      else h_.push_back(x);
+    }
+  }
+
+  /// Response at τ from (y0, v0) at τ = 0.
+  void eval(double y0, double v0, double tau, double* y, double* v) const {
+    double yp0, vp0, yp, vp;
+    particular(0.0, &yp0, &vp0);
+    particular(tau, &yp, &vp);
+    double yh = 0.0, vh = 0.0;
+    homogeneous(y0 - yp0, v0 - vp0, tau, &yh, &vh);
+    *y = yp + yh;
+    *v = vp + vh;
+  }
+
+ private:
+  enum class Kind { Under, Critical, Over };
+
+  void particular(double tau, double* y, double* v) const {
+    const double w2 = w_ * w_;
+    if (w_ > 0.0) {
+      const double b = f1_ / w2, a = (f0_ - c_ * b) / w2;
+      *y = a + b * tau;
+      *v = b;
+    } else if (c_ > 0.0) {  // q̈ + c q̇ = f0 + f1 τ:  q̇_p = a + b τ
+      const double b = f1_ / c_, a = (f0_ - b) / c_;
+      *y = a * tau + 0.5 * b * tau * tau;
+      *v = a + b * tau;
+    } else {  // q̈ = f0 + f1 τ
+      *y = tau * tau * (0.5 * f0_ + f1_ * tau / 6.0);
+      *v = tau * (f0_ + 0.5 * f1_ * tau);
+    }
+    for (const HarmonicForce& h : h_) {
+      const double W = h.omega, th = W * tau + h.psi0, sn = std::sin(th), cs = std::cos(th);
+      const double re = w2 - W * W, im = c_ * W, d = re * re + im * im;
+      if (d > 0.0) {  // q_p = X sin θ + Y cos θ
+        const double X = h.a * re / d, Y = -h.a * im / d;
+        *y += X * sn + Y * cs;
+        *v += W * (X * cs - Y * sn);
+      } else {  // undamped resonance: q_p = −a τ cos θ / (2Ω)
+        const double k = -h.a / (2.0 * W);
+        *y += k * tau * cs;
+        *v += k * (cs - W * tau * sn);
+      }
+    }
+  }
+
+  /// Free response y'' + 2σ y' + w² y = 0 with y(0) = Y0, y'(0) = V0: y = e^{−στ}(Y0 C + (V0 + σY0) S),
+  /// C'' = (σ² − w²) C, C(0) = 1, C'(0) = 0; S(0) = 0, S'(0) = 1.
+  void homogeneous(double Y0, double V0, double tau, double* y, double* v) const {
+    const double s = s_, W0 = V0 + s * Y0;
+    switch (kind_) {
+      case Kind::Under: {
+        const double e = std::exp(-s * tau), C = std::cos(wd_ * tau), Sn = std::sin(wd_ * tau);
+        *y = e * (Y0 * C + W0 * Sn / wd_);
+        *v = e * (Y0 * (-wd_ * Sn - s * C) + W0 * (C - s * Sn / wd_));
+        return;
+      }
+      case Kind::Critical: {
+        const double e = std::exp(-s * tau);
+        *y = e * (Y0 + W0 * tau);
+        *v = e * (-s * Y0 + W0 * (1.0 - s * tau));
+        return;
+      }
+      case Kind::Over: {
+        // e^{−στ}cosh(μτ) = (E1 + E2)/2, e^{−στ}sinh(μτ)/μ = E2·expm1(2μτ)/(2μ), E1,2 = e^{−(σ∓μ)τ}.
+        const double E1 = std::exp(-(s - mu_) * tau), E2 = std::exp(-(s + mu_) * tau);
+        const double eC = 0.5 * (E1 + E2), eS = E2 * std::expm1(2.0 * mu_ * tau) / (2.0 * mu_);
+        *y = Y0 * eC + W0 * eS;
+        *v = Y0 * (mu_ * mu_ * eS - s * eC) + W0 * (eC - s * eS);
+        return;
+      }
+    }
+  }
+
+  double w_, c_, s_;
+  Kind kind_ = Kind::Under;
+  double wd_ = 0.0, mu_ = 0.0;
+  double f0_ = 0.0, f1_ = 0.0;
+  std::vector<HarmonicForce> h_;
+};
+
+bool has_frame_damper(const Model& m) {
+  for (const Ground& g : m.grounds)
+    if (g.damping != 0.0) return true;
+  return false;
+}
+
+}  // namespace
+
+ModalOptions ModalOptions::from_settings(const SimulationSettings& s) {
+  ModalOptions o;
+  o.t_end = s.t_end;
+  o.dt = s.dt;
+  o.max_samples = s.max_samples;
+  return o;
+}
+
+Eigen::VectorXd modal_damping_coefficients(const Model& m, const Coordinates& co, const ModalOptions& opt) {
+  const Index n = static_cast<Index>(co.n);
+  const bool frame = has_frame_damper(m);
+  if (opt.damping == ModalDamping::Ratios && opt.damping_ratios.size() != co.n)
+    throw InputError("modal solver: " + std::to_string(opt.damping_ratios.size()) + " damping ratios given, the model has " +
+                     std::to_string(co.n) + " modes");
+  Eigen::VectorXd c(n);
+  for (Index j = 0; j < n; ++j) {
+    const bool rigid = co.rigid[static_cast<std::size_t>(j)];
+    if (rigid) {
+      c[j] = frame ? co.Chat(j, j) : 0.0;
+    } else if (opt.damping == ModalDamping::Ratios) {
+      const double z = opt.damping_ratios[static_cast<std::size_t>(j)];
+      if (!(std::isfinite(z) && z >= 0.0))
+        throw InputError("modal solver: damping ratio of mode " + std::to_string(j + 1) + " must be finite and >= 0, got " +
+                         std::to_string(z));
+      c[j] = 2.0 * z * co.omega[j];
+    } else {
+      c[j] = co.Chat(j, j);
+    }
+  }
+  return c;
+}
+
+Response solve_modal(const Model& m, const Coordinates& co, const Eigen::VectorXd& x0, const ModalOptions& opt) {
+  const Index n = static_cast<Index>(co.n);
+  if (x0.size() != 2 * n) throw InputError("modal solver: initial state has length " + std::to_string(x0.size()));
+  std::size_t rigid_count = 0;
+  for (bool r : co.rigid) rigid_count += r ? 1 : 0;
+  const std::size_t keep = opt.modes == 0 ? co.n : opt.modes;
+  if (keep > co.n || keep < rigid_count)
+    throw InputError("modal solver: modes = " + std::to_string(opt.modes) + " must be between the number of rigid-body modes (" +
+                     std::to_string(rigid_count) + ") and the number of modes (" + std::to_string(co.n) + ")");
+  const Eigen::VectorXd cj = modal_damping_coefficients(m, co, opt);
+  const Eigen::VectorXd grid = output_grid(opt.t_end, opt.dt, opt.max_samples);
+  Response r = make_response(m, "modal", grid.size());
+  const auto start = std::chrono::steady_clock::now();
+  r.t = grid;
+  const LoadSet loads(m);
+  const std::vector<double> bps = loads.breakpoints(grid[grid.size() - 1]);
+  const std::vector<Harmonic>& harm = loads.harmonics();
+
+  std::vector<Mode> modes;
+  for (Index j = 0; j < static_cast<Index>(keep); ++j) modes.emplace_back(co.omega[j], cj[j]);
+  Eigen::VectorXd y = x0.head(n), v = x0.tail(n);  // state at the segment start
+  Eigen::VectorXd x(2 * n), p(n), s(n), u(n), du(n);
+  auto discarded = [&](double t) {  // quasi-static (or zero) state of the discarded modes
+    if (keep == co.n) return;
+    if (opt.static_correction) {
+      loads.evaluate(t, u.data());
+      loads.derivative(t, du.data());
+      const Eigen::VectorXd f = co.B * u, df = co.B * du;
+      for (Index j = static_cast<Index>(keep); j < n; ++j) {
+        x[j] = f[j] / co.omega2[j];
+        x[n + j] = df[j] / co.omega2[j];
+      }
+    } else {
+      for (Index j = static_cast<Index>(keep); j < n; ++j) x[j] = x[n + j] = 0.0;
+    }
+  };
+
+  Index k = 0;
+  for (std::size_t seg = 0; seg <= bps.size(); ++seg) {
+    const double t0 = seg == 0 ? 0.0 : bps[seg - 1];
+    const double t1 = seg < bps.size() ? bps[seg] : std::numeric_limits<double>::infinity();
+    loads.polynomial(t0, p.data(), s.data());
+    const Eigen::VectorXd f0 = co.B * p, f1 = co.B * s;
+    for (Index j = 0; j < static_cast<Index>(keep); ++j) {
+      std::vector<HarmonicForce> hf;
+      for (const Harmonic& h : harm)
+        hf.push_back({co.B(j, static_cast<Index>(h.rotor)) * h.amplitude, h.omega, h.omega * t0 + h.phase});
+      modes[static_cast<std::size_t>(j)].set_forcing(f0[j], f1[j], std::move(hf));
+    }
+    // Samples in [t0, t1) (all remaining ones on the last segment).
+    for (; k < grid.size() && grid[k] < t1; ++k) {
+      const double tau = grid[k] - t0;
+      for (Index j = 0; j < static_cast<Index>(keep); ++j) {
+        if (k == 0 && seg == 0) { x[j] = y[j]; x[n + j] = v[j]; continue; }
+        modes[static_cast<std::size_t>(j)].eval(y[j], v[j], tau, &x[j], &x[n + j]);
+      }
+      if (k == 0) {  // the sample at t = 0 is the given initial state, discarded modes included
+        for (Index j = static_cast<Index>(keep); j < n; ++j) { x[j] = x0[j]; x[n + j] = x0[n + j]; }
+      } else {
+        discarded(grid[k]);
+      }
+      store_sample(co, x, k, r);
+    }
+    if (seg < bps.size()) {  // advance the kept modes to the breakpoint
+      for (Index j = 0; j < static_cast<Index>(keep); ++j) {
+        double yy, vv;
+        modes[static_cast<std::size_t>(j)].eval(y[j], v[j], t1 - t0, &yy, &vv);
+        y[j] = yy;
+        v[j] = vv;
+      }
+      r.stats.stop_times.push_back(t1);
+      ++r.stats.restarts;
+    }
+  }
+  r.stats.steps = static_cast<long>(grid.size());
+  r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+Response solve_modal(const Model& m, const Coordinates& co, const ModalOptions& opt) {
+  return solve_modal(m, co, co.initial_state(m), opt);
+}
+
+Response solve_modal(const Model& m, const Coordinates& co) {
+  return solve_modal(m, co, ModalOptions::from_settings(m.simulation));
+}
+
+}  // namespace geardyn
