@@ -181,6 +181,44 @@ Summary summarize(const Model& m, const Coordinates& co, const Response& r) {
   return out;
 }
 
+double ErrorMetric::relative() const { return max_ref > 0.0 ? max_abs / max_ref : kNaN; }
+
+namespace {
+
+ErrorMetric error_of(const Eigen::MatrixXd& a, const Eigen::MatrixXd& ref, const Eigen::VectorXd& t, Eigen::Index col0,
+                     Eigen::Index cols) {
+  ErrorMetric e;
+  for (Eigen::Index j = col0; j < col0 + cols; ++j)
+    for (Eigen::Index i = 0; i < a.rows(); ++i) {
+      const double d = std::abs(a(i, j) - ref(i, j));
+      if (d > e.max_abs || std::isnan(d)) {
+        e.max_abs = std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
+        e.t_at_max = t[i];
+      }
+      e.max_ref = std::max(e.max_ref, std::abs(ref(i, j)));
+    }
+  return e;
+}
+
+}  // namespace
+
+ResponseErrors compare_responses(const Response& r, const Response& ref) {
+  if (r.t.size() != ref.t.size() || (r.t - ref.t).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, ref.t.cwiseAbs().maxCoeff()))
+    throw Error("compare_responses: the responses are on different output grids");
+  if (r.rotors != ref.rotors || r.meshes != ref.meshes || r.shafts != ref.shafts)
+    throw Error("compare_responses: the responses are of different models");
+  ResponseErrors e;
+  e.theta = error_of(r.theta, ref.theta, ref.t, 0, r.theta.cols());
+  e.omega = error_of(r.omega, ref.omega, ref.t, 0, r.omega.cols());
+  e.mesh_deflection = error_of(r.mesh_deflection, ref.mesh_deflection, ref.t, 0, r.mesh_deflection.cols());
+  e.mesh_force = error_of(r.mesh_force, ref.mesh_force, ref.t, 0, r.mesh_force.cols());
+  e.shaft_torque = error_of(r.shaft_torque, ref.shaft_torque, ref.t, 0, r.shaft_torque.cols());
+  for (Eigen::Index j = 0; j < r.mesh_force.cols(); ++j) e.mesh_force_each.push_back(error_of(r.mesh_force, ref.mesh_force, ref.t, j, 1));
+  for (Eigen::Index j = 0; j < r.shaft_torque.cols(); ++j)
+    e.shaft_torque_each.push_back(error_of(r.shaft_torque, ref.shaft_torque, ref.t, j, 1));
+  return e;
+}
+
 void write_csv(std::ostream& os, const Response& r) {
   os << "t_s";
   for (const auto& n : r.rotors) os << ",theta_" << n << "_rad";

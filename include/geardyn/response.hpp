@@ -87,6 +87,24 @@ struct Summary {
 /// segment; contact loss per mesh.
 Summary summarize(const Model& m, const Coordinates& co, const Response& r);
 
+/// Error of one quantity against a reference on the same grid: max |x − ref| over samples and
+/// columns, and max |ref| (the normaliser). relative() = max_abs / max_ref (NaN if max_ref = 0).
+struct ErrorMetric {
+  double max_abs = 0.0;
+  double max_ref = 0.0;
+  double t_at_max = 0.0;  ///< s, where the largest difference occurs
+  double relative() const;
+};
+
+/// Errors of r against ref, quantity by quantity (all columns of that quantity together; the
+/// per-column vectors are in model order). Throws Error if the grids or names differ.
+struct ResponseErrors {
+  ErrorMetric theta, omega, mesh_deflection, mesh_force, shaft_torque;
+  std::vector<ErrorMetric> mesh_force_each;    ///< per mesh
+  std::vector<ErrorMetric> shaft_torque_each;  ///< per shaft
+};
+ResponseErrors compare_responses(const Response& r, const Response& ref);
+
 /// CSV: header names every column with its unit; values printed with 17 significant digits.
 void write_csv(std::ostream& os, const Response& r);
 
