@@ -46,19 +46,40 @@ class Mode {
 
   /// Response at τ from (y0, v0) at τ = 0.
   void eval(double y0, double v0, double tau, double* y, double* v) const {
+    // An undamped elastic mode takes its harmonic part from the zero-initial-condition form
+    // (no cancellation near resonance); every other mode uses particular + free response.
+    const bool beat = c_ == 0.0 && w_ > 0.0;
     double yp0, vp0, yp, vp;
-    particular(0.0, &yp0, &vp0);
-    particular(tau, &yp, &vp);
+    particular(0.0, !beat, &yp0, &vp0);
+    particular(tau, !beat, &yp, &vp);
     double yh = 0.0, vh = 0.0;
     homogeneous(y0 - yp0, v0 - vp0, tau, &yh, &vh);
     *y = yp + yh;
     *v = vp + vh;
+    if (beat)
+      for (const HarmonicForce& h : h_) undamped_harmonic(h, tau, y, v);
   }
 
  private:
   enum class Kind { Under, Critical, Over };
 
-  void particular(double tau, double* y, double* v) const {
+  /// q̈ + w² q = a sin(Ωτ + ψ0) from q = q̇ = 0, any Ω > 0 including Ω = w:
+  ///   q = a/(w+Ω) [sin ψ0 · g sin(Στ/2) + cos ψ0 · (sin(wτ)/w − g cos(Στ/2))],
+  ///   Σ = Ω + w, Δ = Ω − w, g = τ·sinc(Δτ/2) (g' = cos(Δτ/2)).
+  /// From a/(w²−Ω²)[sin(Ωτ+ψ0) − sin ψ0 cos wτ − (Ω/w) cos ψ0 sin wτ] with sum-to-product
+  /// identities, so that the 1/(w − Ω) factor cancels analytically.
+  void undamped_harmonic(const HarmonicForce& h, double tau, double* y, double* v) const {
+    const double W = h.omega, S = W + w_, D = W - w_, x = 0.5 * D * tau;
+    const double g = x == 0.0 ? tau : std::sin(x) / (0.5 * D), dg = std::cos(x);
+    const double ss = std::sin(0.5 * S * tau), cs = std::cos(0.5 * S * tau);
+    const double sp = std::sin(h.psi0), cp = std::cos(h.psi0), k = h.a / S;
+    const double F1 = g * ss, dF1 = dg * ss + g * 0.5 * S * cs;
+    const double F2 = std::sin(w_ * tau) / w_ - g * cs, dF2 = std::cos(w_ * tau) - dg * cs + g * 0.5 * S * ss;
+    *y += k * (sp * F1 + cp * F2);
+    *v += k * (sp * dF1 + cp * dF2);
+  }
+
+  void particular(double tau, bool harmonics, double* y, double* v) const {
     const double w2 = w_ * w_;
     if (w_ > 0.0) {
       const double b = f1_ / w2, a = (f0_ - c_ * b) / w2;
@@ -72,18 +93,14 @@ class Mode {
       *y = tau * tau * (0.5 * f0_ + f1_ * tau / 6.0);
       *v = tau * (f0_ + 0.5 * f1_ * tau);
     }
+    if (!harmonics) return;
     for (const HarmonicForce& h : h_) {
       const double W = h.omega, th = W * tau + h.psi0, sn = std::sin(th), cs = std::cos(th);
       const double re = w2 - W * W, im = c_ * W, d = re * re + im * im;
-      if (d > 0.0) {  // q_p = X sin θ + Y cos θ
-        const double X = h.a * re / d, Y = -h.a * im / d;
-        *y += X * sn + Y * cs;
-        *v += W * (X * cs - Y * sn);
-      } else {  // undamped resonance: q_p = −a τ cos θ / (2Ω)
-        const double k = -h.a / (2.0 * W);
-        *y += k * tau * cs;
-        *v += k * (cs - W * tau * sn);
-      }
+      // q_p = X sin θ + Y cos θ; d > 0 here (damped, or a rigid mode with Ω > 0).
+      const double X = h.a * re / d, Y = -h.a * im / d;
+      *y += X * sn + Y * cs;
+      *v += W * (X * cs - Y * sn);
     }
   }
 

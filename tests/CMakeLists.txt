@@ -10,6 +10,9 @@ set(GEARDYN_TESTS
   modal_test
   paper_test
   cli_test
+  exact_solver_test
+  modal_solver_test
+  frf_test
 )
 
 foreach(t IN LISTS GEARDYN_TESTS)

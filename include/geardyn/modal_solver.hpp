@@ -13,9 +13,10 @@
 // Per mode and per load segment (loads.hpp: u = p + s·(t − t0) + Σ harmonics) the response is in
 // closed form (the Duhamel integral evaluated analytically): a particular solution for the
 // constant, linear and harmonic parts plus the free response with matching initial conditions,
-// for under-, critically and over-damped modes, rigid-body modes (undamped: F t²/2 + F' t³/6) and the
-// undamped resonant case. The state at each breakpoint is the end of the previous segment, so
-// breakpoints between output times are exact. Values are evaluated at the output times (no peak
+// for under-, critically and over-damped modes, rigid-body modes (undamped: F t²/2 + F' t³/6) and
+// undamped modes under harmonic loads at or near resonance (a cancellation-free beat form). The
+// state at each breakpoint is the end of the previous segment, so breakpoints between output times
+// are exact. Values are evaluated at the output times (no peak
 // search between samples: Response::extra_t is empty).
 //
 // Truncation: `modes = N` keeps the lowest N modes (N ≥ number of rigid-body modes). With
