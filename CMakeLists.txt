@@ -52,7 +52,7 @@ target_link_libraries(geardyn
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
           $<BUILD_INTERFACE:geardyn_warnings>)
 
-add_executable(geardyn_cli cli/main.cpp cli/common.cpp cli/cmd_modes.cpp)
+add_executable(geardyn_cli cli/main.cpp cli/common.cpp cli/cmd_modes.cpp cli/cmd_compare.cpp cli/cmd_frf.cpp)
 set_target_properties(geardyn_cli PROPERTIES OUTPUT_NAME geardyn)
 target_compile_definitions(geardyn_cli PRIVATE
   GEARDYN_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -10,5 +10,7 @@ namespace geardyn::cli {
 using Args = std::vector<std::string>;
 
 int cmd_modes(const Args& args);
+int cmd_compare(const Args& args);
+int cmd_frf(const Args& args);
 
 }  // namespace geardyn::cli

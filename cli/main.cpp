@@ -15,6 +15,8 @@ struct Command {
 
 const Command kCommands[] = {
     {"modes", geardyn::cli::cmd_modes, "natural frequencies, mode shapes, modal damping and its coupling"},
+    {"compare", geardyn::cli::cmd_compare, "exact, CVODE and modal superposition on one grid: errors against exact"},
+    {"frf", geardyn::cli::cmd_frf, "frequency response per unit torque: full damping vs classical modal damping"},
 };
 
 void usage(std::ostream& os) {

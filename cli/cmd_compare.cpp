@@ -1,0 +1,128 @@
+// geardyn compare — exact, CVODE and modal superposition on the same grid; errors against exact.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "geardyn/cvode_solver.hpp"
+#include "geardyn/error.hpp"
+#include "geardyn/exact_solver.hpp"
+#include "geardyn/modal.hpp"
+#include "geardyn/modal_solver.hpp"
+
+namespace geardyn::cli {
+namespace {
+
+struct Row {
+  const char* quantity;
+  const char* unit;
+  ErrorMetric ResponseErrors::*field;
+};
+
+const Row kRows[] = {
+    {"mesh_deflection", "m", &ResponseErrors::mesh_deflection},
+    {"mesh_force", "N", &ResponseErrors::mesh_force},
+    {"shaft_torque", "N*m", &ResponseErrors::shaft_torque},
+    {"rotor_speed", "rad/s", &ResponseErrors::omega},
+};
+
+nlohmann::json metric_json(const ErrorMetric& e) {
+  return {{"max_abs", number(e.max_abs)}, {"relative", number(e.relative())}, {"max_reference", number(e.max_ref)},
+          {"t_at_max_s", number(e.t_at_max)}};
+}
+
+}  // namespace
+
+int cmd_compare(const Args& args) {
+  return run("compare", [&] {
+    po::options_description opts("geardyn compare options");
+    po::positional_options_description pos;
+    add_model_options(opts, pos);
+    opts.add_options()
+        ("t-end", po::value<double>(), "end time, s (default: [simulation] t_end)")
+        ("dt", po::value<double>(), "output step, s (default: [simulation] dt)")
+        ("rtol", po::value<double>(), "CVODE relative tolerance (default: [simulation] rtol)")
+        ("atol", po::value<double>(), "CVODE absolute tolerance on modal coordinates, rad (default: [simulation] atol)")
+        ("fail-above", po::value<double>(),
+         "regression gate: exit status 3 if any relative error of CVODE against exact exceeds this")
+        ("json", "print one JSON object instead of the table");
+    po::variables_map vm;
+    if (!parse_args(args,
+                    "usage: geardyn compare [MODEL.toml] [--t-end T] [--dt DT] [--rtol R] [--atol A] [--fail-above X] "
+                    "[--json] [--set KEY=VALUE ...]\n\n"
+                    "Runs the exact LTI solver (the reference), CVODE and modal superposition (classical damping) on\n"
+                    "the same output grid and reports each one's error against exact. Relative error = max |error| over\n"
+                    "the grid and columns / max |exact|.",
+                    opts, pos, vm))
+      return 0;
+    Model m = load_model(vm);
+    if (vm.count("t-end")) m.simulation.t_end = vm["t-end"].as<double>();
+    if (vm.count("dt")) m.simulation.dt = vm["dt"].as<double>();
+    if (vm.count("rtol")) m.simulation.rtol = vm["rtol"].as<double>();
+    if (vm.count("atol")) m.simulation.atol = vm["atol"].as<double>();
+    double gate = 0.0;
+    if (vm.count("fail-above")) {
+      gate = vm["fail-above"].as<double>();
+      if (!(std::isfinite(gate) && gate > 0.0)) throw InputError("--fail-above must be finite and > 0, got " + std::to_string(gate));
+    }
+    const Matrices mats = assemble(m);
+    const ModalAnalysis modes = analyze_modes(m, mats);
+    const Coordinates co = Coordinates::from(m, mats, modes);
+
+    const Response exact = solve_exact(m, co, ExactOptions::from_settings(m.simulation));
+    const Response cvode = solve_cvode(m, co, CvodeOptions::from_settings(m.simulation));
+    const Response modal = solve_modal(m, co, ModalOptions::from_settings(m.simulation));
+    const ResponseErrors ec = compare_responses(cvode, exact), em = compare_responses(modal, exact);
+
+    double worst_cvode = 0.0;
+    for (const Row& r : kRows) worst_cvode = std::max(worst_cvode, (ec.*r.field).relative());
+    const bool gate_failed = gate > 0.0 && !(worst_cvode <= gate);
+
+    if (vm.count("json")) {
+      nlohmann::json j;
+      j["model"] = {{"name", m.name}, {"source", m.source}};
+      j["grid"] = {{"t_end_s", m.simulation.t_end}, {"dt_s", m.simulation.dt}, {"samples", exact.t.size()}};
+      j["cvode"] = {{"rtol", m.simulation.rtol}, {"atol", m.simulation.atol}, {"steps", cvode.stats.steps}};
+      nlohmann::json q = nlohmann::json::object();
+      for (const Row& r : kRows)
+        q[r.quantity] = {{"unit", r.unit}, {"cvode", metric_json(ec.*r.field)}, {"modal", metric_json(em.*r.field)}};
+      j["errors_vs_exact"] = q;
+      j["modal_error_is"] = "the error of the classical (proportional) damping assumption";
+      j["non_proportionality_index"] = number(modes.non_proportionality_index);
+      nlohmann::json coupling = nlohmann::json::array();
+      for (Eigen::Index i = 0; i < modes.coupling.rows(); ++i) {
+        nlohmann::json row = nlohmann::json::array();
+        for (Eigen::Index k = 0; k < modes.coupling.cols(); ++k) row.push_back(number(modes.coupling(i, k)));
+        coupling.push_back(row);
+      }
+      j["modal_damping_coupling"] = coupling;
+      j["wall_time_s"] = {{"exact", exact.solve_seconds}, {"cvode", cvode.solve_seconds}, {"modal", modal.solve_seconds}};
+      j["worst_cvode_relative_error"] = number(worst_cvode);
+      if (gate > 0.0) j["fail_above"] = {{"threshold", gate}, {"failed", gate_failed}};
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::printf("model: %s (%s)\n", m.name.c_str(), m.source.c_str());
+      std::printf("grid: 0..%g s, dt = %g s (%ld samples); CVODE rtol = %g, atol = %g rad\n", m.simulation.t_end,
+                  m.simulation.dt, static_cast<long>(exact.t.size()), m.simulation.rtol, m.simulation.atol);
+      std::printf("\nerror against the exact solution (relative = max |error| / max |exact|):\n");
+      std::printf("%-16s %-6s %13s %13s %13s %13s\n", "quantity", "unit", "cvode_abs", "cvode_rel", "modal_abs", "modal_rel");
+      for (const Row& r : kRows) {
+        const ErrorMetric &a = ec.*r.field, &b = em.*r.field;
+        std::printf("%-16s %-6s %13.3e %13.3e %13.3e %13.3e\n", r.quantity, r.unit, a.max_abs, a.relative(), b.max_abs,
+                    b.relative());
+      }
+      std::printf("\nmodal error = the error of the classical (proportional) damping assumption\n");
+      std::printf("non-proportionality index (largest off-diagonal modal damping coupling): %.6g\n",
+                  modes.non_proportionality_index);
+      std::printf("\nwall time of each solve: exact %.3f ms (with peak location), cvode %.1f ms (%ld steps), modal %.3f ms\n",
+                  exact.solve_seconds * 1e3, cvode.solve_seconds * 1e3, cvode.stats.steps, modal.solve_seconds * 1e3);
+      if (gate > 0.0)
+        std::printf("regression gate --fail-above %g: worst CVODE relative error %.3e -> %s\n", gate, worst_cvode,
+                    gate_failed ? "FAILED" : "ok");
+    }
+    return gate_failed ? static_cast<int>(kGateFailed) : 0;
+  });
+}
+
+}  // namespace geardyn::cli
