@@ -18,6 +18,7 @@ find_package(SUNDIALS REQUIRED)
 find_package(Boost REQUIRED COMPONENTS program_options)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
 
 # Warnings for our own targets only.
 add_library(geardyn_warnings INTERFACE)
@@ -39,6 +40,7 @@ add_library(geardyn
   src/exact_solver.cpp
   src/modal_solver.cpp
   src/frf.cpp
+  src/sweep.cpp
 )
 add_library(geardyn::geardyn ALIAS geardyn)
 target_include_directories(geardyn PUBLIC
@@ -46,13 +48,21 @@ target_include_directories(geardyn PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_compile_definitions(geardyn PUBLIC GEARDYN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(geardyn
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE tomlplusplus::tomlplusplus
           SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
           $<BUILD_INTERFACE:geardyn_warnings>)
 
-add_executable(geardyn_cli cli/main.cpp cli/common.cpp cli/cmd_modes.cpp cli/cmd_compare.cpp cli/cmd_frf.cpp)
+add_executable(geardyn_cli
+  cli/main.cpp
+  cli/common.cpp
+  cli/progress.cpp
+  cli/cmd_modes.cpp
+  cli/cmd_compare.cpp
+  cli/cmd_frf.cpp
+  cli/cmd_sweep.cpp
+)
 set_target_properties(geardyn_cli PROPERTIES OUTPUT_NAME geardyn)
 target_compile_definitions(geardyn_cli PRIVATE
   GEARDYN_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -12,5 +12,7 @@ using Args = std::vector<std::string>;
 int cmd_modes(const Args& args);
 int cmd_compare(const Args& args);
 int cmd_frf(const Args& args);
+int cmd_sweep(const Args& args);
+int cmd_merge(const Args& args);
 
 }  // namespace geardyn::cli

@@ -17,6 +17,8 @@ const Command kCommands[] = {
     {"modes", geardyn::cli::cmd_modes, "natural frequencies, mode shapes, modal damping and its coupling"},
     {"compare", geardyn::cli::cmd_compare, "exact, CVODE and modal superposition on one grid: errors against exact"},
     {"frf", geardyn::cli::cmd_frf, "frequency response per unit torque: full damping vs classical modal damping"},
+    {"sweep", geardyn::cli::cmd_sweep, "run a model over a parameter grid on all cores (shardable)"},
+    {"merge", geardyn::cli::cmd_merge, "reassemble the shard files of a sweep into one CSV"},
 };
 
 void usage(std::ostream& os) {

@@ -10,6 +10,7 @@ set(GEARDYN_TESTS
   modal_test
   paper_test
   cli_test
+  sweep_test
   exact_solver_test
   modal_solver_test
   frf_test

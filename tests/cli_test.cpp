@@ -181,3 +181,58 @@ TEST(Cli, ReadmeDocumentsEveryCommandAndExitStatus) {
 }
 
 }  // namespace
+
+namespace {
+
+const char* kShort = " --set simulation.t_end=0.2 --set simulation.dt=1e-3";
+
+TEST(CliSweep, WritesCsvAndJsonSummary) {
+  const std::string out = temp_dir() + "/sweep.csv";
+  std::remove(out.c_str());
+  const CliRun r = run_cli(std::string("sweep --param 'shaft.*.damping_ratio=0.005:0.007:2' --param mesh.main.damping_ratio=0.03,0.17") +
+                           kShort + " --json --out '" + out + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["points_ok"].get<int>(), 4);
+  EXPECT_TRUE(j["argmax"].contains("peak_mesh_force_main_N"));
+  const std::string csv = slurp(out);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
+  EXPECT_EQ(csv.rfind("point,shaft.*.damping_ratio,mesh.main.damping_ratio,status,", 0), 0u) << csv.substr(0, 200);
+}
+
+TEST(CliSweep, FailedPointExitsFour) {
+  const CliRun r = run_cli(std::string("sweep --param rotor.motor.inertia=1e-3,0") + kShort);
+  EXPECT_EQ(r.status, 4) << r.err;
+  EXPECT_NE(r.err.find("point 1 failed"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find(",failed,"), std::string::npos);
+}
+
+TEST(CliSweep, BadArgumentsExitTwoAndWriteNothing) {
+  const std::string out = temp_dir() + "/never.csv";
+  std::remove(out.c_str());
+  for (const std::string a : {"sweep --param 'x=1:2'", "sweep --param shaft.I.stiffness=1:2:3 --shard 2/2",
+                              "sweep --param shaft.I.stiffness=1:2:3 --shard x", "sweep",
+                              "sweep --param shaft.I.stiffness=1:2:3 --solver rk4",
+                              "sweep --param shaft.I.stiffness=1:2:3 --out /nonexistent/dir/x.csv"}) {
+    const CliRun r = run_cli(a + " --out '" + out + "'");
+    EXPECT_EQ(r.status, 2) << a << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << a << ": " << r.err;
+  }
+  EXPECT_FALSE(std::ifstream(out).good());
+}
+
+TEST(CliSweep, ShardsAndMerge) {
+  const std::string d = temp_dir();
+  const std::string base = std::string("sweep --param mesh.main.damping_ratio=0.03:0.17:5") + kShort;
+  ASSERT_EQ(run_cli(base + " --out '" + d + "/full.csv'").status, 0);
+  for (int i = 0; i < 2; ++i) ASSERT_EQ(run_cli(base + " --shard " + std::to_string(i) + "/2 --out '" + d + "/s" + std::to_string(i) + ".csv'").status, 0);
+  CliRun r = run_cli("merge '" + d + "/merged.csv' '" + d + "/s1.csv' '" + d + "/s0.csv'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(slurp(d + "/merged.csv"), slurp(d + "/full.csv"));
+  r = run_cli("merge '" + d + "/m2.csv' '" + d + "/s1.csv'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("missing shard(s) 0/2"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::ifstream(d + "/m2.csv").good());
+}
+
+}  // namespace

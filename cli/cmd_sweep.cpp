@@ -1,0 +1,160 @@
+// geardyn sweep / geardyn merge — parameter sweeps, sharded for clusters.
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "geardyn/error.hpp"
+#include "geardyn/sweep.hpp"
+#include "progress.hpp"
+
+namespace geardyn::cli {
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the model file");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void parse_shard(const std::string& spec, SweepOptions& o) {
+  const auto slash = spec.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no /");
+    std::size_t a = 0, b = 0;
+    o.shard_index = std::stoul(spec.substr(0, slash), &a);
+    o.shard_count = std::stoul(spec.substr(slash + 1), &b);
+    if (a != slash || b != spec.size() - slash - 1 || spec[0] == '-' || spec[slash + 1] == '-') throw std::invalid_argument("junk");
+  } catch (const std::exception&) {
+    throw InputError("--shard " + spec + ": expected I/N, e.g. 0/4");
+  }
+  if (o.shard_count == 0 || o.shard_index >= o.shard_count)
+    throw InputError("--shard " + spec + ": I must be between 0 and N-1");
+}
+
+void parse_solvers(const std::string& list, SweepOptions& o) {
+  o.exact = o.modal = o.cvode = false;
+  std::istringstream s(list);
+  std::string name;
+  while (std::getline(s, name, ',')) {
+    if (name == "exact") o.exact = true;
+    else if (name == "modal") o.modal = true;
+    else if (name == "cvode") o.cvode = true;
+    else throw InputError("--solver " + list + ": unknown solver '" + name + "' (known: exact, modal, cvode)");
+  }
+}
+
+}  // namespace
+
+int cmd_sweep(const Args& args) {
+  return run("sweep", [&] {
+    po::options_description opts("geardyn sweep options");
+    po::positional_options_description pos;
+    add_model_options(opts, pos);
+    opts.add_options()
+        ("param", po::value<std::vector<std::string>>()->composing(),
+         "swept parameter (repeatable; Cartesian product, last varies fastest): KEY=START:STOP:N, "
+         "KEY=START:STOP:Nlog or KEY=v1,v2,...; KEY as for --set, values may carry units")
+        ("points", po::value<std::string>(), "CSV file with one parameter set per row (header: KEYs) instead of --param")
+        ("solver", po::value<std::string>()->default_value("exact,modal"), "solvers to run: any of exact,modal,cvode (exact is the reference)")
+        ("threads", po::value<unsigned>()->default_value(0), "worker threads (0 = all cores)")
+        ("shard", po::value<std::string>(), "run shard I/N: every N-th point starting at I (for job arrays)")
+        ("out", po::value<std::string>(), "write the CSV here (atomically); default: standard output")
+        ("json", "print a JSON summary (counts, failures, wall time, points/s, argmax of each metric)")
+        ("timings", "add wall-time columns (they make the CSV non-deterministic)");
+    po::variables_map vm;
+    if (!parse_args(args,
+                    "usage: geardyn sweep [MODEL.toml] --param KEY=START:STOP:N [--param ...] [--solver exact,modal,cvode]\n"
+                    "                     [--threads N] [--shard I/N] [--out FILE.csv] [--json] [--timings] [--set KEY=VALUE ...]",
+                    opts, pos, vm))
+      return 0;
+    const std::string path = vm.count("model") ? vm["model"].as<std::string>() : default_model_path();
+    SweepOptions o;
+    if (vm.count("set"))
+      for (const auto& s : vm["set"].as<std::vector<std::string>>()) o.base_overrides.push_back(parse_override(s));
+    parse_solvers(vm["solver"].as<std::string>(), o);
+    o.threads = vm["threads"].as<unsigned>();
+    o.timings = vm.count("timings") > 0;
+    if (vm.count("shard")) parse_shard(vm["shard"].as<std::string>(), o);
+    if (vm.count("param") && vm.count("points")) throw InputError("give either --param or --points, not both");
+    SweepGrid grid;
+    if (vm.count("points")) {
+      grid = SweepGrid::from_csv_file(vm["points"].as<std::string>());
+    } else {
+      if (!vm.count("param")) throw InputError("nothing to sweep: give --param KEY=START:STOP:N or --points FILE.csv");
+      std::vector<SweepParameter> params;
+      for (const auto& s : vm["param"].as<std::vector<std::string>>()) params.push_back(parse_sweep_parameter(s));
+      grid = SweepGrid::cartesian(params);
+    }
+    const std::string out_path = vm.count("out") ? vm["out"].as<std::string>() : "";
+    if (!out_path.empty()) check_writable(out_path);
+    const std::string text = read_text(path);
+
+    ProgressBar bar("points");
+    o.progress = [&](std::size_t done, std::size_t total) { bar.update(static_cast<double>(done), static_cast<double>(total)); };
+    const SweepResult r = run_sweep(text, path, grid, o);
+    bar.finish();
+
+    if (!out_path.empty()) write_file_atomically(out_path, [&](std::ostream& os) { write_sweep_csv(os, grid, r, o); });
+    else if (!vm.count("json")) write_sweep_csv(std::cout, grid, r, o);
+    for (const auto& row : r.rows)
+      if (!row.ok) std::cerr << "geardyn sweep: point " << row.point << " failed: " << row.message << "\n";
+
+    if (vm.count("json")) {
+      nlohmann::json j;
+      j["id"] = r.id;
+      j["model"] = path;
+      j["points_total"] = r.total_points;
+      j["points_run"] = r.rows.size();
+      j["points_ok"] = r.rows.size() - r.failures;
+      j["points_failed"] = r.failures;
+      j["shard"] = std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
+      j["threads"] = r.threads;
+      j["wall_seconds"] = r.wall_seconds;
+      j["points_per_second"] = r.wall_seconds > 0 ? static_cast<double>(r.rows.size()) / r.wall_seconds : 0.0;
+      j["output"] = out_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(out_path);
+      nlohmann::json fails = nlohmann::json::array();
+      for (const auto& row : r.rows)
+        if (!row.ok) fails.push_back({{"point", row.point}, {"message", row.message}});
+      j["failures"] = fails;
+      nlohmann::json best = nlohmann::json::object();
+      for (std::size_t c = 0; c < r.metric_names.size(); ++c) {
+        const SweepRow* arg = nullptr;
+        for (const auto& row : r.rows)
+          if (row.ok && !std::isnan(row.metrics[c]) && (!arg || row.metrics[c] > arg->metrics[c])) arg = &row;
+        if (!arg) continue;
+        nlohmann::json params = nlohmann::json::object();
+        for (std::size_t k = 0; k < grid.keys.size(); ++k) params[grid.keys[k]] = grid.points[arg->point][k];
+        best[r.metric_names[c]] = {{"point", arg->point}, {"value", arg->metrics[c]}, {"params", params}};
+      }
+      j["argmax"] = best;
+      std::cout << j.dump(2) << "\n";
+    }
+    return static_cast<int>(r.failures ? kSweepFailed : kOk);
+  });
+}
+
+int cmd_merge(const Args& args) {
+  return run("merge", [&] {
+    po::options_description opts("geardyn merge options");
+    po::positional_options_description pos;
+    opts.add_options()("output", po::value<std::string>(), "merged CSV to write (atomically)")
+        ("shards", po::value<std::vector<std::string>>(), "shard files written by geardyn sweep --shard I/N");
+    pos.add("output", 1).add("shards", -1);
+    po::variables_map vm;
+    if (!parse_args(args, "usage: geardyn merge OUT.csv SHARD.csv [SHARD.csv ...]", opts, pos, vm)) return 0;
+    if (!vm.count("output") || !vm.count("shards")) throw InputError("usage: geardyn merge OUT.csv SHARD.csv [SHARD.csv ...]");
+    const auto shards = vm["shards"].as<std::vector<std::string>>();
+    std::ostringstream merged;
+    merge_shards(shards, merged);  // validate everything before touching OUT
+    write_file_atomically(vm["output"].as<std::string>(), [&](std::ostream& os) { os << merged.str(); });
+    std::cerr << "geardyn merge: " << shards.size() << " shards -> " << vm["output"].as<std::string>() << "\n";
+    return 0;
+  });
+}
+
+}  // namespace geardyn::cli

@@ -1,0 +1,100 @@
+// geardyn — parameter sweeps: grids, parallel deterministic runs, shards and their merge.
+//
+// A sweep runs a model at every point of a parameter grid. Each parameter is a --set path
+// (model_file.hpp), so anything a model file says can be swept. Per point geardyn builds the
+// model, runs the chosen solvers and records peak loads, dynamic factors, the error of the
+// classical-damping (modal) solver against the exact reference, the non-proportionality index and
+// modal damping ratios, and for CVODE its error, steps and time.
+//
+// Determinism: every point is computed independently from the same inputs, rows are written in
+// grid order and numbers in their shortest round-trip form, so the CSV is byte-identical for any
+// thread count and any sharding (wall times appear only with `timings`).
+//
+// Shards: shard I/N runs the points p with p mod N = I. Its file starts with one identity line
+//   # geardyn-sweep id=<16 hex> version=<v> points=<total> shard=<I>/<N>
+// followed by the same header and rows as a full sweep; merge_shards() checks identities and
+// coverage and writes exactly the full sweep's CSV.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "geardyn/model_file.hpp"
+
+namespace geardyn {
+
+/// One swept parameter: a --set KEY and its values.
+struct SweepParameter {
+  std::string key;
+  std::string unit;                  ///< unit text common to every value ("" = SI / dimensionless)
+  std::vector<std::string> values;   ///< value text handed to --set (number and unit, or a word)
+};
+
+/// Parses KEY=START:STOP:N (linear, N ≥ 1), KEY=START:STOP:Nlog (logarithmic; START, STOP > 0),
+/// or KEY=v1,v2,… (list). START/STOP/v may carry a unit ("12 mm:16 mm:5"); STOP is converted to
+/// START's unit. Throws InputError naming the spec.
+SweepParameter parse_sweep_parameter(const std::string& spec);
+
+/// The points of a sweep, in grid order.
+struct SweepGrid {
+  std::vector<std::string> keys;
+  std::vector<std::string> units;
+  std::vector<std::vector<std::string>> points;  ///< points[p][k]: value text of key k
+
+  /// Cartesian product; the last parameter varies fastest.
+  static SweepGrid cartesian(const std::vector<SweepParameter>& params);
+  /// A CSV file: header row of KEYs (optionally "KEY (unit)"), one parameter set per row.
+  static SweepGrid from_csv_file(const std::string& path);
+  std::size_t size() const { return points.size(); }
+};
+
+struct SweepOptions {
+  std::vector<Override> base_overrides;  ///< --set applied to every point before its parameters
+  bool exact = true;
+  bool modal = true;
+  bool cvode = false;
+  unsigned threads = 0;                  ///< 0 = std::thread::hardware_concurrency()
+  std::size_t shard_index = 0;
+  std::size_t shard_count = 1;
+  bool timings = false;                  ///< add wall-time columns (never deterministic)
+  /// Called from the calling thread about ten times a second and at the end: (done, total).
+  std::function<void(std::size_t, std::size_t)> progress;
+};
+
+struct SweepRow {
+  std::size_t point = 0;  ///< index in the full grid
+  bool ok = false;
+  std::string message;    ///< why the point failed
+  std::vector<double> metrics;
+};
+
+struct SweepResult {
+  std::string id;                         ///< 16 hex digits, see sweep_id()
+  std::size_t total_points = 0;           ///< of the whole grid (all shards)
+  std::vector<std::string> metric_names;  ///< column names, units in the names
+  std::vector<SweepRow> rows;             ///< this shard's points, grid order
+  std::size_t failures = 0;
+  double wall_seconds = 0.0;
+  unsigned threads = 1;
+};
+
+/// The sweep's identity: FNV-1a of the geardyn version, the model text, the base overrides, the
+/// grid and the solver selection (not threads or shards).
+std::string sweep_id(const std::string& model_text, const SweepGrid& grid, const SweepOptions& opt);
+
+/// Runs the sweep. Throws InputError if the base model itself is invalid; a failing point is
+/// recorded in its row and the sweep goes on.
+SweepResult run_sweep(const std::string& model_text, const std::string& model_path, const SweepGrid& grid,
+                      const SweepOptions& opt);
+
+/// Writes the CSV (with the identity line when the options name a shard, i.e. shard_count > 1).
+void write_sweep_csv(std::ostream& os, const SweepGrid& grid, const SweepResult& r, const SweepOptions& opt);
+
+/// Reassembles shard files into the full sweep's CSV. Throws InputError on missing, duplicate or
+/// mismatched shards or points.
+void merge_shards(const std::vector<std::string>& shard_paths, std::ostream& out);
+
+}  // namespace geardyn

@@ -1,0 +1,512 @@
+#include "geardyn/sweep.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "geardyn/coordinates.hpp"
+#include "geardyn/cvode_solver.hpp"
+#include "geardyn/error.hpp"
+#include "geardyn/exact_solver.hpp"
+#include "geardyn/modal.hpp"
+#include "geardyn/modal_solver.hpp"
+#include "geardyn/response.hpp"
+#include "geardyn/units.hpp"
+
+namespace geardyn {
+namespace {
+
+constexpr std::size_t kMaxPoints = 10000000;  // refuse absurd grids before allocating them
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
+}
+
+std::string shortest(double v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+// "12.5 mm" → (12.5, "mm"); "0.1" → (0.1, ""); false if it does not start with a finite number.
+bool split_number(const std::string& text, double& v, std::string& unit) {
+  const std::string t = trim(text);
+  const char* b = t.c_str();
+  char* e = nullptr;
+  v = std::strtod(b, &e);
+  if (e == b || !std::isfinite(v)) return false;
+  unit = trim(std::string(e));
+  return true;
+}
+
+std::string with_unit(double v, const std::string& unit) { return unit.empty() ? shortest(v) : shortest(v) + " " + unit; }
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == sep) { out.push_back(cur); cur.clear(); }
+    else cur += c;
+  }
+  out.push_back(cur);
+  return out;
+}
+
+std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ull) {
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+  return q + "\"";
+}
+
+// Splits one CSV line (quotes allowed).
+std::vector<std::string> csv_split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') { cur += '"'; ++i; }
+      else if (c == '"') quoted = false;
+      else cur += c;
+    } else if (c == '"') quoted = true;
+    else if (c == ',') { out.push_back(cur); cur.clear(); }
+    else cur += c;
+  }
+  out.push_back(cur);
+  return out;
+}
+
+struct PointOutcome {
+  std::vector<double> metrics;
+};
+
+// Everything about the metric columns, derived once from the base model.
+struct MetricLayout {
+  std::vector<std::string> names;
+  std::size_t elastic_modes = 0;
+};
+
+MetricLayout layout_for(const Model& m, const ModalAnalysis& a, const SweepOptions& o) {
+  MetricLayout l;
+  for (const Mesh& g : m.meshes) {
+    l.names.push_back("peak_mesh_force_" + g.name + "_N");
+    l.names.push_back("dynamic_factor_" + g.name);
+    l.names.push_back("rms_mesh_force_" + g.name + "_N");
+  }
+  for (const Shaft& s : m.shafts) l.names.push_back("peak_shaft_torque_" + s.name + "_Nm");
+  if (o.exact && o.modal) {
+    l.names.push_back("modal_error_mesh_force");
+    l.names.push_back("modal_error_omega");
+  }
+  l.names.push_back("non_proportionality_index");
+  for (Eigen::Index j = 0; j < a.omega_rad_s.size(); ++j)
+    if (!a.rigid[static_cast<std::size_t>(j)]) {
+      l.names.push_back("damping_ratio_mode" + std::to_string(j + 1));
+      ++l.elastic_modes;
+    }
+  if (o.cvode && o.exact) {
+    l.names.push_back("cvode_error_mesh_force");
+    l.names.push_back("cvode_error_omega");
+  }
+  if (o.cvode) l.names.push_back("cvode_steps");
+  if (o.timings) {
+    if (o.exact) l.names.push_back("exact_solve_s");
+    if (o.modal) l.names.push_back("modal_solve_s");
+    if (o.cvode) l.names.push_back("cvode_solve_s");
+  }
+  return l;
+}
+
+std::vector<double> run_point(const std::string& text, const std::string& path, const SweepGrid& grid, std::size_t p,
+                              const SweepOptions& o, const MetricLayout& layout) {
+  std::vector<Override> ov = o.base_overrides;
+  for (std::size_t k = 0; k < grid.keys.size(); ++k) ov.push_back({grid.keys[k], grid.points[p][k]});
+  const Model m = load_model_string(text, path, ov);
+  const Matrices mats = assemble(m);
+  const ModalAnalysis a = analyze_modes(m, mats);
+  const Coordinates co = Coordinates::from(m, mats, a);
+
+  Response exact, modal, cvode;
+  if (o.exact) exact = solve_exact(m, co, ExactOptions::from_settings(m.simulation));
+  if (o.modal) {
+    ModalOptions mo = ModalOptions::from_settings(m.simulation);
+    modal = solve_modal(m, co, mo);
+  }
+  if (o.cvode) {
+    CvodeOptions co_opt = CvodeOptions::from_settings(m.simulation);
+    co_opt.progress = nullptr;
+    cvode = solve_cvode(m, co, co_opt);
+  }
+  const Response& ref = o.exact ? exact : (o.cvode ? cvode : modal);
+  const Summary sum = summarize(m, co, ref);
+
+  std::vector<double> out;
+  out.reserve(layout.names.size());
+  for (std::size_t g = 0; g < m.meshes.size(); ++g) {
+    double peak = 0.0, df = kNaN;
+    for (const auto& seg : sum.meshes[g].segments) {
+      peak = std::max({peak, std::abs(seg.max), std::abs(seg.min)});
+      if (!std::isnan(seg.dynamic_factor)) df = std::isnan(df) ? seg.dynamic_factor : std::max(df, seg.dynamic_factor);
+    }
+    double i2 = 0.0;
+    const auto f = ref.mesh_force.col(static_cast<Eigen::Index>(g));
+    for (Eigen::Index i = 0; i + 1 < ref.t.size(); ++i) i2 += 0.5 * (ref.t[i + 1] - ref.t[i]) * (f[i] * f[i] + f[i + 1] * f[i + 1]);
+    const double span = ref.t[ref.t.size() - 1] - ref.t[0];
+    out.push_back(peak);
+    out.push_back(df);
+    out.push_back(span > 0 ? std::sqrt(i2 / span) : std::abs(f[0]));
+  }
+  for (std::size_t s = 0; s < m.shafts.size(); ++s) {
+    double peak = 0.0;
+    for (const auto& seg : sum.shafts[s].segments) peak = std::max({peak, std::abs(seg.max), std::abs(seg.min)});
+    out.push_back(peak);
+  }
+  if (o.exact && o.modal) {
+    const ResponseErrors e = compare_responses(modal, exact);
+    out.push_back(e.mesh_force.relative());
+    out.push_back(e.omega.relative());
+  }
+  out.push_back(a.non_proportionality_index);
+  std::size_t elastic = 0;
+  for (Eigen::Index j = 0; j < a.omega_rad_s.size(); ++j)
+    if (!a.rigid[static_cast<std::size_t>(j)]) {
+      out.push_back(a.damping_ratio[j]);
+      ++elastic;
+    }
+  if (elastic != layout.elastic_modes)
+    throw InputError("this point has " + std::to_string(elastic) + " elastic modes, the base model " +
+                     std::to_string(layout.elastic_modes) + ": a sweep cannot change the model's topology");
+  if (o.cvode && o.exact) {
+    const ResponseErrors e = compare_responses(cvode, exact);
+    out.push_back(e.mesh_force.relative());
+    out.push_back(e.omega.relative());
+  }
+  if (o.cvode) out.push_back(static_cast<double>(cvode.stats.steps));
+  if (o.timings) {
+    if (o.exact) out.push_back(exact.solve_seconds);
+    if (o.modal) out.push_back(modal.solve_seconds);
+    if (o.cvode) out.push_back(cvode.solve_seconds);
+  }
+  return out;
+}
+
+std::string identity_line(const SweepResult& r, const SweepOptions& o) {
+  return "# geardyn-sweep id=" + r.id + " version=" GEARDYN_VERSION " points=" + std::to_string(r.total_points) +
+         " shard=" + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
+}
+
+}  // namespace
+
+SweepParameter parse_sweep_parameter(const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0) throw InputError("--param " + spec + ": expected KEY=START:STOP:N, KEY=START:STOP:Nlog or KEY=v1,v2,...");
+  SweepParameter p;
+  p.key = trim(spec.substr(0, eq));
+  const std::string rhs = spec.substr(eq + 1);
+  const std::string where = "--param " + spec + ": ";
+  if (rhs.find(':') != std::string::npos) {
+    const auto parts = split(rhs, ':');
+    if (parts.size() != 3) throw InputError(where + "a range is START:STOP:N or START:STOP:Nlog");
+    double a = 0, b = 0;
+    std::string ua, ub;
+    if (!split_number(parts[0], a, ua)) throw InputError(where + "START '" + trim(parts[0]) + "' is not a number");
+    if (!split_number(parts[1], b, ub)) throw InputError(where + "STOP '" + trim(parts[1]) + "' is not a number");
+    if (ua != ub) {
+      // Convert STOP into START's unit (same dimension required).
+      try {
+        const Unit fa = ua.empty() ? Unit{} : parse_unit(ua), fb = ub.empty() ? Unit{} : parse_unit(ub);
+        if (fa.dim != fb.dim) throw InputError("");
+        b = b * fb.scale / fa.scale;
+      } catch (const InputError&) {
+        throw InputError(where + "START and STOP have incompatible units '" + ua + "' and '" + ub + "'");
+      }
+    }
+    std::string n = trim(parts[2]);
+    bool log = false;
+    if (n.size() > 3 && n.compare(n.size() - 3, 3, "log") == 0) {
+      log = true;
+      n = n.substr(0, n.size() - 3);
+    }
+    long count = 0;
+    const auto res = std::from_chars(n.data(), n.data() + n.size(), count);
+    if (res.ec != std::errc() || res.ptr != n.data() + n.size() || count < 1 || static_cast<std::size_t>(count) > kMaxPoints)
+      throw InputError(where + "N '" + trim(parts[2]) + "' must be a whole number from 1 to " + std::to_string(kMaxPoints));
+    if (log && !(a > 0 && b > 0)) throw InputError(where + "a logarithmic range needs START and STOP > 0");
+    p.unit = ua;
+    for (long i = 0; i < count; ++i) {
+      const double f = count == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(count - 1);
+      double v = log ? a * std::pow(b / a, f) : a + (b - a) * f;
+      if (i == count - 1) v = b;  // hit STOP exactly
+      p.values.push_back(with_unit(v, ua));
+    }
+    return p;
+  }
+  for (const std::string& raw : split(rhs, ',')) {
+    const std::string v = trim(raw);
+    if (v.empty()) throw InputError(where + "empty value in the list");
+    p.values.push_back(v);
+  }
+  double x = 0;
+  std::string u;
+  if (split_number(p.values[0], x, u)) p.unit = u;
+  return p;
+}
+
+SweepGrid SweepGrid::cartesian(const std::vector<SweepParameter>& params) {
+  SweepGrid g;
+  double total = 1.0;
+  for (const auto& p : params) {
+    if (std::find(g.keys.begin(), g.keys.end(), p.key) != g.keys.end()) throw InputError("--param " + p.key + " is given twice");
+    g.keys.push_back(p.key);
+    g.units.push_back(p.unit);
+    total *= static_cast<double>(p.values.size());
+  }
+  if (total > static_cast<double>(kMaxPoints)) throw InputError("the grid has " + shortest(total) + " points, more than " + std::to_string(kMaxPoints));
+  if (params.empty()) {
+    g.points.push_back({});
+    return g;
+  }
+  std::vector<std::size_t> idx(params.size(), 0);
+  for (std::size_t n = 0; n < static_cast<std::size_t>(total); ++n) {
+    std::vector<std::string> pt;
+    for (std::size_t k = 0; k < params.size(); ++k) pt.push_back(params[k].values[idx[k]]);
+    g.points.push_back(std::move(pt));
+    for (std::size_t k = params.size(); k-- > 0;) {
+      if (++idx[k] < params[k].values.size()) break;
+      idx[k] = 0;
+    }
+  }
+  return g;
+}
+
+SweepGrid SweepGrid::from_csv_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the points file");
+  SweepGrid g;
+  std::string line;
+  std::size_t lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (trim(line).empty() || trim(line)[0] == '#') continue;
+    auto cells = csv_split(line);
+    if (g.keys.empty()) {
+      for (auto& c : cells) {
+        std::string k = trim(c), unit;
+        const auto paren = k.find(" (");
+        if (paren != std::string::npos && k.back() == ')') {
+          unit = k.substr(paren + 2, k.size() - paren - 3);
+          k = k.substr(0, paren);
+        }
+        if (k.empty()) throw InputError(path + ":" + std::to_string(lineno) + ": empty column name");
+        g.keys.push_back(k);
+        g.units.push_back(unit);
+      }
+      continue;
+    }
+    if (cells.size() != g.keys.size())
+      throw InputError(path + ":" + std::to_string(lineno) + ": " + std::to_string(cells.size()) + " values for " +
+                       std::to_string(g.keys.size()) + " columns");
+    std::vector<std::string> pt;
+    for (std::size_t k = 0; k < cells.size(); ++k) {
+      std::string v = trim(cells[k]);
+      if (v.empty()) throw InputError(path + ":" + std::to_string(lineno) + ": empty value for " + g.keys[k]);
+      double x = 0;
+      std::string u;
+      if (!g.units[k].empty() && split_number(v, x, u) && u.empty()) v += " " + g.units[k];
+      pt.push_back(v);
+    }
+    g.points.push_back(std::move(pt));
+    if (g.points.size() > kMaxPoints) throw InputError(path + ": more than " + std::to_string(kMaxPoints) + " points");
+  }
+  if (g.keys.empty()) throw InputError(path + ": the points file has no header row");
+  if (g.points.empty()) throw InputError(path + ": the points file has no points");
+  return g;
+}
+
+std::string sweep_id(const std::string& model_text, const SweepGrid& grid, const SweepOptions& o) {
+  std::ostringstream s;
+  s << "geardyn " GEARDYN_VERSION "\n" << model_text << "\n";
+  for (const auto& ov : o.base_overrides) s << "set " << ov.key << "=" << ov.value << "\n";
+  for (std::size_t k = 0; k < grid.keys.size(); ++k) s << "key " << grid.keys[k] << " (" << grid.units[k] << ")\n";
+  for (const auto& p : grid.points) {
+    for (const auto& v : p) s << v << "\x1f";
+    s << "\n";
+  }
+  s << "solvers " << o.exact << o.modal << o.cvode << " timings " << o.timings << "\n";
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(s.str())));
+  return hex;
+}
+
+SweepResult run_sweep(const std::string& text, const std::string& path, const SweepGrid& grid, const SweepOptions& o) {
+  if (o.shard_count == 0 || o.shard_index >= o.shard_count)
+    throw InputError("--shard " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) + ": I must be in 0..N-1");
+  if (!o.exact && !o.modal && !o.cvode) throw InputError("--solver: choose at least one of exact, modal, cvode");
+  const auto t0 = std::chrono::steady_clock::now();
+  SweepResult r;
+  r.id = sweep_id(text, grid, o);
+  r.total_points = grid.size();
+  // The base model must be valid; its structure names the metric columns.
+  const Model base = load_model_string(text, path, o.base_overrides);
+  const MetricLayout layout = layout_for(base, analyze_modes(base), o);
+  r.metric_names = layout.names;
+
+  for (std::size_t p = o.shard_index; p < grid.size(); p += o.shard_count) r.rows.push_back({p, false, "", {}});
+  unsigned threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(1, r.rows.size())));
+  r.threads = threads;
+
+  std::atomic<std::size_t> next{0}, done{0};
+  const std::size_t n = r.rows.size();
+  // Workers take the next unclaimed row; each point is independent, so the order of work does not
+  // change any result.
+  auto worker = [&](bool report) {
+    auto last = std::chrono::steady_clock::now();
+    for (std::size_t i = next++; i < n; i = next++) {
+      SweepRow& row = r.rows[i];
+      try {
+        row.metrics = run_point(text, path, grid, row.point, o, layout);
+        row.ok = true;
+      } catch (const std::exception& e) {
+        row.message = e.what();
+      }
+      ++done;
+      if (report && o.progress && std::chrono::steady_clock::now() - last > std::chrono::milliseconds(100)) {
+        o.progress(done.load(), n);
+        last = std::chrono::steady_clock::now();
+      }
+    }
+  };
+  if (threads == 1) {
+    worker(true);
+  } else {
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker, false);
+    while (done.load() < n) {
+      if (o.progress) o.progress(done.load(), n);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    for (auto& t : pool) t.join();
+  }
+  if (o.progress) o.progress(n, n);
+  for (const auto& row : r.rows) r.failures += row.ok ? 0 : 1;
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+void write_sweep_csv(std::ostream& os, const SweepGrid& grid, const SweepResult& r, const SweepOptions& o) {
+  if (o.shard_count > 1) os << identity_line(r, o) << "\n";
+  os << "point";
+  for (std::size_t k = 0; k < grid.keys.size(); ++k)
+    os << "," << csv_field(grid.units[k].empty() ? grid.keys[k] : grid.keys[k] + " (" + grid.units[k] + ")");
+  os << ",status";
+  for (const auto& n : r.metric_names) os << "," << n;
+  os << ",message\n";
+  for (const SweepRow& row : r.rows) {
+    std::string line = std::to_string(row.point);
+    for (std::size_t k = 0; k < grid.keys.size(); ++k) {
+      const std::string& v = grid.points[row.point][k];
+      double x = 0;
+      std::string u;
+      // Numbers in the column's unit print as plain numbers; anything else verbatim.
+      if (split_number(v, x, u) && u == grid.units[k]) line += "," + shortest(x);
+      else line += "," + csv_field(v);
+    }
+    line += row.ok ? ",ok" : ",failed";
+    for (std::size_t c = 0; c < r.metric_names.size(); ++c) {
+      line += ",";
+      if (row.ok && !std::isnan(row.metrics[c])) line += shortest(row.metrics[c]);
+    }
+    line += "," + csv_field(row.message) + "\n";
+    os << line;
+  }
+}
+
+void merge_shards(const std::vector<std::string>& paths, std::ostream& out) {
+  if (paths.empty()) throw InputError("merge: no shard files given");
+  std::string id, header;
+  std::size_t total = 0, count = 0;
+  std::map<std::size_t, std::string> shards_seen;  // shard index → file
+  std::map<std::size_t, std::string> rows;         // point → line
+  for (const std::string& p : paths) {
+    std::ifstream in(p);
+    if (!in) throw InputError(p + ": cannot open the shard file");
+    std::string ident, head, line;
+    if (!std::getline(in, ident) || ident.rfind("# geardyn-sweep ", 0) != 0)
+      throw InputError(p + ":1: not a geardyn sweep shard (no '# geardyn-sweep' identity line; was it run with --shard?)");
+    std::map<std::string, std::string> kv;
+    std::istringstream is(ident.substr(16));
+    std::string tok;
+    while (is >> tok) {
+      const auto eq = tok.find('=');
+      if (eq != std::string::npos) kv[tok.substr(0, eq)] = tok.substr(eq + 1);
+    }
+    std::size_t si = 0, sn = 0, tp = 0;
+    try {
+      const std::string sh = kv.at("shard");
+      si = std::stoul(sh.substr(0, sh.find('/')));
+      sn = std::stoul(sh.substr(sh.find('/') + 1));
+      tp = std::stoul(kv.at("points"));
+      if (kv.at("id").empty()) throw std::out_of_range("id");
+    } catch (const std::exception&) {
+      throw InputError(p + ":1: malformed identity line '" + ident + "'");
+    }
+    if (id.empty()) {
+      id = kv["id"];
+      total = tp;
+      count = sn;
+    } else if (kv["id"] != id || tp != total || sn != count) {
+      throw InputError(p + ": belongs to another sweep (id " + kv["id"] + ", " + std::to_string(sn) + " shards) than " +
+                       paths[0] + " (id " + id + ", " + std::to_string(count) + " shards)");
+    }
+    if (si >= sn) throw InputError(p + ":1: shard " + std::to_string(si) + "/" + std::to_string(sn) + " is out of range");
+    if (shards_seen.count(si)) throw InputError(p + ": duplicate shard " + std::to_string(si) + "/" + std::to_string(sn) + " (also in " + shards_seen[si] + ")");
+    shards_seen[si] = p;
+    if (!std::getline(in, head)) throw InputError(p + ":2: missing header row");
+    if (header.empty()) header = head;
+    else if (head != header) throw InputError(p + ":2: header differs from " + paths[0]);
+    std::size_t lineno = 2;
+    while (std::getline(in, line)) {
+      ++lineno;
+      if (line.empty()) continue;
+      std::size_t point = 0;
+      const auto res = std::from_chars(line.data(), line.data() + line.size(), point);
+      if (res.ec != std::errc() || *res.ptr != ',') throw InputError(p + ":" + std::to_string(lineno) + ": malformed row");
+      if (point >= total || point % sn != si)
+        throw InputError(p + ":" + std::to_string(lineno) + ": point " + std::to_string(point) + " does not belong to shard " +
+                         std::to_string(si) + "/" + std::to_string(sn));
+      if (!rows.emplace(point, line).second) throw InputError(p + ":" + std::to_string(lineno) + ": duplicate point " + std::to_string(point));
+    }
+  }
+  std::string missing_shards;
+  for (std::size_t s = 0; s < count; ++s)
+    if (!shards_seen.count(s)) missing_shards += (missing_shards.empty() ? "" : ", ") + std::to_string(s) + "/" + std::to_string(count);
+  if (!missing_shards.empty()) throw InputError("merge: missing shard(s) " + missing_shards);
+  if (rows.size() != total)
+    throw InputError("merge: " + std::to_string(total - rows.size()) + " of " + std::to_string(total) +
+                     " points are missing (was a shard cut short?)");
+  out << header << "\n";
+  for (const auto& [p, line] : rows) out << line << "\n";
+}
+
+}  // namespace geardyn
