@@ -22,6 +22,19 @@ Coordinates Coordinates::from(const Model& m, const Matrices& mats, const ModalA
   co.omega2 = modes.omega_rad_s.cwiseProduct(modes.omega_rad_s);
   co.rigid = modes.rigid;
   co.Chat = s.asDiagonal() * (Phi.transpose() * mats.C * Phi) * s.cwiseInverse().asDiagonal();
+  // A rigid-body mode phi_r deflects no element with stiffness (phi_r' K phi_r = sum k (g.phi_r)^2 = 0),
+  // and every shaft and mesh has k > 0; so C phi_r = 0 exactly unless a ground damper acts on the
+  // frame. What the product above leaves there is eigenvector round-off (~1e-15 of C-hat):
+  // multiplied by a 1e4 rad/s rigid-body rate it would feed the elastic modes, and a diagonal entry
+  // would make the free rotation decay. Remove it.
+  bool frame_damper = false;
+  for (const Ground& g : m.grounds) frame_damper = frame_damper || g.damping != 0.0;
+  if (!frame_damper)
+    for (Eigen::Index r = 0; r < n; ++r)
+      if (modes.rigid[static_cast<std::size_t>(r)]) {
+        co.Chat.row(r).setZero();
+        co.Chat.col(r).setZero();
+      }
   co.B = s.asDiagonal() * Phi.transpose();
   co.elems = elements(m);
   const Eigen::Index ne = static_cast<Eigen::Index>(co.elems.size());

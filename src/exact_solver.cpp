@@ -104,19 +104,12 @@ class ExactRun {
     const double bmax = co_.B.cwiseAbs().maxCoeff();
     U_ = bmax > 0.0 ? wref_ * wref_ / static_cast<S>(bmax) : S(1);
 
-    // Ĉ couples a rigid-body mode to nothing unless a damper acts on the frame: every shaft and
-    // mesh row g satisfies g·φ_rigid = 0, so C·φ_rigid = 0 exactly. The entries the eigenvector
-    // round-off leaves there (~1e-15 of Ĉ) are removed: multiplied by a 1e4 rad/s rigid-body rate
-    // they would feed the elastic modes, and a diagonal entry makes the rigid rate decay.
-    bool frame_damper = false;
-    for (const Ground& g : m.grounds) frame_damper = frame_damper || g.damping != 0.0;
+    // Rigid-body rows/columns of Chat are exactly 0 unless a ground damper exists (coordinates.hpp).
     A_ = Mat<S>::Zero(nz_, nz_);
     for (Index j = 0; j < n_; ++j) {
       A_(j, n_ + j) = S(1);
       A_(n_ + j, j) = -static_cast<S>(co_.omega2[j]) / (wref_ * wref_);
       for (Index i = 0; i < n_; ++i) {
-        const bool rigid = co_.rigid[static_cast<std::size_t>(i)] || co_.rigid[static_cast<std::size_t>(j)];
-        if (rigid && !frame_damper) continue;
         A_(n_ + j, n_ + i) = -static_cast<S>(co_.Chat(j, i)) / wref_;
       }
     }

@@ -12,23 +12,6 @@ namespace {
 using Eigen::Index;
 using cd = std::complex<double>;
 
-bool has_frame_damper(const Model& m) {
-  for (const Ground& g : m.grounds)
-    if (g.damping != 0.0) return true;
-  return false;
-}
-
-/// Ĉ with the round-off couplings of rigid-body modes removed (C·φ_rigid = 0 exactly unless a
-/// ground damper exists); the same cleaning as the exact solver.
-Eigen::MatrixXd clean_chat(const Model& m, const Coordinates& co) {
-  Eigen::MatrixXd C = co.Chat;
-  if (has_frame_damper(m)) return C;
-  for (Index i = 0; i < C.rows(); ++i)
-    for (Index j = 0; j < C.cols(); ++j)
-      if (co.rigid[static_cast<std::size_t>(i)] || co.rigid[static_cast<std::size_t>(j)]) C(i, j) = 0.0;
-  return C;
-}
-
 Eigen::VectorXcd loads_of(const Coordinates& co, const Eigen::VectorXcd& Q, double w) {
   std::vector<std::size_t> rows(co.mesh_rows);
   rows.insert(rows.end(), co.shaft_rows.begin(), co.shaft_rows.end());
@@ -69,14 +52,14 @@ Eigen::VectorXcd modal_impl(const Coordinates& co, const Eigen::MatrixXd& Chat, 
 
 }  // namespace
 
-Eigen::VectorXcd frf_direct(const Model& m, const Coordinates& co, std::size_t rotor, double omega_rad_s) {
+Eigen::VectorXcd frf_direct(const Model& /*m*/, const Coordinates& co, std::size_t rotor, double omega_rad_s) {
   check_rotor(co, rotor);
-  return direct_impl(co, clean_chat(m, co), rotor, omega_rad_s);
+  return direct_impl(co, co.Chat, rotor, omega_rad_s);
 }
 
-Eigen::VectorXcd frf_modal(const Model& m, const Coordinates& co, std::size_t rotor, double omega_rad_s) {
+Eigen::VectorXcd frf_modal(const Model& /*m*/, const Coordinates& co, std::size_t rotor, double omega_rad_s) {
   check_rotor(co, rotor);
-  return modal_impl(co, clean_chat(m, co), rotor, omega_rad_s);
+  return modal_impl(co, co.Chat, rotor, omega_rad_s);
 }
 
 FrfResult frequency_response(const Model& m, const Coordinates& co, const FrfOptions& opt) {
@@ -90,7 +73,7 @@ FrfResult frequency_response(const Model& m, const Coordinates& co, const FrfOpt
   r.input_rotor = m.rotors[opt.rotor].name;
   for (const Mesh& x : m.meshes) { r.outputs.push_back("mesh_force_" + x.name); r.units.push_back("N/(N*m)"); }
   for (const Shaft& x : m.shafts) { r.outputs.push_back("shaft_torque_" + x.name); r.units.push_back("N*m/(N*m)"); }
-  const Eigen::MatrixXd Chat = clean_chat(m, co);
+  const Eigen::MatrixXd Chat = co.Chat;
   const Index np = opt.points, no = static_cast<Index>(r.outputs.size());
   r.frequency_hz.resize(np);
   r.direct.resize(np, no);

@@ -139,11 +139,6 @@ class Mode {
   std::vector<HarmonicForce> h_;
 };
 
-bool has_frame_damper(const Model& m) {
-  for (const Ground& g : m.grounds)
-    if (g.damping != 0.0) return true;
-  return false;
-}
 
 }  // namespace
 
@@ -155,9 +150,8 @@ ModalOptions ModalOptions::from_settings(const SimulationSettings& s) {
   return o;
 }
 
-Eigen::VectorXd modal_damping_coefficients(const Model& m, const Coordinates& co, const ModalOptions& opt) {
+Eigen::VectorXd modal_damping_coefficients(const Model& /*m*/, const Coordinates& co, const ModalOptions& opt) {
   const Index n = static_cast<Index>(co.n);
-  const bool frame = has_frame_damper(m);
   if (opt.damping == ModalDamping::Ratios && opt.damping_ratios.size() != co.n)
     throw InputError("modal solver: " + std::to_string(opt.damping_ratios.size()) + " damping ratios given, the model has " +
                      std::to_string(co.n) + " modes");
@@ -165,7 +159,7 @@ Eigen::VectorXd modal_damping_coefficients(const Model& m, const Coordinates& co
   for (Index j = 0; j < n; ++j) {
     const bool rigid = co.rigid[static_cast<std::size_t>(j)];
     if (rigid) {
-      c[j] = frame ? co.Chat(j, j) : 0.0;
+      c[j] = co.Chat(j, j);  // exactly 0 without a ground damper (coordinates.hpp)
     } else if (opt.damping == ModalDamping::Ratios) {
       const double z = opt.damping_ratios[static_cast<std::size_t>(j)];
       if (!(std::isfinite(z) && z >= 0.0))

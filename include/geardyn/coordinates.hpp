@@ -33,7 +33,7 @@ struct Coordinates {
   Eigen::MatrixXd Psi;         ///< n×n, θ = Ψ q
   Eigen::VectorXd omega;       ///< ω_j, rad/s (0 for rigid)
   Eigen::VectorXd omega2;      ///< Λ diagonal, 1/s² (0 for rigid)
-  Eigen::MatrixXd Chat;        ///< n×n, 1/s
+  Eigen::MatrixXd Chat;        ///< n×n, 1/s; rigid-mode rows/columns exactly 0 unless a ground damper exists
   Eigen::MatrixXd B;           ///< n×n, maps rotor torques (N·m) to q̈ (rad/s²)
   std::vector<bool> rigid;     ///< per mode
   std::vector<Element> elems;  ///< shafts, meshes, grounds (model order)
