@@ -1,0 +1,26 @@
+# geardyn benchmarks (opt-in: -DGEARDYN_BUILD_BENCHMARKS=ON). Not part of the test suite.
+# benchmarks/run.sh builds them in Release, runs everything and writes benchmarks/results/.
+find_package(benchmark REQUIRED)
+find_package(Boost REQUIRED)  # header-only Odeint and uBLAS
+
+add_library(geardyn_bench_problem STATIC
+  problem.cpp
+  integrators.cpp
+  methods.cpp
+)
+target_include_directories(geardyn_bench_problem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(geardyn_bench_problem PRIVATE
+  GEARDYN_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_link_libraries(geardyn_bench_problem
+  PUBLIC geardyn::geardyn
+  PRIVATE Boost::boost SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
+          SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared geardyn_warnings)
+
+add_executable(bench_solvers bench_solvers.cpp)
+target_link_libraries(bench_solvers PRIVATE geardyn_bench_problem benchmark::benchmark geardyn_warnings)
+
+add_executable(bench_sweep bench_sweep.cpp)
+target_link_libraries(bench_sweep PRIVATE geardyn_bench_problem benchmark::benchmark geardyn_warnings)
+
+add_executable(work_precision work_precision.cpp)
+target_link_libraries(work_precision PRIVATE geardyn_bench_problem geardyn_warnings)

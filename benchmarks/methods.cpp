@@ -1,0 +1,82 @@
+#include "methods.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "geardyn/cvode_solver.hpp"
+#include "geardyn/exact_solver.hpp"
+#include "geardyn/modal_solver.hpp"
+#include "integrators.hpp"
+
+namespace geardyn::bench {
+
+std::string Method::label() const {
+  if (rtol <= 0.0) return family;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0e", rtol);
+  return family + "/rtol=" + buf;
+}
+
+std::vector<double> tolerance_levels() { return {1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11}; }
+
+namespace {
+
+Response cvode(const Problem& p, double rtol, double atol, CvodeMethod method, bool record, bool sld = false,
+               int max_order = 0) {
+  CvodeOptions o = CvodeOptions::from_settings(p.model.simulation);
+  o.rtol = rtol;
+  o.atol = atol;
+  o.method = method;
+  o.record_steps = record;
+  o.locate_extrema = record;
+  o.stab_lim_det = sld;
+  o.max_order = max_order;
+  return solve_cvode(p.model, p.co, o);
+}
+
+}  // namespace
+
+std::vector<Method> all_methods(const std::vector<std::string>& families) {
+  std::vector<Method> all;
+  all.push_back({"exact", "geardyn", 0, 0, [](const Problem& p) {
+                   ExactOptions o = ExactOptions::from_settings(p.model.simulation);
+                   o.locate_peaks = false;
+                   return solve_exact(p.model, p.co, o);
+                 }});
+  all.push_back({"exact_peaks", "geardyn", 0, 0, [](const Problem& p) {
+                   return solve_exact(p.model, p.co, ExactOptions::from_settings(p.model.simulation));
+                 }});
+  all.push_back({"modal", "geardyn", 0, 0, [](const Problem& p) { return solve_modal(p.model, p.co); }});
+  // CVODE with the library's default output (every step recorded, extrema located), default tolerances.
+  all.push_back({"cvode_bdf_record", "geardyn", 1e-10, 1e-12, [](const Problem& p) {
+                   return cvode(p, 1e-10, 1e-12, CvodeMethod::Bdf, true);
+                 }});
+  for (double tol : tolerance_levels()) {
+    const double atol = tol / 100.0;
+    all.push_back({"cvode_bdf", "geardyn", tol, atol,
+                   [=](const Problem& p) { return cvode(p, tol, atol, CvodeMethod::Bdf, false); }});
+    all.push_back({"cvode_bdf_sld", "geardyn", tol, atol,
+                   [=](const Problem& p) { return cvode(p, tol, atol, CvodeMethod::Bdf, false, true); }});
+    all.push_back({"cvode_bdf_q2", "geardyn", tol, atol,
+                   [=](const Problem& p) { return cvode(p, tol, atol, CvodeMethod::Bdf, false, false, 2); }});
+    all.push_back({"cvode_bdf_q3", "geardyn", tol, atol,
+                   [=](const Problem& p) { return cvode(p, tol, atol, CvodeMethod::Bdf, false, false, 3); }});
+    all.push_back({"cvode_adams", "geardyn", tol, atol,
+                   [=](const Problem& p) { return cvode(p, tol, atol, CvodeMethod::Adams, false); }});
+    all.push_back({"arkode_esdirk547", "sundials-bench", tol, atol, [=](const Problem& p) {
+                     ArkodeOptions o;
+                     o.rtol = tol;
+                     o.atol = atol;
+                     return run_arkode(p, o);
+                   }});
+    all.push_back({"rosenbrock4", "odeint", tol, atol, [=](const Problem& p) { return run_rosenbrock4(p, tol, atol); }});
+    all.push_back({"dopri5", "odeint", tol, atol, [=](const Problem& p) { return run_dopri5(p, tol, atol); }});
+  }
+  if (families.empty()) return all;
+  std::vector<Method> out;
+  for (auto& m : all)
+    if (std::find(families.begin(), families.end(), m.family) != families.end()) out.push_back(m);
+  return out;
+}
+
+}  // namespace geardyn::bench
