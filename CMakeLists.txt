@@ -40,6 +40,7 @@ add_library(geardyn
   src/exact_solver.cpp
   src/modal_solver.cpp
   src/frf.cpp
+  src/golden.cpp
   src/sweep.cpp
 )
 add_library(geardyn::geardyn ALIAS geardyn)
@@ -68,6 +69,20 @@ target_compile_definitions(geardyn_cli PRIVATE
   GEARDYN_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(geardyn_cli PRIVATE geardyn Boost::program_options
   nlohmann_json::nlohmann_json geardyn_warnings)
+
+# Golden regression data (data/golden/README.md): `cmake --build BUILD --target golden` rewrites
+# data/golden/*.csv from the bundled models with the long-double exact solver.
+add_executable(geardyn_make_golden tools/make_golden.cpp)
+target_link_libraries(geardyn_make_golden PRIVATE geardyn geardyn_warnings)
+set(GEARDYN_GOLDEN_MODELS paper2022 paper2022_as_computed paper2022_road_load)
+set(_golden_inputs)
+foreach(g IN LISTS GEARDYN_GOLDEN_MODELS)
+  list(APPEND _golden_inputs ${CMAKE_CURRENT_SOURCE_DIR}/data/${g}.toml)
+endforeach()
+add_custom_target(golden
+  COMMAND geardyn_make_golden ${CMAKE_CURRENT_SOURCE_DIR}/data/golden ${_golden_inputs}
+  COMMENT "Regenerating data/golden/*.csv (exact solver, long double)"
+  VERBATIM)
 
 if(GEARDYN_BUILD_TESTS)
   enable_testing()

@@ -14,6 +14,8 @@ set(GEARDYN_TESTS
   exact_solver_test
   modal_solver_test
   frf_test
+  golden_test
+  exact_vs_cvode_test
 )
 
 foreach(t IN LISTS GEARDYN_TESTS)

@@ -236,3 +236,163 @@ TEST(CliSweep, ShardsAndMerge) {
 }
 
 }  // namespace
+
+namespace {
+
+// geardyn compare and geardyn frf on the bundled model (short runs; the numbers themselves are
+// checked in exact_vs_cvode_test.cpp and golden_test.cpp).
+const char* kCompareShort = " --t-end 0.3 --dt 1e-3";
+
+std::size_t lines_of(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
+
+TEST(CliCompare, TableOnTheBundledModel) {
+  const CliRun r = run_cli(std::string("compare") + kCompareShort);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  for (const char* s : {"paper2022", "cvode_abs", "cvode_rel", "modal_abs", "modal_rel", "mesh_deflection", "mesh_force",
+                        "shaft_torque", "rotor_speed", "classical (proportional) damping assumption",
+                        "non-proportionality index", "wall time of each solve"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
+  EXPECT_EQ(r.out.find("regression gate"), std::string::npos);  // only with --fail-above
+}
+
+TEST(CliCompare, JsonFields) {
+  const CliRun r = run_cli(std::string("compare --json") + kCompareShort);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["model"]["name"], "paper2022");
+  EXPECT_EQ(j["grid"]["samples"].get<int>(), 301);
+  EXPECT_EQ(j["grid"]["dt_s"].get<double>(), 1e-3);
+  EXPECT_GT(j["cvode"]["steps"].get<long>(), 0);
+  for (const char* q : {"mesh_deflection", "mesh_force", "shaft_torque", "rotor_speed"}) {
+    const auto& e = j["errors_vs_exact"][q];
+    ASSERT_TRUE(e.is_object()) << q;
+    EXPECT_TRUE(e["unit"].is_string()) << q;
+    for (const char* s : {"cvode", "modal"})
+      for (const char* f : {"max_abs", "relative", "max_reference", "t_at_max_s"}) EXPECT_TRUE(e[s][f].is_number()) << q << s << f;
+    // CVODE at the default tolerances is far closer to exact than the classical-damping assumption.
+    EXPECT_LT(e["cvode"]["relative"].get<double>(), 1e-5) << q;
+    EXPECT_LT(e["cvode"]["relative"].get<double>(), e["modal"]["relative"].get<double>()) << q;
+  }
+  EXPECT_EQ(j["errors_vs_exact"]["mesh_force"]["unit"], "N");
+  EXPECT_EQ(j["errors_vs_exact"]["rotor_speed"]["unit"], "rad/s");
+  EXPECT_GT(j["non_proportionality_index"].get<double>(), 0.0);
+  EXPECT_EQ(j["modal_damping_coupling"].size(), 4u);
+  for (const char* s : {"exact", "cvode", "modal"}) EXPECT_GE(j["wall_time_s"][s].get<double>(), 0.0) << s;
+  EXPECT_TRUE(j["worst_cvode_relative_error"].is_number());
+  EXPECT_FALSE(j.contains("fail_above"));
+}
+
+TEST(CliCompare, FailAboveGate) {
+  // Exit status 3 when CVODE differs from exact by more than X, 0 when it does not.
+  CliRun r = run_cli(std::string("compare --fail-above 1e-300") + kCompareShort);
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.out.find("regression gate --fail-above 1e-300"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("FAILED"), std::string::npos) << r.out;
+  r = run_cli(std::string("compare --fail-above 1e-3") + kCompareShort);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("-> ok"), std::string::npos) << r.out;
+  r = run_cli(std::string("compare --json --fail-above 1e-300") + kCompareShort);
+  EXPECT_EQ(r.status, 3) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["fail_above"]["failed"].get<bool>());
+  EXPECT_EQ(j["fail_above"]["threshold"].get<double>(), 1e-300);
+  r = run_cli(std::string("compare --json --fail-above 1e-3") + kCompareShort);
+  EXPECT_EQ(r.status, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["fail_above"]["failed"].get<bool>());
+}
+
+TEST(CliCompare, BadOptionsExitTwoWithOneLine) {
+  for (const std::string a : {"compare --fail-above 0", "compare --fail-above -1", "compare --fail-above nan",
+                              "compare --fail-above abc", "compare --t-end -1", "compare --dt 0", "compare --rtol 0",
+                              "compare --rtol 2", "compare --atol -1", "compare --no-such-option",
+                              "compare /nonexistent/model.toml", "compare --set mesh.main.nonsense=1"}) {
+    const CliRun r = run_cli(a);
+    EXPECT_EQ(r.status, 2) << a << ": " << r.err;
+    EXPECT_EQ(r.out, "") << a;
+    EXPECT_EQ(lines_of(r.err), 1u) << a << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("geardyn compare: ", 0), 0u) << a << ": " << r.err;
+  }
+}
+
+TEST(CliFrf, OutWritesCsvWithUnitsAndPrintsPeaks) {
+  const std::string d = temp_dir() + "/frf";
+  ASSERT_EQ(std::system(("mkdir -p '" + d + "'").c_str()), 0);
+  const std::string out = d + "/frf.csv";
+  std::remove(out.c_str());
+  const CliRun r = run_cli("frf --points 60 --f-min 10 --f-max 20000 --out '" + out + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("rotor 'motor'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("resonance peaks"), std::string::npos) << r.out;
+  const std::string csv = slurp(out);
+  EXPECT_EQ(lines_of(csv), 61u);
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_EQ(header.rfind("frequency_hz,mesh_force_main_direct_abs_N_per_Nm,mesh_force_main_direct_phase_deg,"
+                         "mesh_force_main_modal_abs_N_per_Nm,mesh_force_main_modal_phase_deg,",
+                         0),
+            0u)
+      << header;
+  EXPECT_NE(header.find("shaft_torque_I_direct_abs_Nm_per_Nm"), std::string::npos) << header;
+  EXPECT_NE(header.find("shaft_torque_II_modal_phase_deg"), std::string::npos) << header;
+  // First and last rows are the grid ends.
+  std::istringstream rows(csv);
+  std::string line, last;
+  std::getline(rows, line);
+  std::getline(rows, line);
+  EXPECT_EQ(std::stod(line.substr(0, line.find(','))), 10.0);
+  while (std::getline(rows, line)) last = line;
+  EXPECT_NEAR(std::stod(last.substr(0, last.find(','))), 20000.0, 1e-9 * 20000.0);
+  // Atomic write: only the final file is left in the directory (no temporary).
+  const std::string listing = temp_dir() + "/frf_listing";
+  ASSERT_EQ(std::system(("ls -A '" + d + "' >'" + listing + "'").c_str()), 0);
+  EXPECT_EQ(slurp(listing), "frf.csv\n");
+}
+
+TEST(CliFrf, CsvOnStdoutAndJson) {
+  CliRun r = run_cli("frf --points 5");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(lines_of(r.out), 6u);
+  EXPECT_EQ(r.out.rfind("frequency_hz,", 0), 0u);
+  r = run_cli("frf --json --points 40 --rotor load --f-min 5 --f-max 15000");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["input_rotor"], "load");
+  ASSERT_EQ(j["frequency_hz"].size(), 40u);
+  EXPECT_EQ(j["frequency_hz"][0].get<double>(), 5.0);
+  ASSERT_EQ(j["outputs"].size(), 3u);  // meshes then shafts
+  EXPECT_EQ(j["outputs"][0]["name"], "mesh_force_main");
+  EXPECT_EQ(j["outputs"][0]["unit"], "N/(N*m)");
+  EXPECT_EQ(j["outputs"][1]["unit"], "N*m/(N*m)");
+  for (const auto& o : j["outputs"])
+    for (const char* s : {"direct", "modal"}) {
+      EXPECT_EQ(o[s]["real"].size(), 40u);
+      EXPECT_EQ(o[s]["imag"].size(), 40u);
+      EXPECT_TRUE(o[s]["peaks"].is_array());
+    }
+  EXPECT_TRUE(j["direct_method"].is_string());
+  EXPECT_TRUE(j["modal_method"].is_string());
+}
+
+TEST(CliFrf, BadOptionsExitTwoAndLeaveNoFile) {
+  const std::string out = temp_dir() + "/frf_never.csv", kept = temp_dir() + "/frf_kept.csv";
+  std::remove(out.c_str());
+  std::ofstream(kept) << "previous contents\n";
+  for (const std::string a : {"frf --points 1", "frf --points x", "frf --f-min 0", "frf --f-min -3", "frf --f-min 100 --f-max 50",
+                              "frf --rotor nobody", "frf --no-such-option", "frf /nonexistent/model.toml"}) {
+    for (const std::string& path : {out, kept}) {
+      const CliRun r = run_cli(a + " --out '" + path + "'");
+      EXPECT_EQ(r.status, 2) << a << ": " << r.err;
+      EXPECT_EQ(r.out, "") << a;
+      EXPECT_EQ(lines_of(r.err), 1u) << a << ": " << r.err;
+      EXPECT_EQ(r.err.rfind("geardyn frf: ", 0), 0u) << a << ": " << r.err;
+    }
+  }
+  const CliRun r = run_cli("frf --out /nonexistent/dir/frf.csv");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent/dir/frf.csv"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::ifstream(out).good());
+  EXPECT_EQ(slurp(kept), "previous contents\n");  // a failed run leaves an existing file untouched
+}
+
+}  // namespace
