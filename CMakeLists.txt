@@ -42,6 +42,7 @@ add_library(geardyn
   src/frf.cpp
   src/golden.cpp
   src/sweep.cpp
+  src/plot.cpp
 )
 add_library(geardyn::geardyn ALIAS geardyn)
 target_include_directories(geardyn PUBLIC
@@ -63,6 +64,7 @@ add_executable(geardyn_cli
   cli/cmd_compare.cpp
   cli/cmd_frf.cpp
   cli/cmd_sweep.cpp
+  cli/cmd_plot.cpp
 )
 set_target_properties(geardyn_cli PROPERTIES OUTPUT_NAME geardyn)
 target_compile_definitions(geardyn_cli PRIVATE

@@ -14,5 +14,6 @@ int cmd_compare(const Args& args);
 int cmd_frf(const Args& args);
 int cmd_sweep(const Args& args);
 int cmd_merge(const Args& args);
+int cmd_plot(const Args& args);
 
 }  // namespace geardyn::cli

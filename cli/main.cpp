@@ -19,6 +19,7 @@ const Command kCommands[] = {
     {"frf", geardyn::cli::cmd_frf, "frequency response per unit torque: full damping vs classical modal damping"},
     {"sweep", geardyn::cli::cmd_sweep, "run a model over a parameter grid on all cores (shardable)"},
     {"merge", geardyn::cli::cmd_merge, "reassemble the shard files of a sweep into one CSV"},
+    {"plot", geardyn::cli::cmd_plot, "figures (SVG + PNG, gnuplot): modes, response, compare, sweep, work-precision"},
 };
 
 void usage(std::ostream& os) {

@@ -11,6 +11,7 @@ set(GEARDYN_TESTS
   paper_test
   cli_test
   sweep_test
+  plot_test
   exact_solver_test
   modal_solver_test
   frf_test

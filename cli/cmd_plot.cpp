@@ -1,0 +1,94 @@
+// geardyn plot — figures (SVG + PNG via gnuplot) from models, responses, sweeps and benchmarks.
+#include <fstream>
+#include <iostream>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "geardyn/coordinates.hpp"
+#include "geardyn/cvode_solver.hpp"
+#include "geardyn/exact_solver.hpp"
+#include "geardyn/modal_solver.hpp"
+#include "geardyn/plot.hpp"
+
+namespace geardyn::cli {
+
+int cmd_plot(const Args& args) {
+  return run("plot", [&] {
+    po::options_description opts("geardyn plot options");
+    po::positional_options_description pos;
+    opts.add_options()
+        ("kind", po::value<std::string>(), "modes | response | compare | sweep | work-precision")
+        ("input", po::value<std::string>(), "modes/response/compare: MODEL.toml (default: bundled); sweep, work-precision: the CSV")
+        ("out", po::value<std::string>(), "output prefix: writes PREFIX.svg and PREFIX.png (and PREFIX.csv when the plot makes its data)")
+        ("csv", po::value<std::string>(), "response: a response CSV from 'geardyn simulate --out' (default: run the exact solver)")
+        ("zoom", po::value<double>()->default_value(0.02), "response: half-width of the zoom windows, s")
+        ("metric", po::value<std::string>(), "sweep: the metric column to map (e.g. peak_mesh_force_main_N)")
+        ("x", po::value<std::string>(), "sweep: parameter on the x axis (default: the first swept)")
+        ("y", po::value<std::string>(), "sweep: parameter on the y axis (default: the second swept)")
+        ("error-column", po::value<std::string>()->default_value("mesh_force_error"), "work-precision: error column")
+        ("set", po::value<std::vector<std::string>>()->composing(), "override a model value, KEY=VALUE (repeatable)");
+    pos.add("kind", 1).add("input", 1);
+    po::variables_map vm;
+    if (!parse_args(args,
+                    "usage: geardyn plot modes [MODEL] --out PREFIX\n"
+                    "       geardyn plot response [MODEL] [--csv RESPONSE.csv] [--zoom S] --out PREFIX\n"
+                    "       geardyn plot compare [MODEL] --out PREFIX\n"
+                    "       geardyn plot sweep SWEEP.csv --metric NAME [--x KEY] [--y KEY] --out PREFIX\n"
+                    "       geardyn plot work-precision BENCH.csv [--error-column NAME] --out PREFIX\n\n"
+                    "Figures are rendered by gnuplot (Debian package gnuplot-nox); the CSV is always the source of truth.",
+                    opts, pos, vm))
+      return 0;
+    if (!vm.count("kind")) throw InputError("which plot? modes, response, compare, sweep or work-precision (see geardyn plot --help)");
+    if (!vm.count("out")) throw InputError("--out PREFIX is required (writes PREFIX.svg and PREFIX.png)");
+    const std::string kind = vm["kind"].as<std::string>(), out = vm["out"].as<std::string>();
+    check_writable(out);
+    auto model = [&] {
+      po::variables_map mv = vm;
+      std::vector<Override> ov;
+      if (vm.count("set"))
+        for (const auto& s : vm["set"].as<std::vector<std::string>>()) ov.push_back(parse_override(s));
+      return load_model_file(vm.count("input") ? vm["input"].as<std::string>() : default_model_path(), ov);
+    };
+    if (kind == "modes") {
+      const Model m = model();
+      plot_modes(m, analyze_modes(m), out);
+    } else if (kind == "response") {
+      const Model m = model();
+      std::string csv;
+      if (vm.count("csv")) {
+        csv = vm["csv"].as<std::string>();
+      } else {
+        const Coordinates co = Coordinates::from_model(m);
+        ExactOptions eo = ExactOptions::from_settings(m.simulation);
+        eo.locate_peaks = false;
+        const Response r = solve_exact(m, co, eo);
+        csv = out + ".csv";
+        write_file_atomically(csv, [&](std::ostream& os) { write_csv(os, r); });
+      }
+      plot_response(m, csv, out, vm["zoom"].as<double>());
+    } else if (kind == "compare") {
+      const Model m = model();
+      const Coordinates co = Coordinates::from_model(m);
+      ExactOptions eo = ExactOptions::from_settings(m.simulation);
+      eo.locate_peaks = false;
+      const Response ex = solve_exact(m, co, eo);
+      const Response c = solve_cvode(m, co, CvodeOptions::from_settings(m.simulation));
+      const Response mo = solve_modal(m, co, ModalOptions::from_settings(m.simulation));
+      plot_compare(ex, {c, mo}, out);
+    } else if (kind == "sweep") {
+      if (!vm.count("input")) throw InputError("plot sweep needs the sweep CSV");
+      if (!vm.count("metric")) throw InputError("plot sweep needs --metric NAME (a column of the sweep CSV)");
+      plot_sweep(vm["input"].as<std::string>(), vm["metric"].as<std::string>(), out, vm.count("x") ? vm["x"].as<std::string>() : "",
+                 vm.count("y") ? vm["y"].as<std::string>() : "");
+    } else if (kind == "work-precision") {
+      if (!vm.count("input")) throw InputError("plot work-precision needs the benchmark CSV");
+      plot_work_precision(vm["input"].as<std::string>(), out, vm["error-column"].as<std::string>());
+    } else {
+      throw InputError("unknown plot '" + kind + "' (known: modes, response, compare, sweep, work-precision)");
+    }
+    std::cerr << "geardyn plot: wrote " << out << ".svg and " << out << ".png\n";
+    return 0;
+  });
+}
+
+}  // namespace geardyn::cli

@@ -1,0 +1,55 @@
+// geardyn — figures rendered with gnuplot (Debian package gnuplot-nox).
+//
+// Every figure is written as PREFIX.svg and PREFIX.png from a CSV that is the source of truth:
+// either a file the user already has (a `simulate` response, a `sweep` table, a benchmark table)
+// or PREFIX.csv written first by the function that needs it (modes, compare). Outputs appear
+// atomically (gnuplot renders to temporary names that are renamed). Line styles differ in dash
+// pattern and point type as well as colour, so the figures stay readable in grey-scale.
+//
+// If gnuplot is not on PATH the data files are still written and a ToolMissing is thrown, naming
+// the package to install.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "geardyn/error.hpp"
+#include "geardyn/modal.hpp"
+#include "geardyn/model.hpp"
+#include "geardyn/response.hpp"
+
+namespace geardyn {
+
+/// A required external program is missing (CLI exit status 2).
+class ToolMissing : public InputError {
+ public:
+  using InputError::InputError;
+};
+
+/// Full path of gnuplot on PATH, or "" if there is none.
+std::string find_gnuplot();
+
+/// Mode shapes: one panel per mode, shape against rotor; frequency (Hz) and ζ in each title.
+/// Writes PREFIX.csv (rotor, shape of each mode), PREFIX.svg, PREFIX.png.
+void plot_modes(const Model& m, const ModalAnalysis& a, const std::string& prefix);
+
+/// A response CSV (write_csv format): rotor speeds, shaft twists (θ_from − θ_to) and mesh
+/// deflection, mesh forces, shaft torques against time with the load breakpoints marked
+/// (PREFIX.svg/.png), and zoom windows of ±`zoom_s` around each breakpoint and the start
+/// (PREFIX_zoom.svg/.png).
+void plot_response(const Model& m, const std::string& response_csv, const std::string& prefix, double zoom_s = 0.02);
+
+/// Each solver's difference from the exact reference against time (log scale): mesh force and
+/// rotor speeds. `solvers` are responses on the reference's grid. Writes PREFIX.csv too.
+void plot_compare(const Response& exact, const std::vector<Response>& solvers, const std::string& prefix);
+
+/// Heat map of `metric` over two swept parameters of a sweep CSV (x = first parameter column,
+/// y = second, unless named).
+void plot_sweep(const std::string& sweep_csv, const std::string& metric, const std::string& prefix,
+                const std::string& x_key = "", const std::string& y_key = "");
+
+/// Error against time per method from a work–precision CSV with columns method, median_s and an
+/// error column (default "mesh_force_error").
+void plot_work_precision(const std::string& csv, const std::string& prefix, const std::string& error_column = "mesh_force_error");
+
+}  // namespace geardyn

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Regenerates the README's figures (docs/figures/*.png; SVG and CSV beside them, not committed)
+# from the bundled paper model. Needs a built ./build/geardyn (bash scripts/setup.sh) and gnuplot.
+# Usage: bash scripts/make-figures.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+GEARDYN=${GEARDYN:-./build/geardyn}
+[ -x "$GEARDYN" ] || { echo "make-figures: $GEARDYN not found; run bash scripts/setup.sh first" >&2; exit 2; }
+out=docs/figures
+mkdir -p "$out"
+
+"$GEARDYN" plot modes --out "$out/modes"
+"$GEARDYN" simulate --solver exact --out "$out/response.csv" >/dev/null 2>&1 || true
+if [ -s "$out/response.csv" ]; then
+  "$GEARDYN" plot response --csv "$out/response.csv" --out "$out/response"
+else
+  "$GEARDYN" plot response --out "$out/response"   # runs the exact solver itself
+fi
+"$GEARDYN" plot compare --out "$out/compare"
+"$GEARDYN" sweep --param 'shaft.*.damping_ratio=0.005:0.007:5' --param 'mesh.main.damping_ratio=0.03:0.17:15' \
+  --out "$out/sweep.csv"
+"$GEARDYN" plot sweep "$out/sweep.csv" --metric modal_error_mesh_force --out "$out/sweep_modal_error"
+"$GEARDYN" plot sweep "$out/sweep.csv" --metric peak_mesh_force_main_N --out "$out/sweep_peak_mesh_force"
+echo "make-figures: wrote $out/*.png" >&2
