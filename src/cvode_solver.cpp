@@ -276,14 +276,10 @@ void Solver::setup_data() {
   d_.chat.resize(n * n);
   for (std::size_t i = 0; i < n; ++i) {
     d_.omega2[i] = co_.rigid[i] ? 0.0 : co_.omega2[static_cast<Eigen::Index>(i)];
-    for (std::size_t j = 0; j < n; ++j) {
-      // A rigid mode deflects no element, so C·ψ_rigid = 0 and Ĉ's rigid rows and columns are 0
-      // exactly; keep round-off there out of the dynamics (times q̇_rigid ~ 1e4 rad/s it would
-      // act as a spurious force on the elastic modes).
-      const bool zero = co_.rigid[i] || co_.rigid[j];
-      d_.chat[i * n + j] =
-          zero ? 0.0 : co_.Chat(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
-    }
+    // Coordinates already zeroes Ĉ's rigid-body rows/columns when that is exact (no ground
+    // damper); with a ground damper (road load) they carry real damping and must stay.
+    for (std::size_t j = 0; j < n; ++j)
+      d_.chat[i * n + j] = co_.Chat(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
   }
   d_.f0.assign(n, 0.0);
   d_.f1.assign(n, 0.0);
