@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <complex>
 #include <cstdlib>
 #include <limits>
 #include <memory>
@@ -18,6 +19,8 @@
 #include <string>
 #include <type_traits>
 #include <vector>
+
+#include <Eigen/Eigenvalues>
 
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
@@ -195,6 +198,7 @@ void validate_options(const CvodeOptions& o) {
           "max_order = " + std::to_string(o.max_order) + " must be 0 (default) or 1.." +
               std::to_string(top) + (o.method == CvodeMethod::Bdf ? " for BDF" : " for Adams"));
   require(o.max_steps > 0, "max_steps = " + std::to_string(o.max_steps) + " must be > 0");
+  require(std::isfinite(o.max_step), "max_step = " + num(o.max_step) + " s must be finite");
   require(std::isfinite(o.wall_budget_seconds) && o.wall_budget_seconds >= 0.0,
           "wall_budget_seconds = " + num(o.wall_budget_seconds) + " must be >= 0");
 }
@@ -465,6 +469,9 @@ Response Solver::run() {
   check(CVodeSetJacFn(cv, jac_fn), "CVodeSetJacFn", 0.0, d_);
   check(CVodeSetMaxNumSteps(cv, opt_.max_steps), "CVodeSetMaxNumSteps", 0.0, d_);
   if (opt_.max_order > 0) check(CVodeSetMaxOrd(cv, opt_.max_order), "CVodeSetMaxOrd", 0.0, d_);
+  double h_max = opt_.max_step;
+  if (h_max < 0.0) h_max = opt_.method == CvodeMethod::Bdf ? cvode_auto_max_step(co_, opt_.max_order) : 0.0;
+  if (h_max > 0.0) check(CVodeSetMaxStep(cv, h_max), "CVodeSetMaxStep", 0.0, d_);
   if (opt_.method == CvodeMethod::Bdf && opt_.stab_lim_det)
     check(CVodeSetStabLimDet(cv, SUNTRUE), "CVodeSetStabLimDet", 0.0, d_);
 
@@ -504,7 +511,7 @@ Response Solver::run() {
              << opt_.max_steps << " steps since the last output time; hint: " << hint_for(CV_TOO_MUCH_WORK);
           throw SolverError(os.str());
         }
-        const bool at_stop = flag == CV_TSTOP_RETURN;
+        const bool at_stop = flag == CV_TSTOP_RETURN || t >= tb;
         if (at_stop) t = tb;  // the returned value is tb itself (interpolated in 6.4.1)
         process_step(cv, t_prev, t, yv);
         emit_outputs(cv, t, at_stop && last, yv);
@@ -519,7 +526,8 @@ Response Solver::run() {
         const double tout = has_out ? grid_[next_out_] : tb;
         const int flag = CVode(cv, tout, y.get(), &t, CV_NORMAL);
         check(flag, "CVode", t, d_);
-        const bool at_stop = flag == CV_TSTOP_RETURN;
+        // CVODE may report reaching tout == tb as CV_SUCCESS rather than CV_TSTOP_RETURN.
+        const bool at_stop = flag == CV_TSTOP_RETURN || t >= tb;
         if (at_stop) t = tb;
         if (has_out) {
           std::copy(yv, yv + N, xs_.data());
@@ -540,7 +548,76 @@ Response Solver::run() {
   return std::move(r_);
 }
 
+// Smallest r > 0 at which BDF of order k (1..5) becomes unstable for hλ = r·dir (|dir| = 1): some
+// root of  Σ_{j=1..k} (1/j)(ζ−1)^j ζ^{k−j} − hλ ζ^k  leaves the unit disc. +inf if none up to kRMax.
+double bdf_instability_onset(int k, std::complex<double> dir) {
+  using C = std::complex<double>;
+  auto unstable = [&](double r) {
+    // Coefficients c[0..k] of the polynomial in ζ (c[k] the leading one).
+    std::vector<C> c(static_cast<std::size_t>(k + 1), C(0.0));
+    for (int j = 1; j <= k; ++j) {
+      // (ζ − 1)^j ζ^{k−j}: binomial expansion
+      double binom = 1.0;
+      for (int i = 0; i <= j; ++i) {
+        const double term = binom * (((j - i) % 2) ? -1.0 : 1.0);  // coefficient of ζ^i in (ζ−1)^j
+        c[static_cast<std::size_t>(i + k - j)] += term / j;
+        binom = binom * (j - i) / (i + 1);
+      }
+    }
+    c[static_cast<std::size_t>(k)] -= r * dir;
+    Eigen::MatrixXcd comp = Eigen::MatrixXcd::Zero(k, k);  // companion matrix
+    for (int i = 0; i < k; ++i) comp(0, i) = -c[static_cast<std::size_t>(k - 1 - i)] / c[static_cast<std::size_t>(k)];
+    for (int i = 1; i < k; ++i) comp(i, i - 1) = 1.0;
+    const Eigen::VectorXcd z = Eigen::ComplexEigenSolver<Eigen::MatrixXcd>(comp, false).eigenvalues();
+    return z.cwiseAbs().maxCoeff() > 1.0 + 1e-10;
+  };
+  constexpr double kRMin = 1e-3, kRMax = 50.0, kGrowth = 1.005;
+  double lo = 0.0;
+  for (double r = kRMin; r <= kRMax; r *= kGrowth) {
+    if (unstable(r)) {
+      double a = lo, b = r;
+      for (int it = 0; it < 50; ++it) {
+        const double mid = 0.5 * (a + b);
+        (unstable(mid) ? b : a) = mid;
+      }
+      return a;
+    }
+    lo = r;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
 }  // namespace
+
+double cvode_auto_max_step(const Coordinates& co, int max_order) {
+  constexpr double kSafety = 0.9;  // fraction of the onset of instability
+  const int q = max_order <= 0 ? 5 : std::min(max_order, 5);
+  if (q <= 2) return 0.0;
+  std::vector<Eigen::Index> el;
+  for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(co.n); ++j)
+    if (!co.rigid[static_cast<std::size_t>(j)] && co.omega[j] > 0.0) el.push_back(j);
+  const auto ne = static_cast<Eigen::Index>(el.size());
+  if (ne == 0) return 0.0;
+  // Elastic block of the Jacobian in [q, q̇/ω] (balanced) coordinates.
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * ne, 2 * ne);
+  for (Eigen::Index a = 0; a < ne; ++a) {
+    const double wa = co.omega[el[static_cast<std::size_t>(a)]];
+    A(a, ne + a) = wa;
+    A(ne + a, a) = -co.omega2[el[static_cast<std::size_t>(a)]] / wa;
+    for (Eigen::Index b = 0; b < ne; ++b)
+      A(ne + a, ne + b) = -co.Chat(el[static_cast<std::size_t>(a)], el[static_cast<std::size_t>(b)]) *
+                          co.omega[el[static_cast<std::size_t>(b)]] / wa;
+  }
+  const Eigen::VectorXcd lam = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+  double h = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < lam.size(); ++i) {
+    const std::complex<double> l = lam[i];
+    if (!(l.imag() > 0.0) || !(l.real() < 0.0)) continue;  // one of each conjugate pair; decaying
+    const double mag = std::abs(l);
+    for (int k = 3; k <= q; ++k) h = std::min(h, kSafety * bdf_instability_onset(k, l / mag) / mag);
+  }
+  return std::isfinite(h) ? h : 0.0;
+}
 
 CvodeMethod parse_cvode_method(const std::string& name) {
   if (name == "bdf") return CvodeMethod::Bdf;
@@ -559,6 +636,7 @@ CvodeOptions CvodeOptions::from_settings(const SimulationSettings& s) {
   o.max_order = s.max_order;
   o.max_steps = s.max_steps;
   o.stab_lim_det = s.stab_lim_det;
+  o.wall_budget_seconds = s.wall_budget;
   return o;
 }
 

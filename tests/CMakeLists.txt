@@ -17,6 +17,7 @@ set(GEARDYN_TESTS
   frf_test
   golden_test
   exact_vs_cvode_test
+  cvode_solver_test
 )
 
 foreach(t IN LISTS GEARDYN_TESTS)

@@ -23,6 +23,19 @@
 // See cvode_absolute_tolerances(). These are local (per-step) tolerances; the global error on the
 // output grid is typically 10–100× larger, which is why the defaults are tight.
 //
+// Step-size cap (why the default is automatic). BDF orders 3–5 are not A-stable: along the ray of an
+// oscillatory eigenvalue λ = ω(−ζ ± i√(1−ζ²)) they are unstable for h|λ| in a band [r_lo, r_hi].
+// The paper model's mesh mode (8.3 kHz, ζ ≈ 0.1) enters BDF4/5's band at h ≈ 1.6e-5 s, while the
+// accuracy-limited step for the lightly damped shaft modes at rtol ≤ 1e-5 is about that size, so an
+// unconstrained BDF keeps stepping into the band, failing error tests and recovering: thousands of
+// error-test failures, and mesh-force errors far above the tolerance (measured 1e-3 at rtol 1e-6).
+// The automatic cap (max_step < 0) keeps h|λ| ≤ 0.9·r_lo for every oscillatory elastic eigenvalue
+// (orders 3 up to the maximum order): error-test failures vanish and the error follows the tolerance
+// (mesh force 1.3e-5 instead of 1.2e-4 at rtol 1e-6), but the step count is then pinned at
+// t_end / cap (≈ 5.4e5 on the default scenario) whatever the tolerance, ~12 % more than the uncapped
+// solver needs at rtol 1e-11 for the same accuracy. So it is opt-in: for a given accuracy, tightening
+// rtol without the cap is cheaper; the cap makes loose-tolerance runs trustworthy.
+//
 // max_steps: steps allowed between two consecutive output times (CVODE's mxstep semantics, applied
 // to the whole output interval also when stepping with CV_ONE_STEP). Exceeding it raises a
 // SolverError naming CV_TOO_MUCH_WORK.
@@ -58,11 +71,17 @@ struct CvodeOptions {
   double dt = 1e-4;             ///< s, output step (0 < dt ≤ t_end)
   long max_samples = 10000000;  ///< refuse grids with more rows than this
   double rtol = 1e-10;          ///< relative tolerance (0 < rtol < 1), see the header comment
-  double atol = 1e-12;          ///< rad, absolute tolerance on modal coordinates (> 0)
+  /// rad, absolute tolerance on modal coordinates (> 0). Default 1e-14: on the default scenario the
+  /// mesh mode's coordinate never exceeds 2.4e-7 rad, so atol = 1e-12 (4e-6 of it) would set the
+  /// mesh-force error (2.5e-8 at rtol 1e-11); at 1e-14 rtol does (6.4e-9), for < 1 % more steps.
+  double atol = 1e-14;
   CvodeMethod method = CvodeMethod::Bdf;
   int max_order = 0;            ///< 0 = CVODE's default (5 BDF, 12 Adams); else 1..5 / 1..12
   long max_steps = 2000000;     ///< steps allowed per output interval (> 0)
   bool stab_lim_det = false;    ///< BDF stability-limit detection (CVodeSetStabLimDet)
+  /// s, largest step CVODE may take (CVodeSetMaxStep). 0: no limit (the default); > 0: this value;
+  /// < 0: the automatic stability cap cvode_auto_max_step (BDF only; see above).
+  double max_step = 0.0;
   /// Step with CV_ONE_STEP and record element loads at every internal step and located extremum
   /// (Response::extra_t/extra_loads). false: CV_NORMAL to each output time, no extra samples.
   bool record_steps = true;
@@ -74,7 +93,8 @@ struct CvodeOptions {
   /// empty. Runs on the solving thread; exceptions it throws abort the solve and propagate.
   std::function<void(double t, double t_end)> progress;
 
-  /// t_end, dt, max_samples, rtol, atol, method, max_order, max_steps, stab_lim_det from [simulation].
+  /// t_end, dt, max_samples, rtol, atol, method, max_order, max_steps, stab_lim_det and
+  /// wall_budget (→ wall_budget_seconds) from [simulation].
   static CvodeOptions from_settings(const SimulationSettings& s);
 };
 
@@ -86,6 +106,10 @@ Response solve_cvode(const Model& m, const Coordinates& co, const CvodeOptions& 
 
 /// Same with CvodeOptions::from_settings(m.simulation).
 Response solve_cvode(const Model& m, const Coordinates& co);
+
+/// The automatic step cap for BDF of maximum order `max_order` (0 = 5), s; 0 when no elastic mode
+/// needs one (e.g. every mode overdamped, or max_order ≤ 2: BDF1/2 are A-stable). See above.
+double cvode_auto_max_step(const Coordinates& co, int max_order);
 
 /// The per-state absolute tolerances used for x = [q, q̇] (length 2n), see the header comment.
 std::vector<double> cvode_absolute_tolerances(const Coordinates& co, double atol);

@@ -94,13 +94,14 @@ struct SimulationSettings {
   double t_end = 8.0;     ///< s, end time (> 0)
   double dt = 1e-4;       ///< s, output step (0 < dt ≤ t_end)
   double rtol = 1e-10;    ///< relative tolerance (0 < rtol < 1)
-  double atol = 1e-12;    ///< absolute tolerance on angle-like states, rad (> 0); see solver docs
+  double atol = 1e-14;    ///< absolute tolerance on angle-like states, rad (> 0); see cvode_solver.hpp
   std::string solver = "cvode";  ///< cvode | exact | modal | arkode
   std::string method = "bdf";    ///< CVODE linear multistep family: bdf | adams
   int max_order = 0;             ///< 0 = CVODE's default (5 for BDF, 12 for Adams)
   long max_steps = 2000000;      ///< CVODE steps allowed per output interval
   bool stab_lim_det = false;     ///< CVODE BDF stability-limit detection
   long max_samples = 10000000;   ///< refuse runs that would write more output rows than this
+  double wall_budget = 0.0;      ///< s, wall-clock budget of a CVODE solve (SolverError beyond it); 0 = none
   InitialState initial_state = InitialState::Rest;
   std::map<std::string, double> initial_speed;  ///< rotor name → rad/s
 };
