@@ -2,12 +2,15 @@
 #include "geardyn/model_file.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <toml++/toml.h>
 
 #include "geardyn/error.hpp"
@@ -65,6 +68,129 @@ std::string suggestion(const std::string& key, const Keys& allowed) {
     if (d < bd) { bd = d; best = k; }
   }
   return best.empty() ? "" : " (did you mean '" + best + "'?)";
+}
+
+// toml++ 3.3.0 (Debian 12) reaches __builtin_unreachable() in is_non_ascii_horizontal_whitespace()
+// for most non-ASCII code points (U+00A1…U+0499 among them) wherever it asks "is this whitespace?"
+// — outside strings, and inside multi-line basic strings after a backslash (upstream
+// marzer/tomlplusplus #190, #295; found by fuzz/fuzz_model_file). TOML allows non-ASCII text only
+// inside strings and comments, so a non-ASCII byte anywhere else is a syntax error anyway. This
+// scanner follows TOML's lexical structure (keys, values, arrays, inline tables, headers, the four
+// string kinds, comments) far enough to find such a byte before toml++ sees it. Where it loses
+// track (input toml++ rejects anyway) it flags every later non-ASCII byte on that line.
+// Returns the 1-based line of the first offending byte, or 0 when the text is safe.
+std::size_t unsafe_non_ascii_line(const std::string& s) {
+  enum class Mode { Expect, Bare, After, LineEnd, Comment, Junk, Basic, Literal, MlBasic, MlLiteral };
+  Mode mode = Mode::Expect, resume = Mode::Expect;
+  bool key = true;            // the current token is (part of) a key, else a value
+  std::vector<char> nest;     // 'a' array, 't' inline table, 'h' table header
+  bool ml_skipping = false;   // multi-line basic string: after a line-ending backslash
+  std::size_t line = 1;
+  const std::size_t n = s.size();
+  auto high = [](char c) { return (static_cast<unsigned char>(c) & 0x80) != 0; };
+  auto starts = [&](std::size_t i, const char* t) { return s.compare(i, std::char_traits<char>::length(t), t) == 0; };
+  auto top = [&] { return nest.empty() ? '\0' : nest.back(); };
+  auto bare_key_char = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; };
+  // A UTF-8 byte order mark is allowed (toml++ skips it).
+  for (std::size_t i = starts(0, "\xEF\xBB\xBF") ? 3 : 0; i < n; ++i) {
+    const char c = s[i];
+    if (c == '\n' && mode != Mode::MlBasic && mode != Mode::MlLiteral) {
+      ++line;
+      if (mode == Mode::Basic || mode == Mode::Literal || top() == 't' || top() == 'h') mode = Mode::Junk;
+      if (mode == Mode::Comment) mode = resume;
+      if (mode == Mode::Bare) mode = Mode::After;
+      if (mode == Mode::Junk || nest.empty()) {  // a new top-level line: expect a key or a header
+        nest.clear();
+        mode = Mode::Expect;
+        key = true;
+      }
+      continue;  // inside an array a newline is whitespace
+    }
+    switch (mode) {
+      case Mode::Comment:
+        break;
+      case Mode::Junk:
+        if (high(c)) return line;
+        break;
+      case Mode::Basic:
+        if (c == '\\') ++i;  // (a single-line string cannot hold a newline: toml++ stops there)
+        else if (c == '"') mode = Mode::After;
+        break;
+      case Mode::Literal:
+        if (c == '\'') mode = Mode::After;
+        break;
+      case Mode::MlBasic:
+        if (c == '\n') ++line;
+        if (ml_skipping) {
+          if (high(c)) return line;
+          if (c == ' ' || c == '\t' || c == '\r' || c == '\n') break;
+          ml_skipping = false;
+        }
+        if (c == '\\') {
+          if (i + 1 < n && high(s[i + 1])) return line;
+          if (i + 1 < n && (s[i + 1] == ' ' || s[i + 1] == '\t' || s[i + 1] == '\r' || s[i + 1] == '\n')) ml_skipping = true;
+          else ++i;  // an escape: the escaped character cannot close the string
+        } else if (starts(i, "\"\"\"")) {
+          i += 2;
+          while (i + 1 < n && s[i + 1] == '"') ++i;  // up to two quotes may end the content
+          mode = Mode::After;
+        }
+        break;
+      case Mode::MlLiteral:
+        if (c == '\n') ++line;
+        if (starts(i, "'''")) {
+          i += 2;
+          while (i + 1 < n && s[i + 1] == '\'') ++i;
+          mode = Mode::After;
+        }
+        break;
+      case Mode::Bare:
+        if (high(c)) return line;
+        if (key ? bare_key_char(c) : !(c == ' ' || c == '\t' || c == '\r' || c == ',' || c == ']' || c == '}' || c == '#'))
+          break;
+        mode = Mode::After;
+        --i;  // the terminator is read again as the token that follows
+        break;
+      case Mode::Expect:
+        if (high(c)) return line;
+        if (c == ' ' || c == '\t' || c == '\r') break;
+        if (c == '#') { resume = mode; mode = Mode::Comment; }
+        else if (starts(i, "\"\"\"")) { mode = Mode::MlBasic; ml_skipping = false; i += 2; }
+        else if (starts(i, "'''")) { mode = Mode::MlLiteral; i += 2; }
+        else if (c == '"') mode = Mode::Basic;
+        else if (c == '\'') mode = Mode::Literal;
+        else if (key && nest.empty() && c == '[') { nest.push_back('h'); if (i + 1 < n && s[i + 1] == '[') ++i; }
+        else if (!key && c == '[') nest.push_back('a');
+        else if (!key && c == '{') { nest.push_back('t'); key = true; }
+        else if (!key && c == ']' && top() == 'a') { nest.pop_back(); mode = Mode::After; }
+        else if (key && c == '}' && top() == 't') { nest.pop_back(); mode = Mode::After; key = false; }
+        else mode = Mode::Bare;
+        break;
+      case Mode::After:
+        if (high(c)) return line;
+        if (c == ' ' || c == '\t' || c == '\r') break;
+        if (key) {
+          if (c == '.') mode = Mode::Expect;
+          else if (c == '=' && top() != 'h') { mode = Mode::Expect; key = false; }
+          else if (c == ']' && top() == 'h') {
+            nest.pop_back();
+            if (i + 1 < n && s[i + 1] == ']') ++i;
+            mode = Mode::LineEnd;
+          } else mode = Mode::Junk;
+        } else if (c == ',' && top() == 'a') mode = Mode::Expect;
+        else if (c == ',' && top() == 't') { mode = Mode::Expect; key = true; }
+        else if ((c == ']' && top() == 'a') || (c == '}' && top() == 't')) nest.pop_back();
+        else if (c == '#') { resume = mode; mode = Mode::Comment; }
+        else mode = Mode::Junk;
+        break;
+      case Mode::LineEnd:
+        if (high(c)) return line;
+        if (c == '#') { resume = Mode::Junk; mode = Mode::Comment; }
+        else if (!(c == ' ' || c == '\t' || c == '\r')) mode = Mode::Junk;
+        break;
+    }
+  }
+  return 0;
 }
 
 // Reads one file's tables into a Model, with every error naming file, line, key and value.
@@ -262,7 +388,7 @@ const Keys kMeshKeys = [] {
 const Keys kGroundKeys{"name", "rotor", "stiffness", "damping", "damping_ratio"};
 const Keys kTorqueKeys{"rotor", "value", "schedule", "ramp", "amplitude", "frequency", "phase"};
 const Keys kSimulationKeys{"t_end", "dt", "rtol", "atol", "solver", "method", "max_order", "max_steps",
-                           "stab_lim_det", "max_samples", "initial_state", "initial_speed"};
+                           "stab_lim_det", "max_samples", "initial_state", "initial_speed", "wall_budget"};
 
 Model read_model(const Reader& rd, const toml::table& root, const std::string& file) {
   Model m;
@@ -489,6 +615,7 @@ Model read_model(const Reader& rd, const toml::table& root, const std::string& f
     if (rd.has(t, "max_order")) s.max_order = static_cast<int>(rd.integer(t, "max_order", "simulation.max_order", 0, s.method == "adams" ? 12 : 5));
     if (rd.has(t, "max_steps")) s.max_steps = rd.integer(t, "max_steps", "simulation.max_steps", 1, 2000000000L);
     if (rd.has(t, "max_samples")) s.max_samples = rd.integer(t, "max_samples", "simulation.max_samples", 1, 2000000000L);
+    if (rd.has(t, "wall_budget")) s.wall_budget = rd.non_negative(t, "wall_budget", "simulation.wall_budget", Quantity::Time);
     if (rd.has(t, "stab_lim_det")) s.stab_lim_det = rd.boolean(t, "stab_lim_det", "simulation.stab_lim_det");
     if (rd.has(t, "initial_state")) {
       const std::string v = rd.string(t, "initial_state", "simulation.initial_state");
@@ -527,8 +654,10 @@ Model read_model(const Reader& rd, const toml::table& root, const std::string& f
 // Parses an override's VALUE as a TOML value, or else takes it as a string.
 toml::node_view<toml::node> parsed_value(toml::table& holder, const std::string& value) {
   try {
-    holder = toml::parse("v = " + value);
-  } catch (const toml::parse_error&) {
+    const std::string doc = "v = " + value;
+    if (unsafe_non_ascii_line(doc) != 0) throw std::invalid_argument("not TOML");  // see unsafe_non_ascii_line
+    holder = toml::parse(doc);
+  } catch (const std::exception&) {
     holder = toml::table{};
     holder.insert("v", value);
   }
@@ -618,6 +747,9 @@ void apply_override(Reader& rd, toml::table& root, const Override& o) {
 
 Model load(const std::string& text, const std::string& source, const std::vector<Override>& overrides) {
   toml::table root;
+  if (const std::size_t line = unsafe_non_ascii_line(text))
+    throw InputError(source + ":" + std::to_string(line) +
+                     ": TOML syntax error: non-ASCII character outside a string or comment");
   try {
     root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
@@ -643,6 +775,8 @@ Override parse_override(const std::string& text) {
 }
 
 Model load_model_file(const std::string& path, const std::vector<Override>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a model file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the model file");
   in.seekg(0, std::ios::end);
@@ -656,6 +790,36 @@ Model load_model_file(const std::string& path, const std::vector<Override>& over
   if (!in) throw InputError(path + ": cannot read the model file");
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) throw InputError(path + ": the model file is empty");
   return load(text, path, overrides);
+}
+
+void check_override_key(const std::string& toml_text, const std::string& source_name, const std::string& key,
+                        const std::string& label) {
+  if (toml_text.size() > kMaxFileBytes || unsafe_non_ascii_line(toml_text)) return;  // load() reports these
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error&) {
+    return;  // load() reports it
+  }
+  Reader rd(source_name);
+  const std::string where = label + " " + key + ": ";
+  try {
+    apply_override(rd, root, Override{key, "0"});
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    const auto colon = m.find(": ");
+    throw InputError(where + (colon == std::string::npos ? m : m.substr(colon + 2)));
+  }
+  const std::string kind = key.substr(0, key.find('.'));
+  const std::string last = key.substr(key.rfind('.') + 1);
+  const std::map<std::string, const Keys*> allowed{{"rotor", &kRotorKeys},   {"shaft", &kShaftKeys},
+                                                   {"mesh", &kMeshKeys},     {"ground", &kGroundKeys},
+                                                   {"torque", &kTorqueKeys}, {"simulation", &kSimulationKeys},
+                                                   {"model", &kModelKeys}};
+  const bool speed = key.rfind("simulation.initial_speed.", 0) == 0;  // the rotor name is checked on load
+  const auto a = allowed.find(kind);
+  if (!speed && a != allowed.end() && !a->second->count(last))
+    throw InputError(where + "unknown key '" + key + "'" + suggestion(last, *a->second));
 }
 
 Model load_model_string(const std::string& toml_text, const std::string& source_name,

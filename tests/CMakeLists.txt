@@ -15,6 +15,7 @@ set(GEARDYN_TESTS
   exact_solver_test
   modal_solver_test
   frf_test
+  fuzz_regression_test
   golden_test
   exact_vs_cvode_test
   cvode_solver_test

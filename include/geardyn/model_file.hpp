@@ -29,6 +29,12 @@ struct Override {
 /// Parses "KEY=VALUE" (throws InputError on a missing '=' or empty key).
 Override parse_override(const std::string& text);
 
+/// Checks that an override KEY addresses a value of the model in `toml_text` (known kind, an
+/// existing element, a known key) without setting it; used to reject a bad sweep --param before
+/// running any point. Throws InputError "LABEL KEY: what is wrong" (LABEL e.g. "--param").
+void check_override_key(const std::string& toml_text, const std::string& source_name, const std::string& key,
+                        const std::string& label);
+
 /// Reads, applies overrides to, validates and builds a model. Throws InputError.
 Model load_model_file(const std::string& path, const std::vector<Override>& overrides = {});
 

@@ -1,0 +1,34 @@
+# libFuzzer targets (opt-in: -DGEARDYN_BUILD_FUZZERS=ON with clang). See README "Fuzzing" and fuzz/run.sh.
+#
+# The library sources each target needs are compiled here directly, instrumented, with toml++ in
+# header-only mode (TOML_HEADER_ONLY=1): Debian's shared libtomlplusplus is not instrumented, so
+# linking it would hide the parser from the fuzzer's coverage and from ASan.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "GEARDYN_BUILD_FUZZERS needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+endif()
+
+get_target_property(_toml_include tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+set(_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1)
+
+add_library(geardyn_fuzz_core STATIC
+  ${PROJECT_SOURCE_DIR}/src/units.cpp
+  ${PROJECT_SOURCE_DIR}/src/model.cpp
+  ${PROJECT_SOURCE_DIR}/src/model_file.cpp
+  ${PROJECT_SOURCE_DIR}/src/loads.cpp
+  ${PROJECT_SOURCE_DIR}/src/modal.cpp
+  ${PROJECT_SOURCE_DIR}/src/coordinates.cpp
+)
+target_include_directories(geardyn_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(geardyn_fuzz_core SYSTEM PRIVATE ${_toml_include})
+target_compile_definitions(geardyn_fuzz_core PUBLIC TOML_HEADER_ONLY=1 GEARDYN_VERSION="${PROJECT_VERSION}")
+# The library objects get the sanitizers and fuzzer coverage instrumentation, but not libFuzzer's main.
+target_compile_options(geardyn_fuzz_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                       -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1)
+target_link_libraries(geardyn_fuzz_core PUBLIC Eigen3::Eigen)
+
+foreach(f IN ITEMS fuzz_model_file fuzz_units)
+  add_executable(${f} ${f}.cpp)
+  target_compile_options(${f} PRIVATE ${_fuzz_flags})
+  target_link_options(${f} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${f} PRIVATE geardyn_fuzz_core)
+endforeach()
