@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <ostream>
+#include <string>
 
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
@@ -71,13 +73,21 @@ void element_loads(const Coordinates& co, const double* x, double* loads) {
 }
 
 Eigen::VectorXd output_grid(double t_end, double dt, long max_samples) {
-  if (!(std::isfinite(t_end) && t_end > 0.0)) throw InputError("simulation.t_end must be finite and > 0");
-  if (!(std::isfinite(dt) && dt > 0.0 && dt <= t_end)) throw InputError("simulation.dt must be finite, > 0 and <= t_end");
+  auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.15g", v);
+    return std::string(buf);
+  };
+  if (!(std::isfinite(t_end) && t_end > 0.0))
+    throw InputError("simulation.t_end = " + num(t_end) + " s: must be finite and > 0");
+  if (!(std::isfinite(dt) && dt > 0.0 && dt <= t_end))
+    throw InputError("simulation.dt = " + num(dt) + " s: must be finite, > 0 and <= t_end = " + num(t_end) + " s");
   const double steps = std::floor(t_end / dt * (1.0 + 1e-12));
   const bool tail = t_end - steps * dt > 1e-12 * t_end;
   const double count = steps + 1.0 + (tail ? 1.0 : 0.0);
-  if (count > static_cast<double>(max_samples))
-    throw InputError("t_end / dt gives " + std::to_string(static_cast<long long>(count)) +
+  // Compared (and printed) as doubles: t_end / dt may exceed every integer type.
+  if (!(count <= static_cast<double>(max_samples)))
+    throw InputError("simulation.dt = " + num(dt) + " s with t_end = " + num(t_end) + " s gives " + num(count) +
                      " output samples, more than simulation.max_samples = " + std::to_string(max_samples));
   Eigen::VectorXd t(static_cast<Eigen::Index>(count));
   for (Eigen::Index i = 0; i <= static_cast<Eigen::Index>(steps); ++i) t[i] = static_cast<double>(i) * dt;

@@ -368,6 +368,8 @@ SweepResult run_sweep(const std::string& text, const std::string& path, const Sw
   r.total_points = grid.size();
   // The base model must be valid; its structure names the metric columns.
   const Model base = load_model_string(text, path, o.base_overrides);
+  // A --param that addresses nothing is bad input, not a failure of every point.
+  for (const std::string& key : grid.keys) check_override_key(text, path, key, "--param");
   const MetricLayout layout = layout_for(base, analyze_modes(base), o);
   r.metric_names = layout.names;
 

@@ -15,6 +15,7 @@ set(GEARDYN_TESTS
   exact_solver_test
   modal_solver_test
   frf_test
+  bad_input_test
   fuzz_regression_test
   golden_test
   exact_vs_cvode_test
@@ -33,3 +34,4 @@ endforeach()
 
 # cli_test runs the real executable: it must be built first.
 add_dependencies(cli_test geardyn_cli)
+add_dependencies(bad_input_test geardyn_cli)
