@@ -44,6 +44,7 @@ add_library(geardyn
   src/loads.cpp
   src/modal.cpp
   src/cvode_solver.cpp
+  src/arkode_solver.cpp
   src/coordinates.cpp
   src/response.cpp
   src/exact_solver.cpp
@@ -61,7 +62,7 @@ target_compile_definitions(geardyn PUBLIC GEARDYN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(geardyn
   PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE tomlplusplus::tomlplusplus
-          SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+          SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
           $<BUILD_INTERFACE:geardyn_warnings>)
 

@@ -17,9 +17,11 @@ set(GEARDYN_TESTS
   frf_test
   bad_input_test
   fuzz_regression_test
+  robustness_test
   golden_test
   exact_vs_cvode_test
   cvode_solver_test
+  arkode_solver_test
 )
 
 foreach(t IN LISTS GEARDYN_TESTS)
