@@ -13,8 +13,7 @@ target_compile_definitions(geardyn_bench_problem PRIVATE
   GEARDYN_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_link_libraries(geardyn_bench_problem
   PUBLIC geardyn::geardyn
-  PRIVATE Boost::boost SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
-          SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared geardyn_warnings)
+  PRIVATE Boost::boost geardyn_warnings)
 
 add_executable(bench_solvers bench_solvers.cpp)
 target_link_libraries(bench_solvers PRIVATE geardyn_bench_problem benchmark::benchmark geardyn_warnings)

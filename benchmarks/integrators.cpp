@@ -1,12 +1,5 @@
 #include "integrators.hpp"
 
-#include <arkode/arkode_arkstep.h>
-#include <arkode/arkode_butcher_dirk.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.hpp>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-
 #include <boost/numeric/odeint.hpp>
 #include <boost/numeric/ublas/matrix.hpp>
 #include <boost/numeric/ublas/vector.hpp>
@@ -51,72 +44,6 @@ SegmentTimes segment_times(const Problem& p, std::size_t s, Eigen::Index& next_r
     st.row.push_back(-1);
   }
   return st;
-}
-
-// ---------------------------------------------------------------------------------------------
-// ARKODE
-struct NVDel {
-  void operator()(N_Vector v) const { N_VDestroy(v); }
-};
-struct MatDel {
-  void operator()(SUNMatrix a) const { SUNMatDestroy(a); }
-};
-struct LSDel {
-  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
-};
-struct ArkDel {
-  void operator()(void* m) const { ARKStepFree(&m); }
-};
-using NVPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, NVDel>;
-using MatPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatDel>;
-using LSPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LSDel>;
-using ArkPtr = std::unique_ptr<void, ArkDel>;
-
-struct ArkData {
-  LinearOde* ode = nullptr;
-  std::vector<double> J;  // column-major
-};
-
-extern "C" int ark_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* ud) {
-  try {
-    static_cast<ArkData*>(ud)->ode->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
-    return 0;
-  } catch (...) {
-    return -1;
-  }
-}
-
-extern "C" int ark_jac(sunrealtype, N_Vector, N_Vector, SUNMatrix J, void* ud, N_Vector, N_Vector, N_Vector) {
-  const ArkData& d = *static_cast<ArkData*>(ud);
-  const sunindextype N = SM_COLUMNS_D(J);
-  std::copy(d.J.begin(), d.J.end(), SM_DATA_D(J));
-  (void)N;
-  return 0;
-}
-
-void ark_check(int flag, const char* fn, double t) {
-  if (flag < 0) {
-    char* name = ARKStepGetReturnFlagName(flag);
-    const std::string s = name ? name : std::to_string(flag);
-    free(name);
-    throw SolverError(std::string(fn) + " failed with " + s + " at t = " + std::to_string(t) + " s");
-  }
-}
-
-void ark_add_stats(void* mem, SolverStats& s) {
-  long v = 0, fe = 0, fi = 0;
-  ark_check(ARKStepGetNumSteps(mem, &v), "ARKStepGetNumSteps", 0);
-  s.steps += v;
-  ark_check(ARKStepGetNumRhsEvals(mem, &fe, &fi), "ARKStepGetNumRhsEvals", 0);
-  s.rhs_evals += fe + fi;
-  ark_check(ARKStepGetNumLinSolvSetups(mem, &v), "ARKStepGetNumLinSolvSetups", 0);
-  s.lin_setups += v;
-  ark_check(ARKStepGetNumJacEvals(mem, &v), "ARKStepGetNumJacEvals", 0);
-  s.jac_evals += v;
-  ark_check(ARKStepGetNumErrTestFails(mem, &v), "ARKStepGetNumErrTestFails", 0);
-  s.err_test_fails += v;
-  ark_check(ARKStepGetNumNonlinSolvIters(mem, &v), "ARKStepGetNumNonlinSolvIters", 0);
-  s.nonlin_iters += v;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -179,74 +106,6 @@ Response odeint_run(const Problem& p, const std::string& name, Stepper stepper, 
 }
 
 }  // namespace
-
-std::string arkode_table_name(int table) {
-  switch (table < 0 ? ARKODE_ESDIRK547L2SA2_7_4_5 : table) {
-    case ARKODE_SDIRK_5_3_4: return "SDIRK_5_3_4";
-    case ARKODE_ARK548L2SA_DIRK_8_4_5: return "ARK548L2SA_DIRK_8_4_5";
-    case ARKODE_ARK548L2SAb_DIRK_8_4_5: return "ARK548L2SAb_DIRK_8_4_5";
-    case ARKODE_ESDIRK436L2SA_6_3_4: return "ESDIRK436L2SA_6_3_4";
-    case ARKODE_ESDIRK437L2SA_7_3_4: return "ESDIRK437L2SA_7_3_4";
-    case ARKODE_ESDIRK547L2SA_7_4_5: return "ESDIRK547L2SA_7_4_5";
-    case ARKODE_ESDIRK547L2SA2_7_4_5: return "ESDIRK547L2SA2_7_4_5";
-    default: return "DIRK table " + std::to_string(table);
-  }
-}
-
-Response run_arkode(const Problem& p, const ArkodeOptions& o) {
-  LinearOde ode(p);
-  ArkData d;
-  d.ode = &ode;
-  const int N = ode.size();
-  d.J.resize(static_cast<std::size_t>(N * N));
-  ode.jacobian_colmajor(d.J.data());
-
-  Response r = make_grid_response(p, "arkode");
-  sundials::Context ctx;
-  NVPtr y(N_VNew_Serial(N, ctx)), abstol(N_VNew_Serial(N, ctx));
-  double* yv = N_VGetArrayPointer(y.get());
-  std::copy(p.x0.data(), p.x0.data() + N, yv);
-  const auto atol = ode.absolute_tolerances(o.atol);
-  std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(abstol.get()));
-  MatPtr A(SUNDenseMatrix(N, N, ctx));
-  LSPtr LS(SUNLinSol_Dense(y.get(), A.get(), ctx));
-  ArkPtr mem(ARKStepCreate(nullptr, ark_rhs, 0.0, y.get(), ctx));
-  if (!y || !abstol || !A || !LS || !mem) throw SolverError("ARKODE setup failed: out of memory");
-  void* ark = mem.get();
-  ark_check(ARKStepSetUserData(ark, &d), "ARKStepSetUserData", 0);
-  ark_check(ARKStepSVtolerances(ark, o.rtol, abstol.get()), "ARKStepSVtolerances", 0);
-  ark_check(ARKStepSetLinearSolver(ark, LS.get(), A.get()), "ARKStepSetLinearSolver", 0);
-  ark_check(ARKStepSetJacFn(ark, ark_jac), "ARKStepSetJacFn", 0);
-  const int table = o.table < 0 ? ARKODE_ESDIRK547L2SA2_7_4_5 : o.table;
-  ark_check(ARKStepSetTableNum(ark, static_cast<ARKODE_DIRKTableID>(table), ARKODE_ERK_NONE), "ARKStepSetTableNum", 0);
-  ark_check(ARKStepSetLinear(ark, 0), "ARKStepSetLinear", 0);  // linear, time-independent Jacobian
-  ark_check(ARKStepSetMaxNumSteps(ark, o.max_steps), "ARKStepSetMaxNumSteps", 0);
-
-  Eigen::VectorXd xs(N);
-  Eigen::Index next_row = 0;
-  double t = 0.0;
-  for (std::size_t s = 0; s + 1 < p.bounds.size(); ++s) {
-    const double ta = p.bounds[s], tb = p.bounds[s + 1];
-    ode.set_segment(ta);
-    if (s > 0) {
-      ark_add_stats(ark, r.stats);
-      ark_check(ARKStepReInit(ark, nullptr, ark_rhs, ta, y.get()), "ARKStepReInit", ta);
-      ++r.stats.restarts;
-    }
-    ark_check(ARKStepSetStopTime(ark, tb), "ARKStepSetStopTime", ta);
-    const SegmentTimes st = segment_times(p, s, next_row);
-    for (std::size_t k = 0; k < st.t.size(); ++k) {
-      if (st.t[k] > ta) ark_check(ARKStepEvolve(ark, st.t[k], y.get(), &t, ARK_NORMAL), "ARKStepEvolve", t);
-      if (st.row[k] >= 0) {
-        std::copy(yv, yv + N, xs.data());
-        store_sample(p.co, xs, st.row[k], r);
-      }
-    }
-    if (s + 2 < p.bounds.size()) r.stats.stop_times.push_back(tb);
-  }
-  ark_add_stats(ark, r.stats);
-  return r;
-}
 
 Response run_rosenbrock4(const Problem& p, double rtol, double atol) {
   namespace odeint = boost::numeric::odeint;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "geardyn/arkode_solver.hpp"
 #include "geardyn/cvode_solver.hpp"
 #include "geardyn/exact_solver.hpp"
 #include "geardyn/modal_solver.hpp"
@@ -51,6 +52,10 @@ std::vector<Method> all_methods(const std::vector<std::string>& families) {
   all.push_back({"cvode_bdf_record", "geardyn", 1e-10, 1e-12, [](const Problem& p) {
                    return cvode(p, 1e-10, 1e-12, CvodeMethod::Bdf, true);
                  }});
+  // ARKODE likewise with the library default output.
+  all.push_back({"arkode_record", "geardyn", 1e-10, 1e-12, [](const Problem& p) {
+                   return solve_arkode(p.model, p.co, ArkodeOptions::from_settings(p.model.simulation));
+                 }});
   for (double tol : tolerance_levels()) {
     const double atol = tol / 100.0;
     all.push_back({"cvode_bdf", "geardyn", tol, atol,
@@ -63,11 +68,13 @@ std::vector<Method> all_methods(const std::vector<std::string>& families) {
                    [=](const Problem& p) { return cvode(p, tol, atol, CvodeMethod::Bdf, false, false, 3); }});
     all.push_back({"cvode_adams", "geardyn", tol, atol,
                    [=](const Problem& p) { return cvode(p, tol, atol, CvodeMethod::Adams, false); }});
-    all.push_back({"arkode_esdirk547", "sundials-bench", tol, atol, [=](const Problem& p) {
-                     ArkodeOptions o;
+    all.push_back({"arkode", "geardyn", tol, atol, [=](const Problem& p) {
+                     ArkodeOptions o = ArkodeOptions::from_settings(p.model.simulation);
                      o.rtol = tol;
                      o.atol = atol;
-                     return run_arkode(p, o);
+                     o.record_steps = false;
+                     o.locate_extrema = false;
+                     return solve_arkode(p.model, p.co, o);
                    }});
     all.push_back({"rosenbrock4", "odeint", tol, atol, [=](const Problem& p) { return run_rosenbrock4(p, tol, atol); }});
     all.push_back({"dopri5", "odeint", tol, atol, [=](const Problem& p) { return run_dopri5(p, tol, atol); }});

@@ -1,0 +1,102 @@
+#!/usr/bin/env bash
+# geardyn benchmarks, one command: installs what is missing, builds Release with the benchmarks into
+# its own build directory, runs every harness and writes benchmarks/results/<date>.md, its plot, and
+# the results block of BENCHMARKS.md.
+#
+#   bash benchmarks/run.sh            # everything (about 10 minutes on 2 cores)
+#   GEARDYN_BENCH_QUICK=1 bash benchmarks/run.sh   # smoke test: few tolerances, short budgets
+#
+# Environment: GEARDYN_BENCH_BUILD (build dir, default <repo>/build-bench), GEARDYN_BENCH_JOBS (make
+# jobs, default nproc), GEARDYN_BENCH_DATE (results name, default today), GEARDYN_BENCH_QUICK.
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(dirname "$here")"
+build="${GEARDYN_BENCH_BUILD:-$root/build-bench}"
+jobs="${GEARDYN_BENCH_JOBS:-$(nproc)}"
+date="${GEARDYN_BENCH_DATE:-$(date +%Y-%m-%d)}"
+quick="${GEARDYN_BENCH_QUICK:-0}"
+results="$here/results"
+raw="$results/$date"
+mkdir -p "$raw"
+t_start=$(date +%s)
+log() { printf '[run.sh %4ss] %s\n' "$(( $(date +%s) - t_start ))" "$*" >&2; }
+
+# --- 1. packages -------------------------------------------------------------------------------
+need=(cmake g++ make libeigen3-dev libsundials-dev libboost-dev libboost-program-options-dev
+      libtomlplusplus-dev nlohmann-json3-dev libbenchmark-dev gnuplot-nox python3 python3-scipy python3-numpy)
+missing=()
+for p in "${need[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
+if ((${#missing[@]})); then
+  log "installing: ${missing[*]}"
+  sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq || log "apt-get update failed"
+  # python3-scipy is optional: without it the scipy peer is skipped (and the results say so).
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null ||
+    log "apt-get install failed for some of: ${missing[*]}"
+fi
+
+# --- 2. build ----------------------------------------------------------------------------------
+log "configure + build (Release) in $build"
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DGEARDYN_BUILD_BENCHMARKS=ON \
+      -DGEARDYN_BUILD_TESTS=OFF >"$raw/cmake.log" 2>&1 || { cat "$raw/cmake.log"; exit 1; }
+cmake --build "$build" -j "$jobs" --target work_precision bench_solvers bench_sweep >"$raw/build.log" 2>&1 ||
+  { tail -50 "$raw/build.log"; exit 1; }
+bin="$build/benchmarks"
+
+# --- 3. machine --------------------------------------------------------------------------------
+cxx="$(grep -E '^CMAKE_CXX_COMPILER:' "$build/CMakeCache.txt" | cut -d= -f2)"
+flags="$(grep -E '^CMAKE_CXX_FLAGS_RELEASE:' "$build/CMakeCache.txt" | cut -d= -f2) $(grep -E '^CMAKE_CXX_FLAGS:' "$build/CMakeCache.txt" | cut -d= -f2)"
+pyscipy="none"
+py=/usr/bin/python3; [ -x "$py" ] || py="$(command -v python3 || true)"
+if [ -n "$py" ] && "$py" -c 'import scipy, numpy' 2>/dev/null; then
+  pyscipy="$("$py" -c 'import sys, scipy, numpy; print(f"Python {sys.version.split()[0]}, scipy {scipy.__version__}, numpy {numpy.__version__}")')"
+fi
+load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
+{
+  echo "CPU: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) cores ($(lscpu | sed -n 's/^Thread(s) per core: *//p') thread(s) per core)"
+  echo "Compiler: $("$cxx" --version | head -1)"
+  echo "Flags: ${flags% } (CMAKE_BUILD_TYPE=Release)"
+  echo "Libraries: SUNDIALS $(sed -n 's/#define SUNDIALS_VERSION "\(.*\)"/\1/p' /usr/include/sundials/sundials_config.h), Eigen $(sed -n 's/#define EIGEN_\(WORLD\|MAJOR\|MINOR\)_VERSION \([0-9]*\)/\2/p' /usr/include/eigen3/Eigen/src/Core/util/Macros.h | paste -sd.), Boost $(sed -n 's/#define BOOST_LIB_VERSION "\(.*\)"/\1/p' /usr/include/boost/version.hpp | tr _ .), Google Benchmark $(dpkg-query -W -f='${Version}' libbenchmark-dev 2>/dev/null)"
+  echo "Peer: $pyscipy"
+  echo "Kernel: $(uname -sr); git $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo '?')$(git -C "$root" diff --quiet 2>/dev/null || echo ' (working tree has uncommitted changes)')"
+} >"$raw/machine.txt"
+
+# --- 4. work-precision harness (C++ methods), cold-heap exact, sweep --------------------------
+if [ "$quick" = 1 ]; then wpargs=(--min-time 0.2 --max-repeats 3 --budget 1.5); else wpargs=(--min-time 1 --max-repeats 15 --budget 4); fi
+log "work-precision harness"
+"$bin/work_precision" "${wpargs[@]}" --families exact,exact_peaks,modal,cvode_bdf_record,arkode_record,cvode_bdf,cvode_adams,arkode,rosenbrock4,dopri5 \
+  --out "$raw/work_precision.csv" --sweep "$raw/sweep.csv" 2>&1 | tee "$raw/work_precision.log" >&2
+"$bin/work_precision" "${wpargs[@]}" --families exact,exact_peaks,modal --cold-heap --out "$raw/cold_heap.csv" 2>>"$raw/work_precision.log"
+
+# --- 5. external peer: scipy -------------------------------------------------------------------
+scipy_status=""
+if [ "$pyscipy" != none ]; then
+  log "scipy peer ($pyscipy)"
+  mkdir -p "$raw/peer"
+  "$bin/work_precision" --export-peer "$raw/peer" >&2
+  if [ "$quick" = 1 ]; then sargs=(--tols 1e-4 --budget 10 --total-budget 60); else sargs=(--tols 1e-4,1e-6,1e-8 --budget 40 --total-budget 330); fi
+  "$py" "$here/peers/scipy_peer.py" --problem "$raw/peer" --out "$raw/scipy.csv" "${sargs[@]}" 2>&1 | tee "$raw/scipy.log" >&2
+  scipy_status="$pyscipy; per-run budget ${sargs[3]} s, total ${sargs[5]} s; runs over budget are listed as such"
+  rm -f "$raw/peer/reference.bin"
+else
+  scipy_status="python3-scipy is not installed (apt-get install python3-scipy python3-numpy): the scipy peer was skipped"
+  log "$scipy_status"
+fi
+
+# --- 6. Google Benchmark cross-check (same methods, other timing machinery) --------------------
+if [ "$quick" = 1 ]; then gbt=0.05; else gbt=0.3; fi
+log "Google Benchmark executables"
+"$bin/bench_solvers" --benchmark_filter='^(exact|exact_peaks|modal|cvode_bdf_record|cvode_bdf/rtol=1e-10|cvode_bdf/rtol=1e-06|arkode/rtol=1e-08|arkode_record|rosenbrock4/rtol=1e-08|dopri5/rtol=1e-08)$' \
+  --benchmark_min_time=$gbt --benchmark_out="$raw/bench_solvers.json" --benchmark_out_format=json >"$raw/bench_solvers.txt" 2>&1
+"$bin/bench_sweep" --benchmark_min_time=$gbt --benchmark_out="$raw/bench_sweep.json" --benchmark_out_format=json >"$raw/bench_sweep.txt" 2>&1
+load_after="$(cut -d' ' -f1-3 /proc/loadavg)"
+echo "Load average (1, 5, 15 min): before $load_before, after $load_after (2 cores shared with other work: see BENCHMARKS.md on noise)" >>"$raw/machine.txt"
+echo "Wall time of this run: $(( $(date +%s) - t_start )) s" >>"$raw/machine.txt"
+
+# --- 7. report ----------------------------------------------------------------------------------
+"$py" "$here/report.py" --wp "$raw/work_precision.csv" --cold "$raw/cold_heap.csv" --sweep "$raw/sweep.csv" \
+  $( [ -f "$raw/scipy.csv" ] && echo --scipy "$raw/scipy.csv" ) --scipy-status "$scipy_status" \
+  --machine "$raw/machine.txt" --out "$results/$date.md" --plot-dir "$raw" --benchmarks-md "$root/BENCHMARKS.md"
+{ echo; echo '## Google Benchmark cross-check'; echo; echo '```text'; cat "$raw/bench_solvers.txt" "$raw/bench_sweep.txt" | grep -v '^\*\*\*'; echo '```'; } >>"$results/$date.md"
+log "done: $results/$date.md"
