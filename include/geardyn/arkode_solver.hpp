@@ -1,17 +1,17 @@
 // geardyn — direct time integration with SUNDIALS ARKODE (ARKStep, an implicit ESDIRK method).
 //
 // Why a second integrator: the paper model's shaft modes are lightly damped (ζ ≈ 0.004) and its
-// mesh mode (8.3 kHz, ζ = 0.1) lies at 84° from the negative real axis. BDF orders 3–5 are not
+// mesh mode (8.3 kHz, ζ = 0.1) lies 84° from the negative real axis. BDF orders 3–5 are not
 // A-stable there, so CVODE's step is stability-bound and its cost hardly falls as the tolerance is
-// loosened (benchmarks/: ~5e5 steps from rtol 1e-5 to 1e-11). An L-stable one-step method of
-// order 4 takes 10–30× fewer steps for the same error; ARKODE's per-step cost is higher, and in the
-// work–precision benchmark it is 2–4× faster than CVODE BDF at equal mesh-force accuracy.
-// BENCHMARKS.md has the numbers; use `arkode` when a direct integration is wanted and accuracy
-// better than ~1e-4 matters, CVODE for comparison and for loose tolerances.
+// loosened (~5e5 steps at every rtol from 1e-5 to 1e-11). This L-stable one-step method of order 4
+// needs 5–80× fewer steps for the same mesh-force error; each step costs more (7 stages), and in the
+// work–precision benchmark it is faster than CVODE BDF at every accuracy level measured.
+// BENCHMARKS.md has the numbers and says which integrator to use when.
 //
 // What is integrated: exactly the system of cvode_solver.hpp (x = [q, q̇] in the scaled modal
 // coordinates of coordinates.hpp, constant analytic Jacobian [[0, I], [−Λ, −Ĉ]]), declared linear to
-// ARKODE (ARKStepSetLinear: one Newton iteration per stage, exact for a linear system).
+// ARKODE (ARKStepSetLinear: one Newton iteration per stage, exact for a linear system; the stage
+// RHS is deduced from the solve, ARKStepSetDeduceImplicitRhs).
 // Loads, breakpoints (stop exactly, re-initialise: SolverStats::restarts, stop_times), tolerances
 // (cvode_absolute_tolerances()), max_steps (per output interval), outputs (dense output at every
 // output time; with record_steps the loads at every internal step and located extrema in
