@@ -71,6 +71,7 @@ add_executable(geardyn_cli
   cli/common.cpp
   cli/progress.cpp
   cli/cmd_modes.cpp
+  cli/cmd_simulate.cpp
   cli/cmd_compare.cpp
   cli/cmd_frf.cpp
   cli/cmd_sweep.cpp

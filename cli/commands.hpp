@@ -10,6 +10,7 @@ namespace geardyn::cli {
 using Args = std::vector<std::string>;
 
 int cmd_modes(const Args& args);
+int cmd_simulate(const Args& args);
 int cmd_compare(const Args& args);
 int cmd_frf(const Args& args);
 int cmd_sweep(const Args& args);

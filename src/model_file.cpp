@@ -665,7 +665,7 @@ toml::node_view<toml::node> parsed_value(toml::table& holder, const std::string&
 }
 
 void apply_override(Reader& rd, toml::table& root, const Override& o) {
-  const std::string origin = "--set " + o.key + "=" + o.value;
+  const std::string origin = o.origin.empty() ? "--set " + o.key + "=" + o.value : o.origin;
   std::vector<std::string> parts;
   {
     std::string cur;
@@ -804,7 +804,10 @@ void check_override_key(const std::string& toml_text, const std::string& source_
   Reader rd(source_name);
   const std::string where = label + " " + key + ": ";
   try {
-    apply_override(rd, root, Override{key, "0"});
+    Override probe;
+    probe.key = key;
+    probe.value = "0";
+    apply_override(rd, root, probe);
   } catch (const InputError& e) {
     const std::string m = e.what();
     const auto colon = m.find(": ");

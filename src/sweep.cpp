@@ -10,6 +10,10 @@
 #include <sstream>
 #include <thread>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "geardyn/coordinates.hpp"
 #include "geardyn/cvode_solver.hpp"
 #include "geardyn/error.hpp"
@@ -375,6 +379,17 @@ SweepResult run_sweep(const std::string& text, const std::string& path, const Sw
 
   for (std::size_t p = o.shard_index; p < grid.size(); p += o.shard_count) r.rows.push_back({p, false, "", {}});
   unsigned threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+#if defined(__GLIBC__)
+  // Every point allocates responses of ~10 MB. glibc serves blocks that large with mmap and
+  // returns them at free, so each point page-faults its memory in again, and page faults of
+  // several threads serialise in the kernel. Keep large blocks in the heap for reuse instead.
+  static const bool heap_tuned = [] {
+    mallopt(M_MMAP_THRESHOLD, 512 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    return true;
+  }();
+  (void)heap_tuned;
+#endif
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(1, r.rows.size())));
   r.threads = threads;
 

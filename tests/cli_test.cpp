@@ -396,3 +396,65 @@ TEST(CliFrf, BadOptionsExitTwoAndLeaveNoFile) {
 }
 
 }  // namespace
+
+namespace {
+
+// geardyn simulate: the main job. Short runs keep the suite fast; the 8 s default scenario is
+// exercised by the CVODE, exact and golden tests.
+const char* kShortSim = " --t-end 0.5 --dt 1e-3";
+
+TEST(CliSimulate, WritesCsvWithUnitsAndSummary) {
+  const std::string out = temp_dir() + "/resp.csv";
+  std::remove(out.c_str());
+  const CliRun r = run_cli(std::string("simulate") + kShortSim + " --out '" + out + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("mesh_force_main_N [N]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("dynamic_factor"), std::string::npos);
+  const std::string csv = slurp(out);
+  EXPECT_EQ(csv.rfind("t_s,theta_motor_rad,theta_pinion_rad,theta_wheel_rad,theta_load_rad,omega_motor_rad_s,", 0), 0u);
+  EXPECT_NE(csv.find(",mesh_deflection_main_m,mesh_force_main_N,shaft_torque_I_Nm,shaft_torque_II_Nm\n"), std::string::npos);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 502);  // header + 501 samples
+}
+
+TEST(CliSimulate, JsonSummaryAndStatisticsForEverySolver) {
+  for (const std::string solver : {"cvode", "exact", "modal"}) {
+    const CliRun r = run_cli("simulate --json --solver " + solver + " --t-end 3 --dt 1e-3");
+    ASSERT_EQ(r.status, 0) << solver << ": " << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["solver"], solver);
+    EXPECT_EQ(j["grid"]["samples"].get<int>(), 3001);
+    ASSERT_EQ(j["summary"]["meshes"].size(), 1u);
+    const auto& segs = j["summary"]["meshes"][0]["segments"];
+    ASSERT_EQ(segs.size(), 2u);  // breakpoint at 2 s (4 s is past t_end)
+    EXPECT_EQ(segs[1]["t0_s"].get<double>(), 2.0);
+    EXPECT_GT(segs[0]["dynamic_factor"].get<double>(), 1.0);
+    EXPECT_GE(j["summary"]["meshes"][0]["contact_loss"]["sign_changes"].get<int>(), 1);
+    if (solver == "cvode") {
+      EXPECT_EQ(j["statistics"]["restarts"].get<int>(), 1);
+      EXPECT_EQ(j["statistics"]["stop_times_s"][0].get<double>(), 2.0);
+      EXPECT_GT(j["statistics"]["steps"].get<int>(), 1000);
+    }
+  }
+}
+
+TEST(CliSimulate, SolverFailureExitsOneWithFlagAndWritesNothing) {
+  const std::string out = temp_dir() + "/fail.csv";
+  std::remove(out.c_str());
+  const CliRun r = run_cli(std::string("simulate --set simulation.max_steps=10") + kShortSim + " --out '" + out + "'");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("CV_TOO_MUCH_WORK"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("max_steps"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::ifstream(out).good());
+}
+
+TEST(CliSimulate, BadTimeAndToleranceValuesExitTwo) {
+  for (const std::string a : {"--t-end 0", "--t-end -1", "--t-end '5 m'", "--dt 20", "--dt 0", "--rtol 0", "--rtol 1", "--rtol -1e-6",
+                              "--atol 0", "--method rk4", "--solver euler", "--t-end abc"}) {
+    const CliRun r = run_cli("simulate " + a);
+    EXPECT_EQ(r.status, 2) << a << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << a << ": " << r.err;
+    EXPECT_NE(r.err.find("--"), std::string::npos) << a << ": message should name the option: " << r.err;
+  }
+}
+
+}  // namespace

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "geardyn/model.hpp"
@@ -22,8 +23,12 @@ namespace geardyn {
 /// derived (a shaft's stiffness when it has geometry, a damping when a ratio is given) replaces the
 /// derivation. A KEY that matches no element is an error.
 struct Override {
+  Override() = default;
+  Override(std::string k, std::string v, std::string from = "")
+      : key(std::move(k)), value(std::move(v)), origin(std::move(from)) {}
   std::string key;
   std::string value;
+  std::string origin;  ///< how errors name it (e.g. "--t-end 5"); default "--set KEY=VALUE"
 };
 
 /// Parses "KEY=VALUE" (throws InputError on a missing '=' or empty key).

@@ -1,0 +1,174 @@
+// geardyn simulate — integrate a model in time: CSV of the response, summary and statistics.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "geardyn/coordinates.hpp"
+#include "geardyn/arkode_solver.hpp"
+#include "geardyn/cvode_solver.hpp"
+#include "geardyn/error.hpp"
+#include "geardyn/exact_solver.hpp"
+#include "geardyn/modal_solver.hpp"
+#include "geardyn/response.hpp"
+#include "progress.hpp"
+
+namespace geardyn::cli {
+namespace {
+
+nlohmann::json stats_json(const SolverStats& s) {
+  return {{"steps", s.steps},
+          {"rhs_evals", s.rhs_evals},
+          {"jac_evals", s.jac_evals},
+          {"lin_setups", s.lin_setups},
+          {"err_test_fails", s.err_test_fails},
+          {"nonlin_iters", s.nonlin_iters},
+          {"nonlin_conv_fails", s.nonlin_conv_fails},
+          {"restarts", s.restarts},
+          {"stop_times_s", s.stop_times},
+          {"matrix_exponentials", s.matrix_exponentials}};
+}
+
+nlohmann::json signal_json(const SignalSummary& s, bool mesh) {
+  nlohmann::json segs = nlohmann::json::array();
+  for (const auto& g : s.segments) {
+    nlohmann::json j = {{"t0_s", g.t0},         {"t1_s", g.t1},          {"max", number(g.max)}, {"t_max_s", number(g.t_max)},
+                        {"min", number(g.min)}, {"t_min_s", number(g.t_min)}, {"mean", number(g.mean)}, {"rms", number(g.rms)}};
+    if (mesh) {
+      j["quasi_static_max_abs"] = number(g.quasi_static_max_abs);
+      j["dynamic_factor"] = number(g.dynamic_factor);
+    }
+    segs.push_back(j);
+  }
+  nlohmann::json j = {{"name", s.name}, {"unit", s.unit}, {"segments", segs}};
+  if (mesh) j["contact_loss"] = {{"sign_changes", s.sign_changes}, {"first_sign_change_s", number(s.first_sign_change)}};
+  return j;
+}
+
+void print_summary(const Model& m, const Response& r, const Summary& sum, const std::string& out) {
+  std::printf("model: %s (%s)\nsolver: %s, %ld output samples 0..%g s, solve %.3f s (excluding I/O)\n", m.name.c_str(),
+              m.source.c_str(), r.solver.c_str(), static_cast<long>(r.t.size()), r.t.size() ? r.t[r.t.size() - 1] : 0.0,
+              r.solve_seconds);
+  const SolverStats& s = r.stats;
+  if (s.steps > 0)
+    std::printf("statistics: %ld steps (%.2f us/step), %ld RHS evals, %ld Jacobian evals, %ld linear-solver setups,\n"
+                "            %ld error-test failures, %ld nonlinear iterations, %ld convergence failures, %ld restarts at breakpoints\n",
+                s.steps, 1e6 * r.solve_seconds / static_cast<double>(s.steps), s.rhs_evals, s.jac_evals, s.lin_setups, s.err_test_fails,
+                s.nonlin_iters, s.nonlin_conv_fails, s.restarts);
+  if (!s.stop_times.empty()) {
+    std::printf("stopped exactly at breakpoints:");
+    for (double t : s.stop_times) std::printf(" %.17g s", t);
+    std::printf("\n");
+  }
+  auto table = [&](const SignalSummary& sig, bool mesh) {
+    std::printf("\n%s [%s]\n%-17s %13s %11s %13s %11s %13s %13s%s\n", sig.name.c_str(), sig.unit.c_str(), "segment (s)", "max", "t_max (s)",
+                "min", "t_min (s)", "mean", "rms", mesh ? "  dynamic_factor" : "");
+    for (const auto& g : sig.segments) {
+      char seg[40];
+      std::snprintf(seg, sizeof seg, "[%g, %g)", g.t0, g.t1);
+      std::printf("%-17s %13.6g %11.6f %13.6g %11.6f %13.6g %13.6g", seg, g.max, g.t_max, g.min, g.t_min, g.mean, g.rms);
+      if (mesh) {
+        if (std::isnan(g.dynamic_factor)) std::printf("  %14s", "- (F_qs ~ 0)");
+        else std::printf("  %14.4f", g.dynamic_factor);
+      }
+      std::printf("\n");
+    }
+    if (mesh) {
+      if (sig.sign_changes > 0)
+        std::printf("contact loss: the mesh force changes sign %ld times, first at t = %.6f s (real teeth would separate;\n"
+                    "              the linear model ignores it)\n",
+                    sig.sign_changes, sig.first_sign_change);
+      else std::printf("contact loss: none (the mesh force keeps its sign)\n");
+    }
+  };
+  for (const auto& g : sum.meshes) table(g, true);
+  for (const auto& g : sum.shafts) table(g, false);
+  std::printf("\ndynamic factor = max|F| / max|F_qs| per segment, F_qs the force of the same loads through the rigid network "
+              "(not ISO 6336 Kv)\n");
+  if (!out.empty()) std::printf("response written to %s\n", out.c_str());
+}
+
+}  // namespace
+
+int cmd_simulate(const Args& args) {
+  return run("simulate", [&] {
+    po::options_description opts("geardyn simulate options");
+    po::positional_options_description pos;
+    add_model_options(opts, pos);
+    opts.add_options()
+        ("solver", po::value<std::string>(), "cvode (default; [simulation] solver), arkode, exact or modal")
+        ("t-end", po::value<std::string>(), "end time (s, or with a unit: '500 ms')")
+        ("dt", po::value<std::string>(), "output step (s, or with a unit: '0.1 ms')")
+        ("rtol", po::value<std::string>(), "CVODE relative tolerance, in [1e-14, 1)")
+        ("atol", po::value<std::string>(), "CVODE absolute tolerance on modal coordinates, rad (see README)")
+        ("method", po::value<std::string>(), "CVODE method: bdf or adams")
+        ("out", po::value<std::string>(), "write the response CSV here (atomically; units in the header)")
+        ("json", "print the summary and statistics as one JSON object");
+    po::variables_map vm;
+    if (!parse_args(args,
+                    "usage: geardyn simulate [MODEL.toml] [--solver cvode|arkode|exact|modal] [--t-end T] [--dt DT] [--rtol R] [--atol A]\n"
+                    "                        [--method bdf|adams] [--out response.csv] [--json] [--set KEY=VALUE ...]",
+                    opts, pos, vm))
+      return 0;
+    const std::string path = vm.count("model") ? vm["model"].as<std::string>() : default_model_path();
+    std::vector<Override> ov;
+    if (vm.count("set"))
+      for (const auto& s : vm["set"].as<std::vector<std::string>>()) ov.push_back(parse_override(s));
+    // Command-line shortcuts are overrides of [simulation], validated like the file's own values.
+    for (const auto& [opt, key] : {std::pair{"t-end", "t_end"}, std::pair{"dt", "dt"}, std::pair{"rtol", "rtol"},
+                                   std::pair{"atol", "atol"}, std::pair{"method", "method"}, std::pair{"solver", "solver"}})
+      if (vm.count(opt)) ov.emplace_back(std::string("simulation.") + key, vm[opt].as<std::string>(),
+                                         std::string("--") + opt + " " + vm[opt].as<std::string>());
+    const Model m = load_model_file(path, ov);
+    const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
+    if (!out.empty()) check_writable(out);
+    const Coordinates co = Coordinates::from_model(m);
+    const std::string solver = m.simulation.solver;
+
+    ProgressBar bar("s simulated");
+    Response r;
+    if (solver == "cvode") {
+      CvodeOptions o = CvodeOptions::from_settings(m.simulation);
+      o.progress = [&](double t, double t_end) { bar.update(t, t_end); };
+      r = solve_cvode(m, co, o);
+    } else if (solver == "arkode") {
+      ArkodeOptions o = ArkodeOptions::from_settings(m.simulation);
+      o.progress = [&](double t, double t_end) { bar.update(t, t_end); };
+      r = solve_arkode(m, co, o);
+    } else if (solver == "exact") {
+      r = solve_exact(m, co, ExactOptions::from_settings(m.simulation));
+    } else if (solver == "modal") {
+      r = solve_modal(m, co, ModalOptions::from_settings(m.simulation));
+    } else {
+      throw InputError("--solver " + solver + ": not available in geardyn simulate (known: cvode, arkode, exact, modal)");
+    }
+    bar.finish();
+    const Summary sum = summarize(m, co, r);
+    if (!out.empty()) write_file_atomically(out, [&](std::ostream& os) { write_csv(os, r); });
+
+    if (!vm.count("json")) {
+      print_summary(m, r, sum, out);
+      return 0;
+    }
+    nlohmann::json j;
+    j["model"] = {{"name", m.name}, {"source", m.source}};
+    j["solver"] = r.solver;
+    j["grid"] = {{"t_end_s", m.simulation.t_end}, {"dt_s", m.simulation.dt}, {"samples", r.t.size()}};
+    if (solver == "cvode" || solver == "arkode")
+      j["tolerances"] = {{"rtol", m.simulation.rtol}, {"atol_rad", m.simulation.atol}, {"method", solver == "arkode" ? std::string("esdirk547") : m.simulation.method}};
+    j["breakpoints_s"] = r.breakpoints;
+    j["statistics"] = stats_json(r.stats);
+    j["solve_seconds"] = r.solve_seconds;
+    j["us_per_step"] = r.stats.steps > 0 ? nlohmann::json(1e6 * r.solve_seconds / static_cast<double>(r.stats.steps)) : nlohmann::json(nullptr);
+    nlohmann::json meshes = nlohmann::json::array(), shafts = nlohmann::json::array();
+    for (const auto& g : sum.meshes) meshes.push_back(signal_json(g, true));
+    for (const auto& g : sum.shafts) shafts.push_back(signal_json(g, false));
+    j["summary"] = {{"meshes", meshes}, {"shafts", shafts}};
+    j["output"] = out.empty() ? nlohmann::json(nullptr) : nlohmann::json(out);
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  });
+}
+
+}  // namespace geardyn::cli
