@@ -148,7 +148,13 @@ def main():
     L.append("| method | rtol | median ms | err F | err ω | steps | RHS evals | µs/step | × rosenbrock4 | × dopri5 "
              "| × best scipy | best scipy at that accuracy |")
     L.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for r in rows:
+    order = {"geardyn": 0, "odeint": 1, "scipy": 2}
+    fam_first = {}
+    for i, r in enumerate(rows):
+        fam_first.setdefault(r["family"], i)
+    shown = sorted(rows, key=lambda r: (order.get(r["owner"], 3), fam_first[r["family"]],
+                                        -(0 if math.isnan(r["rtol"]) else r["rtol"])))
+    for r in shown:
         if not ok(r):
             L.append(f"| {r['family']} | {r['rtol']:.0e} | {r['status']} | | | | | | | | | |")
             continue

@@ -141,18 +141,20 @@ def main():
         wr = csv.writer(fh)
         wr.writerow(["method", "family", "owner", "rtol", "atol", "median_s", "min_s", "repeats", "err_mesh_force",
                      "err_omega", "steps", "rhs_evals", "jac_evals", "lin_setups", "us_per_step", "status"])
-        for form in args.formulations.split(","):
-            for meth in args.methods.split(","):
-                family = f"scipy_{meth}_{form}"
-                skip = None
-                for tol in tols:
+        # Loosest tolerances of every variant first, so that a total budget cuts only the tightest.
+        skip = {}
+        for tol in tols:
+            for form in args.formulations.split(","):
+                for meth in args.methods.split(","):
+                    family = f"scipy_{meth}_{form}"
                     label = f"{family}/rtol={tol:.0e}"
                     atol = tol / 100.0
-                    if skip is None and time.perf_counter() - t_all > args.total_budget:
-                        skip = "skipped_total_budget"
-                    if skip:
-                        wr.writerow([label, family, "scipy", tol, atol, "", "", 0, "", "", "", "", "", "", "", skip])
-                        print(f"{label:40s} {skip}", file=sys.stderr)
+                    if family not in skip and time.perf_counter() - t_all > args.total_budget:
+                        skip[family] = "skipped_total_budget"
+                    if family in skip:
+                        wr.writerow([label, family, "scipy", tol, atol, "", "", 0, "", "", "", "", "", "", "",
+                                     skip[family]])
+                        print(f"{label:40s} {skip[family]}", file=sys.stderr)
                         continue
                     times = []
                     try:
@@ -167,7 +169,7 @@ def main():
                                      f"over_budget_{args.budget:g}s"])
                         print(f"{label:40s} over the {args.budget:g} s budget: tighter tolerances skipped",
                               file=sys.stderr)
-                        skip = "skipped_budget"
+                        skip[family] = "skipped_budget"
                         continue
                     except Exception as e:  # a failed solve is a result, not a crash
                         wr.writerow([label, family, "scipy", tol, atol, "", "", 0, "", "", "", "", "", "", "",
