@@ -79,6 +79,19 @@ std::vector<Method> all_methods(const std::vector<std::string>& families) {
     all.push_back({"rosenbrock4", "odeint", tol, atol, [=](const Problem& p) { return run_rosenbrock4(p, tol, atol); }});
     all.push_back({"dopri5", "odeint", tol, atol, [=](const Problem& p) { return run_dopri5(p, tol, atol); }});
   }
+  // Half-decade points where ARKODE's curve crosses the 1e-6 mesh-force target (a denser curve,
+  // so that "reaches 1e-6 in ..." is not decided by the decade grid).
+  for (double tol : {3e-7, 3e-8}) {
+    const double atol = tol / 100.0;
+    all.push_back({"arkode", "geardyn", tol, atol, [=](const Problem& p) {
+                     ArkodeOptions o = ArkodeOptions::from_settings(p.model.simulation);
+                     o.rtol = tol;
+                     o.atol = atol;
+                     o.record_steps = false;
+                     o.locate_extrema = false;
+                     return solve_arkode(p.model, p.co, o);
+                   }});
+  }
   if (families.empty()) return all;
   std::vector<Method> out;
   for (auto& m : all)
