@@ -48,12 +48,14 @@ std::vector<Method> all_methods(const std::vector<std::string>& families) {
                    return solve_exact(p.model, p.co, ExactOptions::from_settings(p.model.simulation));
                  }});
   all.push_back({"modal", "geardyn", 0, 0, [](const Problem& p) { return solve_modal(p.model, p.co); }});
-  // CVODE with the library's default output (every step recorded, extrema located), default tolerances.
-  all.push_back({"cvode_bdf_record", "geardyn", 1e-10, 1e-12, [](const Problem& p) {
-                   return cvode(p, 1e-10, 1e-12, CvodeMethod::Bdf, true);
+  // CVODE exactly as `geardyn simulate` runs it: default tolerances (rtol 1e-10, atol 1e-14 rad) and
+  // the default output (every step recorded, extrema located).
+  const SimulationSettings defaults;  // geardyn's default tolerances
+  all.push_back({"cvode_bdf_record", "geardyn", defaults.rtol, defaults.atol, [](const Problem& p) {
+                   return solve_cvode(p.model, p.co, CvodeOptions::from_settings(p.model.simulation));
                  }});
   // ARKODE likewise with the library default output.
-  all.push_back({"arkode_record", "geardyn", 1e-10, 1e-12, [](const Problem& p) {
+  all.push_back({"arkode_record", "geardyn", defaults.rtol, defaults.atol, [](const Problem& p) {
                    return solve_arkode(p.model, p.co, ArkodeOptions::from_settings(p.model.simulation));
                  }});
   for (double tol : tolerance_levels()) {

@@ -15,7 +15,7 @@ struct Method {
   std::string family;  ///< e.g. "cvode_bdf", "rosenbrock4"
   std::string owner;   ///< "geardyn" (library solver) or "odeint" / "sundials-bench" (benchmark-only)
   double rtol = 0.0;   ///< 0 for the non-adaptive solvers (exact, modal)
-  double atol = 0.0;   ///< rad; rtol / 100 (the ratio of geardyn's defaults 1e-10 / 1e-12)
+  double atol = 0.0;   ///< rad; rtol / 100 in the tolerance sweeps, geardyn's defaults in the *_record rows
   std::function<Response(const Problem&)> run;
   std::string label() const;  ///< family, or family/rtol=1e-8
 };
