@@ -170,6 +170,8 @@ Unit parse_unit(std::string_view expr_in) {
     }
   }
   if (expect_symbol) throw InputError("malformed unit '" + expr + "'");
+  // Large powers ("g^622", found by fuzz/fuzz_units) under- or overflow the scale to 0 or inf.
+  if (!(std::isfinite(u.scale) && u.scale > 0.0)) throw InputError("unit '" + expr + "' is out of range");
   return u;
 }
 
@@ -185,12 +187,16 @@ double parse_quantity(std::string_view text_in, Quantity q) {
   const Dimension want = dimension_of(q);
   if (rest.empty()) return v;  // a bare number is SI (frequencies: Hz)
   const Unit u = parse_unit(rest);
-  if (u.dim == want) return v * u.scale;
+  auto checked = [&](double si) {
+    if (!std::isfinite(si)) throw InputError("'" + text + "' is out of range in SI units");
+    return si;
+  };
+  if (u.dim == want) return checked(v * u.scale);
   // Frequencies and angular velocities convert into each other through 2π rad per cycle.
   const Dimension per_s = dimension_of(Quantity::Frequency);
   const Dimension rad_per_s = dimension_of(Quantity::AngularVelocity);
-  if (q == Quantity::Frequency && u.dim == rad_per_s) return v * u.scale / (2.0 * kPi);
-  if (q == Quantity::AngularVelocity && u.dim == per_s) return v * u.scale * 2.0 * kPi;
+  if (q == Quantity::Frequency && u.dim == rad_per_s) return checked(v * u.scale / (2.0 * kPi));
+  if (q == Quantity::AngularVelocity && u.dim == per_s) return checked(v * u.scale * 2.0 * kPi);
   throw InputError("unit '" + rest + "' is " + dimension_text(u.dim) + ", but a " + quantity_name(q) +
                    " needs " + dimension_text(want) + " (e.g. " + si_unit_name(q) + ")");
 }

@@ -11,6 +11,7 @@
 #include "geardyn/error.hpp"
 #include "geardyn/modal.hpp"
 #include "geardyn/model_file.hpp"
+#include "geardyn/units.hpp"
 
 namespace geardyn {
 namespace {
@@ -61,6 +62,28 @@ TEST(FuzzRegression, TomlUnreachableWhitespaceIsRefusedBeforeParsing) {
   // The same through --set: a value that is not safe TOML is taken as a plain string.
   const std::string base = "[[rotor]]\nname = \"a\"\ninertia = 1\n";
   EXPECT_EQ(load_model_string(base, "f.toml", {parse_override("model.description=\xca\xbbo")}).description, "\xca\xbbo");
+}
+
+// fuzz_units: "g^622" made the scale (1e-3)^622 underflow to 0 (and "km^999" overflow to inf);
+// such a unit is refused instead of silently turning a value into 0 or inf.
+TEST(FuzzRegression, UnitPowersThatUnderOrOverflowAreRefused) {
+  const std::string found = slurp(kFuzzData + "/units_power_underflow.txt");
+  ASSERT_EQ(found, "g^622");
+  for (const std::string& u : {found, std::string("km^999"), std::string("1/mm^200")}) {
+    try {
+      parse_unit(u);
+      ADD_FAILURE() << u << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+    }
+  }
+  try {  // a finite number times a finite scale can still overflow
+    parse_quantity("1e300 GPa", Quantity::Pressure);
+    ADD_FAILURE() << "1e300 GPa was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+  }
+  EXPECT_DOUBLE_EQ(parse_quantity("2 mm", Quantity::Length), 2e-3);
 }
 
 // Non-ASCII text where TOML allows it still loads: strings (all four kinds), quoted keys' values,
