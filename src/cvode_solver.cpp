@@ -48,6 +48,31 @@ using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDelete
 using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter>;
 using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
 
+}  // namespace
+
+// One SUNDIALS context with its CVODE memory, vectors, matrix and linear solver, kept between solves
+// of the same size and method (CVodeReInit instead of CVodeCreate/CVodeInit). Member order =
+// reverse destruction order: CVODE memory is freed first, the context last.
+struct CvodeWorkspace::Impl {
+  sundials::Context ctx;
+  sunindextype n = 0;
+  int lmm = -1;        // CV_BDF or CV_ADAMS
+  int max_order = -1;  // CVODE cannot raise the maximum order of existing memory
+  NVectorPtr y, tmp, abstol;
+  MatrixPtr A;
+  LinSolPtr LS;
+  CvodePtr mem;
+  long solves = 0;
+};
+
+CvodeWorkspace::CvodeWorkspace() : impl_(std::make_unique<Impl>()) {}
+CvodeWorkspace::~CvodeWorkspace() = default;
+CvodeWorkspace::CvodeWorkspace(CvodeWorkspace&&) noexcept = default;
+CvodeWorkspace& CvodeWorkspace::operator=(CvodeWorkspace&&) noexcept = default;
+long CvodeWorkspace::solves() const { return impl_->solves; }
+
+namespace {
+
 // ---------------------------------------------------------------------------------------------
 // Everything the callbacks read: plain arrays, set up once per segment, no allocation in the hot path.
 struct OdeData {
@@ -241,7 +266,7 @@ class Solver {
   Solver(const Model& m, const Coordinates& co, const CvodeOptions& opt)
       : m_(m), co_(co), opt_(opt), loads_(m), n_(static_cast<int>(co.n)), lmap_(make_load_map(co)) {}
 
-  Response run();
+  Response run(CvodeWorkspace::Impl& ws);
 
  private:
   void setup_data();
@@ -418,7 +443,7 @@ void Solver::add_stats(void* mem) {
   s.nonlin_conv_fails += v;
 }
 
-Response Solver::run() {
+Response Solver::run(CvodeWorkspace::Impl& ws) {
   validate_options(opt_);
   start_ = std::chrono::steady_clock::now();
   grid_ = output_grid(opt_.t_end, opt_.dt, opt_.max_samples);
@@ -439,41 +464,57 @@ Response Solver::run() {
   lv_.assign(E, 0.0);
   xs_.resize(N);
 
-  sundials::Context ctx;
-  NVectorPtr y(N_VNew_Serial(N, ctx));
-  NVectorPtr tmp(N_VNew_Serial(N, ctx));
-  NVectorPtr abstol(N_VNew_Serial(N, ctx));
-  if (!y || !tmp || !abstol) throw SolverError("N_VNew_Serial failed: out of memory");
-  tmp_ = tmp.get();
-  double* yv = N_VGetArrayPointer(y.get());
+  const int lmm = opt_.method == CvodeMethod::Bdf ? CV_BDF : CV_ADAMS;
+  const bool fresh = !ws.mem || ws.n != N || ws.lmm != lmm || ws.max_order != opt_.max_order;
+  if (fresh) {
+    ws.mem.reset();
+    ws.LS.reset();
+    ws.A.reset();
+    ws.y.reset(N_VNew_Serial(N, ws.ctx));
+    ws.tmp.reset(N_VNew_Serial(N, ws.ctx));
+    ws.abstol.reset(N_VNew_Serial(N, ws.ctx));
+    if (!ws.y || !ws.tmp || !ws.abstol) throw SolverError("N_VNew_Serial failed: out of memory");
+    ws.A.reset(SUNDenseMatrix(N, N, ws.ctx));
+    if (!ws.A) throw SolverError("SUNDenseMatrix failed: out of memory");
+    ws.LS.reset(SUNLinSol_Dense(ws.y.get(), ws.A.get(), ws.ctx));
+    if (!ws.LS) throw SolverError("SUNLinSol_Dense failed");
+    ws.mem.reset(CVodeCreate(lmm, ws.ctx));
+    if (!ws.mem) throw SolverError("CVodeCreate failed: out of memory");
+    ws.n = N;
+    ws.lmm = lmm;
+    ws.max_order = opt_.max_order;
+  }
+  ++ws.solves;
+  N_Vector y = ws.y.get();
+  tmp_ = ws.tmp.get();
+  double* yv = N_VGetArrayPointer(y);
   std::copy(x0.data(), x0.data() + N, yv);
   const std::vector<double> atol = cvode_absolute_tolerances(co_, opt_.atol);
-  std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(abstol.get()));
-
-  MatrixPtr A(SUNDenseMatrix(N, N, ctx));
-  if (!A) throw SolverError("SUNDenseMatrix failed: out of memory");
-  LinSolPtr LS(SUNLinSol_Dense(y.get(), A.get(), ctx));
-  if (!LS) throw SolverError("SUNLinSol_Dense failed");
-  CvodePtr mem(CVodeCreate(opt_.method == CvodeMethod::Bdf ? CV_BDF : CV_ADAMS, ctx));
-  if (!mem) throw SolverError("CVodeCreate failed: out of memory");
-  void* cv = mem.get();
+  std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(ws.abstol.get()));
+  void* cv = ws.mem.get();
 
 #if SUNDIALS_VERSION_MAJOR < 7
   check(CVodeSetErrHandlerFn(cv, err_handler, &d_), "CVodeSetErrHandlerFn", 0.0, d_);
 #endif
   set_segment(0.0);
-  check(CVodeInit(cv, rhs_fn, 0.0, y.get()), "CVodeInit", 0.0, d_);
+  if (fresh) {
+    check(CVodeInit(cv, rhs_fn, 0.0, y), "CVodeInit", 0.0, d_);
+    check(CVodeSetLinearSolver(cv, ws.LS.get(), ws.A.get()), "CVodeSetLinearSolver", 0.0, d_);
+    check(CVodeSetJacFn(cv, jac_fn), "CVodeSetJacFn", 0.0, d_);
+    if (opt_.max_order > 0) check(CVodeSetMaxOrd(cv, opt_.max_order), "CVodeSetMaxOrd", 0.0, d_);
+  } else {
+    // Same size and method: keep the memory, restart at t = 0 (order 1, counters reset).
+    check(CVodeReInit(cv, 0.0, y), "CVodeReInit", 0.0, d_);
+  }
+  // Every per-run setting is set again: a reused workspace must not inherit the previous run's.
   check(CVodeSetUserData(cv, &d_), "CVodeSetUserData", 0.0, d_);
-  check(CVodeSVtolerances(cv, opt_.rtol, abstol.get()), "CVodeSVtolerances", 0.0, d_);
-  check(CVodeSetLinearSolver(cv, LS.get(), A.get()), "CVodeSetLinearSolver", 0.0, d_);
-  check(CVodeSetJacFn(cv, jac_fn), "CVodeSetJacFn", 0.0, d_);
+  check(CVodeSVtolerances(cv, opt_.rtol, ws.abstol.get()), "CVodeSVtolerances", 0.0, d_);
   check(CVodeSetMaxNumSteps(cv, opt_.max_steps), "CVodeSetMaxNumSteps", 0.0, d_);
-  if (opt_.max_order > 0) check(CVodeSetMaxOrd(cv, opt_.max_order), "CVodeSetMaxOrd", 0.0, d_);
   double h_max = opt_.max_step;
   if (h_max < 0.0) h_max = opt_.method == CvodeMethod::Bdf ? cvode_auto_max_step(co_, opt_.max_order) : 0.0;
-  if (h_max > 0.0) check(CVodeSetMaxStep(cv, h_max), "CVodeSetMaxStep", 0.0, d_);
-  if (opt_.method == CvodeMethod::Bdf && opt_.stab_lim_det)
-    check(CVodeSetStabLimDet(cv, SUNTRUE), "CVodeSetStabLimDet", 0.0, d_);
+  check(CVodeSetMaxStep(cv, h_max > 0.0 ? h_max : 0.0), "CVodeSetMaxStep", 0.0, d_);  // 0 = no limit
+  if (opt_.method == CvodeMethod::Bdf)
+    check(CVodeSetStabLimDet(cv, opt_.stab_lim_det ? SUNTRUE : SUNFALSE), "CVodeSetStabLimDet", 0.0, d_);
 
   // Sample at t = 0 straight from the initial state.
   next_out_ = 0;
@@ -494,7 +535,7 @@ Response Solver::run() {
     if (s > 0) {
       add_stats(cv);  // CVodeReInit resets the counters
       set_segment(ta);
-      check(CVodeReInit(cv, ta, y.get()), "CVodeReInit", ta, d_);
+      check(CVodeReInit(cv, ta, y), "CVodeReInit", ta, d_);
       ++r_.stats.restarts;
     }
     check(CVodeSetStopTime(cv, tb), "CVodeSetStopTime", ta, d_);
@@ -502,7 +543,7 @@ Response Solver::run() {
     if (opt_.record_steps) {
       double t_prev = ta;
       for (;;) {
-        const int flag = CVode(cv, tb, y.get(), &t, CV_ONE_STEP);
+        const int flag = CVode(cv, tb, y, &t, CV_ONE_STEP);
         check(flag, "CVode", t_prev, d_);
         if (++steps_since_output_ > opt_.max_steps) {
           std::ostringstream os;
@@ -524,7 +565,7 @@ Response Solver::run() {
       for (;;) {
         const bool has_out = next_out_ < grid_.size() && grid_[next_out_] <= tb;
         const double tout = has_out ? grid_[next_out_] : tb;
-        const int flag = CVode(cv, tout, y.get(), &t, CV_NORMAL);
+        const int flag = CVode(cv, tout, y, &t, CV_NORMAL);
         check(flag, "CVode", t, d_);
         // CVODE may report reaching tout == tb as CV_SUCCESS rather than CV_TSTOP_RETURN.
         const bool at_stop = flag == CV_TSTOP_RETURN || t >= tb;
@@ -655,9 +696,14 @@ std::vector<double> cvode_absolute_tolerances(const Coordinates& co, double atol
   return a;
 }
 
-Response solve_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt) {
+Response solve_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt, CvodeWorkspace& ws) {
   Solver s(m, co, opt);
-  return s.run();
+  return s.run(*ws.impl_);
+}
+
+Response solve_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt) {
+  CvodeWorkspace ws;
+  return solve_cvode(m, co, opt, ws);
 }
 
 Response solve_cvode(const Model& m, const Coordinates& co) {

@@ -141,7 +141,7 @@ MetricLayout layout_for(const Model& m, const ModalAnalysis& a, const SweepOptio
 }
 
 std::vector<double> run_point(const std::string& text, const std::string& path, const SweepGrid& grid, std::size_t p,
-                              const SweepOptions& o, const MetricLayout& layout) {
+                              const SweepOptions& o, const MetricLayout& layout, CvodeWorkspace& cvode_ws) {
   std::vector<Override> ov = o.base_overrides;
   for (std::size_t k = 0; k < grid.keys.size(); ++k) ov.push_back({grid.keys[k], grid.points[p][k]});
   const Model m = load_model_string(text, path, ov);
@@ -158,7 +158,7 @@ std::vector<double> run_point(const std::string& text, const std::string& path, 
   if (o.cvode) {
     CvodeOptions co_opt = CvodeOptions::from_settings(m.simulation);
     co_opt.progress = nullptr;
-    cvode = solve_cvode(m, co, co_opt);
+    cvode = solve_cvode(m, co, co_opt, cvode_ws);
   }
   const Response& ref = o.exact ? exact : (o.cvode ? cvode : modal);
   const Summary sum = summarize(m, co, ref);
@@ -398,11 +398,12 @@ SweepResult run_sweep(const std::string& text, const std::string& path, const Sw
   // Workers take the next unclaimed row; each point is independent, so the order of work does not
   // change any result.
   auto worker = [&](bool report) {
+    CvodeWorkspace cvode_ws;  // per thread: one SUNContext and CVODE memory, re-initialised per point
     auto last = std::chrono::steady_clock::now();
     for (std::size_t i = next++; i < n; i = next++) {
       SweepRow& row = r.rows[i];
       try {
-        row.metrics = run_point(text, path, grid, row.point, o, layout);
+        row.metrics = run_point(text, path, grid, row.point, o, layout, cvode_ws);
         row.ok = true;
       } catch (const std::exception& e) {
         row.message = e.what();

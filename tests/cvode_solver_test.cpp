@@ -463,5 +463,34 @@ TEST(CvodeSolver, AutomaticStepCapFollowsTheMeshModeStabilityLimit) {
   EXPECT_EQ(cvode_auto_max_step(co, 2), 0.0);
 }
 
+TEST(CvodeSolver, AReusedWorkspaceGivesTheSameResultsAsFreshOnes) {
+  // A sweep re-initialises one workspace per thread (CVodeReInit). Every run must be independent of
+  // what the workspace solved before: different tolerances, damping, method and a failed run.
+  const Model base = load_model_file(kData + "/paper2022.toml", {parse_override("simulation.t_end=0.3"),
+                                                                 parse_override("simulation.dt=1e-3")});
+  Model soft = base;
+  soft.meshes[0].damping *= 0.3;
+  const Coordinates cb = Coordinates::from_model(base), cs = Coordinates::from_model(soft);
+  CvodeOptions tight = CvodeOptions::from_settings(base.simulation), loose = tight, adams = tight, broken = tight;
+  loose.rtol = 1e-6;
+  adams.method = CvodeMethod::Adams;
+  broken.max_steps = 10;
+  CvodeWorkspace ws;
+  const Response first = solve_cvode(base, cb, tight, ws);
+  const Response l = solve_cvode(base, cb, loose, ws);
+  EXPECT_THROW(solve_cvode(base, cb, broken, ws), SolverError);
+  const Response s = solve_cvode(soft, cs, tight, ws);
+  const Response a = solve_cvode(base, cb, adams, ws);
+  const Response again = solve_cvode(base, cb, tight, ws);
+  EXPECT_EQ(ws.solves(), 6);
+  EXPECT_EQ(again.mesh_force, first.mesh_force);  // bit for bit
+  EXPECT_EQ(again.omega, first.omega);
+  EXPECT_EQ(again.stats.steps, first.stats.steps);
+  EXPECT_EQ(l.mesh_force, solve_cvode(base, cb, loose).mesh_force);
+  EXPECT_EQ(s.mesh_force, solve_cvode(soft, cs, tight).mesh_force);
+  EXPECT_EQ(a.mesh_force, solve_cvode(base, cb, adams).mesh_force);
+  EXPECT_NE(s.mesh_force, first.mesh_force);
+}
+
 }  // namespace
 }  // namespace geardyn

@@ -50,6 +50,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "geardyn/coordinates.hpp"
@@ -103,6 +104,30 @@ struct CvodeOptions {
 /// Fills every output row, extra samples (see above), breakpoints, stats and solve_seconds.
 /// Throws InputError for invalid options, SolverError when CVODE fails.
 Response solve_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt);
+
+/// Reusable CVODE state: one SUNDIALS context with its CVODE memory, vectors, matrix and linear
+/// solver. A solve with a workspace of the same size, method and max_order re-initialises it
+/// (CVodeReInit) instead of creating everything anew; sweeps keep one per worker thread. A
+/// workspace serves one solve at a time (it is not thread-safe); opaque, no SUNDIALS types here.
+class CvodeWorkspace {
+ public:
+  CvodeWorkspace();
+  ~CvodeWorkspace();
+  CvodeWorkspace(CvodeWorkspace&&) noexcept;
+  CvodeWorkspace& operator=(CvodeWorkspace&&) noexcept;
+  CvodeWorkspace(const CvodeWorkspace&) = delete;
+  CvodeWorkspace& operator=(const CvodeWorkspace&) = delete;
+  /// Number of solves this workspace has served.
+  long solves() const;
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+  friend Response solve_cvode(const Model&, const Coordinates&, const CvodeOptions&, CvodeWorkspace&);
+};
+
+/// As above, reusing `ws` (re-initialised when its size, method and max_order match).
+Response solve_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt, CvodeWorkspace& ws);
 
 /// Same with CvodeOptions::from_settings(m.simulation).
 Response solve_cvode(const Model& m, const Coordinates& co);
