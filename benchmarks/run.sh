@@ -17,8 +17,9 @@ jobs="${GEARDYN_BENCH_JOBS:-$(nproc)}"
 date="${GEARDYN_BENCH_DATE:-$(date +%Y-%m-%d)}"
 quick="${GEARDYN_BENCH_QUICK:-0}"
 results="$here/results"
-raw="$results/$date"
-mkdir -p "$raw"
+raw="$results/$date"            # what is published: CSV, JSON, machine description
+work="$build/bench-work"         # logs, peer input, plot data (not published)
+mkdir -p "$raw" "$work"
 t_start=$(date +%s)
 log() { printf '[run.sh %4ss] %s\n' "$(( $(date +%s) - t_start ))" "$*" >&2; }
 
@@ -39,9 +40,9 @@ fi
 # --- 2. build ----------------------------------------------------------------------------------
 log "configure + build (Release) in $build"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DGEARDYN_BUILD_BENCHMARKS=ON \
-      -DGEARDYN_BUILD_TESTS=OFF >"$raw/cmake.log" 2>&1 || { cat "$raw/cmake.log"; exit 1; }
-cmake --build "$build" -j "$jobs" --target work_precision bench_solvers bench_sweep >"$raw/build.log" 2>&1 ||
-  { tail -50 "$raw/build.log"; exit 1; }
+      -DGEARDYN_BUILD_TESTS=OFF >"$work/cmake.log" 2>&1 || { cat "$work/cmake.log"; exit 1; }
+cmake --build "$build" -j "$jobs" --target work_precision bench_solvers bench_sweep >"$work/build.log" 2>&1 ||
+  { tail -50 "$work/build.log"; exit 1; }
 bin="$build/benchmarks"
 
 # --- 3. machine --------------------------------------------------------------------------------
@@ -66,19 +67,18 @@ load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
 if [ "$quick" = 1 ]; then wpargs=(--min-time 0.2 --max-repeats 3 --budget 1.5); else wpargs=(--min-time 1 --max-repeats 15 --budget 4); fi
 log "work-precision harness"
 "$bin/work_precision" "${wpargs[@]}" --families exact,exact_peaks,modal,cvode_bdf_record,arkode_record,cvode_bdf,cvode_adams,arkode,rosenbrock4,dopri5 \
-  --out "$raw/work_precision.csv" --sweep "$raw/sweep.csv" 2>&1 | tee "$raw/work_precision.log" >&2
-"$bin/work_precision" "${wpargs[@]}" --families exact,exact_peaks,modal --cold-heap --out "$raw/cold_heap.csv" 2>>"$raw/work_precision.log"
+  --out "$raw/work_precision.csv" --sweep "$raw/sweep.csv" 2>&1 | tee "$work/work_precision.log" >&2
+"$bin/work_precision" "${wpargs[@]}" --families exact,exact_peaks,modal --cold-heap --out "$raw/cold_heap.csv" 2>>"$work/work_precision.log"
 
 # --- 5. external peer: scipy -------------------------------------------------------------------
 scipy_status=""
 if [ "$pyscipy" != none ]; then
   log "scipy peer ($pyscipy)"
-  mkdir -p "$raw/peer"
-  "$bin/work_precision" --export-peer "$raw/peer" >&2
+  mkdir -p "$work/peer"
+  "$bin/work_precision" --export-peer "$work/peer" >&2
   if [ "$quick" = 1 ]; then sargs=(--tols 1e-4 --budget 10 --total-budget 60); else sargs=(--tols 1e-4,1e-6,1e-8 --budget 40 --total-budget 330); fi
-  "$py" "$here/peers/scipy_peer.py" --problem "$raw/peer" --out "$raw/scipy.csv" "${sargs[@]}" 2>&1 | tee "$raw/scipy.log" >&2
+  "$py" "$here/peers/scipy_peer.py" --problem "$work/peer" --out "$raw/scipy.csv" "${sargs[@]}" 2>&1 | tee "$work/scipy.log" >&2
   scipy_status="$pyscipy; per-run budget ${sargs[3]} s, total ${sargs[5]} s; runs over budget are listed as such"
-  rm -f "$raw/peer/reference.bin"
 else
   scipy_status="python3-scipy is not installed (apt-get install python3-scipy python3-numpy): the scipy peer was skipped"
   log "$scipy_status"
@@ -87,9 +87,9 @@ fi
 # --- 6. Google Benchmark cross-check (same methods, other timing machinery) --------------------
 if [ "$quick" = 1 ]; then gbt=0.05; else gbt=0.3; fi
 log "Google Benchmark executables"
-"$bin/bench_solvers" --benchmark_filter='^(exact|exact_peaks|modal|cvode_bdf_record|cvode_bdf/rtol=1e-10|cvode_bdf/rtol=1e-06|arkode/rtol=1e-08|arkode_record|rosenbrock4/rtol=1e-08|dopri5/rtol=1e-08)$' \
-  --benchmark_min_time=$gbt --benchmark_out="$raw/bench_solvers.json" --benchmark_out_format=json >"$raw/bench_solvers.txt" 2>&1
-"$bin/bench_sweep" --benchmark_min_time=$gbt --benchmark_out="$raw/bench_sweep.json" --benchmark_out_format=json >"$raw/bench_sweep.txt" 2>&1
+"$bin/bench_solvers" --benchmark_filter='^(exact|exact_peaks|modal|cvode_bdf_record/.*|arkode_record/.*|cvode_bdf/rtol=1e-10|arkode/rtol=1e-08|rosenbrock4/rtol=1e-08|dopri5/rtol=1e-08)$' \
+  --benchmark_min_time=$gbt --benchmark_out="$raw/bench_solvers.json" --benchmark_out_format=json >"$work/bench_solvers.txt" 2>&1
+"$bin/bench_sweep" --benchmark_min_time=$gbt --benchmark_out="$raw/bench_sweep.json" --benchmark_out_format=json >"$work/bench_sweep.txt" 2>&1
 load_after="$(cut -d' ' -f1-3 /proc/loadavg)"
 echo "Load average (1, 5, 15 min): before $load_before, after $load_after (2 cores shared with other work: see BENCHMARKS.md on noise)" >>"$raw/machine.txt"
 echo "Wall time of this run: $(( $(date +%s) - t_start )) s" >>"$raw/machine.txt"
@@ -97,6 +97,6 @@ echo "Wall time of this run: $(( $(date +%s) - t_start )) s" >>"$raw/machine.txt
 # --- 7. report ----------------------------------------------------------------------------------
 "$py" "$here/report.py" --wp "$raw/work_precision.csv" --cold "$raw/cold_heap.csv" --sweep "$raw/sweep.csv" \
   $( [ -f "$raw/scipy.csv" ] && echo --scipy "$raw/scipy.csv" ) --scipy-status "$scipy_status" \
-  --machine "$raw/machine.txt" --out "$results/$date.md" --plot-dir "$raw" --benchmarks-md "$root/BENCHMARKS.md"
-{ echo; echo '## Google Benchmark cross-check'; echo; echo '```text'; cat "$raw/bench_solvers.txt" "$raw/bench_sweep.txt" | grep -v '^\*\*\*'; echo '```'; } >>"$results/$date.md"
+  --machine "$raw/machine.txt" --out "$results/$date.md" --plot-dir "$work" --benchmarks-md "$root/BENCHMARKS.md"
+{ echo; echo '## Google Benchmark cross-check'; echo; echo '```text'; cat "$work/bench_solvers.txt" "$work/bench_sweep.txt" | grep -v '^\*\*\*'; echo '```'; } >>"$results/$date.md"
 log "done: $results/$date.md"
