@@ -71,8 +71,9 @@ def plot(rows, outdir, svg):
     for r in rows:
         if ok(r) and r["err_mesh_force"] > 0 and r["family"] not in fams:
             fams.append(r["family"])
-    script = [f"set terminal svg size 1000,650 dynamic font 'sans,12'", f"set output '{svg}'",
-              "set logscale xy", "set format y '10^{%L}'", "set grid",
+    tmin = min([r["median_s"] * 1e3 for r in rows if ok(r)] or [1.0])
+    script = [f"set terminal svg size 1150,700 dynamic noenhanced font 'sans,12'", f"set output '{svg}'",
+              "set logscale xy", "set format y '1e%L'", "set grid", f"set xrange [{tmin / 2}:*]",
               "set xlabel 'median wall time per 8 s response [ms]'",
               "set ylabel 'mesh-force error, max|F - F_exact| / max|F_exact|'",
               "set title 'geardyn work-precision, paper2022 default scenario (8 s, 80 001 samples)'",
@@ -85,11 +86,12 @@ def plot(rows, outdir, svg):
                 if ok(r) and r["family"] == fam and r["err_mesh_force"] > 0:
                     f.write(f"{r['median_s'] * 1e3} {r['err_mesh_force']}\n")
         style = "dashtype 2" if r_owner(rows, fam) == "scipy" else "dashtype 1"
-        plots.append(f"'{dat}' using 1:2 with linespoints lw 2 {style} title '{fam}'")
+        plots.append(f"'{dat}' using 1:2 with linespoints lw 2 pt {1 + i % 13} ps 1.2 {style} title '{fam}'")
     ex = [r for r in rows if ok(r) and r["family"] in ("exact", "exact_peaks")]
     for r in ex:
-        script.append(f"set arrow from {r['median_s'] * 1e3},graph 0 to {r['median_s'] * 1e3},graph 1 nohead dt 3")
-        script.append(f"set label '{r['family']} (error 0)' at {r['median_s'] * 1e3},graph 0.95 rotate by 90 right")
+        x = r['median_s'] * 1e3
+        script.append(f"set arrow from first {x}, graph 0 to first {x}, graph 1 nohead dt 3 lw 1.5")
+        script.append(f"set label '{r['family']} (exact)' at first {x}, graph 0.97 rotate by 90 right offset -0.8,0")
     script.append("plot " + ", \\\n     ".join(plots))
     gp = os.path.join(outdir, "work_precision.gp")
     with open(gp, "w") as f:
