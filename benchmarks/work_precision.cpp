@@ -11,6 +11,7 @@
 // matrices, coordinates, loads and the exact reference) and exits.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -146,21 +147,23 @@ void time_sweep(const std::string& out, double min_time, int max_repeats) {
   const std::string text = default_model_text(), path = default_model_path();
   const SweepGrid grid = damping_grid_100();
   std::ofstream f(out);
-  f << "threads,points,median_s,min_s,repeats,failures\n";
+  f << "threads,points,median_s,min_s,repeats,failures,median_cpu_s\n";
   for (unsigned th : {1u, 2u}) {
     SweepOptions o;
     o.threads = th;
-    std::vector<double> times;
+    std::vector<double> times, cpu;
     std::size_t failures = 0;
     run_sweep(text, path, grid, o);  // warm-up
     const double start = now();
     while (static_cast<int>(times.size()) < max_repeats && (times.size() < 3 || now() - start < min_time)) {
       const double t0 = now();
+      const std::clock_t c0 = std::clock();  // CPU time of the whole process, all threads
       failures += run_sweep(text, path, grid, o).failures;
+      cpu.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
       times.push_back(now() - t0);
     }
     f << th << "," << grid.size() << "," << g17(median(times)) << "," << g17(*std::min_element(times.begin(), times.end()))
-      << "," << times.size() << "," << failures << "\n";
+      << "," << times.size() << "," << failures << "," << g17(median(cpu)) << "\n";
     std::fprintf(stderr, "sweep %u thread(s): median %.3f s over %zu runs\n", th, median(times), times.size());
   }
 }
