@@ -76,7 +76,7 @@ if [ "$pyscipy" != none ]; then
   log "scipy peer ($pyscipy)"
   mkdir -p "$work/peer"
   "$bin/work_precision" --export-peer "$work/peer" >&2
-  if [ "$quick" = 1 ]; then sargs=(--tols 1e-4 --budget 10 --total-budget 60); else sargs=(--tols 1e-4,1e-6,1e-8 --budget 40 --total-budget 330); fi
+  if [ "$quick" = 1 ]; then sargs=(--tols 1e-4 --budget 10 --total-budget 60); else sargs=(--tols 1e-4,1e-6,1e-8,1e-10 --budget 40 --total-budget 330); fi
   "$py" "$here/peers/scipy_peer.py" --problem "$work/peer" --out "$raw/scipy.csv" "${sargs[@]}" 2>&1 | tee "$work/scipy.log" >&2
   scipy_status="$pyscipy; per-run budget ${sargs[3]} s, total ${sargs[5]} s; runs over budget are listed as such"
 else
