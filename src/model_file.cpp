@@ -36,11 +36,16 @@ std::string render(const toml::node* n) {
   if (auto i = n->as_integer()) return std::to_string(i->get());
   if (auto f = n->as_floating_point()) return format_number(f->get());
   if (auto b = n->as_boolean()) return b->get() ? "true" : "false";
-  std::ostringstream s;
-  if (auto a = n->as_array()) s << *a;
-  else if (n->is_table()) s << "{table}";
-  else s << "?";
-  std::string out = s.str();
+  std::string out;
+  if (auto a = n->as_array()) {
+    // Rendered here, not with toml++'s formatter: toml++ 3.3.0 converts a negative log10 to size_t
+    // (UB) when it lays out arrays of floats below 1 (found by fuzz/fuzz_model_file).
+    out = "[";
+    for (std::size_t i = 0; i < a->size() && out.size() <= 60; ++i) out += (i ? ", " : " ") + render(a->get(i));
+    out += a->empty() ? "]" : " ]";
+  } else {
+    out = n->is_table() ? "{table}" : "?";
+  }
   if (out.size() > 60) out = out.substr(0, 57) + "...";
   return out;
 }
@@ -281,6 +286,7 @@ class Reader {
 
   long integer(const toml::table& t, const std::string& key, const std::string& path, long lo, long hi) const {
     const toml::node* n = t.get(key);
+    if (!n) fail(t, key, path, "missing (an integer)");
     long v = 0;
     if (auto i = n->as_integer()) v = static_cast<long>(i->get());
     else if (auto f = n->as_floating_point(); f && std::isfinite(f->get()) && f->get() == std::floor(f->get()) &&
@@ -293,6 +299,7 @@ class Reader {
 
   bool boolean(const toml::table& t, const std::string& key, const std::string& path) const {
     const toml::node* n = t.get(key);
+    if (!n) fail(t, key, path, "missing (true or false)");
     if (auto b = n->as_boolean()) return b->get();
     if (auto s = n->as_string()) {
       if (s->get() == "true") return true;
@@ -303,7 +310,7 @@ class Reader {
 
   TimeSeries series(const toml::table& t, const std::string& key, const std::string& path) const {
     const toml::node* n = t.get(key);
-    const toml::array* a = n->as_array();
+    const toml::array* a = n ? n->as_array() : nullptr;
     if (!a || a->empty()) fail(t, key, path, "expected a non-empty array of [time, torque] pairs");
     TimeSeries out;
     for (std::size_t i = 0; i < a->size(); ++i) {

@@ -64,6 +64,21 @@ TEST(FuzzRegression, TomlUnreachableWhitespaceIsRefusedBeforeParsing) {
   EXPECT_EQ(load_model_string(base, "f.toml", {parse_override("model.description=\xca\xbbo")}).description, "\xca\xbbo");
 }
 
+// A tooth-geometry mesh without teeth_wheel: Reader::integer dereferenced the missing node
+// (segmentation fault in release builds). Now "missing", like every other key.
+TEST(FuzzRegression, MissingIntegerKeyIsReportedNotDereferenced) {
+  const std::string msg = run_model_pipeline(slurp(kFuzzData + "/model_file_missing_teeth_wheel_null_deref.toml"));
+  EXPECT_NE(msg.find("fuzz.toml:20: mesh.b.teeth_wheel = (missing)"), std::string::npos) << msg;
+}
+
+// An error message quoting an array of floats below 1 ([0.05, ] is a one-element pair): toml++
+// 3.3.0's formatter converts log10(0.05) < 0 to size_t (UB). geardyn renders arrays itself.
+TEST(FuzzRegression, ArrayOfSmallFloatsIsRenderedInTheMessage) {
+  const std::string msg = run_model_pipeline(slurp(kFuzzData + "/model_file_toml_formatter_float_array.toml"));
+  EXPECT_NE(msg.find("torque.0.schedule = [ [ 0, 5 ], [ 0.05 ] ]: entry 1 is not a [time, torque] pair"), std::string::npos)
+      << msg;
+}
+
 // fuzz_units: "g^622" made the scale (1e-3)^622 underflow to 0 (and "km^999" overflow to inf);
 // such a unit is refused instead of silently turning a value into 0 or inf.
 TEST(FuzzRegression, UnitPowersThatUnderOrOverflowAreRefused) {
