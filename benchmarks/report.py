@@ -87,11 +87,16 @@ def plot(rows, outdir, svg):
                     f.write(f"{r['median_s'] * 1e3} {r['err_mesh_force']}\n")
         style = "dashtype 2" if r_owner(rows, fam) == "scipy" else "dashtype 1"
         plots.append(f"'{dat}' using 1:2 with linespoints lw 2 pt {1 + i % 13} ps 1.2 {style} title '{fam}'")
-    ex = [r for r in rows if ok(r) and r["family"] in ("exact", "exact_peaks")]
-    for r in ex:
-        x = r['median_s'] * 1e3
-        script.append(f"set arrow from first {x}, graph 0 to first {x}, graph 1 nohead dt 3 lw 1.5")
-        script.append(f"set label '{r['family']} (exact)' at first {x}, graph 0.97 rotate by 90 right offset -0.8,0")
+    errs = [r["err_mesh_force"] for r in rows if ok(r) and r["err_mesh_force"] > 0]
+    ylo = 10 ** math.floor(math.log10(min(errs))) if errs else 1e-10
+    yhi = 10 ** math.ceil(math.log10(max(errs))) if errs else 1.0
+    script.append(f"set yrange [{ylo}:{yhi}]")
+    for r in rows:  # the exact solver: a vertical line at its time (its error is the reference, 0)
+        if ok(r) and r["family"] in ("exact", "exact_peaks"):
+            dat = os.path.join(outdir, f"wp_{r['family']}.dat")
+            with open(dat, "w") as f:
+                f.write(f"{r['median_s'] * 1e3} {ylo}\n{r['median_s'] * 1e3} {yhi}\n")
+            plots.append(f"'{dat}' using 1:2 with lines lw 2 dt 3 lc rgb 'black' title '{r['family']} (the reference)'")
     script.append("plot " + ", \\\n     ".join(plots))
     gp = os.path.join(outdir, "work_precision.gp")
     with open(gp, "w") as f:
