@@ -417,7 +417,7 @@ TEST(CliSimulate, WritesCsvWithUnitsAndSummary) {
 }
 
 TEST(CliSimulate, JsonSummaryAndStatisticsForEverySolver) {
-  for (const std::string solver : {"cvode", "exact", "modal"}) {
+  for (const std::string solver : {"cvode", "arkode", "exact", "modal"}) {
     const CliRun r = run_cli("simulate --json --solver " + solver + " --t-end 3 --dt 1e-3");
     ASSERT_EQ(r.status, 0) << solver << ": " << r.err;
     const auto j = nlohmann::json::parse(r.out);
@@ -429,7 +429,7 @@ TEST(CliSimulate, JsonSummaryAndStatisticsForEverySolver) {
     EXPECT_EQ(segs[1]["t0_s"].get<double>(), 2.0);
     EXPECT_GT(segs[0]["dynamic_factor"].get<double>(), 1.0);
     EXPECT_GE(j["summary"]["meshes"][0]["contact_loss"]["sign_changes"].get<int>(), 1);
-    if (solver == "cvode") {
+    if (solver == "cvode" || solver == "arkode") {
       EXPECT_EQ(j["statistics"]["restarts"].get<int>(), 1);
       EXPECT_EQ(j["statistics"]["stop_times_s"][0].get<double>(), 2.0);
       EXPECT_GT(j["statistics"]["steps"].get<int>(), 1000);
