@@ -110,14 +110,32 @@ Summary summarize(const Model& m, const Coordinates& co, const Response& r) {
     return std::min(s, nseg - 1);
   };
 
-  // Quasi-static loads on the output grid (shafts then meshes, as element_loads()).
+  // Quasi-static loads on the output grid (shafts then meshes, as element_loads()). They are linear
+  // in the torques, F_qs = Q u with Q = diag(k) G diag(1/ω²) B over elastic modes: build Q once.
   const std::size_t nl = n_sh + n_me;
-  Eigen::MatrixXd qs(ns, static_cast<Eigen::Index>(nl));
-  for (Eigen::Index i = 0; i < ns; ++i) {
-    const Eigen::VectorXd all = co.quasi_static_loads(loads.evaluate(r.t[i]));
-    for (std::size_t k = 0; k < n_sh; ++k) qs(i, static_cast<Eigen::Index>(k)) = all[static_cast<Eigen::Index>(co.shaft_rows[k])];
-    for (std::size_t k = 0; k < n_me; ++k) qs(i, static_cast<Eigen::Index>(n_sh + k)) = all[static_cast<Eigen::Index>(co.mesh_rows[k])];
+  const Eigen::Index nr = static_cast<Eigen::Index>(co.n);
+  Eigen::MatrixXd Q(static_cast<Eigen::Index>(nl), nr);
+  {
+    Eigen::VectorXd unit = Eigen::VectorXd::Zero(nr);
+    for (Eigen::Index j = 0; j < nr; ++j) {
+      unit[j] = 1.0;
+      const Eigen::VectorXd all = co.quasi_static_loads(unit);
+      unit[j] = 0.0;
+      for (std::size_t k = 0; k < n_sh; ++k) Q(static_cast<Eigen::Index>(k), j) = all[static_cast<Eigen::Index>(co.shaft_rows[k])];
+      for (std::size_t k = 0; k < n_me; ++k) Q(static_cast<Eigen::Index>(n_sh + k), j) = all[static_cast<Eigen::Index>(co.mesh_rows[k])];
+    }
   }
+  Eigen::MatrixXd qs(ns, static_cast<Eigen::Index>(nl));
+  Eigen::VectorXd u(nr);
+  for (Eigen::Index i = 0; i < ns; ++i) {
+    loads.evaluate(r.t[i], u.data());
+    qs.row(i).noalias() = (Q * u).transpose();
+  }
+  // Solvers append extra samples in time order, but allow for any order.
+  std::vector<std::size_t> extra_order(r.extra_t.size());
+  for (std::size_t i = 0; i < extra_order.size(); ++i) extra_order[i] = i;
+  if (!std::is_sorted(r.extra_t.begin(), r.extra_t.end()))
+    std::stable_sort(extra_order.begin(), extra_order.end(), [&](std::size_t a, std::size_t b) { return r.extra_t[a] < r.extra_t[b]; });
 
   auto signal = [&](std::size_t col, const std::string& name, const std::string& unit, bool mesh) {
     SignalSummary s;
@@ -133,12 +151,23 @@ Summary summarize(const Model& m, const Coordinates& co, const Response& r) {
     auto value = [&](Eigen::Index i) {
       return col < n_sh ? r.shaft_torque(i, static_cast<Eigen::Index>(col)) : r.mesh_force(i, static_cast<Eigen::Index>(col - n_sh));
     };
-    // (t, F) over grid and extra samples, in time order, for extrema and sign changes.
+    // (t, F) over grid and extra samples, in time order (a merge of two sorted runs), for extrema
+    // and sign changes.
     std::vector<std::pair<double, double>> seq;
     seq.reserve(static_cast<std::size_t>(ns) + r.extra_t.size());
-    for (Eigen::Index i = 0; i < ns; ++i) seq.emplace_back(r.t[i], value(i));
-    for (std::size_t i = 0; i < r.extra_t.size(); ++i) seq.emplace_back(r.extra_t[i], r.extra_loads[i][static_cast<Eigen::Index>(col)]);
-    std::stable_sort(seq.begin(), seq.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    {
+      Eigen::Index i = 0;
+      std::size_t x = 0;
+      while (i < ns || x < extra_order.size()) {
+        if (x == extra_order.size() || (i < ns && r.t[i] <= r.extra_t[extra_order[x]])) {
+          seq.emplace_back(r.t[i], value(i));
+          ++i;
+        } else {
+          const std::size_t e = extra_order[x++];
+          seq.emplace_back(r.extra_t[e], r.extra_loads[e][static_cast<Eigen::Index>(col)]);
+        }
+      }
+    }
     for (const auto& [t, f] : seq) {
       SignalSegmentStats& st = s.segments[segment_of(t)];
       if (f > st.max) { st.max = f; st.t_max = t; }
