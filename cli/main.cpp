@@ -15,7 +15,7 @@ struct Command {
 
 const Command kCommands[] = {
     {"modes", geardyn::cli::cmd_modes, "natural frequencies, mode shapes, modal damping and its coupling"},
-    {"simulate", geardyn::cli::cmd_simulate, "integrate the damped system in time (CVODE, exact or modal): CSV + summary"},
+    {"simulate", geardyn::cli::cmd_simulate, "integrate the damped system in time (CVODE, ARKODE, exact or modal): CSV + summary"},
     {"compare", geardyn::cli::cmd_compare, "exact, CVODE and modal superposition on one grid: errors against exact"},
     {"frf", geardyn::cli::cmd_frf, "frequency response per unit torque: full damping vs classical modal damping"},
     {"sweep", geardyn::cli::cmd_sweep, "run a model over a parameter grid on all cores (shardable)"},
