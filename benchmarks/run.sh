@@ -41,7 +41,7 @@ fi
 log "configure + build (Release) in $build"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DGEARDYN_BUILD_BENCHMARKS=ON \
       -DGEARDYN_BUILD_TESTS=OFF >"$work/cmake.log" 2>&1 || { cat "$work/cmake.log"; exit 1; }
-cmake --build "$build" -j "$jobs" --target work_precision bench_solvers bench_sweep >"$work/build.log" 2>&1 ||
+cmake --build "$build" -j "$jobs" --target work_precision bench_solvers bench_sweep geardyn_cli >"$work/build.log" 2>&1 ||
   { tail -50 "$work/build.log"; exit 1; }
 bin="$build/benchmarks"
 
@@ -99,4 +99,10 @@ echo "Wall time of this run: $(( $(date +%s) - t_start )) s" >>"$raw/machine.txt
   $( [ -f "$raw/scipy.csv" ] && echo --scipy "$raw/scipy.csv" ) --scipy-status "$scipy_status" \
   --machine "$raw/machine.txt" --out "$results/$date.md" --plot-dir "$work" --benchmarks-md "$root/BENCHMARKS.md"
 { echo; echo '## Google Benchmark cross-check'; echo; echo '```text'; cat "$work/bench_solvers.txt" "$work/bench_sweep.txt" | grep -v '^\*\*\*'; echo '```'; } >>"$results/$date.md"
+# The same work-precision data as a PNG through geardyn's own plotting (gnuplot pngcairo), one
+# series per method family, scipy included.
+{ head -1 "$raw/work_precision.csv"; tail -n +2 "$raw/work_precision.csv"; [ -f "$raw/scipy.csv" ] && tail -n +2 "$raw/scipy.csv"; } |
+  grep -v ',over_budget\|,failed' >"$work/wp_all.csv" || true
+"$build/geardyn" plot work-precision "$work/wp_all.csv" --error-column err_mesh_force --out "$results/${date}_work_precision" \
+  >/dev/null 2>&1 && rm -f "$results/${date}_work_precision.csv" || log "geardyn plot work-precision failed (no PNG)"
 log "done: $results/$date.md"

@@ -86,6 +86,14 @@ set style line 5 lc rgb '#CC79A7' dt 3 lw 1.6 pt 13 ps 0.9
 set style line 6 lc rgb '#E69F00' dt (8,4,2,4) lw 1.6 pt 3 ps 0.9
 set style line 7 lc rgb '#56B4E9' dt (2,2) lw 1.6 pt 1 ps 0.9
 set style line 8 lc rgb '#555555' dt (12,3) lw 1.6 pt 2 ps 0.9
+set style line 9 lc rgb '#000000' dt (6,3,1,3) lw 1.6 pt 4 ps 0.9
+set style line 10 lc rgb '#D55E00' dt (1,3) lw 1.6 pt 6 ps 0.9
+set style line 11 lc rgb '#0072B2' dt (10,2,2,2) lw 1.6 pt 8 ps 0.9
+set style line 12 lc rgb '#009E73' dt (4,4) lw 1.6 pt 10 ps 0.9
+set style line 13 lc rgb '#CC79A7' dt (14,4) lw 1.6 pt 12 ps 0.9
+set style line 14 lc rgb '#E69F00' dt (2,6) lw 1.6 pt 14 ps 0.9
+set style line 15 lc rgb '#56B4E9' dt (8,2,1,2,1,2) lw 1.6 pt 15 ps 0.9
+set style line 16 lc rgb '#555555' dt (3,3) lw 1.6 pt 16 ps 0.9
 set style line 20 lc rgb '#999999' dt 3 lw 1
 set grid lc rgb '#dddddd'
 set key noenhanced
@@ -380,7 +388,11 @@ void plot_sweep(const std::string& csv, const std::string& metric, const std::st
 
 void plot_work_precision(const std::string& csv, const std::string& prefix, const std::string& error_column) {
   const std::vector<std::string> h = read_header(csv);
-  const std::size_t mc = column_of(h, "method", csv), tc = column_of(h, "median_s", csv), ec = column_of(h, error_column, csv);
+  // Series are the `family` column when there is one (benchmarks/work_precision.csv: one family per
+  // method, one row per tolerance), else `method`.
+  const bool has_family = std::find(h.begin(), h.end(), "family") != h.end();
+  const std::size_t mc = column_of(h, has_family ? "family" : "method", csv), tc = column_of(h, "median_s", csv),
+                    ec = column_of(h, error_column, csv);
   std::ifstream in(csv);
   std::string line;
   std::vector<std::string> methods;
@@ -394,12 +406,13 @@ void plot_work_precision(const std::string& csv, const std::string& prefix, cons
   if (methods.empty()) throw InputError(csv + ": no rows");
   std::ostringstream g;
   g << "set logscale xy\nset format x '10^{%L}'\nset format y '10^{%L}'\nset xlabel 'median wall time (s)'\n"
-    << "set ylabel \"" << label(error_column) << " (relative)\"\nset title 'work-precision: error against time, lower left is better'\n"
+    << "set ylabel \"" << label(error_column) << " (relative to the exact solution)\" noenhanced\n"
+    << "set title 'work-precision: error against time, lower left is better (the exact solver has error 0: not drawn)'\n"
     << "set key outside right top\n";
   std::string p;
   for (std::size_t k = 0; k < methods.size(); ++k)
     p += (p.empty() ? "plot " : ", ") + q(csv) + " skip 1 using (strcol(" + std::to_string(mc) + ") eq '" + methods[k] + "' ? column(" +
-         std::to_string(tc) + ") : NaN):" + std::to_string(ec) + " with linespoints ls " + std::to_string(k % 8 + 1) + " title '" +
+         std::to_string(tc) + ") : NaN):" + std::to_string(ec) + " with linespoints ls " + std::to_string(k % 16 + 1) + " title '" +
          methods[k] + "'";
   g << p << "\n";
   render(prefix, g.str(), 1100, 700);
