@@ -160,6 +160,15 @@ TEST_F(Plot, WorkPrecision) {
                         "exact,,0.002,1e-13\nodeint_rosenbrock4,1e-6,0.5,1e-5\nodeint_rosenbrock4,1e-8,1.5,1e-7\n";
   plot_work_precision(csv, dir_ + "/wp");
   expect_figure(dir_ + "/wp");
+  // The benchmark harness's CSV: one row per tolerance, series by `family`.
+  const std::string bench = dir_ + "/wp_bench.csv";
+  std::ofstream(bench) << "method,family,median_s,err_mesh_force\ncvode_bdf/rtol=1e-6,cvode_bdf,0.5,1e-3\n"
+                          "cvode_bdf/rtol=1e-8,cvode_bdf,0.6,1e-5\ndopri5/rtol=1e-8,dopri5,0.04,1e-6\n";
+  plot_work_precision(bench, dir_ + "/wp_bench", "err_mesh_force");
+  expect_figure(dir_ + "/wp_bench");
+  const std::string svg = slurp(dir_ + "/wp_bench.svg");
+  EXPECT_NE(svg.find("cvode_bdf"), std::string::npos);
+  EXPECT_EQ(svg.find("rtol=1e-6"), std::string::npos);  // grouped by family, not one series per row
 }
 
 TEST(PlotTool, MissingGnuplotIsToolMissingAndDataIsWritten) {
