@@ -22,28 +22,22 @@
 #include <vector>
 
 #include "geardyn/cvode_solver.hpp"  // cvode_absolute_tolerances(): the same tolerance convention
+#include "detail/sundials_common.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
 
 namespace geardyn {
 namespace {
 
+using detail::LinSolPtr;
+using detail::MatrixPtr;
+using detail::NVectorPtr;
+using detail::num;
+
 // RAII for the SUNDIALS handles (declaration order in run() = reverse destruction order).
-struct NVectorDeleter {
-  void operator()(N_Vector v) const { N_VDestroy(v); }
-};
-struct MatrixDeleter {
-  void operator()(SUNMatrix a) const { SUNMatDestroy(a); }
-};
-struct LinSolDeleter {
-  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
-};
 struct ArkodeDeleter {
   void operator()(void* mem) const { ARKStepFree(&mem); }
 };
-using NVectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, NVectorDeleter>;
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter>;
 using ArkodePtr = std::unique_ptr<void, ArkodeDeleter>;
 
 // Everything the callbacks read: plain arrays, no allocation in the hot path.
@@ -161,12 +155,6 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw InputError("arkode options: " + what);
 }
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
 
 void validate_options(const ArkodeOptions& o) {
   require(std::isfinite(o.t_end) && o.t_end > 0.0, "t_end = " + num(o.t_end) + " s must be > 0");

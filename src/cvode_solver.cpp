@@ -22,30 +22,23 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "detail/sundials_common.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
 
 namespace geardyn {
 namespace {
 
+using detail::LinSolPtr;
+using detail::MatrixPtr;
+using detail::NVectorPtr;
+using detail::num;
+
 // ---------------------------------------------------------------------------------------------
-// RAII for the SUNDIALS handles. Declaration order in solve() = reverse destruction order:
-// context, vectors, matrix, linear solver, CVODE memory (freed first; it refers to the others).
-struct NVectorDeleter {
-  void operator()(N_Vector v) const { N_VDestroy(v); }
-};
-struct MatrixDeleter {
-  void operator()(SUNMatrix a) const { SUNMatDestroy(a); }
-};
-struct LinSolDeleter {
-  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
-};
+// CVODE memory (the vector, matrix and linear-solver handles are in detail/sundials_common.hpp).
 struct CvodeDeleter {
   void operator()(void* mem) const { CVodeFree(&mem); }
 };
-using NVectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, NVectorDeleter>;
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter>;
 using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
 
 }  // namespace
@@ -204,12 +197,6 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw InputError("cvode options: " + what);
 }
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
 
 void validate_options(const CvodeOptions& o) {
   require(std::isfinite(o.t_end) && o.t_end > 0.0, "t_end = " + num(o.t_end) + " s must be > 0");
