@@ -302,8 +302,7 @@ void Solver::check_budget(double t) {
 void Solver::push_loads(double t, const double* x) {
   if (lmap_.rows == 0) return;
   lmap_.apply(x, lv_.data());
-  r_.extra_t.push_back(t);
-  r_.extra_loads.emplace_back(Eigen::Map<const Eigen::VectorXd>(lv_.data(), lmap_.rows));
+  r_.add_extra(t, lv_.data());
 }
 
 void Solver::emit_outputs(void* mem, double t, bool final_stop, const double* y) {

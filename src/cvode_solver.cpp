@@ -395,8 +395,7 @@ void Solver::locate_extrema(void* mem, double t_prev, double t) {
     }
     check(CVodeGetDky(mem, tr, 0, tmp_), "CVodeGetDky", tr, d_);
     lmap_.apply(tv, lv_.data());
-    r_.extra_t.push_back(tr);
-    r_.extra_loads.emplace_back(Eigen::Map<const Eigen::VectorXd>(lv_.data(), E));
+    r_.add_extra(tr, lv_.data());
   }
 }
 
@@ -405,8 +404,7 @@ void Solver::process_step(void* mem, double t_prev, double t, const double* y) {
   const int E = lmap_.rows;
   if (E > 0) {
     lmap_.apply(y, lv_.data());
-    r_.extra_t.push_back(t);
-    r_.extra_loads.emplace_back(Eigen::Map<const Eigen::VectorXd>(lv_.data(), E));
+    r_.add_extra(t, lv_.data());
   }
 }
 
@@ -511,8 +509,7 @@ Response Solver::run(CvodeWorkspace::Impl& ws) {
   }
   if (lmap_.rows > 0) {
     lmap_.apply(x0.data(), lv_.data());
-    r_.extra_t.push_back(0.0);
-    r_.extra_loads.emplace_back(Eigen::Map<const Eigen::VectorXd>(lv_.data(), lmap_.rows));
+    r_.add_extra(0.0, lv_.data());
   }
 
   double t = 0.0;

@@ -304,12 +304,22 @@ class ExactRun {
 
   void add_extra(S t, const Vec<S>& loads) {
     extra_t_.push_back(static_cast<double>(t));
-    extra_loads_.push_back(loads.template cast<double>());
+    for (Index k = 0; k < loads.size(); ++k) extra_loads_.push_back(static_cast<double>(loads[k]));
+  }
+
+  /// The full state j regular steps and i sub-steps after the block start z0 (into a scratch
+  /// vector: this runs once per located extremum, and must not allocate).
+  template <class Z0>
+  const Vec<S>& state_at(const StepData<S>& d, Index j, Index i, const Z0& z0) {
+    zstep_.noalias() = d.pow[static_cast<std::size_t>(j)] * z0;
+    zsub_.noalias() = d.subpow[static_cast<std::size_t>(i)] * zstep_;
+    return zsub_;
   }
 
   /// Root of d(load_e)/dt in (t_a, t_a + hsub) from the state z_a; appends every load there.
   void refine(const Vec<S>& za, S ta, S hsub, const std::vector<Index>& elems) {
-    const Vec<S> c = Tay_ * za;  // rows j·nl + e
+    taylor_.noalias() = Tay_ * za;  // rows j·nl + e
+    const Vec<S>& c = taylor_;
     const S th = hsub * wref_;
     auto coef = [&](int j, Index e) { return c[static_cast<Index>(j) * nl_ + e]; };
     for (Index e : elems) {
@@ -338,13 +348,12 @@ class ExactRun {
         tau = next;
         if (done || hi - lo <= S(4) * std::numeric_limits<S>::epsilon() * th) break;
       }
-      Vec<S> loads(nl_);
+      extra_t_.push_back(static_cast<double>(ta + tau / wref_));
       for (Index k = 0; k < nl_; ++k) {
         S v = 0;
         for (int j = J_; j >= 0; --j) v = v * tau + coef(j, k);
-        loads[k] = v;
+        extra_loads_.push_back(static_cast<double>(v));
       }
-      add_extra(ta + tau / wref_, loads);
     }
   }
 
@@ -404,7 +413,7 @@ class ExactRun {
         exo(sl, tnom(kc), Zs.col(c).data());
         const Index r = std::min<Index>(b, left - c * b);
         last_r = r;
-        x_ = (d.pow[static_cast<std::size_t>(r)].topRows(nx_) * Zs.col(c));
+        x_.noalias() = d.pow[static_cast<std::size_t>(r)].topRows(nx_) * Zs.col(c);  // Zs holds a copy of x_
       }
       const Index full = last_r == b ? nb : nb - 1;
       const Index k0 = k + done + 1;  // first sample written by this chunk
@@ -442,8 +451,8 @@ class ExactRun {
                 const Index pc = p > 0 ? c : c - 1;
                 const Index pp = p > 0 ? p - 1 : static_cast<Index>(b) * m - 1;
                 const Index pj = pp / m, pi = pp % m;
-                compare(D, [&]() {
-                  return Vec<S>(d.subpow[static_cast<std::size_t>(pi)] * (d.pow[static_cast<std::size_t>(pj)] * Zs.col(pc)));
+                compare(D, [&]() -> const Vec<S>& {
+                  return state_at(d, pj, pi, Zs.col(pc));
                 });
                 prev_.D = Eigen::Map<const Vec<S>>(D, nl_);
                 prev_.t = tnom(kc + j) + static_cast<S>(i) * d.hsub;
@@ -465,7 +474,7 @@ class ExactRun {
         // Materialise the chunk's last point for the next comparison.
         const Index c = nb - 1, r = c < full ? b : last_r;
         const Index pj = r - 1, pi = m - 1;
-        prev_.z = d.subpow[static_cast<std::size_t>(pi)] * (d.pow[static_cast<std::size_t>(pj)] * Zs.col(c));
+        prev_.z = state_at(d, pj, pi, Zs.col(c));
       }
       done += std::min<Index>(left, nb * b);
       steps_ += std::min<Index>(left, nb * b);
@@ -494,10 +503,11 @@ class ExactRun {
   long steps_ = 0;
   Prev prev_;
   std::vector<Index> changed_;
+  Vec<S> zstep_, zsub_, taylor_;  ///< scratch of state_at() and refine()
 
  public:
   std::vector<double> extra_t_;
-  std::vector<Eigen::VectorXd> extra_loads_;
+  std::vector<double> extra_loads_;  ///< flat, nl_ per extra sample (Response::extra_loads)
   std::vector<double> stop_times_;
   long total_exponentials() const { return exponentials() + sub_exponentials_; }
 };

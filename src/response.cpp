@@ -41,8 +41,13 @@ void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index 
   const Eigen::Index n = static_cast<Eigen::Index>(co.n);
   const auto q = x.head(n);
   const auto qd = x.tail(n);
-  r.theta.row(i).noalias() = (co.Psi * q).transpose();
-  r.omega.row(i).noalias() = (co.Psi * qd).transpose();
+  // Element by element: a product assigned to a row of a column-major matrix would go through a
+  // heap temporary, once per sample (and sweep threads would contend on the allocator).
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const auto psi = co.Psi.row(j);
+    r.theta(i, j) = psi.dot(q);
+    r.omega(i, j) = psi.dot(qd);
+  }
   for (std::size_t k = 0; k < co.shaft_rows.size(); ++k) {
     const Eigen::Index e = static_cast<Eigen::Index>(co.shaft_rows[k]);
     r.shaft_torque(i, static_cast<Eigen::Index>(k)) = co.k[e] * co.G.row(e).dot(q) + co.c[e] * co.G.row(e).dot(qd);
@@ -126,10 +131,11 @@ Summary summarize(const Model& m, const Coordinates& co, const Response& r) {
     }
   }
   Eigen::MatrixXd qs(ns, static_cast<Eigen::Index>(nl));
-  Eigen::VectorXd u(nr);
+  Eigen::VectorXd u(nr), f(static_cast<Eigen::Index>(nl));
   for (Eigen::Index i = 0; i < ns; ++i) {
     loads.evaluate(r.t[i], u.data());
-    qs.row(i).noalias() = (Q * u).transpose();
+    f.noalias() = Q * u;  // into a preallocated vector: no temporary per sample
+    qs.row(i) = f.transpose();
   }
   // Solvers append extra samples in time order, but allow for any order.
   std::vector<std::size_t> extra_order(r.extra_t.size());
@@ -164,7 +170,7 @@ Summary summarize(const Model& m, const Coordinates& co, const Response& r) {
           ++i;
         } else {
           const std::size_t e = extra_order[x++];
-          seq.emplace_back(r.extra_t[e], r.extra_loads[e][static_cast<Eigen::Index>(col)]);
+          seq.emplace_back(r.extra_t[e], r.extra_load(e, col));
         }
       }
     }

@@ -22,6 +22,7 @@ set(GEARDYN_TESTS
   exact_vs_cvode_test
   cvode_solver_test
   arkode_solver_test
+  alloc_test
 )
 
 foreach(t IN LISTS GEARDYN_TESTS)

@@ -99,8 +99,9 @@ TEST_F(ArkodePaper, AgreesWithTheExactSolutionAcrossBothBreakpoints) {
   EXPECT_DOUBLE_EQ(last_.stats.stop_times[0], 2.0);
   // Every step recorded (plus located extrema), each with shafts + meshes loads.
   EXPECT_GE(static_cast<long>(last_.extra_t.size()), last_.stats.steps);
-  ASSERT_FALSE(last_.extra_loads.empty());
-  EXPECT_EQ(last_.extra_loads[0].size(), 3);
+  ASSERT_FALSE(last_.extra_t.empty());
+  EXPECT_EQ(last_.load_columns(), 3u);
+  EXPECT_EQ(last_.extra_loads.size(), 3 * last_.extra_t.size());
 }
 
 TEST_F(ArkodePaper, GridOnlyModeGivesTheSameOutputsWithoutExtraSamples) {

@@ -383,8 +383,8 @@ TEST(CvodeSolver, PeakBetweenSamplesIsLocated) {
   const double true_peak = p.step(T, 0.5 * (a + b)).force;
   double found = r.mesh_force.col(0).maxCoeff();
   const double on_grid = found;
-  const auto F = static_cast<Eigen::Index>(m.shafts.size());  // mesh column in extra_loads
-  for (const Eigen::VectorXd& l : r.extra_loads) found = std::max(found, l[F]);
+  const std::size_t F = m.shafts.size();  // mesh column in extra_loads
+  for (std::size_t i = 0; i < r.extra_t.size(); ++i) found = std::max(found, r.extra_load(i, F));
   EXPECT_LT(on_grid, 0.99 * true_peak);  // the grid alone misses it
   EXPECT_LE(std::abs(found - true_peak) / true_peak, kPeakRel);
 }

@@ -190,7 +190,7 @@ TEST_F(PaperModel, BreakpointBetweenOutputTimesIsExact) {
   EXPECT_LT(rel_diff(ra.shaft_torque, rb.shaft_torque, 10), kOffGridBreakpointRel);
   ASSERT_EQ(ra.extra_t.size(), 1u);  // the state at the breakpoint
   EXPECT_DOUBLE_EQ(ra.extra_t[0], 2.00003);
-  EXPECT_NEAR(ra.extra_loads[0][2], rb.mesh_force(200003, 0), kOffGridBreakpointRel * max_abs(rb.mesh_force));
+  EXPECT_NEAR(ra.extra_load(0, 2), rb.mesh_force(200003, 0), kOffGridBreakpointRel * max_abs(rb.mesh_force));
 }
 
 TEST_F(PaperModel, PeaksBetweenSamplesAreLocated) {
@@ -210,7 +210,7 @@ TEST_F(PaperModel, PeaksBetweenSamplesAreLocated) {
     double grid_max = -1e300, located_max = -1e300;
     for (Eigen::Index i = 0; i < rc.t.size(); ++i) grid_max = std::max(grid_max, coarse_value(i));
     located_max = grid_max;
-    for (std::size_t i = 0; i < rc.extra_t.size(); ++i) located_max = std::max(located_max, rc.extra_loads[i][col]);
+    for (std::size_t i = 0; i < rc.extra_t.size(); ++i) located_max = std::max(located_max, rc.extra_load(i, col));
     Eigen::Index imax = 1;
     for (Eigen::Index i = 1; i + 1 < rd.t.size(); ++i)
       if (dense_value(i) > dense_value(imax)) imax = i;

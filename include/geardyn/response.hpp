@@ -39,10 +39,19 @@ struct Response {
   Eigen::MatrixXd mesh_force;       ///< N, Ka·δ + Ca·δ̇
   Eigen::MatrixXd shaft_torque;     ///< N·m, K·φ + C·φ̇
   /// Extra samples of the element loads between output times: the solver's own step points and
-  /// located extrema (roots of the load's time derivative). Columns: shafts then meshes.
+  /// located extrema (roots of the load's time derivative). One row of load_columns() values per
+  /// extra_t entry (shafts then meshes), stored flat: a CVODE run appends ~5e5 of them, and one
+  /// heap block each would make the sweep's threads contend on the allocator.
   /// Used by summarize() so that peaks are not limited to the output grid.
   std::vector<double> extra_t;
-  std::vector<Eigen::VectorXd> extra_loads;
+  std::vector<double> extra_loads;  ///< N·m (shafts), N (meshes); row i at i·load_columns()
+  std::size_t load_columns() const { return shafts.size() + meshes.size(); }
+  double extra_load(std::size_t i, std::size_t col) const { return extra_loads[i * load_columns() + col]; }
+  /// Appends one extra sample: time t (s) and load_columns() loads.
+  void add_extra(double t, const double* loads) {
+    extra_t.push_back(t);
+    extra_loads.insert(extra_loads.end(), loads, loads + load_columns());
+  }
   std::vector<double> breakpoints;  ///< load breakpoints inside (0, t_end), s
   SolverStats stats;
   double solve_seconds = 0.0;       ///< wall time of the solve, excluding I/O
