@@ -45,6 +45,7 @@ add_library(geardyn
   src/modal.cpp
   src/cvode_solver.cpp
   src/arkode_solver.cpp
+  src/detail/modal_ivp.cpp
   src/coordinates.cpp
   src/response.cpp
   src/exact_solver.cpp

@@ -395,7 +395,7 @@ const Keys kMeshKeys = [] {
 const Keys kGroundKeys{"name", "rotor", "stiffness", "damping", "damping_ratio"};
 const Keys kTorqueKeys{"rotor", "value", "schedule", "ramp", "amplitude", "frequency", "phase"};
 const Keys kSimulationKeys{"t_end", "dt", "rtol", "atol", "solver", "method", "max_order", "max_steps",
-                           "stab_lim_det", "max_samples", "initial_state", "initial_speed", "wall_budget"};
+                           "stab_lim_det", "max_step", "max_samples", "initial_state", "initial_speed", "wall_budget"};
 
 Model read_model(const Reader& rd, const toml::table& root, const std::string& file) {
   Model m;
@@ -624,6 +624,17 @@ Model read_model(const Reader& rd, const toml::table& root, const std::string& f
     if (rd.has(t, "max_samples")) s.max_samples = rd.integer(t, "max_samples", "simulation.max_samples", 1, 2000000000L);
     if (rd.has(t, "wall_budget")) s.wall_budget = rd.non_negative(t, "wall_budget", "simulation.wall_budget", Quantity::Time);
     if (rd.has(t, "stab_lim_det")) s.stab_lim_det = rd.boolean(t, "stab_lim_det", "simulation.stab_lim_det");
+    if (const toml::node* ms = t.get("max_step")) {
+      const auto* str = ms->as_string();
+      if (str && str->get() == "auto") {
+        s.max_step = -1.0;  // CvodeOptions::max_step < 0: the automatic stability cap
+      } else {
+        if (str && (str->get().empty() || !(std::isdigit(static_cast<unsigned char>(str->get()[0])) || str->get()[0] == '.')))
+          rd.fail(t, "max_step", "simulation.max_step", "expected a time (e.g. \"20 us\"), 0 (no limit) or \"auto\"");
+        s.max_step = rd.non_negative(t, "max_step", "simulation.max_step", Quantity::Time);
+        if (s.max_step > s.t_end) rd.fail(t, "max_step", "simulation.max_step", "must not exceed t_end = " + format_number(s.t_end) + " s");
+      }
+    }
     if (rd.has(t, "initial_state")) {
       const std::string v = rd.string(t, "initial_state", "simulation.initial_state");
       if (v == "rest") s.initial_state = InitialState::Rest;

@@ -136,6 +136,20 @@ TEST(Arkode, RejectsBadOptions) {
   EXPECT_EQ(parse_arkode_table("esdirk436"), ArkodeTable::Esdirk436L2sa);
 }
 
+// [simulation] wall_budget bounds an ARKODE run as it bounds CVODE's.
+TEST(Arkode, WallBudgetFromTheModelFileStopsTheRun) {
+  const Model m = load_model_file(kData + "/paper2022.toml", {parse_override("simulation.wall_budget=1e-3")});
+  const ArkodeOptions o = ArkodeOptions::from_settings(m.simulation);
+  EXPECT_EQ(o.wall_budget_seconds, 1e-3);
+  try {
+    solve_arkode(m, Coordinates::from_model(m), o);
+    FAIL() << "the 8 s run finished within 1 ms";
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("ARKStepEvolve stopped at t = "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("wall-clock budget"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Arkode, TooMuchWorkIsASolverErrorNamingTheFlag) {
   const Model m = load_model_string(kSdofToml, "sdof");
   const Coordinates co = Coordinates::from_model(m);

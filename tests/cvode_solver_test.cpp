@@ -9,11 +9,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
 #include "geardyn/cvode_solver.hpp"
 #include "geardyn/error.hpp"
+#include "geardyn/exact_solver.hpp"
 #include "geardyn/model_file.hpp"
 
 namespace geardyn {
@@ -461,6 +463,28 @@ TEST(CvodeSolver, AutomaticStepCapFollowsTheMeshModeStabilityLimit) {
   EXPECT_GT(cap * w_mesh, 0.7);
   EXPECT_LT(cap * w_mesh, 0.8);
   EXPECT_EQ(cvode_auto_max_step(co, 2), 0.0);
+}
+
+// [simulation] max_step = "auto" reaches CVODE: at a loose tolerance the capped run has (almost)
+// no error-test failures and follows the tolerance, the uncapped one keeps stepping into the mesh
+// mode's BDF4/5 instability band (cvode_solver.hpp). The exact solver is the oracle.
+TEST(CvodeSolver, StepCapFromTheModelFileRemovesTheErrorTestFailures) {
+  auto run = [](const char* max_step) {
+    const Model m = load_model_file(kData + "/paper2022.toml",
+                                    {parse_override("simulation.rtol=1e-6"),
+                                     parse_override("simulation.atol=1e-11"), parse_override(std::string("simulation.max_step=") + max_step)});
+    const Coordinates co = Coordinates::from_model(m);
+    const Response r = solve_cvode(m, co);
+    const double err = compare_responses(r, solve_exact(m, co)).mesh_force.relative();
+    std::printf("[ measured ] max_step = %s: %ld steps, %ld error-test failures, mesh-force error %.2e\n", max_step,
+                r.stats.steps, r.stats.err_test_fails, err);
+    return std::make_pair(r.stats.err_test_fails, err);
+  };
+  const auto [fails_free, err_free] = run("0");
+  const auto [fails_cap, err_cap] = run("auto");
+  EXPECT_GT(fails_free, 100);  // measured 614 (atol 1e-11), and 1 with the cap
+  EXPECT_LT(fails_cap * 20, fails_free);
+  EXPECT_LT(err_cap, err_free);
 }
 
 TEST(CvodeSolver, AReusedWorkspaceGivesTheSameResultsAsFreshOnes) {

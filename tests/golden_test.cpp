@@ -21,6 +21,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "geardyn/arkode_solver.hpp"
 #include "geardyn/cvode_solver.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/exact_solver.hpp"
@@ -45,7 +46,7 @@ struct Bound {
 
 struct Case {
   const char* model;   // data/<model>.toml and data/golden/<model>.csv
-  const char* solver;  // exact | cvode | modal
+  const char* solver;  // exact | cvode | arkode | modal
   Bound bound;
 };
 
@@ -78,6 +79,8 @@ TEST_P(GoldenSolver, MatchesWithinItsTolerance) {
     r = solve_exact(m, co, o);
   } else if (solver == "cvode") {
     r = solve_cvode(m, co);
+  } else if (solver == "arkode") {
+    r = solve_arkode(m, co);
   } else {
     r = solve_modal(m, co);
   }
@@ -93,6 +96,7 @@ TEST_P(GoldenSolver, MatchesWithinItsTolerance) {
 }
 
 constexpr Bound kExact{kExactDoubleRel, kExactDoubleRel, kExactDoubleRel, kExactDoubleRel, kExactDoubleRel};
+// ARKODE at the same [simulation] tolerances must meet the same bound as CVODE.
 constexpr Bound kCvode{kCvodeLoadRel, kCvodeLoadRel, kCvodeLoadRel, kCvodeSpeedRel, kCvodeSpeedRel};
 
 // Modal: the classical-damping error (dropping the off-diagonal modal damping) of each model,
@@ -105,10 +109,12 @@ constexpr Bound kCvode{kCvodeLoadRel, kCvodeLoadRel, kCvodeLoadRel, kCvodeSpeedR
 INSTANTIATE_TEST_SUITE_P(
     BundledModels, GoldenSolver,
     ::testing::Values(Case{"paper2022", "exact", kExact}, Case{"paper2022", "cvode", kCvode},
-                      Case{"paper2022", "modal", {1e-2, 1e-2, 4e-3, 1e-4, 5e-8}},
+                      Case{"paper2022", "arkode", kCvode}, Case{"paper2022", "modal", {1e-2, 1e-2, 4e-3, 1e-4, 5e-8}},
                       Case{"paper2022_as_computed", "exact", kExact}, Case{"paper2022_as_computed", "cvode", kCvode},
+                      Case{"paper2022_as_computed", "arkode", kCvode},
                       Case{"paper2022_as_computed", "modal", {5e-4, 5e-4, 3e-3, 6e-6, 2e-9}},
                       Case{"paper2022_road_load", "exact", kExact}, Case{"paper2022_road_load", "cvode", kCvode},
+                      Case{"paper2022_road_load", "arkode", kCvode},
                       Case{"paper2022_road_load", "modal", {4e-2, 4e-2, 0.1, 2e-2, 1.2e-4}}),
     case_name);
 

@@ -47,6 +47,13 @@ TEST(ModelFile, ReadsUnitsAndDerivesDamping) {
   EXPECT_NEAR(m.shafts[0].damping, 2 * 0.01 * std::sqrt(100.0 / (1.0 + 0.5)), 1e-15);
 }
 
+TEST(ModelFile, MaxStepTakesATimeOrAuto) {
+  EXPECT_EQ(load_model_string(kBase, "f.toml").simulation.max_step, 0.0);  // default: no limit
+  EXPECT_DOUBLE_EQ(load_model_string(std::string(kBase) + "[simulation]\nmax_step = \"20 us\"\n", "f.toml").simulation.max_step, 2e-5);
+  EXPECT_LT(load_model_string(std::string(kBase) + "[simulation]\nmax_step = \"auto\"\n", "f.toml").simulation.max_step, 0.0);
+  EXPECT_LT(load_model_string(kBase, "f.toml", {parse_override("simulation.max_step=auto")}).simulation.max_step, 0.0);
+}
+
 TEST(ModelFile, ShaftFromGeometry) {
   const Model m = load_model_string(std::string(kBase).replace(std::string(kBase).find("stiffness = \"100 N*m/rad\""),
                                                                25, "diameter = \"14 mm\"\nlength = \"400 mm\"\nshear_modulus = \"81 GPa\""),
@@ -174,6 +181,10 @@ TEST(ModelFile, EveryValidationErrorNamesFileLineAndKey) {
       {"atol", with("[simulation]\natol = 0\n"), "simulation.atol = 0: must be in (0, 1) rad"},
       {"too many samples", with("[simulation]\nt_end = 100\ndt = 1e-9\n"), "more than simulation.max_samples"},
       {"bad method", with("[simulation]\nmethod = \"rk4\"\n"), "unknown method"},
+      {"max_step negative", with("[simulation]\nmax_step = -1e-5\n"), "simulation.max_step = -1e-05: must be >= 0"},
+      {"max_step word", with("[simulation]\nmax_step = \"fast\"\n"), "simulation.max_step = \"fast\": expected a time (e.g. \"20 us\"), 0 (no limit) or \"auto\""},
+      {"max_step unit", with("[simulation]\nmax_step = \"20 mm\"\n"), "simulation.max_step = \"20 mm\": unit 'mm'"},
+      {"max_step above t_end", with("[simulation]\nt_end = 1\nmax_step = 2\n"), "simulation.max_step = 2: must not exceed t_end = 1 s"},
       {"bad initial state", with("[simulation]\ninitial_state = \"moving\"\n"), "must be \"rest\" or \"quasi-static\""},
       {"initial speed unknown rotor", with("[simulation.initial_speed]\nx = 1\n"), "no rotor named 'x'"},
       {"ground twice", with("[[ground]]\nrotor = \"a\"\nstiffness = 1\n[[ground]]\nrotor = \"a\"\nstiffness = 2\n"), "already has a [[ground]]"},

@@ -55,7 +55,7 @@ struct ArkodeOptions {
   /// Called with the current time (s) about every 0.5 % of t_end and at the end; may be empty.
   std::function<void(double t, double t_end)> progress;
 
-  /// t_end, dt, max_samples, rtol, atol, max_steps from [simulation].
+  /// t_end, dt, max_samples, rtol, atol, max_steps, wall_budget from [simulation].
   static ArkodeOptions from_settings(const SimulationSettings& s);
 };
 

@@ -23,18 +23,19 @@
 // See cvode_absolute_tolerances(). These are local (per-step) tolerances; the global error on the
 // output grid is typically 10–100× larger, which is why the defaults are tight.
 //
-// Step-size cap (why the default is automatic). BDF orders 3–5 are not A-stable: along the ray of an
-// oscillatory eigenvalue λ = ω(−ζ ± i√(1−ζ²)) they are unstable for h|λ| in a band [r_lo, r_hi].
-// The paper model's mesh mode (8.3 kHz, ζ ≈ 0.1) enters BDF4/5's band at h ≈ 1.6e-5 s, while the
-// accuracy-limited step for the lightly damped shaft modes at rtol ≤ 1e-5 is about that size, so an
-// unconstrained BDF keeps stepping into the band, failing error tests and recovering: thousands of
-// error-test failures, and mesh-force errors far above the tolerance (measured 1e-3 at rtol 1e-6).
-// The automatic cap (max_step < 0) keeps h|λ| ≤ 0.9·r_lo for every oscillatory elastic eigenvalue
-// (orders 3 up to the maximum order): error-test failures vanish and the error follows the tolerance
-// (mesh force 1.3e-5 instead of 1.2e-4 at rtol 1e-6), but the step count is then pinned at
-// t_end / cap (≈ 5.4e5 on the default scenario) whatever the tolerance, ~12 % more than the uncapped
-// solver needs at rtol 1e-11 for the same accuracy. So it is opt-in: for a given accuracy, tightening
-// rtol without the cap is cheaper; the cap makes loose-tolerance runs trustworthy.
+// Step-size cap (opt-in: [simulation] max_step = "auto"). BDF orders 3–5 are not A-stable: along
+// the ray of an oscillatory eigenvalue λ = ω(−ζ ± i√(1−ζ²)) they are unstable for h|λ| in a band
+// [r_lo, r_hi]. The paper model's mesh mode (8.3 kHz, ζ ≈ 0.1) enters BDF4/5's band at
+// h ≈ 1.6e-5 s, while the accuracy-limited step for the lightly damped shaft modes at rtol ≤ 1e-5 is
+// about that size, so an unconstrained BDF keeps stepping into the band, failing error tests and
+// recovering. The automatic cap (max_step < 0) keeps h|λ| ≤ 0.9·r_lo for every oscillatory elastic
+// eigenvalue (orders 3 up to the maximum order): error-test failures vanish and the error follows
+// the tolerance. Measured on the default scenario at rtol 1e-6, atol 1e-11 (test
+// CvodeSolver.StepCapFromTheModelFileRemovesTheErrorTestFailures): 1 error-test failure instead of
+// 614, mesh-force error 2.8e-7 instead of 1.7e-6, 540k steps instead of 486k. The step count is
+// then pinned at t_end / cap (≈ 5.4e5) whatever the tolerance, ~12 % more than the uncapped solver
+// needs at rtol 1e-11 for the same accuracy. So it is opt-in: for a given accuracy, tightening rtol
+// without the cap is cheaper; the cap makes loose-tolerance runs trustworthy.
 //
 // max_steps: steps allowed between two consecutive output times (CVODE's mxstep semantics, applied
 // to the whole output interval also when stepping with CV_ONE_STEP). Exceeding it raises a
@@ -94,8 +95,8 @@ struct CvodeOptions {
   /// empty. Runs on the solving thread; exceptions it throws abort the solve and propagate.
   std::function<void(double t, double t_end)> progress;
 
-  /// t_end, dt, max_samples, rtol, atol, method, max_order, max_steps, stab_lim_det and
-  /// wall_budget (→ wall_budget_seconds) from [simulation].
+  /// t_end, dt, max_samples, rtol, atol, method, max_order, max_steps, stab_lim_det, max_step
+  /// ("auto" → −1) and wall_budget (→ wall_budget_seconds) from [simulation].
   static CvodeOptions from_settings(const SimulationSettings& s);
 };
 

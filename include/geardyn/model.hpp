@@ -100,8 +100,9 @@ struct SimulationSettings {
   int max_order = 0;             ///< 0 = CVODE's default (5 for BDF, 12 for Adams)
   long max_steps = 2000000;      ///< CVODE steps allowed per output interval
   bool stab_lim_det = false;     ///< CVODE BDF stability-limit detection
+  double max_step = 0.0;         ///< s, CVODE's largest step; 0 = no limit; < 0 = "auto" (cvode_auto_max_step)
   long max_samples = 10000000;   ///< refuse runs that would write more output rows than this
-  double wall_budget = 0.0;      ///< s, wall-clock budget of a CVODE solve (SolverError beyond it); 0 = none
+  double wall_budget = 0.0;      ///< s, wall-clock budget of a CVODE or ARKODE solve (SolverError beyond it); 0 = none
   InitialState initial_state = InitialState::Rest;
   std::map<std::string, double> initial_speed;  ///< rotor name → rad/s
 };

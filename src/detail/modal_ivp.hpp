@@ -1,0 +1,336 @@
+// Private: everything a SUNDIALS driver does that does not depend on the integrator. Shared by
+// cvode_solver.cpp and arkode_solver.cpp, which supply only the integrator's own calls.
+//
+//   ModalOde     the first-order modal system ẋ = [q̇; B u(t) − Λ q − Ĉ q̇] as plain arrays for the
+//                C callbacks (right-hand side, constant Jacobian, error handler), with the forcing
+//                of the current load segment;
+//   LoadMap      element loads (shafts then meshes) as one dense map on x;
+//   ModalIvp<I>  one solve: the output grid, the load segments (a restart at every breakpoint, the
+//                stop time exactly on it), output samples from the dense output, element loads at
+//                every step and at located extrema, step limit, wall budget and progress.
+//
+// Not installed; public headers expose no SUNDIALS types.
+#pragma once
+
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_matrix.h>
+#include <sundials/sundials_types.h>
+#include <sundials/sundials_version.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "sundials_common.hpp"
+#include "geardyn/coordinates.hpp"
+#include "geardyn/error.hpp"
+#include "geardyn/loads.hpp"
+#include "geardyn/model.hpp"
+#include "geardyn/response.hpp"
+
+namespace geardyn::detail {
+
+/// What the callbacks read (user_data of both integrators): no allocation in the hot path.
+struct ModalOde {
+  int n = 0;                   ///< modes; the state has 2n entries
+  std::vector<double> omega2;  ///< Λ diagonal, 1/s²
+  /// Ĉ row-major n×n, 1/s, exactly as Coordinates holds it: rigid-body rows/columns are zero unless
+  /// a ground damper (road load) gives them real damping, which must stay.
+  std::vector<double> chat;
+  // Forcing B·u(t) on the current segment: f0 + f1·(t − t0) + Σ_h coef_h · sin(Ω_h t + φ_h)
+  double t0 = 0.0;
+  std::vector<double> f0, f1;                    ///< rad/s², rad/s³
+  std::vector<double> h_omega, h_phase, h_coef;  ///< h_coef row h = B column of its rotor · amplitude
+  std::string message;    ///< last message from the integrator's error handler
+  std::string rhs_error;  ///< what an exception in the right-hand side said
+
+  ModalOde(const Coordinates& co, const LoadSet& loads);
+  /// Forcing of the segment that starts at t0 (s).
+  void set_segment(const Coordinates& co, const LoadSet& loads, double t0);
+  void rhs(double t, const double* x, double* f) const;
+  /// The constant Jacobian [[0, I], [−Λ, −Ĉ]] into every entry of a column-major 2n×2n array.
+  void jacobian(double* J) const;
+
+ private:
+  std::vector<double> u0_, s0_;  // set_segment scratch
+};
+
+}  // namespace geardyn::detail
+
+// C callbacks; user_data is a geardyn::detail::ModalOde.
+extern "C" int geardyn_modal_ode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data);
+extern "C" int geardyn_modal_ode_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data,
+                                     N_Vector, N_Vector, N_Vector);
+#if SUNDIALS_VERSION_MAJOR < 7
+extern "C" void geardyn_modal_ode_err_handler(int code, const char* module, const char* function, char* msg,
+                                              void* user_data);
+#endif
+
+namespace geardyn::detail {
+
+/// Element loads (shafts then meshes) as a dense rows × 2n map on x = [q, q̇]:
+/// L = [k_e G_e, c_e G_e]. Applied to ẋ it gives d(load)/dt (the model is linear).
+struct LoadMap {
+  int rows = 0, cols = 0;
+  std::vector<double> a;  ///< row-major
+  explicit LoadMap(const Coordinates& co);
+  void apply(const double* x, double* out) const {
+    for (int r = 0; r < rows; ++r) {
+      const double* ar = a.data() + static_cast<std::ptrdiff_t>(r) * cols;
+      double s = 0.0;
+      for (int j = 0; j < cols; ++j) s += ar[j] * x[j];
+      out[r] = s;
+    }
+  }
+};
+
+/// The options every driver has (a view of CvodeOptions / ArkodeOptions).
+struct IvpOptions {
+  double t_end = 0.0, dt = 0.0;  ///< s
+  long max_samples = 0;
+  long max_steps = 0;            ///< per output interval
+  bool record_steps = true;      ///< one-step mode with step loads and extrema; else normal mode
+  bool locate_extrema = true;
+  double wall_budget_seconds = 0.0;
+  std::function<void(double, double)> progress;
+
+  /// From CvodeOptions or ArkodeOptions (same field names).
+  template <class O>
+  static IvpOptions from(const O& o) {
+    IvpOptions v;
+    v.t_end = o.t_end;
+    v.dt = o.dt;
+    v.max_samples = o.max_samples;
+    v.max_steps = o.max_steps;
+    v.record_steps = o.record_steps;
+    v.locate_extrema = o.locate_extrema;
+    v.wall_budget_seconds = o.wall_budget_seconds;
+    v.progress = o.progress;
+    return v;
+  }
+};
+
+/// One solve with integrator I, which supplies (all report failure through check()):
+///   int  evolve(double tout, N_Vector y, double* t, bool one_step)   CVode / ARKStepEvolve
+///   bool stopped(int flag)                       flag is the stop-time return
+///   int  dky(double t, int k, N_Vector out)      k-th derivative of the dense output
+///   void set_stop_time(double t)
+///   void restart(double t, N_Vector y)           re-initialise at a breakpoint
+///   void add_stats(SolverStats& s)               counters since the last (re)start
+///   void check(int flag, const char* function, double t)   throws SolverError on flag < 0
+///   std::string too_much_work(double t, long max_steps)    the message for the step limit
+///   const char* evolve_name, dky_name                       for messages
+/// Usage: construct (validates nothing: the driver does), hand ode() to the integrator as user
+/// data and x0() as its initial state, then run().
+template <class I>
+class ModalIvp {
+ public:
+  ModalIvp(const Model& m, const Coordinates& co, const IvpOptions& opt, const char* solver)
+      : co_(co),
+        opt_(opt),
+        loads_(m),
+        start_(std::chrono::steady_clock::now()),
+        ode_(co, loads_),
+        lmap_(co),
+        grid_(output_grid(opt.t_end, opt.dt, opt.max_samples)),
+        x0_(co.initial_state(m)) {
+    r_ = make_response(m, solver, grid_.size());
+    r_.t = grid_;
+    r_.breakpoints = loads_.breakpoints(opt.t_end);
+    const auto E = static_cast<std::size_t>(lmap_.rows);
+    dl0_.assign(E, 0.0);
+    dl1_.assign(E, 0.0);
+    dlm_.assign(E, 0.0);
+    lv_.assign(E, 0.0);
+    xs_.resize(2 * ode_.n);
+    ode_.set_segment(co_, loads_, 0.0);
+  }
+
+  ModalOde& ode() { return ode_; }
+  const Eigen::VectorXd& x0() const { return x0_; }
+
+  /// Integrates from x0 (already in y) to t_end; tmp is dense-output scratch of the same length.
+  Response run(I& integ, N_Vector y, N_Vector tmp) {
+    integ_ = &integ;
+    tmp_ = tmp;
+    const double* yv = N_VGetArrayPointer(y);
+    std::vector<double> bounds{0.0};
+    bounds.insert(bounds.end(), r_.breakpoints.begin(), r_.breakpoints.end());
+    bounds.push_back(opt_.t_end);
+
+    // Sample at t = 0 straight from the initial state.
+    while (next_out_ < grid_.size() && grid_[next_out_] <= 0.0) {
+      store_sample(co_, x0_, next_out_, r_);
+      ++next_out_;
+    }
+    push_loads(0.0, x0_.data());
+
+    double t = 0.0;
+    const std::size_t segments = bounds.size() - 1;
+    for (std::size_t s = 0; s < segments; ++s) {
+      const double ta = bounds[s], tb = bounds[s + 1];
+      if (s > 0) {
+        integ.add_stats(r_.stats);  // a restart resets the counters
+        ode_.set_segment(co_, loads_, ta);
+        integ.restart(ta, y);
+        ++r_.stats.restarts;
+      }
+      integ.set_stop_time(tb);
+      const bool last = s + 1 == segments;
+      if (opt_.record_steps) {
+        double t_prev = ta;
+        for (;;) {
+          const int flag = integ.evolve(tb, y, &t, true);
+          integ.check(flag, integ.evolve_name, t_prev);
+          if (++steps_since_output_ > opt_.max_steps) throw SolverError(integ.too_much_work(t, opt_.max_steps));
+          // The stop time is returned as itself (SUNDIALS 6.4 interpolates there).
+          const bool at_stop = integ.stopped(flag) || t >= tb;
+          if (at_stop) t = tb;
+          if (opt_.locate_extrema) locate_extrema(t_prev, t);
+          push_loads(t, yv);
+          emit_outputs(t, at_stop && last, yv);
+          if (++step_count_ % 256 == 0) check_budget(t);
+          t_prev = t;
+          if (at_stop) break;
+        }
+      } else {
+        // Normal mode: one call per output time in (ta, tb], then on to tb.
+        for (;;) {
+          const bool has_out = next_out_ < grid_.size() && grid_[next_out_] <= tb;
+          const double tout = has_out ? grid_[next_out_] : tb;
+          const int flag = integ.evolve(tout, y, &t, false);
+          integ.check(flag, integ.evolve_name, t);
+          // An output time equal to the stop time may come back as an ordinary output (success, state
+          // interpolated at tb), and later calls with tout = tb return at once without the stop-time
+          // flag (SUNDIALS 6.4): reaching tb is the stop either way.
+          const bool at_stop = integ.stopped(flag) || t >= tb;
+          if (at_stop) t = tb;
+          if (has_out) {
+            std::copy(yv, yv + 2 * ode_.n, xs_.data());
+            store_sample(co_, xs_, next_out_, r_);
+            ++next_out_;
+          }
+          if (at_stop && last) emit_outputs(t, true, yv);
+          check_budget(t);
+          if (at_stop) break;
+        }
+      }
+      if (!last) r_.stats.stop_times.push_back(t);
+    }
+    integ.add_stats(r_.stats);
+    if (opt_.progress) opt_.progress(opt_.t_end, opt_.t_end);
+    r_.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    integ_ = nullptr;
+    tmp_ = nullptr;
+    return std::move(r_);
+  }
+
+ private:
+  void dky(double t, int k) { integ_->check(integ_->dky(t, k, tmp_), integ_->dky_name, t); }
+
+  void push_loads(double t, const double* x) {
+    if (lmap_.rows == 0) return;
+    lmap_.apply(x, lv_.data());
+    r_.add_extra(t, lv_.data());
+  }
+
+  // Output samples with times in (previous step, t]; at the final stop all remaining ones.
+  void emit_outputs(double t, bool final_stop, const double* y) {
+    const Eigen::Index N = grid_.size();
+    const double* tv = N_VGetArrayPointer(tmp_);
+    while (next_out_ < N && (grid_[next_out_] <= t || final_stop)) {
+      const double tq = std::min(grid_[next_out_], t);
+      if (tq == t) {
+        std::copy(y, y + 2 * ode_.n, xs_.data());
+      } else {
+        dky(tq, 0);
+        std::copy(tv, tv + 2 * ode_.n, xs_.data());
+      }
+      store_sample(co_, xs_, next_out_, r_);
+      ++next_out_;
+      steps_since_output_ = 0;
+    }
+  }
+
+  // Extrema of each element load inside the last step [t_prev, t]: sign changes of d(load)/dt on
+  // the step's dense output, refined by the Illinois variant of regula falsi.
+  void locate_extrema(double t_prev, double t) {
+    const int E = lmap_.rows;
+    if (E == 0 || !(t > t_prev)) return;
+    const double* tv = N_VGetArrayPointer(tmp_);
+    dky(t_prev, 1);
+    lmap_.apply(tv, dl0_.data());
+    dky(t, 1);
+    lmap_.apply(tv, dl1_.data());
+    constexpr int kMaxIterations = 40;
+    const double t_tol = 1e-9 * (t - t_prev) + 4.0 * std::numeric_limits<double>::epsilon() * std::abs(t);
+    for (int e = 0; e < E; ++e) {
+      double fa = dl0_[static_cast<std::size_t>(e)], fb = dl1_[static_cast<std::size_t>(e)];
+      if (!(fa * fb < 0.0)) continue;
+      double a = t_prev, b = t;
+      int side = 0;
+      double tr = 0.5 * (a + b);
+      for (int it = 0; it < kMaxIterations && (b - a) > t_tol; ++it) {
+        tr = (a * fb - b * fa) / (fb - fa);
+        if (!(tr > a && tr < b)) tr = 0.5 * (a + b);
+        dky(tr, 1);
+        lmap_.apply(tv, dlm_.data());
+        const double fr = dlm_[static_cast<std::size_t>(e)];
+        if (fr == 0.0) break;
+        if ((fr < 0.0) == (fa < 0.0)) {
+          a = tr;
+          fa = fr;
+          if (side == -1) fb *= 0.5;
+          side = -1;
+        } else {
+          b = tr;
+          fb = fr;
+          if (side == 1) fa *= 0.5;
+          side = 1;
+        }
+      }
+      dky(tr, 0);
+      push_loads(tr, tv);
+    }
+  }
+
+  void check_budget(double t) {
+    if (opt_.wall_budget_seconds > 0.0) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+      if (el > opt_.wall_budget_seconds)
+        throw SolverError(std::string(integ_->evolve_name) + " stopped at t = " + num(t) + " s: wall-clock budget of " +
+                          num(opt_.wall_budget_seconds) + " s exceeded; hint: raise the budget or loosen rtol");
+    }
+    if (opt_.progress && t >= next_progress_) {
+      opt_.progress(t, opt_.t_end);
+      next_progress_ = t + 0.005 * opt_.t_end;
+    }
+  }
+
+  const Coordinates& co_;
+  const IvpOptions& opt_;
+  LoadSet loads_;
+  std::chrono::steady_clock::time_point start_;
+  ModalOde ode_;
+  LoadMap lmap_;
+  Eigen::VectorXd grid_;
+  Eigen::VectorXd x0_;
+  Response r_;
+  I* integ_ = nullptr;
+  N_Vector tmp_ = nullptr;
+  Eigen::Index next_out_ = 0;
+  long steps_since_output_ = 0;
+  long step_count_ = 0;
+  double next_progress_ = 0.0;
+  Eigen::VectorXd xs_;
+  std::vector<double> dl0_, dl1_, dlm_, lv_;
+};
+
+}  // namespace geardyn::detail
