@@ -202,15 +202,17 @@ def main():
     if sweep:
         L.append("## Sweep\n")
         L.append("100-point damping grid (10 shaft × 10 mesh damping ratios, exact + modal + summary per point, as "
-                 "`geardyn sweep` runs it), wall time:\n")
-        L.append("| threads | median wall s | ms per point | median CPU s (all threads) | CPU / wall |")
-        L.append("|---|---|---|---|---|")
+                 "`geardyn sweep` runs it), wall time; 1- and 2-thread runs alternate, so background load "
+                 "hits both alike:\n")
+        L.append("| threads | repeats | median wall s | min wall s | ms per point | median CPU s (all threads) | CPU / wall |")
+        L.append("|---|---|---|---|---|---|---|")
         t, c = {}, {}
         for r in sweep:
             th = int(r["threads"])
             t[th] = float(r["median_s"])
             c[th] = float(r.get("median_cpu_s") or "nan")
-            L.append(f"| {th} | {t[th]:.3f} | {t[th] / int(r['points']) * 1e3:.2f} | {c[th]:.3f} | {c[th] / t[th]:.2f} |")
+            L.append(f"| {th} | {r.get('repeats', '?')} | {t[th]:.3f} | {float(r['min_s']):.3f} | "
+                     f"{t[th] / int(r['points']) * 1e3:.2f} | {c[th]:.3f} | {c[th] / t[th]:.2f} |")
         if 1 in t and 2 in t:
             sp = t[1] / t[2]
             L.append(f"\nSpeed-up 1 → 2 threads (wall): **{sp:.2f}×**.")

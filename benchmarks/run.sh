@@ -64,7 +64,7 @@ load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
 } >"$raw/machine.txt"
 
 # --- 4. work-precision harness (C++ methods), cold-heap exact, sweep --------------------------
-if [ "$quick" = 1 ]; then wpargs=(--min-time 0.2 --max-repeats 3 --budget 1.5); else wpargs=(--min-time 1 --max-repeats 15 --budget 4); fi
+if [ "$quick" = 1 ]; then wpargs=(--min-time 0.2 --max-repeats 3 --budget 1.5 --sweep-repeats 2); else wpargs=(--min-time 1 --max-repeats 15 --budget 4); fi
 log "work-precision harness"
 "$bin/work_precision" "${wpargs[@]}" --families exact,exact_peaks,modal,cvode_bdf_record,arkode_record,cvode_bdf,cvode_adams,arkode,rosenbrock4,dopri5 \
   --out "$raw/work_precision.csv" --sweep "$raw/sweep.csv" 2>&1 | tee "$work/work_precision.log" >&2

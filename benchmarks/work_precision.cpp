@@ -1,14 +1,15 @@
 // geardyn benchmarks — the work–precision harness.
 //
 //   work_precision [--out FILE.csv] [--families a,b,...] [--min-time S] [--max-repeats N]
-//                  [--budget S] [--sweep FILE.csv] [--export-peer DIR]
+//                  [--budget S] [--sweep FILE.csv] [--sweep-repeats N] [--export-peer DIR]
 //
 // For every method and tolerance (methods.hpp): one untimed run gives the errors against the exact
 // reference and the statistics; then timed repeats (at least 3, until --min-time seconds are spent
 // or --max-repeats runs) give the median wall time. A family whose run takes longer than --budget
 // seconds skips its tighter tolerances (recorded as skipped). With --sweep the 100-point damping
-// sweep is timed with 1 and 2 threads. --export-peer writes what the external peers need (the
-// matrices, coordinates, loads and the exact reference) and exits.
+// sweep is timed with 1 and 2 threads, alternating, --sweep-repeats times each (default 7).
+// --export-peer writes what the external peers need (the matrices, coordinates, loads and the exact
+// reference) and exits.
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -143,28 +144,38 @@ int export_peer(const std::string& dir) {
   return js && bin ? 0 : 1;
 }
 
-void time_sweep(const std::string& out, double min_time, int max_repeats) {
+void time_sweep(const std::string& out, int repeats) {
   const std::string text = default_model_text(), path = default_model_path();
   const SweepGrid grid = damping_grid_100();
-  std::ofstream f(out);
-  f << "threads,points,median_s,min_s,repeats,failures,median_cpu_s\n";
-  for (unsigned th : {1u, 2u}) {
+  // 1 and 2 threads alternate, repeat by repeat, so a change in background load during the run
+  // hits both alike; the speed-up is the ratio of the medians.
+  const std::vector<unsigned> thread_counts{1u, 2u};
+  std::vector<std::vector<double>> times(thread_counts.size()), cpu(thread_counts.size());
+  std::vector<std::size_t> failures(thread_counts.size(), 0);
+  for (unsigned th : thread_counts) {  // warm-up: heap, page cache, CPU frequency
     SweepOptions o;
     o.threads = th;
-    std::vector<double> times, cpu;
-    std::size_t failures = 0;
-    run_sweep(text, path, grid, o);  // warm-up
-    const double start = now();
-    while (static_cast<int>(times.size()) < max_repeats && (times.size() < 3 || now() - start < min_time)) {
+    run_sweep(text, path, grid, o);
+  }
+  for (int r = 0; r < repeats; ++r) {
+    for (std::size_t k = 0; k < thread_counts.size(); ++k) {
+      SweepOptions o;
+      o.threads = thread_counts[k];
       const double t0 = now();
       const std::clock_t c0 = std::clock();  // CPU time of the whole process, all threads
-      failures += run_sweep(text, path, grid, o).failures;
-      cpu.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
-      times.push_back(now() - t0);
+      failures[k] += run_sweep(text, path, grid, o).failures;
+      cpu[k].push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+      times[k].push_back(now() - t0);
     }
-    f << th << "," << grid.size() << "," << g17(median(times)) << "," << g17(*std::min_element(times.begin(), times.end()))
-      << "," << times.size() << "," << failures << "," << g17(median(cpu)) << "\n";
-    std::fprintf(stderr, "sweep %u thread(s): median %.3f s over %zu runs\n", th, median(times), times.size());
+  }
+  std::ofstream f(out);
+  f << "threads,points,median_s,min_s,repeats,failures,median_cpu_s\n";
+  for (std::size_t k = 0; k < thread_counts.size(); ++k) {
+    f << thread_counts[k] << "," << grid.size() << "," << g17(median(times[k])) << ","
+      << g17(*std::min_element(times[k].begin(), times[k].end())) << "," << times[k].size() << "," << failures[k] << ","
+      << g17(median(cpu[k])) << "\n";
+    std::fprintf(stderr, "sweep %u thread(s): median %.3f s over %zu runs\n", thread_counts[k], median(times[k]),
+                 times[k].size());
   }
 }
 
@@ -174,7 +185,7 @@ int main(int argc, char** argv) {
   std::string out = "work_precision.csv", sweep_out, export_dir;
   std::vector<std::string> families;
   double min_time = 1.0, budget = 4.0;
-  int max_repeats = 15;
+  int max_repeats = 15, sweep_repeats = 7;
   bool warm_heap = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -188,6 +199,7 @@ int main(int argc, char** argv) {
     if (a == "--out") out = next();
     else if (a == "--families") families = split(next(), ',');
     else if (a == "--min-time") min_time = std::stod(next());
+    else if (a == "--sweep-repeats") sweep_repeats = std::max(1, std::stoi(next()));
     else if (a == "--max-repeats") max_repeats = std::stoi(next());
     else if (a == "--budget") budget = std::stod(next());
     else if (a == "--sweep") sweep_out = next();
@@ -195,7 +207,7 @@ int main(int argc, char** argv) {
     else if (a == "--cold-heap") warm_heap = false;
     else if (a == "--help" || a == "-h") {
       std::cout << "usage: work_precision [--out FILE.csv] [--families a,b,...] [--min-time S] [--max-repeats N]\n"
-                   "                      [--budget S] [--sweep FILE.csv] [--export-peer DIR] [--cold-heap]\n";
+                   "                      [--budget S] [--sweep FILE.csv] [--sweep-repeats N] [--export-peer DIR] [--cold-heap]\n";
       return 0;
     } else {
       std::cerr << "work_precision: unknown option " << a << "\n";
@@ -252,7 +264,7 @@ int main(int argc, char** argv) {
       row("ok", med, *std::min_element(times.begin(), times.end()), times.size(), acc, r.stats);
       if (med > budget) over_budget.insert(m.family);
     }
-    if (!sweep_out.empty()) time_sweep(sweep_out, min_time, max_repeats);
+    if (!sweep_out.empty()) time_sweep(sweep_out, sweep_repeats);
   } catch (const std::exception& e) {
     std::cerr << "work_precision: " << e.what() << "\n";
     return 1;
