@@ -5,6 +5,7 @@
 #include <chrono>
 #include <charconv>
 #include <cmath>
+#include <exception>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -399,7 +400,7 @@ SweepResult run_sweep(const std::string& text, const std::string& path, const Sw
   // change any result.
   auto worker = [&](bool report) {
     CvodeWorkspace cvode_ws;  // per thread: one SUNContext and CVODE memory, re-initialised per point
-    auto last = std::chrono::steady_clock::now();
+    auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);  // report the first point at once
     for (std::size_t i = next++; i < n; i = next++) {
       SweepRow& row = r.rows[i];
       try {
@@ -415,17 +416,19 @@ SweepResult run_sweep(const std::string& text, const std::string& path, const Sw
       }
     }
   };
-  if (threads == 1) {
+  // The calling thread is one of the workers (and the one that reports progress): no thread sits
+  // polling, and the sweep ends when the last point does.
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker, false);
+  std::exception_ptr progress_error;
+  try {
     worker(true);
-  } else {
-    std::vector<std::thread> pool;
-    for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker, false);
-    while (done.load() < n) {
-      if (o.progress) o.progress(done.load(), n);
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    for (auto& t : pool) t.join();
+  } catch (...) {  // only the progress callback can throw here; let the other workers finish first
+    progress_error = std::current_exception();
+    next = n;
   }
+  for (auto& t : pool) t.join();
+  if (progress_error) std::rethrow_exception(progress_error);
   if (o.progress) o.progress(n, n);
   for (const auto& row : r.rows) r.failures += row.ok ? 0 : 1;
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -179,6 +179,39 @@ TEST(Sweep, AFailingPointIsRecordedAndTheRestComplete) {
   EXPECT_TRUE(r.rows[2].ok);
 }
 
+// Progress comes from the calling thread, which is also a worker; it ends at (n, n). A callback
+// that throws (e.g. an interrupted terminal) stops the sweep: the exception reaches the caller
+// after the other workers have been joined, never std::terminate.
+TEST(Sweep, ProgressIsReportedAndAThrowingCallbackStopsTheSweepCleanly) {
+  const std::string text = slurp(kModel);
+  const SweepGrid g = SweepGrid::cartesian({parse_sweep_parameter("mesh.main.damping_ratio=0.03:0.17:8")});
+  SweepOptions o = short_run();
+  o.threads = 2;
+  std::vector<std::pair<std::size_t, std::size_t>> calls;
+  o.progress = [&](std::size_t done, std::size_t total) { calls.emplace_back(done, total); };
+  run_sweep(text, kModel, g, o);
+  ASSERT_FALSE(calls.empty());
+  EXPECT_EQ(calls.back(), std::make_pair(g.size(), g.size()));
+  for (std::size_t i = 1; i < calls.size(); ++i) EXPECT_LE(calls[i - 1].first, calls[i].first);
+
+  std::size_t done_at_throw = 0;
+  o.progress = [&](std::size_t done, std::size_t) {
+    done_at_throw = done;
+    throw std::runtime_error("interrupted");
+  };
+  EXPECT_THROW(
+      {
+        try {
+          run_sweep(text, kModel, g, o);
+        } catch (const std::runtime_error& e) {
+          EXPECT_STREQ(e.what(), "interrupted");
+          throw;
+        }
+      },
+      std::runtime_error);
+  EXPECT_LT(done_at_throw, g.size()) << "the first point is reported at once, while the other worker runs";
+}
+
 TEST(Sweep, InvalidBaseModelOrShardIsAnInputError) {
   const std::string text = slurp(kModel);
   const SweepGrid g = damping_grid();
