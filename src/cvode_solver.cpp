@@ -106,35 +106,19 @@ const char* hint_for(int flag) {
 }
 
 [[noreturn]] void fail(const char* function, int flag, double t, const ModalOde& d) {
-  std::ostringstream os;
-  os.precision(17);
-  os << function << " failed with " << flag_name(flag) << " at t = " << t << " s";
-  if (!d.message.empty()) os << ": " << d.message;
-  if (!d.rhs_error.empty()) os << " (right-hand side: " << d.rhs_error << ")";
-  os << "; hint: " << hint_for(flag);
-  throw SolverError(os.str());
+  detail::throw_solver_error(function, flag_name(flag), t, d, hint_for(flag));
 }
-
-void require(bool ok, const std::string& what) {
-  if (!ok) throw InputError("cvode options: " + what);
-}
-
 
 void validate_options(const CvodeOptions& o) {
-  require(std::isfinite(o.t_end) && o.t_end > 0.0, "t_end = " + num(o.t_end) + " s must be > 0");
-  require(std::isfinite(o.dt) && o.dt > 0.0 && o.dt <= o.t_end,
-          "dt = " + num(o.dt) + " s must satisfy 0 < dt <= t_end = " + num(o.t_end));
-  require(std::isfinite(o.rtol) && o.rtol > 0.0 && o.rtol < 1.0,
-          "rtol = " + num(o.rtol) + " must satisfy 0 < rtol < 1");
-  require(std::isfinite(o.atol) && o.atol > 0.0, "atol = " + num(o.atol) + " rad must be > 0");
+  detail::validate_common_options(o, "cvode");
+  auto require = [](bool ok, const std::string& what) {
+    if (!ok) throw InputError("cvode options: " + what);
+  };
   const int top = o.method == CvodeMethod::Bdf ? 5 : 12;
   require(o.max_order >= 0 && o.max_order <= top,
           "max_order = " + std::to_string(o.max_order) + " must be 0 (default) or 1.." +
               std::to_string(top) + (o.method == CvodeMethod::Bdf ? " for BDF" : " for Adams"));
-  require(o.max_steps > 0, "max_steps = " + std::to_string(o.max_steps) + " must be > 0");
   require(std::isfinite(o.max_step), "max_step = " + num(o.max_step) + " s must be finite");
-  require(std::isfinite(o.wall_budget_seconds) && o.wall_budget_seconds >= 0.0,
-          "wall_budget_seconds = " + num(o.wall_budget_seconds) + " must be >= 0");
 }
 
 

@@ -69,6 +69,17 @@ void ModalOde::jacobian(double* J) const {
   }
 }
 
+void throw_solver_error(const char* function, const std::string& flag_name, double t, const ModalOde& d,
+                        const char* hint) {
+  std::ostringstream os;
+  os.precision(17);
+  os << function << " failed with " << flag_name << " at t = " << t << " s";
+  if (!d.message.empty()) os << ": " << d.message;
+  if (!d.rhs_error.empty()) os << " (right-hand side: " << d.rhs_error << ")";
+  os << "; hint: " << hint;
+  throw SolverError(os.str());
+}
+
 LoadMap::LoadMap(const Coordinates& co) {
   const int n = static_cast<int>(co.n);
   std::vector<std::size_t> elems = co.shaft_rows;

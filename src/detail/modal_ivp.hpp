@@ -91,6 +91,28 @@ struct LoadMap {
   }
 };
 
+/// Throws the one-line SolverError of a failed integrator call: the function, the flag's name, the
+/// time, the integrator's own message, what the right-hand side threw, and a hint.
+[[noreturn]] void throw_solver_error(const char* function, const std::string& flag_name, double t, const ModalOde& d,
+                                     const char* hint);
+
+/// Checks the options every driver has (t_end, dt, rtol, atol, max_steps, wall budget); throws
+/// InputError "<who> options: …" naming the value.
+template <class O>
+void validate_common_options(const O& o, const char* who) {
+  auto require = [&](bool ok, const std::string& what) {
+    if (!ok) throw InputError(std::string(who) + " options: " + what);
+  };
+  require(std::isfinite(o.t_end) && o.t_end > 0.0, "t_end = " + num(o.t_end) + " s must be > 0");
+  require(std::isfinite(o.dt) && o.dt > 0.0 && o.dt <= o.t_end,
+          "dt = " + num(o.dt) + " s must satisfy 0 < dt <= t_end = " + num(o.t_end));
+  require(std::isfinite(o.rtol) && o.rtol > 0.0 && o.rtol < 1.0, "rtol = " + num(o.rtol) + " must satisfy 0 < rtol < 1");
+  require(std::isfinite(o.atol) && o.atol > 0.0, "atol = " + num(o.atol) + " rad must be > 0");
+  require(o.max_steps > 0, "max_steps = " + std::to_string(o.max_steps) + " must be > 0");
+  require(std::isfinite(o.wall_budget_seconds) && o.wall_budget_seconds >= 0.0,
+          "wall_budget_seconds = " + num(o.wall_budget_seconds) + " must be >= 0");
+}
+
 /// The options every driver has (a view of CvodeOptions / ArkodeOptions).
 struct IvpOptions {
   double t_end = 0.0, dt = 0.0;  ///< s
