@@ -86,7 +86,13 @@ struct SweepResult {
 std::string sweep_id(const std::string& model_text, const SweepGrid& grid, const SweepOptions& opt);
 
 /// Runs the sweep. Throws InputError if the base model itself is invalid; a failing point is
-/// recorded in its row and the sweep goes on.
+/// recorded in its row and the sweep goes on. The calling thread is one of the opt.threads workers
+/// and the one that calls opt.progress (an exception from it stops the sweep and propagates once
+/// the other workers have finished their points).
+/// Process-wide side effect (glibc only): the first call raises malloc's mmap and trim thresholds
+/// (M_MMAP_THRESHOLD 512 MiB, M_TRIM_THRESHOLD 1 GiB), so the ~10 MB response arrays each point
+/// allocates are reused from the heap instead of being mapped and page-faulted in again (measured:
+/// without it the sweep runs 2.6× slower, a third of it in the kernel).
 SweepResult run_sweep(const std::string& model_text, const std::string& model_path, const SweepGrid& grid,
                       const SweepOptions& opt);
 
