@@ -54,13 +54,16 @@ if [ -n "$py" ] && "$py" -c 'import scipy, numpy' 2>/dev/null; then
   pyscipy="$("$py" -c 'import sys, scipy, numpy; print(f"Python {sys.version.split()[0]}, scipy {scipy.__version__}, numpy {numpy.__version__}")')"
 fi
 load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
+# Before machine.txt is opened for writing: it is a tracked file, and truncating it would make every
+# tree look modified.
+gitstate="$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo '?')$(git -C "$root" diff --quiet 2>/dev/null || echo ' (working tree has uncommitted changes)')"
 {
   echo "CPU: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) cores ($(lscpu | sed -n 's/^Thread(s) per core: *//p') thread(s) per core)"
   echo "Compiler: $("$cxx" --version | head -1)"
   echo "Flags: ${flags% } (CMAKE_BUILD_TYPE=Release)"
   echo "Libraries: SUNDIALS $(sed -n 's/#define SUNDIALS_VERSION "\(.*\)"/\1/p' /usr/include/sundials/sundials_config.h), Eigen $(sed -n 's/#define EIGEN_\(WORLD\|MAJOR\|MINOR\)_VERSION \([0-9]*\)/\2/p' /usr/include/eigen3/Eigen/src/Core/util/Macros.h | paste -sd.), Boost $(sed -n 's/#define BOOST_LIB_VERSION "\(.*\)"/\1/p' /usr/include/boost/version.hpp | tr _ .), Google Benchmark $(dpkg-query -W -f='${Version}' libbenchmark-dev 2>/dev/null)"
   echo "Peer: $pyscipy"
-  echo "Kernel: $(uname -sr); git $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo '?')$(git -C "$root" diff --quiet 2>/dev/null || echo ' (working tree has uncommitted changes)')"
+  echo "Kernel: $(uname -sr); git $gitstate"
 } >"$raw/machine.txt"
 
 # --- 4. work-precision harness (C++ methods), cold-heap exact, sweep --------------------------
