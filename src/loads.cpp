@@ -49,7 +49,6 @@ void LoadSet::polynomial(double t, double* value, double* slope) const {
 }
 
 void LoadSet::evaluate(double t, double* u) const {
-  // Slopes are not needed here; a small stack buffer would do but n is not known at compile time.
   for (std::size_t i = 0; i < n_; ++i) u[i] = constant_[static_cast<Eigen::Index>(i)];
   for (const Piecewise& p : piecewise_) {
     const long k = last_at_or_before(p.points, t);
@@ -72,8 +71,16 @@ Eigen::VectorXd LoadSet::evaluate(double t) const {
 }
 
 void LoadSet::derivative(double t, double* du) const {
-  std::vector<double> v(n_);
-  polynomial(t, v.data(), du);
+  // The slopes of polynomial() without its values (no scratch: this runs once per output sample).
+  for (std::size_t i = 0; i < n_; ++i) du[i] = 0.0;
+  for (const Piecewise& p : piecewise_) {
+    if (!p.linear) continue;  // a schedule is piecewise constant
+    const long k = last_at_or_before(p.points, t);
+    if (k < 0 || static_cast<std::size_t>(k) + 1 == p.points.size()) continue;
+    const auto& a = p.points[static_cast<std::size_t>(k)];
+    const auto& b = p.points[static_cast<std::size_t>(k) + 1];
+    du[p.rotor] += (b.second - a.second) / (b.first - a.first);
+  }
   for (const Harmonic& h : harmonics_) du[h.rotor] += h.amplitude * h.omega * std::cos(h.omega * t + h.phase);
 }
 

@@ -194,13 +194,14 @@ Response solve_modal(const Model& m, const Coordinates& co, const Eigen::VectorX
   std::vector<Mode> modes;
   for (Index j = 0; j < static_cast<Index>(keep); ++j) modes.emplace_back(co.omega[j], cj[j]);
   Eigen::VectorXd y = x0.head(n), v = x0.tail(n);  // state at the segment start
-  Eigen::VectorXd x(2 * n), p(n), s(n), u(n), du(n);
+  Eigen::VectorXd x(2 * n), p(n), s(n), u(n), du(n), f(n), df(n);
   auto discarded = [&](double t) {  // quasi-static (or zero) state of the discarded modes
     if (keep == co.n) return;
     if (opt.static_correction) {
       loads.evaluate(t, u.data());
       loads.derivative(t, du.data());
-      const Eigen::VectorXd f = co.B * u, df = co.B * du;
+      f.noalias() = co.B * u;  // preallocated: this runs once per sample
+      df.noalias() = co.B * du;
       for (Index j = static_cast<Index>(keep); j < n; ++j) {
         x[j] = f[j] / co.omega2[j];
         x[n + j] = df[j] / co.omega2[j];

@@ -118,13 +118,16 @@ TEST_F(Allocations, CvodeStepLoopDoesNotAllocatePerStep) {
 }
 
 TEST_F(Allocations, ModalSolverSampleLoopDoesNotAllocate) {
-  auto run = [&](double t_end) {
-    ModalOptions o = ModalOptions::from_settings(m.simulation);
-    o.t_end = t_end;
-    return allocations_of([&] { (void)solve_modal(m, co, o); });
-  };
-  const long a = run(kShort), b = run(kLong);
-  EXPECT_LE(b - a, kAllowedGrowth) << "short " << a << ", long " << b;
+  for (std::size_t modes : {std::size_t{0}, std::size_t{2}}) {  // all modes; truncated with static correction
+    auto run = [&](double t_end) {
+      ModalOptions o = ModalOptions::from_settings(m.simulation);
+      o.t_end = t_end;
+      o.modes = modes;
+      return allocations_of([&] { (void)solve_modal(m, co, o); });
+    };
+    const long a = run(kShort), b = run(kLong);
+    EXPECT_LE(b - a, kAllowedGrowth) << "modes " << modes << ": short " << a << ", long " << b;
+  }
 }
 
 TEST_F(Allocations, SummaryAndComparisonDoNotAllocatePerSample) {

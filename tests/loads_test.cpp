@@ -93,5 +93,37 @@ TEST(Loads, HarmonicAndConstantAndSumsAddUp) {
   EXPECT_TRUE(s.breakpoints(1.0).empty());
 }
 
+// derivative() against a central difference of evaluate() away from breakpoints, and the
+// right-continuous slope at them: a ramp's slope between its points, 0 before the first and after
+// the last; a schedule contributes nothing.
+TEST(Loads, DerivativeIsTheSlopeOfEvaluate) {
+  Model m = two_rotors();
+  TorqueLoad ramp, sched, harm;
+  ramp.ramp = {{1.0, 2.0}, {3.0, 6.0}, {4.0, 0.0}};
+  sched.rotor = 1;
+  sched.schedule = {{0.5, 5.0}, {2.5, -1.0}};
+  harm.rotor = 1;
+  harm.amplitude = 0.5;
+  harm.frequency_hz = 3.0;
+  m.torques = {ramp, sched, harm};
+  const LoadSet s(m);
+  constexpr double h = 1e-6;
+  for (double t : {0.3, 1.7, 2.2, 3.5, 4.6}) {
+    double du[2];
+    s.derivative(t, du);
+    for (Eigen::Index i = 0; i < 2; ++i) {
+      const double fd = (s.evaluate(t + h)[i] - s.evaluate(t - h)[i]) / (2 * h);
+      EXPECT_NEAR(du[i], fd, 1e-6) << "t = " << t << ", rotor " << i;
+    }
+  }
+  double du[2];
+  s.derivative(1.0, du);  // at the ramp's first point: the slope that starts there
+  EXPECT_DOUBLE_EQ(du[0], 2.0);
+  s.derivative(3.0, du);
+  EXPECT_DOUBLE_EQ(du[0], -6.0);
+  s.derivative(4.0, du);  // the last point: held from here on
+  EXPECT_DOUBLE_EQ(du[0], 0.0);
+}
+
 }  // namespace
 }  // namespace geardyn
