@@ -46,6 +46,15 @@ class Mode {
 
   /// Response at τ from (y0, v0) at τ = 0.
   void eval(double y0, double v0, double tau, double* y, double* v) const {
+    double P = 0.0, Q = 0.0;
+    if (kind_ == Kind::Under) phasor(tau, &P, &Q);
+    eval(y0, v0, tau, P, Q, y, v);
+  }
+
+  /// The same with the underdamped free-response phasor e^{−στ}(cos ω_d τ, sin ω_d τ) = (P, Q)
+  /// supplied (ignored for the other kinds): a caller stepping on a uniform grid advances it by
+  /// one complex multiplication instead of exp, cos and sin.
+  void eval(double y0, double v0, double tau, double P, double Q, double* y, double* v) const {
     // An undamped elastic mode takes its harmonic part from the zero-initial-condition form
     // (no cancellation near resonance); every other mode uses particular + free response.
     const bool beat = c_ == 0.0 && w_ > 0.0;
@@ -53,11 +62,20 @@ class Mode {
     particular(0.0, !beat, &yp0, &vp0);
     particular(tau, !beat, &yp, &vp);
     double yh = 0.0, vh = 0.0;
-    homogeneous(y0 - yp0, v0 - vp0, tau, &yh, &vh);
+    homogeneous(y0 - yp0, v0 - vp0, tau, P, Q, &yh, &vh);
     *y = yp + yh;
     *v = vp + vh;
     if (beat)
       for (const HarmonicForce& h : h_) undamped_harmonic(h, tau, y, v);
+  }
+
+  bool underdamped() const { return kind_ == Kind::Under; }
+
+  /// e^{−στ}·cos(ω_d τ), e^{−στ}·sin(ω_d τ) (underdamped modes).
+  void phasor(double tau, double* P, double* Q) const {
+    const double e = std::exp(-s_ * tau);
+    *P = e * std::cos(wd_ * tau);
+    *Q = e * std::sin(wd_ * tau);
   }
 
  private:
@@ -106,13 +124,13 @@ class Mode {
 
   /// Free response y'' + 2σ y' + w² y = 0 with y(0) = Y0, y'(0) = V0: y = e^{−στ}(Y0 C + (V0 + σY0) S),
   /// C'' = (σ² − w²) C, C(0) = 1, C'(0) = 0; S(0) = 0, S'(0) = 1.
-  void homogeneous(double Y0, double V0, double tau, double* y, double* v) const {
+  /// (P, Q) = e^{−στ}(cos ω_d τ, sin ω_d τ) for the underdamped kind (phasor()).
+  void homogeneous(double Y0, double V0, double tau, double P, double Q, double* y, double* v) const {
     const double s = s_, W0 = V0 + s * Y0;
     switch (kind_) {
       case Kind::Under: {
-        const double e = std::exp(-s * tau), C = std::cos(wd_ * tau), Sn = std::sin(wd_ * tau);
-        *y = e * (Y0 * C + W0 * Sn / wd_);
-        *v = e * (Y0 * (-wd_ * Sn - s * C) + W0 * (C - s * Sn / wd_));
+        *y = Y0 * P + W0 * Q / wd_;
+        *v = Y0 * (-wd_ * Q - s * P) + W0 * (P - s * Q / wd_);
         return;
       }
       case Kind::Critical: {
@@ -193,6 +211,10 @@ Response solve_modal(const Model& m, const Coordinates& co, const Eigen::VectorX
 
   std::vector<Mode> modes;
   for (Index j = 0; j < static_cast<Index>(keep); ++j) modes.emplace_back(co.omega[j], cj[j]);
+  // Free-response phasors of the underdamped modes at the current sample, and for one step dt.
+  std::vector<double> phP(keep, 0.0), phQ(keep, 0.0), stepP(keep, 1.0), stepQ(keep, 0.0);
+  for (std::size_t j = 0; j < keep; ++j)
+    if (modes[j].underdamped()) modes[j].phasor(opt.dt, &stepP[j], &stepQ[j]);
   Eigen::VectorXd y = x0.head(n), v = x0.tail(n);  // state at the segment start
   Eigen::VectorXd x(2 * n), p(n), s(n), u(n), du(n), f(n), df(n);
   auto discarded = [&](double t) {  // quasi-static (or zero) state of the discarded modes
@@ -223,12 +245,35 @@ Response solve_modal(const Model& m, const Coordinates& co, const Eigen::VectorX
         hf.push_back({co.B(j, static_cast<Index>(h.rotor)) * h.amplitude, h.omega, h.omega * t0 + h.phase});
       modes[static_cast<std::size_t>(j)].set_forcing(f0[j], f1[j], std::move(hf));
     }
-    // Samples in [t0, t1) (all remaining ones on the last segment).
+    // Samples in [t0, t1) (all remaining ones on the last segment). On the uniform part of the
+    // grid each underdamped mode's phasor advances by one complex multiplication with its value
+    // for one step dt, re-anchored to the closed form every kAnchor samples: round-off stays at a
+    // few kAnchor·ε instead of growing with the sample count, for 1/kAnchor of the exp/sin/cos.
+    constexpr Index kAnchor = 64;
+    const Index k_first = k;
     for (; k < grid.size() && grid[k] < t1; ++k) {
       const double tau = grid[k] - t0;
+      const bool anchor = (k - k_first) % kAnchor == 0 || std::abs(grid[k] - grid[k - 1] - opt.dt) > 1e-9 * opt.dt;
       for (Index j = 0; j < static_cast<Index>(keep); ++j) {
-        if (k == 0 && seg == 0) { x[j] = y[j]; x[n + j] = v[j]; continue; }
-        modes[static_cast<std::size_t>(j)].eval(y[j], v[j], tau, &x[j], &x[n + j]);
+        const Mode& md = modes[static_cast<std::size_t>(j)];
+        double& P = phP[static_cast<std::size_t>(j)];
+        double& Q = phQ[static_cast<std::size_t>(j)];
+        if (md.underdamped()) {
+          if (anchor) {
+            md.phasor(tau, &P, &Q);
+          } else {  // (P + iQ)·(sP + i sQ)
+            const double sP = stepP[static_cast<std::size_t>(j)], sQ = stepQ[static_cast<std::size_t>(j)];
+            const double nP = P * sP - Q * sQ;
+            Q = P * sQ + Q * sP;
+            P = nP;
+          }
+        }
+        if (k == 0 && seg == 0) {  // the initial state itself
+          x[j] = y[j];
+          x[n + j] = v[j];
+        } else {
+          md.eval(y[j], v[j], tau, P, Q, &x[j], &x[n + j]);
+        }
       }
       if (k == 0) {  // the sample at t = 0 is the given initial state, discarded modes included
         for (Index j = static_cast<Index>(keep); j < n; ++j) { x[j] = x0[j]; x[n + j] = x0[n + j]; }

@@ -16,8 +16,11 @@
 // for under-, critically and over-damped modes, rigid-body modes (undamped: F t²/2 + F' t³/6) and
 // undamped modes under harmonic loads at or near resonance (a cancellation-free beat form). The
 // state at each breakpoint is the end of the previous segment, so breakpoints between output times
-// are exact. Values are evaluated at the output times (no peak
-// search between samples: Response::extra_t is empty).
+// are exact. Values are evaluated at the output times (no peak search between samples:
+// Response::extra_t is empty). On the uniform grid an underdamped mode's free-response phasor
+// e^{−στ}(cos ω_d τ + i sin ω_d τ) advances by one complex multiplication per step and is re-anchored
+// to the closed form every 64 samples (measured against the per-sample closed form: ≤ 4e-13
+// relative on the bundled model; against exact with Rayleigh damping 2.2e-13, as before).
 //
 // Truncation: `modes = N` keeps the lowest N modes (N ≥ number of rigid-body modes). With
 // `static_correction` the discarded modes follow the loads quasi-statically (mode-acceleration
