@@ -151,6 +151,8 @@ Response run_arkode(const Model& m, const Coordinates& co, const ArkodeOptions& 
   NVectorPtr tmp(N_VNew_Serial(N, ctx));
   NVectorPtr abstol(N_VNew_Serial(N, ctx));
   if (!y || !tmp || !abstol) throw SolverError("N_VNew_Serial failed: out of memory");
+  // ARKODE clones its work vectors from y, operations table included.
+  if (N_VEnableFusedOps_Serial(y.get(), SUNTRUE) != 0) throw SolverError("N_VEnableFusedOps_Serial failed");
   std::copy(ivp.x0().data(), ivp.x0().data() + N, N_VGetArrayPointer(y.get()));
   const std::vector<double> atol = cvode_absolute_tolerances(co, opt.atol);
   std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(abstol.get()));

@@ -182,6 +182,8 @@ Response run_cvode(const Model& m, const Coordinates& co, const CvodeOptions& op
     ws.tmp.reset(N_VNew_Serial(N, ws.ctx));
     ws.abstol.reset(N_VNew_Serial(N, ws.ctx));
     if (!ws.y || !ws.tmp || !ws.abstol) throw SolverError("N_VNew_Serial failed: out of memory");
+    // CVODE clones its work vectors from y, operations table included.
+    if (N_VEnableFusedOps_Serial(ws.y.get(), SUNTRUE) != 0) throw SolverError("N_VEnableFusedOps_Serial failed");
     ws.A.reset(SUNDenseMatrix(N, N, ws.ctx));
     if (!ws.A) throw SolverError("SUNDenseMatrix failed: out of memory");
     ws.LS.reset(SUNLinSol_Dense(ws.y.get(), ws.A.get(), ws.ctx));
