@@ -35,6 +35,16 @@ Response cvode(const Problem& p, double rtol, double atol, CvodeMethod method, b
   return solve_cvode(p.model, p.co, o);
 }
 
+// ARKODE on the output grid only (no step recording, no extrema), as the other integrators.
+Response arkode(const Problem& p, double rtol, double atol) {
+  ArkodeOptions o = ArkodeOptions::from_settings(p.model.simulation);
+  o.rtol = rtol;
+  o.atol = atol;
+  o.record_steps = false;
+  o.locate_extrema = false;
+  return solve_arkode(p.model, p.co, o);
+}
+
 }  // namespace
 
 std::vector<Method> all_methods(const std::vector<std::string>& families) {
@@ -70,14 +80,7 @@ std::vector<Method> all_methods(const std::vector<std::string>& families) {
                    [=](const Problem& p) { return cvode(p, tol, atol, CvodeMethod::Bdf, false, false, 3); }});
     all.push_back({"cvode_adams", "geardyn", tol, atol,
                    [=](const Problem& p) { return cvode(p, tol, atol, CvodeMethod::Adams, false); }});
-    all.push_back({"arkode", "geardyn", tol, atol, [=](const Problem& p) {
-                     ArkodeOptions o = ArkodeOptions::from_settings(p.model.simulation);
-                     o.rtol = tol;
-                     o.atol = atol;
-                     o.record_steps = false;
-                     o.locate_extrema = false;
-                     return solve_arkode(p.model, p.co, o);
-                   }});
+    all.push_back({"arkode", "geardyn", tol, atol, [=](const Problem& p) { return arkode(p, tol, atol); }});
     all.push_back({"rosenbrock4", "odeint", tol, atol, [=](const Problem& p) { return run_rosenbrock4(p, tol, atol); }});
     all.push_back({"dopri5", "odeint", tol, atol, [=](const Problem& p) { return run_dopri5(p, tol, atol); }});
   }
@@ -85,14 +88,7 @@ std::vector<Method> all_methods(const std::vector<std::string>& families) {
   // so that "reaches 1e-6 in ..." is not decided by the decade grid).
   for (double tol : {3e-7, 3e-8}) {
     const double atol = tol / 100.0;
-    all.push_back({"arkode", "geardyn", tol, atol, [=](const Problem& p) {
-                     ArkodeOptions o = ArkodeOptions::from_settings(p.model.simulation);
-                     o.rtol = tol;
-                     o.atol = atol;
-                     o.record_steps = false;
-                     o.locate_extrema = false;
-                     return solve_arkode(p.model, p.co, o);
-                   }});
+    all.push_back({"arkode", "geardyn", tol, atol, [=](const Problem& p) { return arkode(p, tol, atol); }});
   }
   if (families.empty()) return all;
   std::vector<Method> out;

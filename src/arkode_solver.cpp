@@ -130,13 +130,8 @@ struct ArkodeIntegrator {
     check(ARKStepGetNumNonlinSolvConvFails(mem, &v), "ARKStepGetNumNonlinSolvConvFails", t);
     s.nonlin_conv_fails += v;
   }
-  static std::string too_much_work(double t, long max_steps) {
-    std::ostringstream os;
-    os.precision(17);
-    os << "ARKStepEvolve failed with ARK_TOO_MUCH_WORK at t = " << t << " s: more than max_steps = " << max_steps
-       << " steps since the last output time; hint: " << hint_for(ARK_TOO_MUCH_WORK);
-    return os.str();
-  }
+  static constexpr const char* too_much_work_flag = "ARK_TOO_MUCH_WORK";
+  static const char* too_much_work_hint() { return hint_for(ARK_TOO_MUCH_WORK); }
 };
 
 Response run_arkode(const Model& m, const Coordinates& co, const ArkodeOptions& opt) {

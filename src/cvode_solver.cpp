@@ -156,13 +156,8 @@ struct CvodeIntegrator {
     check(CVodeGetNumNonlinSolvConvFails(mem, &v), "CVodeGetNumNonlinSolvConvFails", t);
     s.nonlin_conv_fails += v;
   }
-  static std::string too_much_work(double t, long max_steps) {
-    std::ostringstream os;
-    os.precision(17);
-    os << "CVode failed with CV_TOO_MUCH_WORK at t = " << t << " s: more than max_steps = " << max_steps
-       << " steps since the last output time; hint: " << hint_for(CV_TOO_MUCH_WORK);
-    return os.str();
-  }
+  static constexpr const char* too_much_work_flag = "CV_TOO_MUCH_WORK";
+  static const char* too_much_work_hint() { return hint_for(CV_TOO_MUCH_WORK); }
 };
 
 Response run_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt, CvodeWorkspace::Impl& ws) {

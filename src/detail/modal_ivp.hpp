@@ -147,7 +147,7 @@ struct IvpOptions {
 ///   void restart(double t, N_Vector y)           re-initialise at a breakpoint
 ///   void add_stats(SolverStats& s)               counters since the last (re)start
 ///   void check(int flag, const char* function, double t)   throws SolverError on flag < 0
-///   std::string too_much_work(double t, long max_steps)    the message for the step limit
+///   too_much_work_flag, too_much_work_hint()                for the step-limit message
 ///   const char* evolve_name, dky_name                       for messages
 /// Usage: construct (validates nothing: the driver does), hand ode() to the integrator as user
 /// data and x0() as its initial state, then run().
@@ -211,7 +211,7 @@ class ModalIvp {
         for (;;) {
           const int flag = integ.evolve(tb, y, &t, true);
           integ.check(flag, integ.evolve_name, t_prev);
-          if (++steps_since_output_ > opt_.max_steps) throw SolverError(integ.too_much_work(t, opt_.max_steps));
+          if (++steps_since_output_ > opt_.max_steps) too_much_work(t);
           // The stop time is returned as itself (SUNDIALS 6.4 interpolates there).
           const bool at_stop = integ.stopped(flag) || t >= tb;
           if (at_stop) t = tb;
@@ -256,6 +256,17 @@ class ModalIvp {
 
  private:
   void dky(double t, int k) { integ_->check(integ_->dky(t, k, tmp_), integ_->dky_name, t); }
+
+  // The integrators' own step limit applies per call; in one-step mode the limit between output
+  // times is enforced here, with the integrator's flag name.
+  [[noreturn]] void too_much_work(double t) const {
+    std::ostringstream os;
+    os.precision(17);
+    os << integ_->evolve_name << " failed with " << I::too_much_work_flag << " at t = " << t
+       << " s: more than max_steps = " << opt_.max_steps << " steps since the last output time; hint: "
+       << I::too_much_work_hint();
+    throw SolverError(os.str());
+  }
 
   void push_loads(double t, const double* x) {
     if (lmap_.rows == 0) return;
