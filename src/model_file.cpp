@@ -337,6 +337,8 @@ class Reader {
     return out;
   }
 
+  const std::string& file() const { return file_; }
+
  private:
   std::string file_;
 };
@@ -347,6 +349,13 @@ const toml::array* array_of_tables(const Reader& rd, const toml::table& root, co
   const toml::array* a = n->as_array();
   if (!a || !a->is_array_of_tables()) rd.fail_at(n, "'" + name + "' must be written as [[" + name + "]] tables");
   return a;
+}
+
+// Calls read(table, index) for every [[name]] table of the file, in file order.
+template <class Read>
+void each_table(const Reader& rd, const toml::table& root, const std::string& name, Read&& read) {
+  if (const toml::array* a = array_of_tables(rd, root, name))
+    for (std::size_t i = 0; i < a->size(); ++i) read(*(*a)[i].as_table(), i);
 }
 
 std::string element_path(const std::string& kind, const toml::table& t, std::size_t i) {
@@ -378,11 +387,91 @@ double damping(const Reader& rd, const toml::table& t, const std::string& p, Qua
   return 0.0;
 }
 
-const Keys kRootKeys{"model", "rotor", "shaft", "mesh", "ground", "torque", "simulation"};
+// One reader per section below, each with the keys its tables may hold; kSections (after them)
+// lists them in reading order. Unknown keys are errors, and --param keys are checked against the
+// same sets (check_override_key).
+
+// ---- [model] -------------------------------------------------------------------------------
+
 const Keys kModelKeys{"name", "description"};
+
+void read_model_table(const Reader& rd, const toml::table& root, Model& m) {
+  if (const toml::node* n = root.get("model")) {
+    const toml::table* t = n->as_table();
+    if (!t) rd.fail_at(n, "[model] must be a table");
+    rd.check_keys(*t, kModelKeys, "model.");
+    if (rd.has(*t, "name")) m.name = rd.string(*t, "name", "model.name");
+    if (rd.has(*t, "description")) m.description = rd.string(*t, "description", "model.description");
+  }
+  if (m.name.empty()) {
+    std::string stem = rd.file().substr(rd.file().find_last_of('/') + 1);
+    m.name = stem.substr(0, stem.rfind(".toml"));
+  }
+}
+
+// ---- [[rotor]] -----------------------------------------------------------------------------
+
 const Keys kRotorKeys{"name", "inertia"};
+
+Rotor read_rotor(const Reader& rd, const toml::table& t, std::size_t i, const Model& m) {
+  const std::string p = "rotor[" + std::to_string(i) + "]";
+  rd.check_keys(t, kRotorKeys, p + ".");
+  Rotor r;
+  r.name = rd.string(t, "name", p + ".name");
+  for (const Rotor& o : m.rotors)
+    if (o.name == r.name) rd.fail(t, "name", p + ".name", "duplicate rotor name");
+  r.inertia = rd.positive(t, "inertia", "rotor." + r.name + ".inertia", Quantity::Inertia);
+  return r;
+}
+
+void read_rotors(const Reader& rd, const toml::table& root, Model& m) {
+  if (!array_of_tables(rd, root, "rotor")) throw InputError(rd.file() + ": the model has no [[rotor]] tables");
+  each_table(rd, root, "rotor", [&](const toml::table& t, std::size_t i) { m.rotors.push_back(read_rotor(rd, t, i, m)); });
+}
+
+// ---- [[shaft]] -----------------------------------------------------------------------------
+
 const Keys kShaftKeys{"name", "from", "to", "stiffness", "diameter", "length", "shear_modulus", "damping", "damping_ratio"};
-const Keys kShaftGeometry{"diameter", "length", "shear_modulus"};
+const Keys kShaftGeometry{"diameter", "length", "shear_modulus"};  // the derivation a given stiffness replaces
+
+// Stiffness given directly or from the geometry; exactly one may be present.
+double shaft_stiffness(const Reader& rd, const toml::table& t, const std::string& p) {
+  const bool direct = rd.has(t, "stiffness");
+  const bool geometry = rd.has(t, "diameter") || rd.has(t, "length") || rd.has(t, "shear_modulus");
+  if (direct && geometry)
+    rd.fail(t, "stiffness", p + ".stiffness", "give either stiffness or (diameter, length, shear_modulus), not both");
+  if (direct) return rd.positive(t, "stiffness", p + ".stiffness", Quantity::TorsionalStiffness);
+  if (!geometry) rd.fail(t, "stiffness", p + ".stiffness", "missing: give stiffness (N*m/rad) or diameter, length and shear_modulus");
+  const double d = rd.positive(t, "diameter", p + ".diameter", Quantity::Length);
+  const double l = rd.positive(t, "length", p + ".length", Quantity::Length);
+  const double g = rd.positive(t, "shear_modulus", p + ".shear_modulus", Quantity::Pressure);
+  const double ip = kPi * std::pow(d, 4) / 32.0;  // polar second moment of area, m⁴
+  return g * ip / l;
+}
+
+Shaft read_shaft(const Reader& rd, const toml::table& t, std::size_t i, const Model& m) {
+  const std::string p = element_path("shaft", t, i);
+  rd.check_keys(t, kShaftKeys, p + ".");
+  Shaft s;
+  s.name = rd.string(t, "name", p + ".name");
+  for (const Shaft& o : m.shafts)
+    if (o.name == s.name) rd.fail(t, "name", p + ".name", "duplicate shaft name");
+  s.from = rotor_ref(rd, m, t, "from", p + ".from");
+  s.to = rotor_ref(rd, m, t, "to", p + ".to");
+  if (s.from == s.to) rd.fail(t, "to", p + ".to", "a shaft must connect two different rotors");
+  s.stiffness = shaft_stiffness(rd, t, p);
+  const double ja = m.rotors[s.from].inertia, jb = m.rotors[s.to].inertia;
+  s.damping = damping(rd, t, p, Quantity::TorsionalDamping,
+                      [&](double xi) { return shaft_damping_from_ratio(xi, s.stiffness, ja, jb); });
+  return s;
+}
+
+void read_shafts(const Reader& rd, const toml::table& root, Model& m) {
+  each_table(rd, root, "shaft", [&](const toml::table& t, std::size_t i) { m.shafts.push_back(read_shaft(rd, t, i, m)); });
+}
+
+// ---- [[mesh]] ------------------------------------------------------------------------------
+
 const Keys kMeshStiffnessModel{"stiffness_model", "youngs_modulus", "youngs_modulus_pinion", "youngs_modulus_wheel",
                                "poisson_ratio", "poisson_ratio_pinion", "poisson_ratio_wheel", "ratio",
                                "operating_pressure_angle", "helix_angle", "pitch_diameter_pinion"};
@@ -392,279 +481,374 @@ const Keys kMeshKeys = [] {
   k.insert(kMeshStiffnessModel.begin(), kMeshStiffnessModel.end());
   return k;
 }();
+
+// The tooth geometry of a mesh, as far as it is given.
+struct ToothGeometry {
+  bool teeth = false;      // teeth_pinion, teeth_wheel or module given (then all three are read)
+  long zp = 0, zw = 0;     // tooth counts
+  double module = 0.0;     // m
+  double alpha = 0.0;      // pressure angle, rad (0: not given)
+};
+
+ToothGeometry read_tooth_geometry(const Reader& rd, const toml::table& t, const std::string& p) {
+  ToothGeometry g;
+  g.teeth = rd.has(t, "teeth_pinion") || rd.has(t, "teeth_wheel") || rd.has(t, "module");
+  if (g.teeth) {
+    g.zp = rd.integer(t, "teeth_pinion", p + ".teeth_pinion", 1, 100000);
+    g.zw = rd.integer(t, "teeth_wheel", p + ".teeth_wheel", 1, 100000);
+    g.module = rd.positive(t, "module", p + ".module", Quantity::Length);
+  }
+  if (rd.has(t, "pressure_angle")) {
+    g.alpha = rd.quantity(t, "pressure_angle", p + ".pressure_angle", Quantity::Angle);
+    if (!(g.alpha > 0.0 && g.alpha < kPi / 2)) rd.fail(t, "pressure_angle", p + ".pressure_angle", "must be between 0 and 90 deg");
+  }
+  return g;
+}
+
+// Base radii given directly (they take precedence over tooth geometry, which may still give the
+// pitch diameter), or rb = z·m·cos α / 2.
+void read_base_radii(const Reader& rd, const toml::table& t, const std::string& p, const ToothGeometry& tooth, Mesh& g) {
+  if (rd.has(t, "base_radius_pinion") || rd.has(t, "base_radius_wheel")) {
+    g.base_radius_pinion = rd.positive(t, "base_radius_pinion", p + ".base_radius_pinion", Quantity::Length);
+    g.base_radius_wheel = rd.positive(t, "base_radius_wheel", p + ".base_radius_wheel", Quantity::Length);
+  } else if (tooth.teeth) {
+    if (!rd.has(t, "pressure_angle"))
+      rd.fail(t, "pressure_angle", p + ".pressure_angle", "missing: tooth geometry needs the pressure angle");
+    g.base_radius_pinion = static_cast<double>(tooth.zp) * tooth.module * std::cos(tooth.alpha) / 2.0;
+    g.base_radius_wheel = static_cast<double>(tooth.zw) * tooth.module * std::cos(tooth.alpha) / 2.0;
+  } else {
+    rd.fail(t, "base_radius_pinion", p + ".base_radius_pinion",
+            "missing: give base_radius_pinion and base_radius_wheel, or teeth_pinion, teeth_wheel, module and pressure_angle");
+  }
+}
+
+// A material constant given once for both gears (BASE) or per gear (BASE_pinion, BASE_wheel),
+// each in (lo, hi). Returns (pinion, wheel).
+std::pair<double, double> gear_material(const Reader& rd, const toml::table& t, const std::string& p, const std::string& base,
+                                        Quantity q, double lo, double hi) {
+  const bool both = rd.has(t, base);
+  const bool split = rd.has(t, base + "_pinion") || rd.has(t, base + "_wheel");
+  if (both && split) rd.fail(t, base, p + "." + base, "give either " + base + " or " + base + "_pinion/_wheel");
+  std::pair<double, double> v;
+  if (both) v.first = v.second = rd.quantity(t, base, p + "." + base, q);
+  else {
+    v.first = rd.quantity(t, base + "_pinion", p + "." + base + "_pinion", q);
+    v.second = rd.quantity(t, base + "_wheel", p + "." + base + "_wheel", q);
+  }
+  for (const auto& [key, val] : {std::pair{both ? base : base + "_pinion", v.first}, std::pair{both ? base : base + "_wheel", v.second}})
+    if (!(val > lo && val < hi)) rd.fail(t, key, p + "." + key, "must be between " + format_number(lo) + " and " + format_number(hi));
+  return v;
+}
+
+// stiffness_model = "acta2022": the seed paper's formula (README "Model file reference").
+double acta2022_stiffness(const Reader& rd, const toml::table& t, const std::string& p, const ToothGeometry& tooth) {
+  const std::string sm = rd.string(t, "stiffness_model", p + ".stiffness_model");
+  if (sm != "acta2022") rd.fail(t, "stiffness_model", p + ".stiffness_model", "unknown model (known: acta2022)");
+  if (!rd.has(t, "pressure_angle")) rd.fail(t, "pressure_angle", p + ".pressure_angle", "missing: acta2022 needs the pressure angle");
+  const auto e = gear_material(rd, t, p, "youngs_modulus", Quantity::Pressure, 0.0, 1e13);
+  const auto nu = gear_material(rd, t, p, "poisson_ratio", Quantity::Dimensionless, -1.0, 0.5);
+  const double ratio = rd.positive(t, "ratio", p + ".ratio", Quantity::Dimensionless);
+  const double atp = rd.optional_quantity(t, "operating_pressure_angle", p + ".operating_pressure_angle", Quantity::Angle, tooth.alpha);
+  if (!(atp > 0.0 && atp < kPi / 2))
+    rd.fail(t, "operating_pressure_angle", p + ".operating_pressure_angle", "must be between 0 and 90 deg");
+  const double beta = rd.optional_quantity(t, "helix_angle", p + ".helix_angle", Quantity::Angle, 0.0);
+  if (!(beta >= 0.0 && beta < kPi / 2)) rd.fail(t, "helix_angle", p + ".helix_angle", "must be between 0 and 90 deg");
+  double d1 = 0.0;
+  if (rd.has(t, "pitch_diameter_pinion")) d1 = rd.positive(t, "pitch_diameter_pinion", p + ".pitch_diameter_pinion", Quantity::Length);
+  else if (tooth.teeth) d1 = static_cast<double>(tooth.zp) * tooth.module;
+  else rd.fail(t, "pitch_diameter_pinion", p + ".pitch_diameter_pinion", "missing: acta2022 needs the pinion pitch diameter (or teeth_pinion and module)");
+  return acta2022_mesh_stiffness(d1, ratio, tooth.alpha, atp, beta, e.first, nu.first, e.second, nu.second);
+}
+
+// Stiffness given directly or by a stiffness model; exactly one may be present.
+double mesh_stiffness(const Reader& rd, const toml::table& t, const std::string& p, const ToothGeometry& tooth) {
+  const bool direct = rd.has(t, "stiffness"), model = rd.has(t, "stiffness_model");
+  if (direct && model) rd.fail(t, "stiffness", p + ".stiffness", "give either stiffness or stiffness_model, not both");
+  if (model) return acta2022_stiffness(rd, t, p, tooth);
+  if (!direct) rd.fail(t, "stiffness", p + ".stiffness", "missing: give stiffness (N/m) or stiffness_model = \"acta2022\" with its parameters");
+  for (const auto& k : kMeshStiffnessModel)
+    if (rd.has(t, k)) rd.fail(t, k, p + "." + k, "only used with stiffness_model (stiffness is given directly)");
+  return rd.positive(t, "stiffness", p + ".stiffness", Quantity::LinearStiffness);
+}
+
+Mesh read_mesh(const Reader& rd, const toml::table& t, std::size_t i, const Model& m) {
+  const std::string p = element_path("mesh", t, i);
+  rd.check_keys(t, kMeshKeys, p + ".");
+  Mesh g;
+  g.name = rd.string(t, "name", p + ".name");
+  for (const Mesh& o : m.meshes)
+    if (o.name == g.name) rd.fail(t, "name", p + ".name", "duplicate mesh name");
+  g.pinion = rotor_ref(rd, m, t, "pinion", p + ".pinion");
+  g.wheel = rotor_ref(rd, m, t, "wheel", p + ".wheel");
+  if (g.pinion == g.wheel) rd.fail(t, "wheel", p + ".wheel", "a mesh must connect two different rotors");
+  const ToothGeometry tooth = read_tooth_geometry(rd, t, p);
+  read_base_radii(rd, t, p, tooth, g);
+  g.stiffness = mesh_stiffness(rd, t, p, tooth);
+  const double jp = m.rotors[g.pinion].inertia, jw = m.rotors[g.wheel].inertia;
+  g.damping = damping(rd, t, p, Quantity::LinearDamping, [&](double xi) {
+    return mesh_damping_from_ratio(xi, g.stiffness, g.base_radius_pinion, jp, g.base_radius_wheel, jw);
+  });
+  return g;
+}
+
+void read_meshes(const Reader& rd, const toml::table& root, Model& m) {
+  each_table(rd, root, "mesh", [&](const toml::table& t, std::size_t i) { m.meshes.push_back(read_mesh(rd, t, i, m)); });
+}
+
+// ---- [[ground]] ----------------------------------------------------------------------------
+
 const Keys kGroundKeys{"name", "rotor", "stiffness", "damping", "damping_ratio"};
+
+Ground read_ground(const Reader& rd, const toml::table& t, std::size_t i, const Model& m) {
+  std::string p = "ground[" + std::to_string(i) + "]";
+  rd.check_keys(t, kGroundKeys, p + ".");
+  Ground g;
+  g.rotor = rotor_ref(rd, m, t, "rotor", p + ".rotor");
+  p = "ground." + m.rotors[g.rotor].name;
+  for (const Ground& o : m.grounds)
+    if (o.rotor == g.rotor) rd.fail(t, "rotor", p + ".rotor", "this rotor already has a [[ground]]");
+  g.name = rd.has(t, "name") ? rd.string(t, "name", p + ".name") : m.rotors[g.rotor].name;
+  g.stiffness = rd.has(t, "stiffness") ? rd.non_negative(t, "stiffness", p + ".stiffness", Quantity::TorsionalStiffness) : 0.0;
+  const double j = m.rotors[g.rotor].inertia;
+  g.damping = damping(rd, t, p, Quantity::TorsionalDamping, [&](double xi) {
+    if (!(g.stiffness > 0.0)) rd.fail(t, "damping_ratio", p + ".damping_ratio", "a damping ratio needs stiffness > 0");
+    return 2.0 * xi * std::sqrt(g.stiffness * j);
+  });
+  if (!(g.stiffness > 0.0 || g.damping > 0.0)) rd.fail(t, "rotor", p + ".rotor", "a ground needs stiffness or damping > 0");
+  return g;
+}
+
+void read_grounds(const Reader& rd, const toml::table& root, Model& m) {
+  each_table(rd, root, "ground", [&](const toml::table& t, std::size_t i) { m.grounds.push_back(read_ground(rd, t, i, m)); });
+}
+
+// ---- [[torque]] ----------------------------------------------------------------------------
+
 const Keys kTorqueKeys{"rotor", "value", "schedule", "ramp", "amplitude", "frequency", "phase"};
-const Keys kSimulationKeys{"t_end", "dt", "rtol", "atol", "solver", "method", "max_order", "max_steps",
-                           "stab_lim_det", "max_step", "max_samples", "initial_state", "initial_speed", "wall_budget"};
 
-Model read_model(const Reader& rd, const toml::table& root, const std::string& file) {
-  Model m;
-  m.source = file;
-  rd.check_keys(root, kRootKeys, "");
-
-  if (const toml::node* n = root.get("model")) {
-    const toml::table* t = n->as_table();
-    if (!t) rd.fail_at(n, "[model] must be a table");
-    rd.check_keys(*t, kModelKeys, "model.");
-    if (rd.has(*t, "name")) m.name = rd.string(*t, "name", "model.name");
-    if (rd.has(*t, "description")) m.description = rd.string(*t, "description", "model.description");
+TorqueLoad read_torque(const Reader& rd, const toml::table& t, std::size_t i, const Model& m) {
+  const std::string p = "torque." + std::to_string(i);
+  rd.check_keys(t, kTorqueKeys, p + ".");
+  TorqueLoad l;
+  l.rotor = rotor_ref(rd, m, t, "rotor", p + ".rotor");
+  bool any = false;
+  if (rd.has(t, "value")) { l.value = rd.quantity(t, "value", p + ".value", Quantity::Torque); any = true; }
+  if (rd.has(t, "schedule")) { l.schedule = rd.series(t, "schedule", p + ".schedule"); any = true; }
+  if (rd.has(t, "ramp")) { l.ramp = rd.series(t, "ramp", p + ".ramp"); any = true; }
+  if (rd.has(t, "amplitude") || rd.has(t, "frequency") || rd.has(t, "phase")) {
+    l.amplitude = rd.quantity(t, "amplitude", p + ".amplitude", Quantity::Torque);
+    l.frequency_hz = rd.non_negative(t, "frequency", p + ".frequency", Quantity::Frequency);
+    l.phase = rd.optional_quantity(t, "phase", p + ".phase", Quantity::Angle, 0.0);
+    any = true;
   }
-  if (m.name.empty()) {
-    std::string stem = file.substr(file.find_last_of('/') + 1);
-    m.name = stem.substr(0, stem.rfind(".toml"));
-  }
+  if (!any) rd.fail(t, "value", p + ".value", "missing: give value, schedule, ramp or amplitude + frequency");
+  return l;
+}
 
-  const toml::array* rotors = array_of_tables(rd, root, "rotor");
-  if (!rotors) throw InputError(file + ": the model has no [[rotor]] tables");
-  for (std::size_t i = 0; i < rotors->size(); ++i) {
-    const toml::table& t = *(*rotors)[i].as_table();
-    const std::string p = "rotor[" + std::to_string(i) + "]";
-    rd.check_keys(t, kRotorKeys, p + ".");
-    Rotor r;
-    r.name = rd.string(t, "name", p + ".name");
-    const std::string pp = "rotor." + r.name;
-    for (const Rotor& o : m.rotors)
-      if (o.name == r.name) rd.fail(t, "name", p + ".name", "duplicate rotor name");
-    r.inertia = rd.positive(t, "inertia", pp + ".inertia", Quantity::Inertia);
-    m.rotors.push_back(r);
-  }
+void read_torques(const Reader& rd, const toml::table& root, Model& m) {
+  each_table(rd, root, "torque", [&](const toml::table& t, std::size_t i) { m.torques.push_back(read_torque(rd, t, i, m)); });
+}
 
-  std::set<std::string> element_names;
-  if (const toml::array* shafts = array_of_tables(rd, root, "shaft")) {
-    for (std::size_t i = 0; i < shafts->size(); ++i) {
-      const toml::table& t = *(*shafts)[i].as_table();
-      std::string p = element_path("shaft", t, i);
-      rd.check_keys(t, kShaftKeys, p + ".");
-      Shaft s;
-      s.name = rd.string(t, "name", p + ".name");
-      if (!element_names.insert("shaft " + s.name).second) rd.fail(t, "name", p + ".name", "duplicate shaft name");
-      s.from = rotor_ref(rd, m, t, "from", p + ".from");
-      s.to = rotor_ref(rd, m, t, "to", p + ".to");
-      if (s.from == s.to) rd.fail(t, "to", p + ".to", "a shaft must connect two different rotors");
-      const bool direct = rd.has(t, "stiffness");
-      const bool geometry = rd.has(t, "diameter") || rd.has(t, "length") || rd.has(t, "shear_modulus");
-      if (direct && geometry)
-        rd.fail(t, "stiffness", p + ".stiffness", "give either stiffness or (diameter, length, shear_modulus), not both");
-      if (direct) {
-        s.stiffness = rd.positive(t, "stiffness", p + ".stiffness", Quantity::TorsionalStiffness);
-      } else if (geometry) {
-        const double d = rd.positive(t, "diameter", p + ".diameter", Quantity::Length);
-        const double l = rd.positive(t, "length", p + ".length", Quantity::Length);
-        const double g = rd.positive(t, "shear_modulus", p + ".shear_modulus", Quantity::Pressure);
-        const double ip = kPi * std::pow(d, 4) / 32.0;  // polar second moment of area, m⁴
-        s.stiffness = g * ip / l;
-      } else {
-        rd.fail(t, "stiffness", p + ".stiffness", "missing: give stiffness (N*m/rad) or diameter, length and shear_modulus");
-      }
-      const double ja = m.rotors[s.from].inertia, jb = m.rotors[s.to].inertia;
-      s.damping = damping(rd, t, p, Quantity::TorsionalDamping,
-                          [&](double xi) { return shaft_damping_from_ratio(xi, s.stiffness, ja, jb); });
-      m.shafts.push_back(s);
-    }
-  }
+// ---- [simulation] --------------------------------------------------------------------------
+//
+// One row per key in kSimulationRows. A number row reads its quantity (a bare number is SI), lets
+// its check reject the value and stores it in its member; any other key (integer, boolean, word,
+// table, "auto") has a parse of its own that reads and stores it. Rows run in table order, so a
+// check may use the settings of the rows above it; `then` runs whether or not the key is given.
 
-  if (const toml::array* meshes = array_of_tables(rd, root, "mesh")) {
-    for (std::size_t i = 0; i < meshes->size(); ++i) {
-      const toml::table& t = *(*meshes)[i].as_table();
-      std::string p = element_path("mesh", t, i);
-      rd.check_keys(t, kMeshKeys, p + ".");
-      Mesh g;
-      g.name = rd.string(t, "name", p + ".name");
-      if (!element_names.insert("mesh " + g.name).second) rd.fail(t, "name", p + ".name", "duplicate mesh name");
-      g.pinion = rotor_ref(rd, m, t, "pinion", p + ".pinion");
-      g.wheel = rotor_ref(rd, m, t, "wheel", p + ".wheel");
-      if (g.pinion == g.wheel) rd.fail(t, "wheel", p + ".wheel", "a mesh must connect two different rotors");
-      const bool teeth = rd.has(t, "teeth_pinion") || rd.has(t, "teeth_wheel") || rd.has(t, "module");
-      const bool rb_p = rd.has(t, "base_radius_pinion"), rb_w = rd.has(t, "base_radius_wheel");
-      double module = 0.0, alpha = 0.0;
-      long zp = 0, zw = 0;
-      if (teeth) {
-        zp = rd.integer(t, "teeth_pinion", p + ".teeth_pinion", 1, 100000);
-        zw = rd.integer(t, "teeth_wheel", p + ".teeth_wheel", 1, 100000);
-        module = rd.positive(t, "module", p + ".module", Quantity::Length);
-      }
-      if (rd.has(t, "pressure_angle")) {
-        alpha = rd.quantity(t, "pressure_angle", p + ".pressure_angle", Quantity::Angle);
-        if (!(alpha > 0.0 && alpha < kPi / 2)) rd.fail(t, "pressure_angle", p + ".pressure_angle", "must be between 0 and 90 deg");
-      }
-      if (rb_p || rb_w) {
-        // Given base radii take precedence over tooth geometry (which may still give the pitch diameter).
-        g.base_radius_pinion = rd.positive(t, "base_radius_pinion", p + ".base_radius_pinion", Quantity::Length);
-        g.base_radius_wheel = rd.positive(t, "base_radius_wheel", p + ".base_radius_wheel", Quantity::Length);
-      } else if (teeth) {
-        if (!rd.has(t, "pressure_angle"))
-          rd.fail(t, "pressure_angle", p + ".pressure_angle", "missing: tooth geometry needs the pressure angle");
-        g.base_radius_pinion = static_cast<double>(zp) * module * std::cos(alpha) / 2.0;
-        g.base_radius_wheel = static_cast<double>(zw) * module * std::cos(alpha) / 2.0;
-      } else {
-        rd.fail(t, "base_radius_pinion", p + ".base_radius_pinion",
-                "missing: give base_radius_pinion and base_radius_wheel, or teeth_pinion, teeth_wheel, module and pressure_angle");
-      }
-      const bool direct = rd.has(t, "stiffness"), model = rd.has(t, "stiffness_model");
-      if (direct && model) rd.fail(t, "stiffness", p + ".stiffness", "give either stiffness or stiffness_model, not both");
-      if (direct) {
-        for (const auto& k : kMeshStiffnessModel)
-          if (rd.has(t, k)) rd.fail(t, k, p + "." + k, "only used with stiffness_model (stiffness is given directly)");
-        g.stiffness = rd.positive(t, "stiffness", p + ".stiffness", Quantity::LinearStiffness);
-      } else if (model) {
-        const std::string sm = rd.string(t, "stiffness_model", p + ".stiffness_model");
-        if (sm != "acta2022") rd.fail(t, "stiffness_model", p + ".stiffness_model", "unknown model (known: acta2022)");
-        if (!rd.has(t, "pressure_angle")) rd.fail(t, "pressure_angle", p + ".pressure_angle", "missing: acta2022 needs the pressure angle");
-        auto material = [&](const std::string& base, Quantity q, double lo, double hi) {
-          const bool both = rd.has(t, base);
-          const bool split = rd.has(t, base + "_pinion") || rd.has(t, base + "_wheel");
-          if (both && split) rd.fail(t, base, p + "." + base, "give either " + base + " or " + base + "_pinion/_wheel");
-          std::pair<double, double> v;
-          if (both) v.first = v.second = rd.quantity(t, base, p + "." + base, q);
-          else {
-            v.first = rd.quantity(t, base + "_pinion", p + "." + base + "_pinion", q);
-            v.second = rd.quantity(t, base + "_wheel", p + "." + base + "_wheel", q);
-          }
-          for (const auto& [key, val] : {std::pair{both ? base : base + "_pinion", v.first}, std::pair{both ? base : base + "_wheel", v.second}})
-            if (!(val > lo && val < hi)) rd.fail(t, key, p + "." + key, "must be between " + format_number(lo) + " and " + format_number(hi));
-          return v;
-        };
-        const auto e = material("youngs_modulus", Quantity::Pressure, 0.0, 1e13);
-        const auto nu = material("poisson_ratio", Quantity::Dimensionless, -1.0, 0.5);
-        const double ratio = rd.positive(t, "ratio", p + ".ratio", Quantity::Dimensionless);
-        const double atp = rd.optional_quantity(t, "operating_pressure_angle", p + ".operating_pressure_angle", Quantity::Angle, alpha);
-        if (!(atp > 0.0 && atp < kPi / 2))
-          rd.fail(t, "operating_pressure_angle", p + ".operating_pressure_angle", "must be between 0 and 90 deg");
-        const double beta = rd.optional_quantity(t, "helix_angle", p + ".helix_angle", Quantity::Angle, 0.0);
-        if (!(beta >= 0.0 && beta < kPi / 2)) rd.fail(t, "helix_angle", p + ".helix_angle", "must be between 0 and 90 deg");
-        double d1 = 0.0;
-        if (rd.has(t, "pitch_diameter_pinion")) d1 = rd.positive(t, "pitch_diameter_pinion", p + ".pitch_diameter_pinion", Quantity::Length);
-        else if (teeth) d1 = static_cast<double>(zp) * module;
-        else rd.fail(t, "pitch_diameter_pinion", p + ".pitch_diameter_pinion", "missing: acta2022 needs the pinion pitch diameter (or teeth_pinion and module)");
-        g.stiffness = acta2022_mesh_stiffness(d1, ratio, alpha, atp, beta, e.first, nu.first, e.second, nu.second);
-      } else {
-        rd.fail(t, "stiffness", p + ".stiffness", "missing: give stiffness (N/m) or stiffness_model = \"acta2022\" with its parameters");
-      }
-      const double jp = m.rotors[g.pinion].inertia, jw = m.rotors[g.wheel].inertia;
-      g.damping = damping(rd, t, p, Quantity::LinearDamping, [&](double xi) {
-        return mesh_damping_from_ratio(xi, g.stiffness, g.base_radius_pinion, jp, g.base_radius_wheel, jw);
-      });
-      m.meshes.push_back(g);
-    }
-  }
+// The [simulation] key a row is reading.
+struct SimulationField {
+  const Reader& rd;
+  const toml::table& t;
+  const char* key;
+  std::string path;  // "simulation.KEY", as messages name it
+  const Model& m;    // the model read so far (rotors)
+  [[noreturn]] void fail(const std::string& msg) const { rd.fail(t, key, path, msg); }
+};
 
-  if (const toml::array* grounds = array_of_tables(rd, root, "ground")) {
-    for (std::size_t i = 0; i < grounds->size(); ++i) {
-      const toml::table& t = *(*grounds)[i].as_table();
-      std::string p = "ground[" + std::to_string(i) + "]";
-      rd.check_keys(t, kGroundKeys, p + ".");
-      Ground g;
-      g.rotor = rotor_ref(rd, m, t, "rotor", p + ".rotor");
-      p = "ground." + m.rotors[g.rotor].name;
-      for (const Ground& o : m.grounds)
-        if (o.rotor == g.rotor) rd.fail(t, "rotor", p + ".rotor", "this rotor already has a [[ground]]");
-      g.name = rd.has(t, "name") ? rd.string(t, "name", p + ".name") : m.rotors[g.rotor].name;
-      g.stiffness = rd.has(t, "stiffness") ? rd.non_negative(t, "stiffness", p + ".stiffness", Quantity::TorsionalStiffness) : 0.0;
-      const double j = m.rotors[g.rotor].inertia;
-      g.damping = damping(rd, t, p, Quantity::TorsionalDamping, [&](double xi) {
-        if (!(g.stiffness > 0.0)) rd.fail(t, "damping_ratio", p + ".damping_ratio", "a damping ratio needs stiffness > 0");
-        return 2.0 * xi * std::sqrt(g.stiffness * j);
-      });
-      if (!(g.stiffness > 0.0 || g.damping > 0.0)) rd.fail(t, "rotor", p + ".rotor", "a ground needs stiffness or damping > 0");
-      m.grounds.push_back(g);
-    }
-  }
+using SimulationCheck = std::string (*)(double v, const SimulationSettings& s);  // "" or what is wrong
+using SimulationParse = void (*)(const SimulationField& f, SimulationSettings& s);
+using SimulationThen = void (*)(const SimulationField& f, const SimulationSettings& s);
 
-  if (const toml::array* torques = array_of_tables(rd, root, "torque")) {
-    for (std::size_t i = 0; i < torques->size(); ++i) {
-      const toml::table& t = *(*torques)[i].as_table();
-      const std::string p = "torque." + std::to_string(i);
-      rd.check_keys(t, kTorqueKeys, p + ".");
-      TorqueLoad l;
-      l.rotor = rotor_ref(rd, m, t, "rotor", p + ".rotor");
-      bool any = false;
-      if (rd.has(t, "value")) { l.value = rd.quantity(t, "value", p + ".value", Quantity::Torque); any = true; }
-      if (rd.has(t, "schedule")) { l.schedule = rd.series(t, "schedule", p + ".schedule"); any = true; }
-      if (rd.has(t, "ramp")) { l.ramp = rd.series(t, "ramp", p + ".ramp"); any = true; }
-      const bool harmonic = rd.has(t, "amplitude") || rd.has(t, "frequency") || rd.has(t, "phase");
-      if (harmonic) {
-        l.amplitude = rd.quantity(t, "amplitude", p + ".amplitude", Quantity::Torque);
-        l.frequency_hz = rd.non_negative(t, "frequency", p + ".frequency", Quantity::Frequency);
-        l.phase = rd.optional_quantity(t, "phase", p + ".phase", Quantity::Angle, 0.0);
-        any = true;
-      }
-      if (!any) rd.fail(t, "value", p + ".value", "missing: give value, schedule, ramp or amplitude + frequency");
-      m.torques.push_back(l);
-    }
-  }
+struct SimulationRow {
+  const char* key;
+  Quantity quantity;                    // number rows: the value's unit
+  SimulationCheck check;                // number rows: the range
+  double SimulationSettings::*member;   // number rows: where the value goes
+  SimulationParse parse;                // other rows: reads and stores the value itself
+  SimulationThen then;                  // optional: a check across keys, run after the row
+};
 
+constexpr SimulationRow number(const char* key, double SimulationSettings::*member, Quantity q, SimulationCheck check,
+                               SimulationThen then = nullptr) {
+  return {key, q, check, member, nullptr, then};
+}
+constexpr SimulationRow custom(const char* key, SimulationParse parse) {
+  return {key, Quantity::Dimensionless, nullptr, nullptr, parse, nullptr};
+}
+
+std::string check_positive(double v, const SimulationSettings&) { return v > 0.0 ? "" : "must be > 0"; }
+std::string check_non_negative(double v, const SimulationSettings&) { return v < 0.0 ? "must be >= 0" : ""; }
+std::string check_rtol(double v, const SimulationSettings&) {
+  return v >= 1e-14 && v < 1.0 ? "" : "must be in [1e-14, 1) (double precision cannot do better than ~1e-14)";
+}
+std::string check_atol(double v, const SimulationSettings&) { return v > 0.0 && v < 1.0 ? "" : "must be in (0, 1) rad"; }
+
+void dt_within_t_end(const SimulationField& f, const SimulationSettings& s) {
+  if (s.dt > s.t_end)
+    f.rd.fail(f.t, f.rd.has(f.t, "dt") ? "dt" : "t_end", "simulation.dt",
+              "the output step dt must not exceed t_end = " + format_number(s.t_end) + " s");
+}
+
+template <long SimulationSettings::*Member, long Lo, long Hi>
+void whole_number(const SimulationField& f, SimulationSettings& s) {
+  s.*Member = f.rd.integer(f.t, f.key, f.path, Lo, Hi);
+}
+
+template <bool SimulationSettings::*Member>
+void flag(const SimulationField& f, SimulationSettings& s) {
+  s.*Member = f.rd.boolean(f.t, f.key, f.path);
+}
+
+void read_solver(const SimulationField& f, SimulationSettings& s) {
+  s.solver = f.rd.string(f.t, f.key, f.path);
+  if (s.solver != "cvode" && s.solver != "exact" && s.solver != "modal" && s.solver != "arkode")
+    f.fail("unknown solver (known: cvode, exact, modal, arkode)");
+}
+
+void read_method(const SimulationField& f, SimulationSettings& s) {
+  s.method = f.rd.string(f.t, f.key, f.path);
+  if (s.method != "bdf" && s.method != "adams") f.fail("unknown method (known: bdf, adams)");
+}
+
+void read_max_order(const SimulationField& f, SimulationSettings& s) {
+  s.max_order = static_cast<int>(f.rd.integer(f.t, f.key, f.path, 0, s.method == "adams" ? 12 : 5));
+}
+
+// A time, 0 (no limit) or "auto" (stored as < 0: cvode_auto_max_step).
+void read_max_step(const SimulationField& f, SimulationSettings& s) {
+  const auto* str = f.t.get(f.key)->as_string();
+  if (str && str->get() == "auto") {
+    s.max_step = -1.0;  // CvodeOptions::max_step < 0: the automatic stability cap
+    return;
+  }
+  if (str && (str->get().empty() || !(std::isdigit(static_cast<unsigned char>(str->get()[0])) || str->get()[0] == '.')))
+    f.fail("expected a time (e.g. \"20 us\"), 0 (no limit) or \"auto\"");
+  s.max_step = f.rd.non_negative(f.t, f.key, f.path, Quantity::Time);
+  if (s.max_step > s.t_end) f.fail("must not exceed t_end = " + format_number(s.t_end) + " s");
+}
+
+void read_initial_state(const SimulationField& f, SimulationSettings& s) {
+  const std::string v = f.rd.string(f.t, f.key, f.path);
+  if (v == "rest") s.initial_state = InitialState::Rest;
+  else if (v == "quasi-static") s.initial_state = InitialState::QuasiStatic;
+  else f.fail("must be \"rest\" or \"quasi-static\"");
+}
+
+// A table rotor = speed (rad/s).
+void read_initial_speed(const SimulationField& f, SimulationSettings& s) {
+  const toml::table* st = f.t.get(f.key)->as_table();
+  if (!st) f.fail("expected a table of rotor = speed");
+  for (auto&& [k, v] : *st) {
+    const std::string rotor(k.str());
+    const std::string path = f.path + "." + rotor;
+    bool known = false;
+    for (const Rotor& r : f.m.rotors) known = known || r.name == rotor;
+    if (!known) f.rd.fail(*st, rotor, path, "no rotor named '" + rotor + "'");
+    s.initial_speed[rotor] = f.rd.quantity(*st, rotor, path, Quantity::AngularVelocity);
+  }
+}
+
+using Sim = SimulationSettings;
+constexpr SimulationRow kSimulationRows[] = {
+    //     key            member           unit                     range               then
+    number("t_end",       &Sim::t_end,       Quantity::Time,          check_positive),
+    number("dt",          &Sim::dt,          Quantity::Time,          check_positive,     dt_within_t_end),
+    number("rtol",        &Sim::rtol,        Quantity::Dimensionless, check_rtol),
+    number("atol",        &Sim::atol,        Quantity::Angle,         check_atol),
+    custom("solver",      read_solver),
+    custom("method",      read_method),
+    custom("max_order",   read_max_order),  // after method: its limit depends on it
+    custom("max_steps",   whole_number<&Sim::max_steps, 1, 2000000000L>),
+    custom("max_samples", whole_number<&Sim::max_samples, 1, 2000000000L>),
+    number("wall_budget", &Sim::wall_budget, Quantity::Time,          check_non_negative),
+    custom("stab_lim_det", flag<&Sim::stab_lim_det>),
+    custom("max_step",    read_max_step),  // after t_end
+    custom("initial_state", read_initial_state),
+    custom("initial_speed", read_initial_speed),
+};
+
+const Keys kSimulationKeys = [] {
+  Keys k;
+  for (const SimulationRow& row : kSimulationRows) k.insert(row.key);
+  return k;
+}();
+
+void read_number(const SimulationField& f, const SimulationRow& row, SimulationSettings& s) {
+  const double v = f.rd.quantity(f.t, f.key, f.path, row.quantity);
+  if (const std::string bad = row.check(v, s); !bad.empty()) f.fail(bad);
+  s.*row.member = v;
+}
+
+void read_simulation(const Reader& rd, const toml::table& root, Model& m) {
   SimulationSettings& s = m.simulation;
   if (const toml::node* n = root.get("simulation")) {
-    const toml::table* tp = n->as_table();
-    if (!tp) rd.fail_at(n, "[simulation] must be a table");
-    const toml::table& t = *tp;
-    rd.check_keys(t, kSimulationKeys, "simulation.");
-    if (rd.has(t, "t_end")) s.t_end = rd.positive(t, "t_end", "simulation.t_end", Quantity::Time);
-    if (rd.has(t, "dt")) s.dt = rd.positive(t, "dt", "simulation.dt", Quantity::Time);
-    if (s.dt > s.t_end) rd.fail(t, rd.has(t, "dt") ? "dt" : "t_end", "simulation.dt", "the output step dt must not exceed t_end = " + format_number(s.t_end) + " s");
-    if (rd.has(t, "rtol")) {
-      s.rtol = rd.quantity(t, "rtol", "simulation.rtol", Quantity::Dimensionless);
-      if (!(s.rtol >= 1e-14 && s.rtol < 1.0)) rd.fail(t, "rtol", "simulation.rtol", "must be in [1e-14, 1) (double precision cannot do better than ~1e-14)");
-    }
-    if (rd.has(t, "atol")) {
-      s.atol = rd.quantity(t, "atol", "simulation.atol", Quantity::Angle);
-      if (!(s.atol > 0.0 && s.atol < 1.0)) rd.fail(t, "atol", "simulation.atol", "must be in (0, 1) rad");
-    }
-    if (rd.has(t, "solver")) {
-      s.solver = rd.string(t, "solver", "simulation.solver");
-      if (s.solver != "cvode" && s.solver != "exact" && s.solver != "modal" && s.solver != "arkode")
-        rd.fail(t, "solver", "simulation.solver", "unknown solver (known: cvode, exact, modal, arkode)");
-    }
-    if (rd.has(t, "method")) {
-      s.method = rd.string(t, "method", "simulation.method");
-      if (s.method != "bdf" && s.method != "adams") rd.fail(t, "method", "simulation.method", "unknown method (known: bdf, adams)");
-    }
-    if (rd.has(t, "max_order")) s.max_order = static_cast<int>(rd.integer(t, "max_order", "simulation.max_order", 0, s.method == "adams" ? 12 : 5));
-    if (rd.has(t, "max_steps")) s.max_steps = rd.integer(t, "max_steps", "simulation.max_steps", 1, 2000000000L);
-    if (rd.has(t, "max_samples")) s.max_samples = rd.integer(t, "max_samples", "simulation.max_samples", 1, 2000000000L);
-    if (rd.has(t, "wall_budget")) s.wall_budget = rd.non_negative(t, "wall_budget", "simulation.wall_budget", Quantity::Time);
-    if (rd.has(t, "stab_lim_det")) s.stab_lim_det = rd.boolean(t, "stab_lim_det", "simulation.stab_lim_det");
-    if (const toml::node* ms = t.get("max_step")) {
-      const auto* str = ms->as_string();
-      if (str && str->get() == "auto") {
-        s.max_step = -1.0;  // CvodeOptions::max_step < 0: the automatic stability cap
-      } else {
-        if (str && (str->get().empty() || !(std::isdigit(static_cast<unsigned char>(str->get()[0])) || str->get()[0] == '.')))
-          rd.fail(t, "max_step", "simulation.max_step", "expected a time (e.g. \"20 us\"), 0 (no limit) or \"auto\"");
-        s.max_step = rd.non_negative(t, "max_step", "simulation.max_step", Quantity::Time);
-        if (s.max_step > s.t_end) rd.fail(t, "max_step", "simulation.max_step", "must not exceed t_end = " + format_number(s.t_end) + " s");
+    const toml::table* t = n->as_table();
+    if (!t) rd.fail_at(n, "[simulation] must be a table");
+    rd.check_keys(*t, kSimulationKeys, "simulation.");
+    for (const SimulationRow& row : kSimulationRows) {
+      const SimulationField f{rd, *t, row.key, std::string("simulation.") + row.key, m};
+      if (rd.has(*t, row.key)) {
+        if (row.parse) row.parse(f, s);
+        else read_number(f, row, s);
       }
-    }
-    if (rd.has(t, "initial_state")) {
-      const std::string v = rd.string(t, "initial_state", "simulation.initial_state");
-      if (v == "rest") s.initial_state = InitialState::Rest;
-      else if (v == "quasi-static") s.initial_state = InitialState::QuasiStatic;
-      else rd.fail(t, "initial_state", "simulation.initial_state", "must be \"rest\" or \"quasi-static\"");
-    }
-    if (const toml::node* sp = t.get("initial_speed")) {
-      const toml::table* st = sp->as_table();
-      if (!st) rd.fail(t, "initial_speed", "simulation.initial_speed", "expected a table of rotor = speed");
-      for (auto&& [k, v] : *st) {
-        const std::string rotor(k.str());
-        const std::string path = "simulation.initial_speed." + rotor;
-        bool known = false;
-        for (const Rotor& r : m.rotors) known = known || r.name == rotor;
-        if (!known) rd.fail(*st, rotor, path, "no rotor named '" + rotor + "'");
-        s.initial_speed[rotor] = rd.quantity(*st, rotor, path, Quantity::AngularVelocity);
-      }
+      if (row.then) row.then(f, s);
     }
   }
   // Reject runs whose grid alone would be absurd before any solver allocates it.
   const double samples = std::floor(s.t_end / s.dt) + 2.0;
   if (samples > static_cast<double>(s.max_samples))
-    throw InputError(file + ": simulation.dt = " + format_number(s.dt) + " s with t_end = " + format_number(s.t_end) +
+    throw InputError(rd.file() + ": simulation.dt = " + format_number(s.dt) + " s with t_end = " + format_number(s.t_end) +
                      " s gives " + format_number(samples) + " output samples, more than simulation.max_samples = " +
                      std::to_string(s.max_samples));
+}
 
+// ---- the file ------------------------------------------------------------------------------
+
+// The sections in reading order (a section may use what earlier ones read: rotors first).
+struct Section {
+  const char* name;  // the root key: [name] or [[name]]
+  const Keys* keys;  // the keys its tables may hold
+  void (*read)(const Reader& rd, const toml::table& root, Model& m);
+};
+const Section kSections[] = {
+    {"model", &kModelKeys, read_model_table}, {"rotor", &kRotorKeys, read_rotors},    {"shaft", &kShaftKeys, read_shafts},
+    {"mesh", &kMeshKeys, read_meshes},        {"ground", &kGroundKeys, read_grounds}, {"torque", &kTorqueKeys, read_torques},
+    {"simulation", &kSimulationKeys, read_simulation},
+};
+
+const Keys kRootKeys = [] {
+  Keys k;
+  for (const Section& s : kSections) k.insert(s.name);
+  return k;
+}();
+
+// The keys the tables of section `kind` may hold, or nullptr for no such section.
+const Keys* section_keys(const std::string& kind) {
+  for (const Section& s : kSections)
+    if (kind == s.name) return s.keys;
+  return nullptr;
+}
+
+Model read_model(const Reader& rd, const toml::table& root) {
+  Model m;
+  m.source = rd.file();
+  rd.check_keys(root, kRootKeys, "");
+  for (const Section& s : kSections) s.read(rd, root, m);
   try {
     validate(m);
   } catch (const InputError& e) {
-    throw InputError(file + ": " + e.what());
+    throw InputError(rd.file() + ": " + e.what());
   }
   return m;
 }
@@ -776,7 +960,7 @@ Model load(const std::string& text, const std::string& source, const std::vector
   }
   Reader rd(source);
   for (const Override& o : overrides) apply_override(rd, root, o);
-  return read_model(rd, root, source);
+  return read_model(rd, root);
 }
 
 }  // namespace
@@ -833,14 +1017,10 @@ void check_override_key(const std::string& toml_text, const std::string& source_
   }
   const std::string kind = key.substr(0, key.find('.'));
   const std::string last = key.substr(key.rfind('.') + 1);
-  const std::map<std::string, const Keys*> allowed{{"rotor", &kRotorKeys},   {"shaft", &kShaftKeys},
-                                                   {"mesh", &kMeshKeys},     {"ground", &kGroundKeys},
-                                                   {"torque", &kTorqueKeys}, {"simulation", &kSimulationKeys},
-                                                   {"model", &kModelKeys}};
   const bool speed = key.rfind("simulation.initial_speed.", 0) == 0;  // the rotor name is checked on load
-  const auto a = allowed.find(kind);
-  if (!speed && a != allowed.end() && !a->second->count(last))
-    throw InputError(where + "unknown key '" + key + "'" + suggestion(last, *a->second));
+  const Keys* allowed = section_keys(kind);
+  if (!speed && allowed && !allowed->count(last))
+    throw InputError(where + "unknown key '" + key + "'" + suggestion(last, *allowed));
 }
 
 Model load_model_string(const std::string& toml_text, const std::string& source_name,
