@@ -866,71 +866,77 @@ toml::node_view<toml::node> parsed_value(toml::table& holder, const std::string&
   return holder["v"];
 }
 
+// The table simulation.KEY / model.KEY (or simulation.initial_speed.ROTOR) addresses, created
+// when the file has none.
+toml::table* section_target(toml::table& root, const std::vector<std::string>& parts, const std::string& origin) {
+  const std::string& kind = parts[0];
+  if (parts.size() < 2 || parts.size() > 3 || (parts.size() == 3 && !(kind == "simulation" && parts[1] == "initial_speed")))
+    throw InputError(origin + ": malformed key (expected " + kind + ".KEY" + (kind == "simulation" ? " or simulation.initial_speed.ROTOR" : "") + ")");
+  toml::table* t = root.get_as<toml::table>(kind);
+  if (!t) {
+    root.insert(kind, toml::table{});
+    t = root.get_as<toml::table>(kind);
+  }
+  if (parts.size() == 3) {
+    toml::table* sp = t->get_as<toml::table>("initial_speed");
+    if (!sp) {
+      t->insert("initial_speed", toml::table{});
+      sp = t->get_as<toml::table>("initial_speed");
+    }
+    t = sp;
+  }
+  return t;
+}
+
+// The [[KIND]] tables KIND.SEL.KEY addresses: SEL is a name (a rotor for grounds, a 0-based
+// position for torques) or `*` for all of them. At least one, or InputError.
+std::vector<toml::table*> element_targets(toml::table& root, const std::vector<std::string>& parts, const std::string& origin) {
+  const std::string& kind = parts[0];
+  if (parts.size() != 3) throw InputError(origin + ": malformed key (expected " + kind + "." + (kind == "torque" ? "N" : kind == "ground" ? "ROTOR" : "NAME") + ".KEY)");
+  const std::string& sel = parts[1];
+  std::vector<toml::table*> targets;
+  toml::array* a = root.get_as<toml::array>(kind);
+  if (kind == "torque" && sel != "*") {
+    std::size_t idx = 0;
+    try {
+      std::size_t used = 0;
+      idx = std::stoul(sel, &used);
+      if (used != sel.size()) throw std::invalid_argument("x");
+    } catch (const std::exception&) {
+      throw InputError(origin + ": torque entries are addressed by their 0-based position (torque.0.value), not '" + sel + "'");
+    }
+    if (a && idx < a->size() && (*a)[idx].as_table()) targets.push_back((*a)[idx].as_table());
+  } else if (a) {
+    for (auto& n : *a) {
+      toml::table* t = n.as_table();
+      if (!t) continue;
+      const char* id = kind == "ground" ? "rotor" : "name";
+      const toml::node* nm = t->get(id);
+      if (sel == "*" || (nm && nm->as_string() && nm->as_string()->get() == sel)) targets.push_back(t);
+    }
+  }
+  if (targets.empty())
+    throw InputError(origin + ": no " + kind + (sel == "*" ? "" : kind == "torque" ? " number " + sel : kind == "ground" ? " on rotor '" + sel + "'" : " named '" + sel + "'") + " in the model");
+  return targets;
+}
+
 void apply_override(Reader& rd, toml::table& root, const Override& o) {
   const std::string origin = o.origin.empty() ? "--set " + o.key + "=" + o.value : o.origin;
-  std::vector<std::string> parts;
-  {
-    std::string cur;
-    for (char c : o.key) {
-      if (c == '.') { parts.push_back(cur); cur.clear(); }
-      else cur += c;
-    }
-    parts.push_back(cur);
+  std::vector<std::string> parts{""};
+  for (char c : o.key) {
+    if (c == '.') parts.emplace_back();
+    else parts.back() += c;
   }
   for (const auto& p : parts)
     if (p.empty()) throw InputError(origin + ": malformed key (expected KIND.NAME.KEY, simulation.KEY or model.KEY)");
   const std::string& kind = parts[0];
-
   std::vector<toml::table*> targets;
-  std::string key;
-  if (kind == "simulation" || kind == "model") {
-    if (parts.size() < 2 || parts.size() > 3 || (parts.size() == 3 && !(kind == "simulation" && parts[1] == "initial_speed")))
-      throw InputError(origin + ": malformed key (expected " + kind + ".KEY" + (kind == "simulation" ? " or simulation.initial_speed.ROTOR" : "") + ")");
-    toml::table* t = root.get_as<toml::table>(kind);
-    if (!t) {
-      root.insert(kind, toml::table{});
-      t = root.get_as<toml::table>(kind);
-    }
-    if (parts.size() == 3) {
-      toml::table* sp = t->get_as<toml::table>("initial_speed");
-      if (!sp) {
-        t->insert("initial_speed", toml::table{});
-        sp = t->get_as<toml::table>("initial_speed");
-      }
-      t = sp;
-    }
-    targets.push_back(t);
-    key = parts.back();
-  } else if (kind == "rotor" || kind == "shaft" || kind == "mesh" || kind == "ground" || kind == "torque") {
-    if (parts.size() != 3) throw InputError(origin + ": malformed key (expected " + kind + "." + (kind == "torque" ? "N" : kind == "ground" ? "ROTOR" : "NAME") + ".KEY)");
-    const std::string& sel = parts[1];
-    key = parts[2];
-    toml::array* a = root.get_as<toml::array>(kind);
-    if (kind == "torque" && sel != "*") {
-      std::size_t idx = 0;
-      try {
-        std::size_t used = 0;
-        idx = std::stoul(sel, &used);
-        if (used != sel.size()) throw std::invalid_argument("x");
-      } catch (const std::exception&) {
-        throw InputError(origin + ": torque entries are addressed by their 0-based position (torque.0.value), not '" + sel + "'");
-      }
-      if (a && idx < a->size() && (*a)[idx].as_table()) targets.push_back((*a)[idx].as_table());
-    } else if (a) {
-      for (auto& n : *a) {
-        toml::table* t = n.as_table();
-        if (!t) continue;
-        const char* id = kind == "ground" ? "rotor" : "name";
-        const toml::node* nm = t->get(id);
-        if (sel == "*" || (nm && nm->as_string() && nm->as_string()->get() == sel)) targets.push_back(t);
-      }
-    }
-    if (targets.empty())
-      throw InputError(origin + ": no " + kind + (sel == "*" ? "" : kind == "torque" ? " number " + sel : kind == "ground" ? " on rotor '" + sel + "'" : " named '" + sel + "'") + " in the model");
-  } else {
-    throw InputError(origin + ": unknown kind '" + kind + "' (known: rotor, shaft, mesh, ground, torque, simulation, model)");
-  }
+  if (kind == "simulation" || kind == "model") targets.push_back(section_target(root, parts, origin));
+  else if (kind == "rotor" || kind == "shaft" || kind == "mesh" || kind == "ground" || kind == "torque")
+    targets = element_targets(root, parts, origin);
+  else throw InputError(origin + ": unknown kind '" + kind + "' (known: rotor, shaft, mesh, ground, torque, simulation, model)");
 
+  const std::string& key = parts.back();
   for (toml::table* t : targets) {
     // A value that is otherwise derived replaces its derivation.
     auto drop = [&](const Keys& ks) {
