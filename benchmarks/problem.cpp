@@ -1,8 +1,6 @@
 #include "problem.hpp"
 
 #include <chrono>
-#include <fstream>
-#include <sstream>
 
 #include "geardyn/cvode_solver.hpp"
 #include "geardyn/error.hpp"
@@ -17,13 +15,7 @@ namespace geardyn::bench {
 
 std::string default_model_path() { return std::string(GEARDYN_BENCH_DATA_DIR) + "/paper2022.toml"; }
 
-std::string default_model_text() {
-  std::ifstream in(default_model_path());
-  if (!in) throw InputError(default_model_path() + ": cannot open the bundled model");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+std::string default_model_text() { return read_model_text(default_model_path()); }
 
 Problem make_problem(const std::vector<Override>& overrides) {
   Problem p;

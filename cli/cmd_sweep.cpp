@@ -1,25 +1,17 @@
 // geardyn sweep / geardyn merge — parameter sweeps, sharded for clusters.
 #include <cmath>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "commands.hpp"
 #include "common.hpp"
 #include "geardyn/error.hpp"
+#include "geardyn/model_file.hpp"
 #include "geardyn/sweep.hpp"
 #include "progress.hpp"
 
 namespace geardyn::cli {
 namespace {
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the model file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 void parse_shard(const std::string& spec, SweepOptions& o) {
   const auto slash = spec.find('/');
@@ -92,7 +84,7 @@ int cmd_sweep(const Args& args) {
     }
     const std::string out_path = vm.count("out") ? vm["out"].as<std::string>() : "";
     if (!out_path.empty()) check_writable(out_path);
-    const std::string text = read_text(path);
+    const std::string text = read_model_text(path);
 
     ProgressBar bar("points");
     o.progress = [&](std::size_t done, std::size_t total) { bar.update(static_cast<double>(done), static_cast<double>(total)); };

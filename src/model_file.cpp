@@ -982,7 +982,7 @@ Override parse_override(const std::string& text) {
   return o;
 }
 
-Model load_model_file(const std::string& path, const std::vector<Override>& overrides) {
+std::string read_model_text(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a model file");
   std::ifstream in(path, std::ios::binary);
@@ -997,7 +997,11 @@ Model load_model_file(const std::string& path, const std::vector<Override>& over
   in.read(text.data(), size);
   if (!in) throw InputError(path + ": cannot read the model file");
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) throw InputError(path + ": the model file is empty");
-  return load(text, path, overrides);
+  return text;
+}
+
+Model load_model_file(const std::string& path, const std::vector<Override>& overrides) {
+  return load(read_model_text(path), path, overrides);
 }
 
 void check_override_key(const std::string& toml_text, const std::string& source_name, const std::string& key,

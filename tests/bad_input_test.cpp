@@ -132,6 +132,10 @@ const Bad kTable[] = {
     {"blank_file_frf", "frf $MODEL", " \n\t\n", "$MODEL: the model file is empty", true},
     {"model_is_directory", "modes $DIR", nullptr, "$DIR: is a directory, not a model file"},
     {"model_missing", "frf $DIR/nonexistent.toml", nullptr, "$DIR/nonexistent.toml: cannot open the model file", true},
+    {"model_is_directory_sweep", "sweep $DIR --param shaft.s.stiffness=1,2", nullptr, "$DIR: is a directory, not a model file", true},
+    {"empty_file_sweep", "sweep $MODEL --param shaft.s.stiffness=1,2", "", "$MODEL: the model file is empty", true},
+    {"model_missing_sweep", "sweep $DIR/nonexistent.toml --param shaft.s.stiffness=1,2", nullptr,
+     "$DIR/nonexistent.toml: cannot open the model file", true},
     // --- --set ---
     {"set_no_equals", "modes --set foo", nullptr, "--set foo: expected KEY=VALUE"},
     {"set_empty_value", "compare --set simulation.t_end=", nullptr, "--set simulation.t_end=: empty value"},

@@ -40,7 +40,13 @@ Override parse_override(const std::string& text);
 void check_override_key(const std::string& toml_text, const std::string& source_name, const std::string& key,
                         const std::string& label);
 
-/// Reads, applies overrides to, validates and builds a model. Throws InputError.
+/// The text of a model file, with the checks every reader of model files makes: InputError
+/// "PATH: is a directory, not a model file", "cannot open the model file", "the model file is N
+/// bytes; refusing files over 16 MiB", "the model file is empty" (blank). load_model_file reads
+/// through it; so does `geardyn sweep`, which hands the text to run_sweep.
+std::string read_model_text(const std::string& path);
+
+/// Reads (read_model_text), applies overrides to, validates and builds a model. Throws InputError.
 Model load_model_file(const std::string& path, const std::vector<Override>& overrides = {});
 
 /// Same from TOML text; `source_name` appears in error messages in place of the file name.
