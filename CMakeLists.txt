@@ -54,6 +54,7 @@ add_library(geardyn
   src/golden.cpp
   src/sweep.cpp
   src/plot.cpp
+  src/io.cpp
 )
 add_library(geardyn::geardyn ALIAS geardyn)
 target_include_directories(geardyn PUBLIC

@@ -1,18 +1,14 @@
 #include "common.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <csignal>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <iostream>
-#include <random>
-#include <thread>
 #include <unistd.h>
 
 #include "geardyn/error.hpp"
+#include "geardyn/io.hpp"
 
 namespace geardyn::cli {
 
@@ -53,34 +49,16 @@ Model load_model(const po::variables_map& vm) {
   return load_model_file(path, overrides);
 }
 
-void check_writable(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-  if (::access(dir.c_str(), W_OK) != 0) throw InputError(path + ": cannot write here (directory '" + dir + "' is missing or not writable)");
-}
-
 namespace {
 
-// The temporary file being written, for the signal handler: a fixed buffer (no allocation in the
-// handler) and a flag that says whether it holds a path.
-char g_temp_path[4096];
-volatile std::sig_atomic_t g_temp_active = 0;
-
 extern "C" void on_terminating_signal(int sig) {
-  // Only async-signal-safe calls here: unlink, write, _exit.
-  if (g_temp_active) ::unlink(g_temp_path);
+  // Only async-signal-safe calls here: remove_temporary_files (kill, waitpid, unlink), write, _exit.
+  remove_temporary_files();
   const char* msg = sig == SIGINT ? "geardyn: interrupted by SIGINT; no partial output file is left behind\n"
                                   : "geardyn: terminated by SIGTERM; no partial output file is left behind\n";
   const ssize_t ignored = ::write(STDERR_FILENO, msg, std::strlen(msg));
   (void)ignored;
   ::_exit(128 + sig);
-}
-
-// Test hook: milliseconds to pause after creating the temporary file, so that a test can
-// interrupt a write deterministically. Unset in normal use.
-int write_delay_ms() {
-  const char* d = std::getenv("GEARDYN_TEST_WRITE_DELAY_MS");
-  return d ? std::atoi(d) : 0;
 }
 
 }  // namespace
@@ -92,33 +70,6 @@ void install_signal_handlers() {
   sa.sa_flags = 0;
   ::sigaction(SIGINT, &sa, nullptr);
   ::sigaction(SIGTERM, &sa, nullptr);
-}
-
-void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
-  check_writable(path);
-  std::random_device rd;
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(rd() % 1000000);
-  if (tmp.size() >= sizeof g_temp_path) throw InputError(path + ": path too long");
-  // Announce the temporary file to the signal handler before it exists, withdraw it after the
-  // rename: an interrupt at any point leaves the old file (or none) and no temporary file.
-  std::memcpy(g_temp_path, tmp.c_str(), tmp.size() + 1);
-  g_temp_active = 1;
-  try {
-    {
-      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      if (!out) throw InputError(path + ": cannot create the temporary file " + tmp);
-      if (const int ms = write_delay_ms(); ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(ms));
-      write(out);
-      out.flush();
-      if (!out) throw Error(path + ": write failed (disk full?)");
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error(path + ": cannot rename the temporary file into place");
-    g_temp_active = 0;
-  } catch (...) {
-    std::remove(tmp.c_str());
-    g_temp_active = 0;
-    throw;
-  }
 }
 
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "geardyn/io.hpp"
 #include "geardyn/model.hpp"
 #include "geardyn/model_file.hpp"
 
@@ -40,19 +41,12 @@ bool parse_args(const std::vector<std::string>& args, const std::string& usage, 
 /// Loads MODEL (or the bundled default) with the --set overrides.
 Model load_model(const po::variables_map& vm);
 
-/// Writes a file atomically: `write` fills a temporary file in the same directory, which is then
-/// renamed over `path`. On any exception the temporary file is removed and `path` is untouched;
-/// on SIGINT/SIGTERM (see install_signal_handlers) too. Every file the CLI writes goes through here.
-/// (Test hook: $GEARDYN_TEST_WRITE_DELAY_MS pauses that long after creating the temporary file.)
-void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
-
 /// SIGINT and SIGTERM end the program at once with status 130 / 143 and one line on stderr,
-/// after removing the temporary file of a write_file_atomically in progress: an interrupted run
-/// leaves the previous output file (or none), never a partial one. run() installs them.
+/// after removing the temporary files of writes in progress (geardyn::remove_temporary_files:
+/// write_file_atomically, plots): an interrupted run leaves the previous output file (or none),
+/// never a partial one. run() installs them. Every file the CLI writes is written atomically:
+/// geardyn::write_file_atomically (geardyn/io.hpp), figures by plot.hpp.
 void install_signal_handlers();
-
-/// Checks before a long run that `path`'s directory exists and is writable (InputError if not).
-void check_writable(const std::string& path);
 
 /// JSON of a double: NaN/inf become null.
 nlohmann::json number(double v);

@@ -12,6 +12,7 @@ set(GEARDYN_TESTS
   cli_test
   sweep_test
   plot_test
+  io_test
   exact_solver_test
   modal_solver_test
   frf_test
