@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "geardyn/io.hpp"
 #include "geardyn/loads.hpp"
 
 namespace geardyn {
@@ -100,61 +101,36 @@ set key noenhanced
 )";
 
 // Renders `body` (gnuplot commands) to PREFIX.svg and PREFIX.png, each written under a temporary
-// name and renamed when gnuplot has succeeded.
+// name and renamed when gnuplot has succeeded. Every temporary file is registered (io.hpp), and so
+// is gnuplot while it runs: an interrupted plot leaves no temporary file.
 void render(const std::string& prefix, const std::string& body, int width, int height) {
   const std::string gnuplot = find_gnuplot();
   if (gnuplot.empty())
     throw ToolMissing("gnuplot is not on PATH: install the Debian package gnuplot-nox (apt-get install gnuplot-nox); the data files were written");
   const std::string tag = ".tmp" + std::to_string(::getpid());
-  const std::string body_file = prefix + tag + ".body.gp", script = prefix + tag + ".gp", err = prefix + tag + ".err";
-  const std::string svg_tmp = prefix + tag + ".svg", png_tmp = prefix + tag + ".png";
-  auto cleanup = [&] {
-    for (const auto& f : {body_file, script, err, svg_tmp, png_tmp}) std::remove(f.c_str());
-  };
+  TemporaryFile body_file(prefix + tag + ".body.gp", prefix), script(prefix + tag + ".gp", prefix), err(prefix + tag + ".err", prefix);
+  TemporaryFile svg_tmp(prefix + tag + ".svg", prefix), png_tmp(prefix + tag + ".png", prefix);
   {
-    std::ofstream b(body_file);
+    std::ofstream b(body_file.path());
     b << kStyles << body;
-    std::ofstream s(script);
+    std::ofstream s(script.path());
     s << "set terminal svg size " << width << "," << height << " dynamic enhanced font 'Helvetica,13' background rgb 'white'\n"
-      << "set output " << q(svg_tmp) << "\nload " << q(body_file) << "\nunset output\n"
+      << "set output " << q(svg_tmp.path()) << "\nload " << q(body_file.path()) << "\nunset output\n"
       << "reset\nset terminal pngcairo size " << width << "," << height << " enhanced font 'Helvetica,11' background rgb 'white'\n"
-      << "set output " << q(png_tmp) << "\nload " << q(body_file) << "\nunset output\n";
-    if (!b || !s) {
-      cleanup();
-      throw Error(prefix + ": cannot write the gnuplot script");
-    }
+      << "set output " << q(png_tmp.path()) << "\nload " << q(body_file.path()) << "\nunset output\n";
+    if (!b || !s) throw Error(prefix + ": cannot write the gnuplot script");
   }
-  const std::string cmd = "'" + gnuplot + "' " + q(script) + " 2> " + q(err);
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    std::ifstream e(err);
+  if (run_program({gnuplot, script.path()}, err.path()) != 0) {
+    std::ifstream e(err.path());
     std::string msg, line;
     while (std::getline(e, line))
       if (!line.empty()) msg = line;  // gnuplot's last line says what went wrong
-    cleanup();
     throw Error(prefix + ": gnuplot failed: " + msg);
   }
-  if (std::rename(svg_tmp.c_str(), (prefix + ".svg").c_str()) != 0 || std::rename(png_tmp.c_str(), (prefix + ".png").c_str()) != 0) {
-    cleanup();
-    throw Error(prefix + ": cannot rename the figures into place");
-  }
-  cleanup();
-}
-
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream o(tmp, std::ios::binary);
-    o << text;
-    if (!o) {
-      std::remove(tmp.c_str());
-      throw InputError(path + ": cannot write (directory missing or not writable?)");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw Error(path + ": cannot rename into place");
-  }
+  if (std::rename(svg_tmp.path().c_str(), (prefix + ".svg").c_str()) != 0) throw Error(prefix + ": cannot rename the figures into place");
+  svg_tmp.keep();
+  if (std::rename(png_tmp.path().c_str(), (prefix + ".png").c_str()) != 0) throw Error(prefix + ": cannot rename the figures into place");
+  png_tmp.keep();
 }
 
 std::string breakpoint_arrows(const std::vector<double>& bps) {
@@ -190,7 +166,7 @@ void plot_modes(const Model& m, const ModalAnalysis& a, const std::string& prefi
     csv << "\n";
   }
   const std::string data = prefix + ".csv";
-  write_atomically(data, csv.str());
+  write_file_atomically(data, [&](std::ostream& os) { os << csv.str(); });
 
   const int cols = n <= 1 ? 1 : (n <= 4 ? 2 : 3);
   const int rows = static_cast<int>((n + cols - 1) / cols);
@@ -302,7 +278,7 @@ void plot_compare(const Response& exact, const std::vector<Response>& solvers, c
     csv << "\n";
   }
   const std::string data = prefix + ".csv";
-  write_atomically(data, csv.str());
+  write_file_atomically(data, [&](std::ostream& os) { os << csv.str(); });
   std::ostringstream g;
   g << "set multiplot layout 2,1 title 'difference from the exact solution (max over meshes / rotors)'\n"
     << "set logscale y\nset format y '10^{%L}'\nset xlabel 't (s)'\nset key outside right top\nset rmargin 20\n"
@@ -371,7 +347,7 @@ void plot_sweep(const std::string& csv, const std::string& metric, const std::st
     data << num(p[0]) << "," << num(p[1]) << "," << num(cx.at(p[0]).first) << "," << num(cx.at(p[0]).second) << ","
          << num(cy.at(p[1]).first) << "," << num(cy.at(p[1]).second) << "," << (std::isnan(p[2]) ? "NaN" : num(p[2])) << "\n";
   const std::string dfile = prefix + ".csv";
-  write_atomically(dfile, data.str());
+  write_file_atomically(dfile, [&](std::ostream& os) { os << data.str(); });
   std::ostringstream g;
   g << "set palette cubehelix start 0.5 cycles -1.5 saturation 1\n"
     << "set title \"" << label(metric) << " over " << label(h[xi]) << " and " << label(h[yi]) << " (failed points blank)\" noenhanced\n"

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -286,7 +287,9 @@ pid_t spawn_cli(const std::vector<std::string>& args, const std::string& dir, co
   for (auto& a : all) argv.push_back(a.data());
   argv.push_back(nullptr);
   std::vector<std::string> env_store;
-  for (char** e = environ; *e; ++e) env_store.emplace_back(*e);
+  const std::string extra_name = env_extra ? std::string(env_extra, std::strchr(env_extra, '=') + 1) : "";
+  for (char** e = environ; *e; ++e)
+    if (extra_name.empty() || std::string(*e).rfind(extra_name, 0) != 0) env_store.emplace_back(*e);  // env_extra replaces
   if (env_extra) env_store.emplace_back(env_extra);
   std::vector<char*> envp;
   for (auto& e : env_store) envp.push_back(e.data());
@@ -365,6 +368,36 @@ TEST(Interrupt, SigintDuringAFrfWriteLeavesNoFileWhenThereWasNone) {
   EXPECT_EQ(wait_status(pid), 130);
   EXPECT_FALSE(fs::exists(dir + "/out.csv"));
   EXPECT_EQ(leftovers(dir, {".stderr"}), std::vector<std::string>{});
+}
+
+// A stand-in gnuplot creates its outputs (the plot's temporary .svg, then .png) slowly, so the signal
+// lands while it runs: the handler must kill it and remove every temporary file of the plot.
+TEST(Interrupt, SigtermDuringGnuplotLeavesNoTemporaryFile) {
+  const std::string dir = fresh_dir("sigterm_plot");
+  fs::remove(dir + "/out.csv");
+  fs::create_directories(dir + "/bin");
+  {
+    std::ofstream g(dir + "/bin/gnuplot");
+    g << "#!/bin/sh\n"
+         "for f in $(sed -n \"s/^set output '\\(.*\\)'$/\\1/p\" \"$1\"); do echo partial > \"$f\"; sleep 3; done\n";
+  }
+  fs::permissions(dir + "/bin/gnuplot", fs::perms::owner_all);
+  const std::string path = "PATH=" + dir + "/bin:" + (std::getenv("PATH") ? std::getenv("PATH") : "/usr/bin:/bin");
+  const pid_t pid = spawn_cli({"plot", "modes", "--out", dir + "/m"}, dir, path.c_str());
+  ASSERT_GT(pid, 0);
+  bool svg = false;
+  for (int i = 0; i < 3000 && !svg; ++i) {
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string n = e.path().filename().string();
+      svg = svg || (n.rfind("m.tmp", 0) == 0 && n.size() > 4 && n.compare(n.size() - 4, 4, ".svg") == 0);
+    }
+    if (!svg) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(svg) << slurp(dir + "/.stderr");
+  kill(pid, SIGTERM);
+  EXPECT_EQ(wait_status(pid), 143);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(leftovers(dir, {"m.csv", ".stderr", "bin"}), std::vector<std::string>{});
 }
 
 TEST(Interrupt, SimulateInterruptedLeavesTheOldFile) {

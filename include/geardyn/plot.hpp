@@ -3,7 +3,9 @@
 // Every figure is written as PREFIX.svg and PREFIX.png from a CSV that is the source of truth:
 // either a file the user already has (a `simulate` response, a `sweep` table, a benchmark table)
 // or PREFIX.csv written first by the function that needs it (modes, compare). Outputs appear
-// atomically (gnuplot renders to temporary names that are renamed). Line styles differ in dash
+// atomically (gnuplot renders to temporary names that are renamed); every temporary file and the
+// running gnuplot are registered for remove_temporary_files() (io.hpp), so a signal handler that
+// calls it leaves none behind. Line styles differ in dash
 // pattern and point type as well as colour, so the figures stay readable in grey-scale.
 //
 // If gnuplot is not on PATH the data files are still written and a ToolMissing is thrown, naming
