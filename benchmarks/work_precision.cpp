@@ -26,6 +26,7 @@
 #include <malloc.h>
 
 #include "geardyn/cvode_solver.hpp"
+#include "geardyn/io.hpp"
 #include "geardyn/loads.hpp"
 #include "geardyn/sweep.hpp"
 #include "methods.hpp"
@@ -53,12 +54,10 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-std::vector<std::string> split(const std::string& s, char c) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, c))
-    if (!item.empty()) out.push_back(item);
+// A comma-separated option value; empty items are skipped.
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out = split_csv_line(s);
+  out.erase(std::remove(out.begin(), out.end(), std::string()), out.end());
   return out;
 }
 
@@ -197,7 +196,7 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--out") out = next();
-    else if (a == "--families") families = split(next(), ',');
+    else if (a == "--families") families = split_list(next());
     else if (a == "--min-time") min_time = std::stod(next());
     else if (a == "--sweep-repeats") sweep_repeats = std::max(1, std::stoi(next()));
     else if (a == "--max-repeats") max_repeats = std::stoi(next());

@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "geardyn/error.hpp"
+#include "geardyn/io.hpp"
 #include "geardyn/model_file.hpp"
 #include "geardyn/sweep.hpp"
 #include "progress.hpp"
@@ -30,9 +31,9 @@ void parse_shard(const std::string& spec, SweepOptions& o) {
 
 void parse_solvers(const std::string& list, SweepOptions& o) {
   o.exact = o.modal = o.cvode = false;
-  std::istringstream s(list);
-  std::string name;
-  while (std::getline(s, name, ',')) {
+  std::vector<std::string> names = split_csv_line(list);
+  if (names.back().empty()) names.pop_back();  // "exact," and "" as before: a trailing comma is no name
+  for (const std::string& name : names) {
     if (name == "exact") o.exact = true;
     else if (name == "modal") o.modal = true;
     else if (name == "cvode") o.cvode = true;

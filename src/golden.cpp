@@ -7,6 +7,7 @@
 
 #include "geardyn/error.hpp"
 #include "geardyn/exact_solver.hpp"
+#include "geardyn/io.hpp"
 
 namespace geardyn {
 
@@ -54,17 +55,6 @@ Response decimate(const Response& r, Eigen::Index stride) {
 
 namespace {
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> f;
-  std::size_t a = 0;
-  for (;;) {
-    const std::size_t b = line.find(',', a);
-    f.push_back(line.substr(a, b == std::string::npos ? std::string::npos : b - a));
-    if (b == std::string::npos) return f;
-    a = b + 1;
-  }
-}
-
 bool affix(const std::string& s, const std::string& pre, const std::string& suf, std::string& mid) {
   if (s.size() <= pre.size() + suf.size() || s.compare(0, pre.size(), pre) != 0 ||
       s.compare(s.size() - suf.size(), suf.size(), suf) != 0)
@@ -78,7 +68,7 @@ bool affix(const std::string& s, const std::string& pre, const std::string& suf,
 Response read_csv(std::istream& is, const std::string& source) {
   std::string line;
   if (!std::getline(is, line)) throw InputError(source + ": empty file (expected a response CSV header)");
-  const std::vector<std::string> head = split(line);
+  const std::vector<std::string> head = split_csv_line(line);
   if (head.empty() || head[0] != "t_s") throw InputError(source + ":1: the first column must be 't_s', got '" + head[0] + "'");
   // Column groups in write_csv() order: prefix, unit suffix, the name list each fills.
   Response r;
@@ -112,7 +102,7 @@ Response read_csv(std::istream& is, const std::string& source) {
   while (std::getline(is, line)) {
     ++lineno;
     if (line.empty()) continue;
-    const std::vector<std::string> f = split(line);
+    const std::vector<std::string> f = split_csv_line(line);
     if (f.size() != head.size())
       throw InputError(source + ":" + std::to_string(lineno) + ": " + std::to_string(f.size()) + " fields, the header has " +
                        std::to_string(head.size()));

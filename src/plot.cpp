@@ -47,19 +47,6 @@ std::string label(const std::string& s) {
   return o;
 }
 
-std::vector<std::string> split_csv_header(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) { out.push_back(cur); cur.clear(); }
-    else if (c != '\r') cur += c;
-  }
-  out.push_back(cur);
-  return out;
-}
-
 std::vector<std::string> read_header(const std::string& csv, std::string* first_line = nullptr) {
   std::ifstream in(csv);
   if (!in) throw InputError(csv + ": cannot open");
@@ -68,7 +55,7 @@ std::vector<std::string> read_header(const std::string& csv, std::string* first_
   }
   if (line.empty()) throw InputError(csv + ": empty file (no CSV header)");
   if (first_line) *first_line = line;
-  return split_csv_header(line);
+  return split_csv_line(line);
 }
 
 std::size_t column_of(const std::vector<std::string>& header, const std::string& name, const std::string& csv) {
@@ -304,8 +291,8 @@ void plot_sweep(const std::string& csv, const std::string& metric, const std::st
   std::vector<std::string> h;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
-    if (h.empty()) h = split_csv_header(line);
-    else rows.push_back(split_csv_header(line));
+    if (h.empty()) h = split_csv_line(line);
+    else rows.push_back(split_csv_line(line));
   }
   if (h.empty() || rows.empty()) throw InputError(csv + ": no sweep rows");
   const auto status = std::find(h.begin(), h.end(), "status");
@@ -376,7 +363,7 @@ void plot_work_precision(const std::string& csv, const std::string& prefix, cons
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
     if (header) { header = false; continue; }
-    const auto cells = split_csv_header(line);
+    const auto cells = split_csv_line(line);
     if (cells.size() >= mc && std::find(methods.begin(), methods.end(), cells[mc - 1]) == methods.end()) methods.push_back(cells[mc - 1]);
   }
   if (methods.empty()) throw InputError(csv + ": no rows");

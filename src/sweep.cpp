@@ -19,6 +19,7 @@
 #include "geardyn/cvode_solver.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/exact_solver.hpp"
+#include "geardyn/io.hpp"
 #include "geardyn/modal.hpp"
 #include "geardyn/modal_solver.hpp"
 #include "geardyn/response.hpp"
@@ -79,25 +80,6 @@ std::string csv_field(const std::string& s) {
   std::string q = "\"";
   for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
   return q + "\"";
-}
-
-// Splits one CSV line (quotes allowed).
-std::vector<std::string> csv_split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') { cur += '"'; ++i; }
-      else if (c == '"') quoted = false;
-      else cur += c;
-    } else if (c == '"') quoted = true;
-    else if (c == ',') { out.push_back(cur); cur.clear(); }
-    else cur += c;
-  }
-  out.push_back(cur);
-  return out;
 }
 
 struct PointOutcome {
@@ -313,7 +295,7 @@ SweepGrid SweepGrid::from_csv_file(const std::string& path) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (trim(line).empty() || trim(line)[0] == '#') continue;
-    auto cells = csv_split(line);
+    auto cells = split_csv_line(line);
     if (g.keys.empty()) {
       for (auto& c : cells) {
         std::string k = trim(c), unit;
