@@ -29,4 +29,14 @@ static void BM_Sweep100(benchmark::State& st) {
 }
 BENCHMARK(BM_Sweep100)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime()->Unit(benchmark::kMillisecond);
 
-BENCHMARK_MAIN();
+// The library leaves the allocator alone (run_sweep has no process-wide side effects); like the
+// CLI, this program tunes it at entry so the ~10 MB responses of every point are reused from the
+// heap instead of being mapped and unmapped per point (2.6x slower otherwise).
+int main(int argc, char** argv) {
+  tune_heap_for_sweeps();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

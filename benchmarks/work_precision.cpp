@@ -146,6 +146,7 @@ int export_peer(const std::string& dir) {
 void time_sweep(const std::string& out, int repeats) {
   const std::string text = default_model_text(), path = default_model_path();
   const SweepGrid grid = damping_grid_100();
+  tune_heap_for_sweeps();  // as geardyn sweep does at entry (also with --cold-heap: sweeps run warm)
   // 1 and 2 threads alternate, repeat by repeat, so a change in background load during the run
   // hits both alike; the speed-up is the ratio of the medians.
   const std::vector<unsigned> thread_counts{1u, 2u};

@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "geardyn/sweep.hpp"
 
 namespace {
 
@@ -40,6 +41,10 @@ void usage(std::ostream& os) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The library leaves the allocator alone; this program owns its process, so it keeps the ~10 MB
+  // response arrays of every sweep point in the heap instead of letting glibc mmap and unmap them
+  // per point (2.6x slower sweeps otherwise; see tune_heap_for_sweeps in geardyn/sweep.hpp).
+  geardyn::tune_heap_for_sweeps();
   if (argc < 2) {
     usage(std::cerr);
     return geardyn::cli::kBadInput;

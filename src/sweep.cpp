@@ -345,6 +345,17 @@ std::string sweep_id(const std::string& model_text, const SweepGrid& grid, const
   return hex;
 }
 
+bool tune_heap_for_sweeps() {
+#if defined(__GLIBC__)
+  // Every point allocates responses of ~10 MB. glibc serves blocks that large with mmap and
+  // returns them at free, so each point page-faults its memory in again, and page faults of
+  // several threads serialise in the kernel. Keep large blocks in the heap for reuse instead.
+  return mallopt(M_MMAP_THRESHOLD, 512 << 20) == 1 && mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
+#else
+  return false;
+#endif
+}
+
 SweepResult run_sweep(const std::string& text, const std::string& path, const SweepGrid& grid, const SweepOptions& o) {
   if (o.shard_count == 0 || o.shard_index >= o.shard_count)
     throw InputError("--shard " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) + ": I must be in 0..N-1");
@@ -362,17 +373,6 @@ SweepResult run_sweep(const std::string& text, const std::string& path, const Sw
 
   for (std::size_t p = o.shard_index; p < grid.size(); p += o.shard_count) r.rows.push_back({p, false, "", {}});
   unsigned threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
-#if defined(__GLIBC__)
-  // Every point allocates responses of ~10 MB. glibc serves blocks that large with mmap and
-  // returns them at free, so each point page-faults its memory in again, and page faults of
-  // several threads serialise in the kernel. Keep large blocks in the heap for reuse instead.
-  static const bool heap_tuned = [] {
-    mallopt(M_MMAP_THRESHOLD, 512 << 20);
-    mallopt(M_TRIM_THRESHOLD, 1 << 30);
-    return true;
-  }();
-  (void)heap_tuned;
-#endif
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(1, r.rows.size())));
   r.threads = threads;
 

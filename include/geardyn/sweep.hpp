@@ -85,14 +85,22 @@ struct SweepResult {
 /// grid and the solver selection (not threads or shards).
 std::string sweep_id(const std::string& model_text, const SweepGrid& grid, const SweepOptions& opt);
 
+/// Opt-in process-wide malloc tuning for programs that run sweeps (glibc only; elsewhere a no-op
+/// returning false). Each sweep point allocates responses of ~10 MB; glibc serves blocks that large
+/// with mmap and unmaps them at free, so every point page-faults its memory in again and the page
+/// faults of several threads serialise in the kernel (measured: the sweep runs 2.6x slower, a third
+/// of it in the kernel). This raises M_MMAP_THRESHOLD to 512 MiB and M_TRIM_THRESHOLD to 1 GiB so
+/// those blocks are reused from the heap. It changes the allocator for the whole process, which is
+/// why the library never calls it itself: call it once at program start, before threads start.
+/// Returns true when both settings were applied.
+bool tune_heap_for_sweeps();
+
 /// Runs the sweep. Throws InputError if the base model itself is invalid; a failing point is
 /// recorded in its row and the sweep goes on. The calling thread is one of the opt.threads workers
 /// and the one that calls opt.progress (an exception from it stops the sweep and propagates once
 /// the other workers have finished their points).
-/// Process-wide side effect (glibc only): the first call raises malloc's mmap and trim thresholds
-/// (M_MMAP_THRESHOLD 512 MiB, M_TRIM_THRESHOLD 1 GiB), so the ~10 MB response arrays each point
-/// allocates are reused from the heap instead of being mapped and page-faulted in again (measured:
-/// without it the sweep runs 2.6× slower, a third of it in the kernel).
+/// No process-wide side effects: for full speed the host program calls tune_heap_for_sweeps() once
+/// at its start (the CLI and benchmarks/bench_sweep do).
 SweepResult run_sweep(const std::string& model_text, const std::string& model_path, const SweepGrid& grid,
                       const SweepOptions& opt);
 
