@@ -39,6 +39,8 @@ endif()
 
 add_library(geardyn
   src/units.cpp
+  src/settings.cpp
+  src/element_law.cpp
   src/model.cpp
   src/model_file.cpp
   src/loads.cpp
@@ -47,6 +49,8 @@ add_library(geardyn
   src/arkode_solver.cpp
   src/detail/modal_ivp.cpp
   src/coordinates.cpp
+  src/element_loads.cpp
+  src/solver.cpp
   src/response.cpp
   src/exact_solver.cpp
   src/modal_solver.cpp

@@ -5,11 +5,9 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "geardyn/cvode_solver.hpp"
 #include "geardyn/error.hpp"
-#include "geardyn/exact_solver.hpp"
 #include "geardyn/modal.hpp"
-#include "geardyn/modal_solver.hpp"
+#include "geardyn/solver.hpp"
 
 namespace geardyn::cli {
 namespace {
@@ -40,10 +38,10 @@ int cmd_compare(const Args& args) {
     po::positional_options_description pos;
     add_model_options(opts, pos);
     opts.add_options()
-        ("t-end", po::value<double>(), "end time, s (default: [simulation] t_end)")
-        ("dt", po::value<double>(), "output step, s (default: [simulation] dt)")
-        ("rtol", po::value<double>(), "CVODE relative tolerance (default: [simulation] rtol)")
-        ("atol", po::value<double>(), "CVODE absolute tolerance on modal coordinates, rad (default: [simulation] atol)")
+        ("t-end", po::value<std::string>(), "end time, s or with a unit (default: [simulation] t_end)")
+        ("dt", po::value<std::string>(), "output step, s or with a unit (default: [simulation] dt)")
+        ("rtol", po::value<std::string>(), "CVODE relative tolerance (default: [simulation] rtol)")
+        ("atol", po::value<std::string>(), "CVODE absolute tolerance on modal coordinates, rad (default: [simulation] atol)")
         ("fail-above", po::value<double>(),
          "regression gate: exit status 3 if any relative error of CVODE against exact exceeds this")
         ("json", "print one JSON object instead of the table");
@@ -56,11 +54,8 @@ int cmd_compare(const Args& args) {
                     "the grid and columns / max |exact|.",
                     opts, pos, vm))
       return 0;
-    Model m = load_model(vm);
-    if (vm.count("t-end")) m.simulation.t_end = vm["t-end"].as<double>();
-    if (vm.count("dt")) m.simulation.dt = vm["dt"].as<double>();
-    if (vm.count("rtol")) m.simulation.rtol = vm["rtol"].as<double>();
-    if (vm.count("atol")) m.simulation.atol = vm["atol"].as<double>();
+    // The shortcuts go through the model file's validation (a bad --dt is reported like a bad dt).
+    const Model m = load_model(vm, {{"t-end", "t_end"}, {"dt", "dt"}, {"rtol", "rtol"}, {"atol", "atol"}});
     double gate = 0.0;
     if (vm.count("fail-above")) {
       gate = vm["fail-above"].as<double>();
@@ -70,9 +65,11 @@ int cmd_compare(const Args& args) {
     const ModalAnalysis modes = analyze_modes(m, mats);
     const Coordinates co = Coordinates::from(m, mats, modes);
 
-    const Response exact = solve_exact(m, co, ExactOptions::from_settings(m.simulation));
-    const Response cvode = solve_cvode(m, co, CvodeOptions::from_settings(m.simulation));
-    const Response modal = solve_modal(m, co, ModalOptions::from_settings(m.simulation));
+    const SolveRequest req = SolveRequest::make(m, co, m.simulation);
+    auto run_solver = [&](SolverKind k) { return make_solver(k)->solve(m, co, req); };
+    const Response exact = run_solver(SolverKind::Exact);
+    const Response cvode = run_solver(SolverKind::Cvode);
+    const Response modal = run_solver(SolverKind::Modal);
     const ResponseErrors ec = compare_responses(cvode, exact), em = compare_responses(modal, exact);
 
     double worst_cvode = 0.0;

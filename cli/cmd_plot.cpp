@@ -5,10 +5,8 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "geardyn/coordinates.hpp"
-#include "geardyn/cvode_solver.hpp"
-#include "geardyn/exact_solver.hpp"
-#include "geardyn/modal_solver.hpp"
 #include "geardyn/plot.hpp"
+#include "geardyn/solver.hpp"
 
 namespace geardyn::cli {
 
@@ -59,9 +57,9 @@ int cmd_plot(const Args& args) {
         csv = vm["csv"].as<std::string>();
       } else {
         const Coordinates co = Coordinates::from_model(m);
-        ExactOptions eo = ExactOptions::from_settings(m.simulation);
-        eo.locate_peaks = false;
-        const Response r = solve_exact(m, co, eo);
+        SolveRequest req = SolveRequest::make(m, co, m.simulation);
+        req.outputs.extrema = false;
+        const Response r = make_solver(SolverKind::Exact)->solve(m, co, req);
         csv = out + ".csv";
         write_file_atomically(csv, [&](std::ostream& os) { write_csv(os, r); });
       }
@@ -69,11 +67,11 @@ int cmd_plot(const Args& args) {
     } else if (kind == "compare") {
       const Model m = model();
       const Coordinates co = Coordinates::from_model(m);
-      ExactOptions eo = ExactOptions::from_settings(m.simulation);
-      eo.locate_peaks = false;
-      const Response ex = solve_exact(m, co, eo);
-      const Response c = solve_cvode(m, co, CvodeOptions::from_settings(m.simulation));
-      const Response mo = solve_modal(m, co, ModalOptions::from_settings(m.simulation));
+      SolveRequest req = SolveRequest::make(m, co, m.simulation);
+      const Response c = make_solver(SolverKind::Cvode)->solve(m, co, req);
+      const Response mo = make_solver(SolverKind::Modal)->solve(m, co, req);
+      req.outputs.extrema = false;
+      const Response ex = make_solver(SolverKind::Exact)->solve(m, co, req);
       plot_compare(ex, {c, mo}, out);
     } else if (kind == "sweep") {
       if (!vm.count("input")) throw InputError("plot sweep needs the sweep CSV");

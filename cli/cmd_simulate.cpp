@@ -6,12 +6,9 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "geardyn/coordinates.hpp"
-#include "geardyn/arkode_solver.hpp"
-#include "geardyn/cvode_solver.hpp"
 #include "geardyn/error.hpp"
-#include "geardyn/exact_solver.hpp"
-#include "geardyn/modal_solver.hpp"
 #include "geardyn/response.hpp"
+#include "geardyn/solver.hpp"
 #include "progress.hpp"
 
 namespace geardyn::cli {
@@ -97,7 +94,7 @@ int cmd_simulate(const Args& args) {
     po::positional_options_description pos;
     add_model_options(opts, pos);
     opts.add_options()
-        ("solver", po::value<std::string>(), "cvode (default; [simulation] solver), arkode, exact or modal")
+        ("solver", po::value<std::string>(), ("one of " + solver_names() + " (default: [simulation] solver, cvode)").c_str())
         ("t-end", po::value<std::string>(), "end time (s, or with a unit: '500 ms')")
         ("dt", po::value<std::string>(), "output step (s, or with a unit: '0.1 ms')")
         ("rtol", po::value<std::string>(), "CVODE relative tolerance, in [1e-14, 1)")
@@ -111,38 +108,17 @@ int cmd_simulate(const Args& args) {
                     "                        [--method bdf|adams] [--out response.csv] [--json] [--set KEY=VALUE ...]",
                     opts, pos, vm))
       return 0;
-    const std::string path = vm.count("model") ? vm["model"].as<std::string>() : default_model_path();
-    std::vector<Override> ov;
-    if (vm.count("set"))
-      for (const auto& s : vm["set"].as<std::vector<std::string>>()) ov.push_back(parse_override(s));
-    // Command-line shortcuts are overrides of [simulation], validated like the file's own values.
-    for (const auto& [opt, key] : {std::pair{"t-end", "t_end"}, std::pair{"dt", "dt"}, std::pair{"rtol", "rtol"},
-                                   std::pair{"atol", "atol"}, std::pair{"method", "method"}, std::pair{"solver", "solver"}})
-      if (vm.count(opt)) ov.emplace_back(std::string("simulation.") + key, vm[opt].as<std::string>(),
-                                         std::string("--") + opt + " " + vm[opt].as<std::string>());
-    const Model m = load_model_file(path, ov);
+    const Model m = load_model(vm, {{"t-end", "t_end"}, {"dt", "dt"}, {"rtol", "rtol"}, {"atol", "atol"},
+                                    {"method", "method"}, {"solver", "solver"}});
     const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
     if (!out.empty()) check_writable(out);
     const Coordinates co = Coordinates::from_model(m);
-    const std::string solver = m.simulation.solver;
+    const SolverInfo& solver = solver_info(m.simulation.solver);
 
     ProgressBar bar("s simulated");
-    Response r;
-    if (solver == "cvode") {
-      CvodeOptions o = CvodeOptions::from_settings(m.simulation);
-      o.progress = [&](double t, double t_end) { bar.update(t, t_end); };
-      r = solve_cvode(m, co, o);
-    } else if (solver == "arkode") {
-      ArkodeOptions o = ArkodeOptions::from_settings(m.simulation);
-      o.progress = [&](double t, double t_end) { bar.update(t, t_end); };
-      r = solve_arkode(m, co, o);
-    } else if (solver == "exact") {
-      r = solve_exact(m, co, ExactOptions::from_settings(m.simulation));
-    } else if (solver == "modal") {
-      r = solve_modal(m, co, ModalOptions::from_settings(m.simulation));
-    } else {
-      throw InputError("--solver " + solver + ": not available in geardyn simulate (known: cvode, arkode, exact, modal)");
-    }
+    SolveRequest req = SolveRequest::make(m, co, m.simulation);
+    if (solver.capabilities.adaptive) req.progress = [&](double t, double t_end) { bar.update(t, t_end); };
+    const Response r = make_solver(solver.kind)->solve(m, co, req);
     bar.finish();
     const Summary sum = summarize(m, co, r);
     if (!out.empty()) write_file_atomically(out, [&](std::ostream& os) { write_csv(os, r); });
@@ -155,8 +131,11 @@ int cmd_simulate(const Args& args) {
     j["model"] = {{"name", m.name}, {"source", m.source}};
     j["solver"] = r.solver;
     j["grid"] = {{"t_end_s", m.simulation.t_end}, {"dt_s", m.simulation.dt}, {"samples", r.t.size()}};
-    if (solver == "cvode" || solver == "arkode")
-      j["tolerances"] = {{"rtol", m.simulation.rtol}, {"atol_rad", m.simulation.atol}, {"method", solver == "arkode" ? std::string("esdirk547") : m.simulation.method}};
+    if (solver.capabilities.adaptive)
+      j["tolerances"] = {{"rtol", m.simulation.rtol},
+                         {"atol_rad", m.simulation.atol},
+                         {"method", solver.kind == SolverKind::Arkode ? std::string("esdirk547")
+                                                                       : std::string(cvode_method_name(m.simulation.method))}};
     j["breakpoints_s"] = r.breakpoints;
     j["statistics"] = stats_json(r.stats);
     j["solve_seconds"] = r.solve_seconds;

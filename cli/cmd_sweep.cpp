@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "geardyn/error.hpp"
+#include "geardyn/solver.hpp"
 #include "geardyn/sweep.hpp"
 #include "progress.hpp"
 
@@ -36,18 +37,6 @@ void parse_shard(const std::string& spec, SweepOptions& o) {
     throw InputError("--shard " + spec + ": I must be between 0 and N-1");
 }
 
-void parse_solvers(const std::string& list, SweepOptions& o) {
-  o.exact = o.modal = o.cvode = false;
-  std::istringstream s(list);
-  std::string name;
-  while (std::getline(s, name, ',')) {
-    if (name == "exact") o.exact = true;
-    else if (name == "modal") o.modal = true;
-    else if (name == "cvode") o.cvode = true;
-    else throw InputError("--solver " + list + ": unknown solver '" + name + "' (known: exact, modal, cvode)");
-  }
-}
-
 }  // namespace
 
 int cmd_sweep(const Args& args) {
@@ -60,7 +49,7 @@ int cmd_sweep(const Args& args) {
          "swept parameter (repeatable; Cartesian product, last varies fastest): KEY=START:STOP:N, "
          "KEY=START:STOP:Nlog or KEY=v1,v2,...; KEY as for --set, values may carry units")
         ("points", po::value<std::string>(), "CSV file with one parameter set per row (header: KEYs) instead of --param")
-        ("solver", po::value<std::string>()->default_value("exact,modal"), "solvers to run: any of exact,modal,cvode (exact is the reference)")
+        ("solver", po::value<std::string>()->default_value("exact,modal"), ("solvers to run, comma-separated: any of " + solver_names() + " (exact is the reference)").c_str())
         ("threads", po::value<unsigned>()->default_value(0), "worker threads (0 = all cores)")
         ("shard", po::value<std::string>(), "run shard I/N: every N-th point starting at I (for job arrays)")
         ("out", po::value<std::string>(), "write the CSV here (atomically); default: standard output")
@@ -76,7 +65,7 @@ int cmd_sweep(const Args& args) {
     SweepOptions o;
     if (vm.count("set"))
       for (const auto& s : vm["set"].as<std::vector<std::string>>()) o.base_overrides.push_back(parse_override(s));
-    parse_solvers(vm["solver"].as<std::string>(), o);
+    o.solvers = parse_sweep_solvers(vm["solver"].as<std::string>());
     o.threads = vm["threads"].as<unsigned>();
     o.timings = vm.count("timings") > 0;
     if (vm.count("shard")) parse_shard(vm["shard"].as<std::string>(), o);

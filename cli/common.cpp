@@ -45,11 +45,16 @@ bool parse_args(const std::vector<std::string>& args, const std::string& usage, 
   return true;
 }
 
-Model load_model(const po::variables_map& vm) {
+Model load_model(const po::variables_map& vm, const std::vector<Shortcut>& shortcuts) {
   const std::string path = vm.count("model") ? vm["model"].as<std::string>() : default_model_path();
   std::vector<Override> overrides;
   if (vm.count("set"))
     for (const auto& s : vm["set"].as<std::vector<std::string>>()) overrides.push_back(parse_override(s));
+  // Command-line shortcuts are overrides of [simulation], validated like the file's own values.
+  for (const Shortcut& sc : shortcuts)
+    if (vm.count(sc.option))
+      overrides.emplace_back(std::string("simulation.") + sc.key, vm[sc.option].as<std::string>(),
+                             std::string("--") + sc.option + " " + vm[sc.option].as<std::string>());
   return load_model_file(path, overrides);
 }
 

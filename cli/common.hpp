@@ -37,8 +37,16 @@ void add_model_options(po::options_description& opts, po::positional_options_des
 bool parse_args(const std::vector<std::string>& args, const std::string& usage, const po::options_description& opts,
                 const po::positional_options_description& pos, po::variables_map& vm);
 
-/// Loads MODEL (or the bundled default) with the --set overrides.
-Model load_model(const po::variables_map& vm);
+/// A command-line option that overrides a [simulation] key (e.g. --t-end → simulation.t_end).
+struct Shortcut {
+  const char* option;
+  const char* key;
+};
+
+/// Loads MODEL (or the bundled default) with the --set overrides, then the shortcut options that
+/// were given (as overrides "simulation.KEY", validated like the file's own values: a bad value is
+/// reported as "--t-end -1: …").
+Model load_model(const po::variables_map& vm, const std::vector<Shortcut>& shortcuts = {});
 
 /// Writes a file atomically: `write` fills a temporary file in the same directory, which is then
 /// renamed over `path`. On any exception the temporary file is removed and `path` is untouched;

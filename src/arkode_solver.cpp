@@ -31,7 +31,6 @@
 namespace geardyn {
 namespace {
 
-using detail::IvpOptions;
 using detail::LinSolPtr;
 using detail::MatrixPtr;
 using detail::ModalIvp;
@@ -134,49 +133,99 @@ struct ArkodeIntegrator {
   static const char* too_much_work_hint() { return hint_for(ARK_TOO_MUCH_WORK); }
 };
 
-Response run_arkode(const Model& m, const Coordinates& co, const ArkodeOptions& opt) {
-  detail::validate_common_options(opt, "arkode");
-  const IvpOptions iopt = IvpOptions::from(opt);
-  ModalIvp<ArkodeIntegrator> ivp(m, co, iopt, "arkode");
+}  // namespace
+
+// One SUNDIALS context with its ARKStep memory, vectors, matrix and linear solver, kept between
+// solves of the same size (ARKStepReInit). Member order = reverse destruction order.
+struct ArkodeWorkspace::Impl {
+  sundials::Context ctx;
+  sunindextype n = 0;
+  NVectorPtr y, tmp, abstol;
+  MatrixPtr A;
+  LinSolPtr LS;
+  ArkodePtr mem;
+  long solves = 0;
+};
+
+ArkodeWorkspace::ArkodeWorkspace() : impl_(std::make_unique<Impl>()) {}
+ArkodeWorkspace::~ArkodeWorkspace() = default;
+ArkodeWorkspace::ArkodeWorkspace(ArkodeWorkspace&&) noexcept = default;
+ArkodeWorkspace& ArkodeWorkspace::operator=(ArkodeWorkspace&&) noexcept = default;
+long ArkodeWorkspace::solves() const { return impl_->solves; }
+
+namespace {
+
+// Creates the handles for a system of size N (the previous ones, if any, are freed first).
+void create(ArkodeWorkspace::Impl& ws, sunindextype N) {
+  ws.mem.reset();
+  ws.LS.reset();
+  ws.A.reset();
+  ws.y.reset(N_VNew_Serial(N, ws.ctx));
+  ws.tmp.reset(N_VNew_Serial(N, ws.ctx));
+  ws.abstol.reset(N_VNew_Serial(N, ws.ctx));
+  if (!ws.y || !ws.tmp || !ws.abstol) throw SolverError("N_VNew_Serial failed: out of memory");
+  // ARKODE clones its work vectors from y, operations table included.
+  if (N_VEnableFusedOps_Serial(ws.y.get(), SUNTRUE) != 0) throw SolverError("N_VEnableFusedOps_Serial failed");
+  ws.A.reset(SUNDenseMatrix(N, N, ws.ctx));
+  if (!ws.A) throw SolverError("SUNDenseMatrix failed: out of memory");
+  ws.LS.reset(SUNLinSol_Dense(ws.y.get(), ws.A.get(), ws.ctx));
+  if (!ws.LS) throw SolverError("SUNLinSol_Dense failed");
+  ws.n = N;
+}
+
+}  // namespace
+
+Response run_arkode(const Model& m, const Coordinates& co, const SolveRequest& req, ArkodeTable table,
+                    ArkodeWorkspace& wsp) {
+  ArkodeWorkspace::Impl& ws = wsp.impl();
+  const SimulationSettings& opt = req.settings;
+  ModalIvp<ArkodeIntegrator> ivp(m, co, req, "arkode");
   ModalOde& d = ivp.ode();
   const sunindextype N = 2 * d.n;
-
-  sundials::Context ctx;
-  NVectorPtr y(N_VNew_Serial(N, ctx));
-  NVectorPtr tmp(N_VNew_Serial(N, ctx));
-  NVectorPtr abstol(N_VNew_Serial(N, ctx));
-  if (!y || !tmp || !abstol) throw SolverError("N_VNew_Serial failed: out of memory");
-  // ARKODE clones its work vectors from y, operations table included.
-  if (N_VEnableFusedOps_Serial(y.get(), SUNTRUE) != 0) throw SolverError("N_VEnableFusedOps_Serial failed");
-  std::copy(ivp.x0().data(), ivp.x0().data() + N, N_VGetArrayPointer(y.get()));
+  const bool fresh = !ws.mem || ws.n != N;
+  if (fresh) create(ws, N);
+  ++ws.solves;
+  N_Vector y = ws.y.get();
+  std::copy(ivp.x0().data(), ivp.x0().data() + N, N_VGetArrayPointer(y));
   const std::vector<double> atol = cvode_absolute_tolerances(co, opt.atol);
-  std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(abstol.get()));
-
-  MatrixPtr A(SUNDenseMatrix(N, N, ctx));
-  if (!A) throw SolverError("SUNDenseMatrix failed: out of memory");
-  LinSolPtr LS(SUNLinSol_Dense(y.get(), A.get(), ctx));
-  if (!LS) throw SolverError("SUNLinSol_Dense failed");
-  ArkodePtr mem(ARKStepCreate(nullptr, geardyn_modal_ode_rhs, 0.0, y.get(), ctx));
-  if (!mem) throw SolverError("ARKStepCreate failed: out of memory or invalid input");
-  void* ark = mem.get();
+  std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(ws.abstol.get()));
+  if (fresh) {
+    ws.mem.reset(ARKStepCreate(nullptr, geardyn_modal_ode_rhs, 0.0, y, ws.ctx));
+    if (!ws.mem) throw SolverError("ARKStepCreate failed: out of memory or invalid input");
+  }
+  void* ark = ws.mem.get();
   ArkodeIntegrator integ{ark, d};
+  if (fresh) {
+    integ.check(ARKStepSetLinearSolver(ark, ws.LS.get(), ws.A.get()), "ARKStepSetLinearSolver", 0.0);
+    integ.check(ARKStepSetJacFn(ark, geardyn_modal_ode_jac), "ARKStepSetJacFn", 0.0);
+  } else {
+    integ.check(ARKStepReInit(ark, nullptr, geardyn_modal_ode_rhs, 0.0, y), "ARKStepReInit", 0.0);
+  }
+  // Every per-run setting is set again: a reused workspace must not inherit the previous run's.
 #if SUNDIALS_VERSION_MAJOR < 7
   integ.check(ARKStepSetErrHandlerFn(ark, geardyn_modal_ode_err_handler, &d), "ARKStepSetErrHandlerFn", 0.0);
 #endif
   integ.check(ARKStepSetUserData(ark, &d), "ARKStepSetUserData", 0.0);
-  integ.check(ARKStepSVtolerances(ark, opt.rtol, abstol.get()), "ARKStepSVtolerances", 0.0);
-  integ.check(ARKStepSetLinearSolver(ark, LS.get(), A.get()), "ARKStepSetLinearSolver", 0.0);
-  integ.check(ARKStepSetJacFn(ark, geardyn_modal_ode_jac), "ARKStepSetJacFn", 0.0);
-  integ.check(ARKStepSetTableNum(ark, table_id(opt.table), ARKODE_ERK_NONE), "ARKStepSetTableNum", 0.0);
-  integ.check(ARKStepSetLinear(ark, 0), "ARKStepSetLinear", 0.0);  // linear in x, constant Jacobian
-  // Each stage solve is exact for a linear system, so f at the stage follows from the solve
-  // instead of another RHS call: 30–40 % fewer RHS evaluations (benchmarks/, same errors).
-  integ.check(ARKStepSetDeduceImplicitRhs(ark, SUNTRUE), "ARKStepSetDeduceImplicitRhs", 0.0);
+  integ.check(ARKStepSVtolerances(ark, opt.rtol, ws.abstol.get()), "ARKStepSVtolerances", 0.0);
+  integ.check(ARKStepSetTableNum(ark, table_id(table), ARKODE_ERK_NONE), "ARKStepSetTableNum", 0.0);
+  if (d.linear()) {
+    integ.check(ARKStepSetLinear(ark, 0), "ARKStepSetLinear", 0.0);  // linear in x, constant Jacobian
+    integ.check(ARKStepSetLSetupFrequency(ark, 0), "ARKStepSetLSetupFrequency", 0.0);  // ARKODE's default
+    // Each stage solve is exact for a linear system, so f at the stage follows from the solve
+    // instead of another RHS call: 30–40 % fewer RHS evaluations (benchmarks/, same errors).
+    integ.check(ARKStepSetDeduceImplicitRhs(ark, SUNTRUE), "ARKStepSetDeduceImplicitRhs", 0.0);
+  } else {
+    integ.check(ARKStepSetNonlinear(ark), "ARKStepSetNonlinear", 0.0);
+    // Rebuild the Newton matrix every step. With ARKODE's default (every 20 steps, or when γ moves
+    // by 20 %) the lagged matrix leaves the stiff mesh mode's stages under-resolved: measured on the
+    // paper model through the non-linear path (2.5 s, rtol 1e-10), mesh force 6.7e-4 from exact with
+    // 3009 convergence failures; rebuilt every step 8.9e-11 and none, for 2.7x the time.
+    integ.check(ARKStepSetLSetupFrequency(ark, 1), "ARKStepSetLSetupFrequency", 0.0);
+    integ.check(ARKStepSetDeduceImplicitRhs(ark, SUNFALSE), "ARKStepSetDeduceImplicitRhs", 0.0);
+  }
   integ.check(ARKStepSetMaxNumSteps(ark, opt.max_steps), "ARKStepSetMaxNumSteps", 0.0);
-  return ivp.run(integ, y.get(), tmp.get());
+  return ivp.run(integ, y, ws.tmp.get());
 }
-
-}  // namespace
 
 ArkodeTable parse_arkode_table(const std::string& name) {
   if (name == "esdirk547") return ArkodeTable::Esdirk547L2sa2;
@@ -185,20 +234,16 @@ ArkodeTable parse_arkode_table(const std::string& name) {
   throw InputError("arkode table = '" + name + "': expected 'esdirk547', 'esdirk436' or 'ark548'");
 }
 
-ArkodeOptions ArkodeOptions::from_settings(const SimulationSettings& s) {
-  ArkodeOptions o;
-  o.t_end = s.t_end;
-  o.dt = s.dt;
-  o.max_samples = s.max_samples;
-  o.rtol = s.rtol;
-  o.atol = s.atol;
-  o.max_steps = s.max_steps;
-  o.wall_budget_seconds = s.wall_budget;
-  return o;
+Response ArkodeSolver::run(const Model& m, const Coordinates& co, const SolveRequest& req) {
+  return run_arkode(m, co, req, table_, ws_);
 }
 
 Response solve_arkode(const Model& m, const Coordinates& co, const ArkodeOptions& opt) {
-  return run_arkode(m, co, opt);
+  SolveRequest req = SolveRequest::make(m, co, opt);
+  req.outputs = {opt.record_steps, opt.locate_extrema};
+  req.progress = opt.progress;
+  ArkodeSolver s(opt.table);
+  return s.solve(m, co, req);
 }
 
 Response solve_arkode(const Model& m, const Coordinates& co) {

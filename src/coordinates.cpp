@@ -27,8 +27,9 @@ Coordinates Coordinates::from(const Model& m, const Matrices& mats, const ModalA
   // frame. What the product above leaves there is eigenvector round-off (~1e-15 of C-hat):
   // multiplied by a 1e4 rad/s rigid-body rate it would feed the elastic modes, and a diagonal entry
   // would make the free rotation decay. Remove it.
+  co.elems = elements(m);
   bool frame_damper = false;
-  for (const Ground& g : m.grounds) frame_damper = frame_damper || g.damping != 0.0;
+  for (const Element& e : co.elems) frame_damper = frame_damper || (e.kind == Element::Kind::Ground && e.damping != 0.0);
   if (!frame_damper)
     for (Eigen::Index r = 0; r < n; ++r)
       if (modes.rigid[static_cast<std::size_t>(r)]) {
@@ -36,7 +37,6 @@ Coordinates Coordinates::from(const Model& m, const Matrices& mats, const ModalA
         co.Chat.col(r).setZero();
       }
   co.B = s.asDiagonal() * Phi.transpose();
-  co.elems = elements(m);
   const Eigen::Index ne = static_cast<Eigen::Index>(co.elems.size());
   co.G.resize(ne, n);
   co.k.resize(ne);
@@ -45,17 +45,19 @@ Coordinates Coordinates::from(const Model& m, const Matrices& mats, const ModalA
     const Element& el = co.elems[static_cast<std::size_t>(e)];
     co.k[e] = el.stiffness;
     co.c[e] = el.damping;
-    for (Eigen::Index j = 0; j < n; ++j) co.G(e, j) = co.rigid[static_cast<std::size_t>(j)] ? 0.0 : el.g.dot(co.Psi.col(j));
+    // Rigid columns are exactly 0 for shafts and meshes (see element_loads.hpp); a ground keeps them.
+    for (Eigen::Index j = 0; j < n; ++j)
+      co.G(e, j) = co.rigid[static_cast<std::size_t>(j)] && el.internal() ? 0.0 : el.g.dot(co.Psi.col(j));
     (el.kind == Element::Kind::Shaft ? co.shaft_rows : el.kind == Element::Kind::Mesh ? co.mesh_rows : co.ground_rows)
         .push_back(static_cast<std::size_t>(e));
   }
   return co;
 }
 
-Eigen::VectorXd Coordinates::initial_state(const Model& m) const {
+Eigen::VectorXd Coordinates::initial_state(const Model& m, const SimulationSettings& settings) const {
   const Eigen::Index nn = static_cast<Eigen::Index>(n);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * nn);
-  const auto& speeds = m.simulation.initial_speed;
+  const auto& speeds = settings.initial_speed;
   if (!speeds.empty()) {
     std::vector<Eigen::Index> rigid_cols;
     for (Eigen::Index j = 0; j < nn; ++j)
@@ -74,7 +76,7 @@ Eigen::VectorXd Coordinates::initial_state(const Model& m) const {
     const Eigen::VectorXd a = A.completeOrthogonalDecomposition().solve(b);
     for (std::size_t c = 0; c < rigid_cols.size(); ++c) x[nn + rigid_cols[c]] = a[static_cast<Eigen::Index>(c)];
   }
-  if (m.simulation.initial_state == InitialState::QuasiStatic) {
+  if (settings.initial_state == InitialState::QuasiStatic) {
     const LoadSet loads(m);
     const Eigen::VectorXd u0 = loads.evaluate(0.0);
     Eigen::VectorXd du0(nn);

@@ -30,7 +30,6 @@
 namespace geardyn {
 namespace {
 
-using detail::IvpOptions;
 using detail::LinSolPtr;
 using detail::MatrixPtr;
 using detail::ModalIvp;
@@ -109,19 +108,6 @@ const char* hint_for(int flag) {
   detail::throw_solver_error(function, flag_name(flag), t, d, hint_for(flag));
 }
 
-void validate_options(const CvodeOptions& o) {
-  detail::validate_common_options(o, "cvode");
-  auto require = [](bool ok, const std::string& what) {
-    if (!ok) throw InputError("cvode options: " + what);
-  };
-  const int top = o.method == CvodeMethod::Bdf ? 5 : 12;
-  require(o.max_order >= 0 && o.max_order <= top,
-          "max_order = " + std::to_string(o.max_order) + " must be 0 (default) or 1.." +
-              std::to_string(top) + (o.method == CvodeMethod::Bdf ? " for BDF" : " for Adams"));
-  require(std::isfinite(o.max_step), "max_step = " + num(o.max_step) + " s must be finite");
-}
-
-
 // The CVODE calls the shared driver (detail/modal_ivp.hpp) needs.
 struct CvodeIntegrator {
   void* mem;
@@ -160,10 +146,12 @@ struct CvodeIntegrator {
   static const char* too_much_work_hint() { return hint_for(CV_TOO_MUCH_WORK); }
 };
 
-Response run_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt, CvodeWorkspace::Impl& ws) {
-  validate_options(opt);
-  const IvpOptions iopt = IvpOptions::from(opt);
-  ModalIvp<CvodeIntegrator> ivp(m, co, iopt, "cvode");
+}  // namespace
+
+Response run_cvode(const Model& m, const Coordinates& co, const SolveRequest& req, CvodeWorkspace& wsp) {
+  CvodeWorkspace::Impl& ws = wsp.impl();
+  const SimulationSettings& opt = req.settings;
+  ModalIvp<CvodeIntegrator> ivp(m, co, req, "cvode");
   ModalOde& d = ivp.ode();
   const sunindextype N = 2 * d.n;
 
@@ -220,6 +208,8 @@ Response run_cvode(const Model& m, const Coordinates& co, const CvodeOptions& op
     integ.check(CVodeSetStabLimDet(cv, opt.stab_lim_det ? SUNTRUE : SUNFALSE), "CVodeSetStabLimDet", 0.0);
   return ivp.run(integ, y, ws.tmp.get());
 }
+
+namespace {
 
 // Smallest r > 0 at which BDF of order k (1..5) becomes unstable for hλ = r·dir (|dir| = 1): some
 // root of  Σ_{j=1..k} (1/j)(ζ−1)^j ζ^{k−j} − hλ ζ^k  leaves the unit disc. +inf if none up to kRMax.
@@ -292,28 +282,6 @@ double cvode_auto_max_step(const Coordinates& co, int max_order) {
   return std::isfinite(h) ? h : 0.0;
 }
 
-CvodeMethod parse_cvode_method(const std::string& name) {
-  if (name == "bdf") return CvodeMethod::Bdf;
-  if (name == "adams") return CvodeMethod::Adams;
-  throw InputError("method = '" + name + "': expected 'bdf' or 'adams'");
-}
-
-CvodeOptions CvodeOptions::from_settings(const SimulationSettings& s) {
-  CvodeOptions o;
-  o.t_end = s.t_end;
-  o.dt = s.dt;
-  o.max_samples = s.max_samples;
-  o.rtol = s.rtol;
-  o.atol = s.atol;
-  o.method = parse_cvode_method(s.method);
-  o.max_order = s.max_order;
-  o.max_steps = s.max_steps;
-  o.stab_lim_det = s.stab_lim_det;
-  o.max_step = s.max_step;
-  o.wall_budget_seconds = s.wall_budget;
-  return o;
-}
-
 std::vector<double> cvode_absolute_tolerances(const Coordinates& co, double atol) {
   const auto n = static_cast<Eigen::Index>(co.n);
   double omega_min = std::numeric_limits<double>::infinity();
@@ -329,13 +297,30 @@ std::vector<double> cvode_absolute_tolerances(const Coordinates& co, double atol
   return a;
 }
 
+Response CvodeSolver::run(const Model& m, const Coordinates& co, const SolveRequest& req) {
+  return run_cvode(m, co, req, ws_);
+}
+
+namespace {
+
+SolveRequest request_of(const Model& m, const Coordinates& co, const CvodeOptions& opt) {
+  SolveRequest req = SolveRequest::make(m, co, opt);
+  req.outputs = {opt.record_steps, opt.locate_extrema};
+  req.progress = opt.progress;
+  return req;
+}
+
+}  // namespace
+
 Response solve_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt, CvodeWorkspace& ws) {
-  return run_cvode(m, co, opt, *ws.impl_);
+  const SolveRequest req = request_of(m, co, opt);
+  check_solver_supports(SolverKind::Cvode, co, req);
+  return run_cvode(m, co, req, ws);
 }
 
 Response solve_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt) {
-  CvodeWorkspace ws;
-  return solve_cvode(m, co, opt, ws);
+  CvodeSolver s;
+  return s.solve(m, co, request_of(m, co, opt));
 }
 
 Response solve_cvode(const Model& m, const Coordinates& co) {

@@ -8,6 +8,7 @@
 #include <map>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
 
@@ -600,26 +601,22 @@ void dispatch(ExactPrecision p, F&& f) {
   else f(0.0);
 }
 
-}  // namespace
-
-ExactOptions ExactOptions::from_settings(const SimulationSettings& s) {
-  ExactOptions o;
-  o.t_end = s.t_end;
-  o.dt = s.dt;
-  o.max_samples = s.max_samples;
-  return o;
-}
-
-Response solve_exact(const Model& m, const Coordinates& co, const Eigen::VectorXd& x0, const ExactOptions& opt) {
-  check_options(co, opt, x0);
-  const Eigen::VectorXd grid = output_grid(opt.t_end, opt.dt, opt.max_samples);
-  Response r = make_response(m, "exact", grid.size());
+// The response of a request: output map Cy on x = [q, q̇] (theta, omega, mesh deflection, mesh
+// force, shaft torque, ground torque; loads from linear_load_row) and its sinks.
+Response exact_response(const Model& m, const Coordinates& co, const SolveRequest& req, const ExactTuning& tuning) {
+  ExactOptions opt;
+  static_cast<SimulationSettings&>(opt) = req.settings;
+  static_cast<ExactTuning&>(opt) = tuning;
+  opt.locate_peaks = req.outputs.extrema;
+  check_options(co, opt, req.x0);
+  const Eigen::VectorXd& grid = req.grid;
+  Response r = make_response(m, co, "exact", grid.size());
   const auto start = std::chrono::steady_clock::now();
   r.t = grid;
-  // Output map on x = [q, q̇]: theta, omega, mesh deflection, mesh force, shaft torque.
   const Index n = static_cast<Index>(co.n);
-  const Index nm = static_cast<Index>(co.mesh_rows.size()), ns = static_cast<Index>(co.shaft_rows.size());
-  Eigen::MatrixXd Cy = Eigen::MatrixXd::Zero(2 * n + 2 * nm + ns, 2 * n);
+  const Index nm = static_cast<Index>(co.mesh_rows.size()), ns = static_cast<Index>(co.shaft_rows.size()),
+              ng = static_cast<Index>(co.ground_rows.size());
+  Eigen::MatrixXd Cy = Eigen::MatrixXd::Zero(2 * n + 2 * nm + ns + ng, 2 * n);
   Sink sink;
   Cy.block(0, 0, n, n) = co.Psi;
   Cy.block(n, n, n, n) = co.Psi;
@@ -627,32 +624,51 @@ Response solve_exact(const Model& m, const Coordinates& co, const Eigen::VectorX
   for (Index j = 0; j < n; ++j) sink.dest.push_back(r.omega.col(j).data());
   Index row = 2 * n;
   for (Index k = 0; k < nm; ++k, ++row) {
-    const Index e = static_cast<Index>(co.mesh_rows[static_cast<std::size_t>(k)]);
-    Cy.block(row, 0, 1, n) = co.G.row(e);
+    Cy.block(row, 0, 1, n) = co.G.row(static_cast<Index>(co.mesh_rows[static_cast<std::size_t>(k)]));
     sink.dest.push_back(r.mesh_deflection.col(k).data());
   }
-  for (Index k = 0; k < nm; ++k, ++row) {
-    const Index e = static_cast<Index>(co.mesh_rows[static_cast<std::size_t>(k)]);
-    Cy.block(row, 0, 1, n) = co.k[e] * co.G.row(e);
-    Cy.block(row, n, 1, n) = co.c[e] * co.G.row(e);
-    sink.dest.push_back(r.mesh_force.col(k).data());
-  }
-  for (Index k = 0; k < ns; ++k, ++row) {
-    const Index e = static_cast<Index>(co.shaft_rows[static_cast<std::size_t>(k)]);
-    Cy.block(row, 0, 1, n) = co.k[e] * co.G.row(e);
-    Cy.block(row, n, 1, n) = co.c[e] * co.G.row(e);
-    sink.dest.push_back(r.shaft_torque.col(k).data());
-  }
+  Eigen::RowVectorXd load_row(2 * n);
+  auto loads = [&](const std::vector<std::size_t>& rows, Eigen::MatrixXd& dest) {
+    for (std::size_t k = 0; k < rows.size(); ++k, ++row) {
+      linear_load_row(co, rows[k], load_row.data());
+      Cy.row(row) = load_row;
+      sink.dest.push_back(dest.col(static_cast<Index>(k)).data());
+    }
+  };
+  loads(co.mesh_rows, r.mesh_force);
+  loads(co.shaft_rows, r.shaft_torque);
+  loads(co.ground_rows, r.ground_torque);
   dispatch(opt.precision, [&](auto s) {
     using S = decltype(s);
-    run_exact<S>(m, co, opt, grid, Cy, sink, opt.locate_peaks, x0, &r);
+    run_exact<S>(m, co, opt, grid, Cy, sink, opt.locate_peaks, req.x0, &r);
   });
   r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
 
+}  // namespace
+
+Response ExactSolver::run(const Model& m, const Coordinates& co, const SolveRequest& req) {
+  return exact_response(m, co, req, tuning_);
+}
+
+namespace {
+
+SolveRequest request_of(const ExactOptions& opt, SolveRequest req) {
+  req.outputs.extrema = opt.locate_peaks;
+  return req;
+}
+
+}  // namespace
+
+Response solve_exact(const Model& m, const Coordinates& co, const Eigen::VectorXd& x0, const ExactOptions& opt) {
+  ExactSolver s(opt);
+  return s.solve(m, co, request_of(opt, SolveRequest::make(m, co, opt, x0)));
+}
+
 Response solve_exact(const Model& m, const Coordinates& co, const ExactOptions& opt) {
-  return solve_exact(m, co, co.initial_state(m), opt);
+  ExactSolver s(opt);
+  return s.solve(m, co, request_of(opt, SolveRequest::make(m, co, opt)));
 }
 
 Response solve_exact(const Model& m, const Coordinates& co) {
@@ -660,8 +676,10 @@ Response solve_exact(const Model& m, const Coordinates& co) {
 }
 
 Eigen::MatrixXd exact_states(const Model& m, const Coordinates& co, const Eigen::VectorXd& x0, const ExactOptions& opt) {
+  const SolveRequest req = SolveRequest::make(m, co, opt, x0);
+  check_solver_supports(SolverKind::Exact, co, req);
   check_options(co, opt, x0);
-  const Eigen::VectorXd grid = output_grid(opt.t_end, opt.dt, opt.max_samples);
+  const Eigen::VectorXd& grid = req.grid;
   const Index nx = static_cast<Index>(2 * co.n);
   Eigen::MatrixXd X(grid.size(), nx);
   Sink sink;

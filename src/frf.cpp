@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/units.hpp"
 
@@ -19,7 +20,9 @@ Eigen::VectorXcd loads_of(const Coordinates& co, const Eigen::VectorXcd& Q, doub
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const Index e = static_cast<Index>(rows[k]);
     const cd defl = co.G.row(e).cast<cd>().dot(Q);  // dot() conjugates its first argument: G is real
-    out[static_cast<Index>(k)] = cd(co.k[e], w * co.c[e]) * defl;
+    // The linear law k·δ + c·δ̇ under δ = δ̂ e^{iωt} (frequency_response refuses other laws).
+    const LinearPart lin = co.elems[rows[k]].law->linear();
+    out[static_cast<Index>(k)] = cd(lin.stiffness, w * lin.damping) * defl;
   }
   return out;
 }
@@ -63,6 +66,9 @@ Eigen::VectorXcd frf_modal(const Model& /*m*/, const Coordinates& co, std::size_
 }
 
 FrfResult frequency_response(const Model& m, const Coordinates& co, const FrfOptions& opt) {
+  if (const Element* e = first_nonlinear_element(co))
+    throw InputError("frf cannot analyse " + e->label() + ": its element law '" + e->law->name() +
+                     "' is not linear (a frequency response is defined for linear laws only)");
   check_rotor(co, opt.rotor);
   if (!(std::isfinite(opt.f_min_hz) && opt.f_min_hz > 0.0))
     throw InputError("frf: f_min must be finite and > 0 Hz, got " + std::to_string(opt.f_min_hz));

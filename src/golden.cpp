@@ -34,6 +34,8 @@ Response decimate(const Response& r, Eigen::Index stride) {
   d.rotors = r.rotors;
   d.shafts = r.shafts;
   d.meshes = r.meshes;
+  d.grounds = r.grounds;
+  d.law_columns = r.law_columns;
   d.breakpoints = r.breakpoints;
   d.stats = r.stats;
   d.solve_seconds = r.solve_seconds;
@@ -49,6 +51,8 @@ Response decimate(const Response& r, Eigen::Index stride) {
   d.mesh_deflection = take(r.mesh_deflection);
   d.mesh_force = take(r.mesh_force);
   d.shaft_torque = take(r.shaft_torque);
+  d.ground_torque = take(r.ground_torque);
+  d.law_outputs = take(r.law_outputs);
   return d;
 }
 
@@ -92,13 +96,15 @@ Response read_csv(std::istream& is, const std::string& source) {
                           {"omega_", "_rad_s", &omega_names},
                           {"mesh_deflection_", "_m", &r.meshes},
                           {"mesh_force_", "_N", nullptr},
-                          {"shaft_torque_", "_Nm", &r.shafts}};
+                          {"shaft_torque_", "_Nm", &r.shafts},
+                          {"ground_torque_", "_Nm", &r.grounds}};
+  constexpr std::size_t kGroups = sizeof groups / sizeof groups[0];
   std::vector<std::string> force_names;
   std::size_t g = 0;
   for (std::size_t c = 1; c < head.size(); ++c) {
     std::string name;
-    while (g < 5 && !affix(head[c], groups[g].prefix, groups[g].suffix, name)) ++g;
-    if (g == 5)
+    while (g < kGroups && !affix(head[c], groups[g].prefix, groups[g].suffix, name)) ++g;
+    if (g == kGroups)
       throw InputError(source + ":1: column " + std::to_string(c + 1) + " '" + head[c] +
                        "' is not a response column in write_csv order");
     (groups[g].names ? *groups[g].names : force_names).push_back(name);
@@ -106,7 +112,7 @@ Response read_csv(std::istream& is, const std::string& source) {
   if (omega_names != r.rotors || force_names != r.meshes)
     throw InputError(source + ":1: theta/omega and mesh_deflection/mesh_force columns must name the same rotors and meshes");
 
-  const std::size_t n = r.rotors.size(), nm = r.meshes.size(), ns = r.shafts.size();
+  const std::size_t n = r.rotors.size(), nm = r.meshes.size(), ns = r.shafts.size(), ng = r.grounds.size();
   std::vector<std::vector<double>> rows;
   long lineno = 1;
   while (std::getline(is, line)) {
@@ -134,11 +140,12 @@ Response read_csv(std::istream& is, const std::string& source) {
   r.mesh_deflection.resize(N, static_cast<Eigen::Index>(nm));
   r.mesh_force.resize(N, static_cast<Eigen::Index>(nm));
   r.shaft_torque.resize(N, static_cast<Eigen::Index>(ns));
+  r.ground_torque.resize(N, static_cast<Eigen::Index>(ng));
   for (Eigen::Index i = 0; i < N; ++i) {
     const std::vector<double>& v = rows[static_cast<std::size_t>(i)];
     std::size_t c = 0;
     r.t[i] = v[c++];
-    for (Eigen::MatrixXd* a : {&r.theta, &r.omega, &r.mesh_deflection, &r.mesh_force, &r.shaft_torque})
+    for (Eigen::MatrixXd* a : {&r.theta, &r.omega, &r.mesh_deflection, &r.mesh_force, &r.shaft_torque, &r.ground_torque})
       for (Eigen::Index j = 0; j < a->cols(); ++j) (*a)(i, j) = v[c++];
   }
   return r;

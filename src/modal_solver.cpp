@@ -160,15 +160,7 @@ class Mode {
 
 }  // namespace
 
-ModalOptions ModalOptions::from_settings(const SimulationSettings& s) {
-  ModalOptions o;
-  o.t_end = s.t_end;
-  o.dt = s.dt;
-  o.max_samples = s.max_samples;
-  return o;
-}
-
-Eigen::VectorXd modal_damping_coefficients(const Model& /*m*/, const Coordinates& co, const ModalOptions& opt) {
+Eigen::VectorXd modal_damping_coefficients(const Model& /*m*/, const Coordinates& co, const ModalTuning& opt) {
   const Index n = static_cast<Index>(co.n);
   if (opt.damping == ModalDamping::Ratios && opt.damping_ratios.size() != co.n)
     throw InputError("modal solver: " + std::to_string(opt.damping_ratios.size()) + " damping ratios given, the model has " +
@@ -191,9 +183,9 @@ Eigen::VectorXd modal_damping_coefficients(const Model& /*m*/, const Coordinates
   return c;
 }
 
-Response solve_modal(const Model& m, const Coordinates& co, const Eigen::VectorXd& x0, const ModalOptions& opt) {
+Response run_modal(const Model& m, const Coordinates& co, const SolveRequest& req, const ModalTuning& opt) {
   const Index n = static_cast<Index>(co.n);
-  if (x0.size() != 2 * n) throw InputError("modal solver: initial state has length " + std::to_string(x0.size()));
+  const Eigen::VectorXd& x0 = req.x0;
   std::size_t rigid_count = 0;
   for (bool r : co.rigid) rigid_count += r ? 1 : 0;
   const std::size_t keep = opt.modes == 0 ? co.n : opt.modes;
@@ -201,8 +193,8 @@ Response solve_modal(const Model& m, const Coordinates& co, const Eigen::VectorX
     throw InputError("modal solver: modes = " + std::to_string(opt.modes) + " must be between the number of rigid-body modes (" +
                      std::to_string(rigid_count) + ") and the number of modes (" + std::to_string(co.n) + ")");
   const Eigen::VectorXd cj = modal_damping_coefficients(m, co, opt);
-  const Eigen::VectorXd grid = output_grid(opt.t_end, opt.dt, opt.max_samples);
-  Response r = make_response(m, "modal", grid.size());
+  const Eigen::VectorXd& grid = req.grid;
+  Response r = make_response(m, co, "modal", grid.size());
   const auto start = std::chrono::steady_clock::now();
   r.t = grid;
   const LoadSet loads(m);
@@ -214,7 +206,7 @@ Response solve_modal(const Model& m, const Coordinates& co, const Eigen::VectorX
   // Free-response phasors of the underdamped modes at the current sample, and for one step dt.
   std::vector<double> phP(keep, 0.0), phQ(keep, 0.0), stepP(keep, 1.0), stepQ(keep, 0.0);
   for (std::size_t j = 0; j < keep; ++j)
-    if (modes[j].underdamped()) modes[j].phasor(opt.dt, &stepP[j], &stepQ[j]);
+    if (modes[j].underdamped()) modes[j].phasor(req.settings.dt, &stepP[j], &stepQ[j]);
   Eigen::VectorXd y = x0.head(n), v = x0.tail(n);  // state at the segment start
   Eigen::VectorXd x(2 * n), p(n), s(n), u(n), du(n), f(n), df(n);
   auto discarded = [&](double t) {  // quasi-static (or zero) state of the discarded modes
@@ -253,7 +245,7 @@ Response solve_modal(const Model& m, const Coordinates& co, const Eigen::VectorX
     const Index k_first = k;
     for (; k < grid.size() && grid[k] < t1; ++k) {
       const double tau = grid[k] - t0;
-      const bool anchor = (k - k_first) % kAnchor == 0 || std::abs(grid[k] - grid[k - 1] - opt.dt) > 1e-9 * opt.dt;
+      const bool anchor = (k - k_first) % kAnchor == 0 || std::abs(grid[k] - grid[k - 1] - req.settings.dt) > 1e-9 * req.settings.dt;
       for (Index j = 0; j < static_cast<Index>(keep); ++j) {
         const Mode& md = modes[static_cast<std::size_t>(j)];
         double& P = phP[static_cast<std::size_t>(j)];
@@ -280,7 +272,7 @@ Response solve_modal(const Model& m, const Coordinates& co, const Eigen::VectorX
       } else {
         discarded(grid[k]);
       }
-      store_sample(co, x, k, r);
+      store_sample(co, x, k, r, grid[k]);
     }
     if (seg < bps.size()) {  // advance the kept modes to the breakpoint
       for (Index j = 0; j < static_cast<Index>(keep); ++j) {
@@ -298,8 +290,18 @@ Response solve_modal(const Model& m, const Coordinates& co, const Eigen::VectorX
   return r;
 }
 
+Response ModalSolver::run(const Model& m, const Coordinates& co, const SolveRequest& req) {
+  return run_modal(m, co, req, tuning_);
+}
+
+Response solve_modal(const Model& m, const Coordinates& co, const Eigen::VectorXd& x0, const ModalOptions& opt) {
+  ModalSolver s(opt);
+  return s.solve(m, co, SolveRequest::make(m, co, opt, x0));
+}
+
 Response solve_modal(const Model& m, const Coordinates& co, const ModalOptions& opt) {
-  return solve_modal(m, co, co.initial_state(m), opt);
+  ModalSolver s(opt);
+  return s.solve(m, co, SolveRequest::make(m, co, opt));
 }
 
 Response solve_modal(const Model& m, const Coordinates& co) {

@@ -30,6 +30,12 @@ struct Dsu {
   void join(std::size_t a, std::size_t b) { p[find(a)] = find(b); }
 };
 
+/// The linear part of an element as the model gives it (its law's, when it has one).
+template <class E>
+LinearPart linear_part(const E& e) {
+  return e.law ? e.law->linear() : LinearPart{e.stiffness, e.damping};
+}
+
 }  // namespace
 
 std::size_t Model::rotor_index(const std::string& n) const {
@@ -47,26 +53,47 @@ const char* Element::kind_name() const {
   return "element";
 }
 
+std::string Element::label() const { return std::string(kind_name()) + " '" + name + "'"; }
+
+namespace {
+
+Element make_element(Element::Kind kind, const std::string& name, std::size_t i, Eigen::Index n, double k, double c,
+                     const LawPtr& law, std::size_t reference_rotor) {
+  Element e;
+  e.kind = kind;
+  e.name = name;
+  e.index = i;
+  e.g = Eigen::VectorXd::Zero(n);
+  e.law = law ? law : std::make_shared<LinearLaw>(k, c);
+  const LinearPart lin = e.law->linear();
+  e.stiffness = lin.stiffness;
+  e.damping = lin.damping;
+  e.reference_rotor = reference_rotor;
+  return e;
+}
+
+}  // namespace
+
 std::vector<Element> elements(const Model& m) {
   const Eigen::Index n = ix(m.dofs());
   std::vector<Element> out;
   for (std::size_t i = 0; i < m.shafts.size(); ++i) {
     const Shaft& s = m.shafts[i];
-    Element e{Element::Kind::Shaft, s.name, i, Eigen::VectorXd::Zero(n), s.stiffness, s.damping};
+    Element e = make_element(Element::Kind::Shaft, s.name, i, n, s.stiffness, s.damping, s.law, s.from);
     e.g[ix(s.from)] += 1.0;
     e.g[ix(s.to)] -= 1.0;
     out.push_back(std::move(e));
   }
   for (std::size_t i = 0; i < m.meshes.size(); ++i) {
     const Mesh& g = m.meshes[i];
-    Element e{Element::Kind::Mesh, g.name, i, Eigen::VectorXd::Zero(n), g.stiffness, g.damping};
+    Element e = make_element(Element::Kind::Mesh, g.name, i, n, g.stiffness, g.damping, g.law, g.pinion);
     e.g[ix(g.pinion)] += g.base_radius_pinion;
     e.g[ix(g.wheel)] -= g.base_radius_wheel;
     out.push_back(std::move(e));
   }
   for (std::size_t i = 0; i < m.grounds.size(); ++i) {
     const Ground& g = m.grounds[i];
-    Element e{Element::Kind::Ground, g.name, i, Eigen::VectorXd::Zero(n), g.stiffness, g.damping};
+    Element e = make_element(Element::Kind::Ground, g.name, i, n, g.stiffness, g.damping, g.law, g.rotor);
     e.g[ix(g.rotor)] = 1.0;
     out.push_back(std::move(e));
   }
@@ -94,22 +121,25 @@ void validate(const Model& m) {
   for (const Shaft& s : m.shafts) {
     require(s.from < n && s.to < n, "shaft '" + s.name + "': rotor index out of range");
     require(s.from != s.to, "shaft '" + s.name + "' connects rotor '" + m.rotors[s.from].name + "' to itself");
-    require(finite_pos(s.stiffness), "shaft '" + s.name + "': stiffness = " + num(s.stiffness) + " must be finite and > 0");
-    require(finite_nonneg(s.damping), "shaft '" + s.name + "': damping = " + num(s.damping) + " must be finite and >= 0");
+    const LinearPart lin = linear_part(s);
+    require(finite_pos(lin.stiffness), "shaft '" + s.name + "': stiffness = " + num(lin.stiffness) + " must be finite and > 0");
+    require(finite_nonneg(lin.damping), "shaft '" + s.name + "': damping = " + num(lin.damping) + " must be finite and >= 0");
   }
   for (const Mesh& g : m.meshes) {
     require(g.pinion < n && g.wheel < n, "mesh '" + g.name + "': rotor index out of range");
     require(g.pinion != g.wheel, "mesh '" + g.name + "' meshes rotor '" + m.rotors[g.pinion].name + "' with itself");
     require(finite_pos(g.base_radius_pinion), "mesh '" + g.name + "': base_radius_pinion = " + num(g.base_radius_pinion) + " must be finite and > 0");
     require(finite_pos(g.base_radius_wheel), "mesh '" + g.name + "': base_radius_wheel = " + num(g.base_radius_wheel) + " must be finite and > 0");
-    require(finite_pos(g.stiffness), "mesh '" + g.name + "': stiffness = " + num(g.stiffness) + " must be finite and > 0");
-    require(finite_nonneg(g.damping), "mesh '" + g.name + "': damping = " + num(g.damping) + " must be finite and >= 0");
+    const LinearPart lin = linear_part(g);
+    require(finite_pos(lin.stiffness), "mesh '" + g.name + "': stiffness = " + num(lin.stiffness) + " must be finite and > 0");
+    require(finite_nonneg(lin.damping), "mesh '" + g.name + "': damping = " + num(lin.damping) + " must be finite and >= 0");
   }
   for (const Ground& g : m.grounds) {
     require(g.rotor < n, "ground '" + g.name + "': rotor index out of range");
-    require(finite_nonneg(g.stiffness), "ground '" + g.name + "': stiffness = " + num(g.stiffness) + " must be finite and >= 0");
-    require(finite_nonneg(g.damping), "ground '" + g.name + "': damping = " + num(g.damping) + " must be finite and >= 0");
-    require(g.stiffness > 0.0 || g.damping > 0.0, "ground '" + g.name + "': stiffness and damping are both 0");
+    const LinearPart lin = linear_part(g);
+    require(finite_nonneg(lin.stiffness), "ground '" + g.name + "': stiffness = " + num(lin.stiffness) + " must be finite and >= 0");
+    require(finite_nonneg(lin.damping), "ground '" + g.name + "': damping = " + num(lin.damping) + " must be finite and >= 0");
+    require(lin.stiffness > 0.0 || lin.damping > 0.0, "ground '" + g.name + "': stiffness and damping are both 0");
   }
   for (const TorqueLoad& t : m.torques) require(t.rotor < n, "torque: rotor index out of range");
 

@@ -14,6 +14,7 @@
 #include <toml++/toml.h>
 
 #include "geardyn/error.hpp"
+#include "geardyn/solver.hpp"
 #include "geardyn/units.hpp"
 
 namespace geardyn {
@@ -611,15 +612,19 @@ Model read_model(const Reader& rd, const toml::table& root, const std::string& f
       if (!(s.atol > 0.0 && s.atol < 1.0)) rd.fail(t, "atol", "simulation.atol", "must be in (0, 1) rad");
     }
     if (rd.has(t, "solver")) {
-      s.solver = rd.string(t, "solver", "simulation.solver");
-      if (s.solver != "cvode" && s.solver != "exact" && s.solver != "modal" && s.solver != "arkode")
-        rd.fail(t, "solver", "simulation.solver", "unknown solver (known: cvode, exact, modal, arkode)");
+      const std::string name = rd.string(t, "solver", "simulation.solver");
+      try {
+        s.solver = find_solver(name).kind;
+      } catch (const InputError&) {
+        rd.fail(t, "solver", "simulation.solver", "unknown solver (known: " + solver_names() + ")");
+      }
     }
     if (rd.has(t, "method")) {
-      s.method = rd.string(t, "method", "simulation.method");
-      if (s.method != "bdf" && s.method != "adams") rd.fail(t, "method", "simulation.method", "unknown method (known: bdf, adams)");
+      const std::string name = rd.string(t, "method", "simulation.method");
+      if (name != "bdf" && name != "adams") rd.fail(t, "method", "simulation.method", "unknown method (known: bdf, adams)");
+      s.method = parse_cvode_method(name);
     }
-    if (rd.has(t, "max_order")) s.max_order = static_cast<int>(rd.integer(t, "max_order", "simulation.max_order", 0, s.method == "adams" ? 12 : 5));
+    if (rd.has(t, "max_order")) s.max_order = static_cast<int>(rd.integer(t, "max_order", "simulation.max_order", 0, s.method == CvodeMethod::Adams ? 12 : 5));
     if (rd.has(t, "max_steps")) s.max_steps = rd.integer(t, "max_steps", "simulation.max_steps", 1, 2000000000L);
     if (rd.has(t, "max_samples")) s.max_samples = rd.integer(t, "max_samples", "simulation.max_samples", 1, 2000000000L);
     if (rd.has(t, "wall_budget")) s.wall_budget = rd.non_negative(t, "wall_budget", "simulation.wall_budget", Quantity::Time);
@@ -655,7 +660,7 @@ Model read_model(const Reader& rd, const toml::table& root, const std::string& f
     }
   }
   // Reject runs whose grid alone would be absurd before any solver allocates it.
-  const double samples = std::floor(s.t_end / s.dt) + 2.0;
+  const double samples = output_sample_count(s.t_end, s.dt);
   if (samples > static_cast<double>(s.max_samples))
     throw InputError(file + ": simulation.dt = " + format_number(s.dt) + " s with t_end = " + format_number(s.t_end) +
                      " s gives " + format_number(samples) + " output samples, more than simulation.max_samples = " +

@@ -8,6 +8,7 @@
 #include <ostream>
 #include <string>
 
+#include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
 
@@ -20,12 +21,14 @@ constexpr double kDynamicFactorFloor = 1e-3;
 
 }  // namespace
 
-Response make_response(const Model& m, const std::string& solver, Eigen::Index samples) {
+Response make_response(const Model& m, const Coordinates& co, const std::string& solver, Eigen::Index samples) {
   Response r;
   r.solver = solver;
   for (const Rotor& x : m.rotors) r.rotors.push_back(x.name);
   for (const Shaft& x : m.shafts) r.shafts.push_back(x.name);
   for (const Mesh& x : m.meshes) r.meshes.push_back(x.name);
+  for (const Ground& x : m.grounds) r.grounds.push_back(x.name);
+  for (const LawColumn& c : law_output_columns(co)) r.law_columns.push_back(c.name);
   const Eigen::Index n = static_cast<Eigen::Index>(m.rotors.size());
   r.t.resize(samples);
   r.theta.resize(samples, n);
@@ -33,11 +36,12 @@ Response make_response(const Model& m, const std::string& solver, Eigen::Index s
   r.mesh_deflection.resize(samples, static_cast<Eigen::Index>(m.meshes.size()));
   r.mesh_force.resize(samples, static_cast<Eigen::Index>(m.meshes.size()));
   r.shaft_torque.resize(samples, static_cast<Eigen::Index>(m.shafts.size()));
-  r.breakpoints = LoadSet(m).breakpoints(m.simulation.t_end);
+  r.ground_torque.resize(samples, static_cast<Eigen::Index>(m.grounds.size()));
+  r.law_outputs.resize(samples, static_cast<Eigen::Index>(r.law_columns.size()));
   return r;
 }
 
-void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index i, Response& r) {
+void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index i, Response& r, double t) {
   const Eigen::Index n = static_cast<Eigen::Index>(co.n);
   const auto q = x.head(n);
   const auto qd = x.tail(n);
@@ -48,33 +52,27 @@ void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index 
     r.theta(i, j) = psi.dot(q);
     r.omega(i, j) = psi.dot(qd);
   }
-  for (std::size_t k = 0; k < co.shaft_rows.size(); ++k) {
-    const Eigen::Index e = static_cast<Eigen::Index>(co.shaft_rows[k]);
-    r.shaft_torque(i, static_cast<Eigen::Index>(k)) = co.k[e] * co.G.row(e).dot(q) + co.c[e] * co.G.row(e).dot(qd);
-  }
+  for (std::size_t k = 0; k < co.shaft_rows.size(); ++k)
+    r.shaft_torque(i, static_cast<Eigen::Index>(k)) = element_load(co, co.shaft_rows[k], t, x.data());
   for (std::size_t k = 0; k < co.mesh_rows.size(); ++k) {
-    const Eigen::Index e = static_cast<Eigen::Index>(co.mesh_rows[k]);
-    const double d = co.G.row(e).dot(q);
-    r.mesh_deflection(i, static_cast<Eigen::Index>(k)) = d;
-    r.mesh_force(i, static_cast<Eigen::Index>(k)) = co.k[e] * d + co.c[e] * co.G.row(e).dot(qd);
+    const std::size_t e = co.mesh_rows[k];
+    const ElementState st = element_state(co, e, t, x.data());
+    r.mesh_deflection(i, static_cast<Eigen::Index>(k)) = st.deflection;
+    r.mesh_force(i, static_cast<Eigen::Index>(k)) = co.elems[e].law->load(st);
   }
-}
-
-void element_loads(const Coordinates& co, const double* x, double* loads) {
-  const std::size_t n = co.n;
-  std::size_t out = 0;
-  auto one = [&](std::size_t row) {
-    const Eigen::Index e = static_cast<Eigen::Index>(row);
-    double d = 0.0, v = 0.0;
-    for (std::size_t j = 0; j < n; ++j) {
-      const double g = co.G(e, static_cast<Eigen::Index>(j));
-      d += g * x[j];
-      v += g * x[n + j];
+  for (std::size_t k = 0; k < co.ground_rows.size(); ++k)
+    r.ground_torque(i, static_cast<Eigen::Index>(k)) = element_load(co, co.ground_rows[k], t, x.data());
+  if (r.law_outputs.cols() > 0) {
+    double buf[16];
+    Eigen::Index col = 0;
+    for (std::size_t e = 0; e < co.elems.size(); ++e) {
+      const std::size_t nc = co.elems[e].law->output_columns().size();
+      if (nc == 0) continue;
+      if (nc > 16) throw Error(co.elems[e].label() + ": an element law may add at most 16 output columns");
+      co.elems[e].law->outputs(element_state(co, e, t, x.data()), buf);
+      for (std::size_t c = 0; c < nc; ++c) r.law_outputs(i, col++) = buf[c];
     }
-    loads[out++] = co.k[e] * d + co.c[e] * v;
-  };
-  for (std::size_t row : co.shaft_rows) one(row);
-  for (std::size_t row : co.mesh_rows) one(row);
+  }
 }
 
 Eigen::VectorXd output_grid(double t_end, double dt, long max_samples) {
@@ -87,9 +85,9 @@ Eigen::VectorXd output_grid(double t_end, double dt, long max_samples) {
     throw InputError("simulation.t_end = " + num(t_end) + " s: must be finite and > 0");
   if (!(std::isfinite(dt) && dt > 0.0 && dt <= t_end))
     throw InputError("simulation.dt = " + num(dt) + " s: must be finite, > 0 and <= t_end = " + num(t_end) + " s");
+  const double count = output_sample_count(t_end, dt);
   const double steps = std::floor(t_end / dt * (1.0 + 1e-12));
-  const bool tail = t_end - steps * dt > 1e-12 * t_end;
-  const double count = steps + 1.0 + (tail ? 1.0 : 0.0);
+  const bool tail = count > steps + 1.0;
   // Compared (and printed) as doubles: t_end / dt may exceed every integer type.
   if (!(count <= static_cast<double>(max_samples)))
     throw InputError("simulation.dt = " + num(dt) + " s with t_end = " + num(t_end) + " s gives " + num(count) +
@@ -106,9 +104,13 @@ Summary summarize(const Model& m, const Coordinates& co, const Response& r) {
   const Eigen::Index ns = r.t.size();
   const std::size_t n_sh = r.shafts.size(), n_me = r.meshes.size();
   // Segment bounds: 0, breakpoints, end.
-  std::vector<double> bounds{r.t.size() ? r.t[0] : 0.0};
-  for (double b : r.breakpoints) bounds.push_back(b);
-  bounds.push_back(ns ? r.t[ns - 1] : 0.0);
+  // Only breakpoints inside the run make segments (a run that ends before a breakpoint has no
+  // empty segment after it).
+  const double t_first = ns ? r.t[0] : 0.0, t_last = ns ? r.t[ns - 1] : 0.0;
+  std::vector<double> bounds{t_first};
+  for (double b : r.breakpoints)
+    if (b > t_first && b < t_last) bounds.push_back(b);
+  bounds.push_back(t_last);
   const std::size_t nseg = bounds.size() - 1;
   auto segment_of = [&](double t) {
     std::size_t s = static_cast<std::size_t>(std::upper_bound(bounds.begin() + 1, bounds.end() - 1, t) - (bounds.begin() + 1));
@@ -271,6 +273,8 @@ void write_csv(std::ostream& os, const Response& r) {
   for (const auto& n : r.meshes) os << ",mesh_deflection_" << n << "_m";
   for (const auto& n : r.meshes) os << ",mesh_force_" << n << "_N";
   for (const auto& n : r.shafts) os << ",shaft_torque_" << n << "_Nm";
+  for (const auto& n : r.grounds) os << ",ground_torque_" << n << "_Nm";
+  for (const auto& n : r.law_columns) os << "," << n;
   os << '\n';
   std::string line;
   char buf[32];
@@ -290,6 +294,8 @@ void write_csv(std::ostream& os, const Response& r) {
     row(r.mesh_deflection);
     row(r.mesh_force);
     row(r.shaft_torque);
+    row(r.ground_torque);
+    row(r.law_outputs);
     line += '\n';
     os << line;
   }

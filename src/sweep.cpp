@@ -16,12 +16,10 @@
 #endif
 
 #include "geardyn/coordinates.hpp"
-#include "geardyn/cvode_solver.hpp"
 #include "geardyn/error.hpp"
-#include "geardyn/exact_solver.hpp"
 #include "geardyn/modal.hpp"
-#include "geardyn/modal_solver.hpp"
 #include "geardyn/response.hpp"
+#include "geardyn/solver.hpp"
 #include "geardyn/units.hpp"
 
 namespace geardyn {
@@ -104,21 +102,36 @@ struct PointOutcome {
   std::vector<double> metrics;
 };
 
+// The sweep's solvers in column order: the closed-form ones (exact, modal), then the integrators,
+// each group in registry order.
+std::vector<SolverKind> column_order(const SweepOptions& o) {
+  std::vector<SolverKind> out;
+  for (bool adaptive : {false, true})
+    for (const SolverInfo& s : solver_registry())
+      if (s.capabilities.adaptive == adaptive && o.runs(s.kind)) out.push_back(s.kind);
+  return out;
+}
+
+bool adaptive(SolverKind k) { return solver_info(k).capabilities.adaptive; }
+
 // Everything about the metric columns, derived once from the base model.
 struct MetricLayout {
   std::vector<std::string> names;
   std::size_t elastic_modes = 0;
+  std::vector<SolverKind> solvers;  ///< column order
 };
 
 MetricLayout layout_for(const Model& m, const ModalAnalysis& a, const SweepOptions& o) {
   MetricLayout l;
+  l.solvers = column_order(o);
+  const bool exact = o.runs(SolverKind::Exact);
   for (const Mesh& g : m.meshes) {
     l.names.push_back("peak_mesh_force_" + g.name + "_N");
     l.names.push_back("dynamic_factor_" + g.name);
     l.names.push_back("rms_mesh_force_" + g.name + "_N");
   }
   for (const Shaft& s : m.shafts) l.names.push_back("peak_shaft_torque_" + s.name + "_Nm");
-  if (o.exact && o.modal) {
+  if (exact && o.runs(SolverKind::Modal)) {
     l.names.push_back("modal_error_mesh_force");
     l.names.push_back("modal_error_omega");
   }
@@ -128,44 +141,30 @@ MetricLayout layout_for(const Model& m, const ModalAnalysis& a, const SweepOptio
       l.names.push_back("damping_ratio_mode" + std::to_string(j + 1));
       ++l.elastic_modes;
     }
-  if (o.cvode && o.exact) {
-    l.names.push_back("cvode_error_mesh_force");
-    l.names.push_back("cvode_error_omega");
+  for (SolverKind k : l.solvers) {
+    if (!adaptive(k)) continue;
+    const std::string name = solver_info(k).name;
+    if (exact) {
+      l.names.push_back(name + "_error_mesh_force");
+      l.names.push_back(name + "_error_omega");
+    }
+    l.names.push_back(name + "_steps");
   }
-  if (o.cvode) l.names.push_back("cvode_steps");
-  if (o.timings) {
-    if (o.exact) l.names.push_back("exact_solve_s");
-    if (o.modal) l.names.push_back("modal_solve_s");
-    if (o.cvode) l.names.push_back("cvode_solve_s");
-  }
+  if (o.timings)
+    for (SolverKind k : l.solvers) l.names.push_back(std::string(solver_info(k).name) + "_solve_s");
   return l;
 }
 
-std::vector<double> run_point(const std::string& text, const std::string& path, const SweepGrid& grid, std::size_t p,
-                              const SweepOptions& o, const MetricLayout& layout, CvodeWorkspace& cvode_ws) {
-  std::vector<Override> ov = o.base_overrides;
-  for (std::size_t k = 0; k < grid.keys.size(); ++k) ov.push_back({grid.keys[k], grid.points[p][k]});
-  const Model m = load_model_string(text, path, ov);
-  const Matrices mats = assemble(m);
-  const ModalAnalysis a = analyze_modes(m, mats);
-  const Coordinates co = Coordinates::from(m, mats, a);
-
-  Response exact, modal, cvode;
-  if (o.exact) exact = solve_exact(m, co, ExactOptions::from_settings(m.simulation));
-  if (o.modal) {
-    ModalOptions mo = ModalOptions::from_settings(m.simulation);
-    modal = solve_modal(m, co, mo);
+// A worker's solvers, kept between points (CVODE and ARKODE reuse their memory).
+struct WorkerSolvers {
+  std::vector<std::unique_ptr<Solver>> solvers;  ///< in MetricLayout::solvers order
+  explicit WorkerSolvers(const MetricLayout& l) {
+    for (SolverKind k : l.solvers) solvers.push_back(make_solver(k));
   }
-  if (o.cvode) {
-    CvodeOptions co_opt = CvodeOptions::from_settings(m.simulation);
-    co_opt.progress = nullptr;
-    cvode = solve_cvode(m, co, co_opt, cvode_ws);
-  }
-  const Response& ref = o.exact ? exact : (o.cvode ? cvode : modal);
-  const Summary sum = summarize(m, co, ref);
+};
 
-  std::vector<double> out;
-  out.reserve(layout.names.size());
+// Peak, dynamic factor and RMS of every mesh force, peak of every shaft torque.
+void load_metrics(const Model& m, const Response& ref, const Summary& sum, std::vector<double>& out) {
   for (std::size_t g = 0; g < m.meshes.size(); ++g) {
     double peak = 0.0, df = kNaN;
     for (const auto& seg : sum.meshes[g].segments) {
@@ -185,8 +184,38 @@ std::vector<double> run_point(const std::string& text, const std::string& path, 
     for (const auto& seg : sum.shafts[s].segments) peak = std::max({peak, std::abs(seg.max), std::abs(seg.min)});
     out.push_back(peak);
   }
-  if (o.exact && o.modal) {
-    const ResponseErrors e = compare_responses(modal, exact);
+}
+
+std::vector<double> run_point(const std::string& text, const std::string& path, const SweepGrid& grid, std::size_t p,
+                              const SweepOptions& o, const MetricLayout& layout, WorkerSolvers& ws) {
+  std::vector<Override> ov = o.base_overrides;
+  for (std::size_t k = 0; k < grid.keys.size(); ++k) ov.push_back({grid.keys[k], grid.points[p][k]});
+  const Model m = load_model_string(text, path, ov);
+  const Matrices mats = assemble(m);
+  const ModalAnalysis a = analyze_modes(m, mats);
+  const Coordinates co = Coordinates::from(m, mats, a);
+
+  const SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  std::vector<Response> resp(layout.solvers.size());
+  const Response* exact = nullptr;
+  const Response* modal = nullptr;
+  const Response* first_integrator = nullptr;
+  for (std::size_t i = 0; i < layout.solvers.size(); ++i) {
+    resp[i] = ws.solvers[i]->solve(m, co, req);
+    const SolverKind k = layout.solvers[i];
+    if (k == SolverKind::Exact) exact = &resp[i];
+    if (k == SolverKind::Modal) modal = &resp[i];
+    if (adaptive(k) && !first_integrator) first_integrator = &resp[i];
+  }
+  // The summary's reference: exact, else the first integrator, else modal.
+  const Response& ref = exact ? *exact : (first_integrator ? *first_integrator : *modal);
+  const Summary sum = summarize(m, co, ref);
+
+  std::vector<double> out;
+  out.reserve(layout.names.size());
+  load_metrics(m, ref, sum, out);
+  if (exact && modal) {
+    const ResponseErrors e = compare_responses(*modal, *exact);
     out.push_back(e.mesh_force.relative());
     out.push_back(e.omega.relative());
   }
@@ -200,17 +229,17 @@ std::vector<double> run_point(const std::string& text, const std::string& path, 
   if (elastic != layout.elastic_modes)
     throw InputError("this point has " + std::to_string(elastic) + " elastic modes, the base model " +
                      std::to_string(layout.elastic_modes) + ": a sweep cannot change the model's topology");
-  if (o.cvode && o.exact) {
-    const ResponseErrors e = compare_responses(cvode, exact);
-    out.push_back(e.mesh_force.relative());
-    out.push_back(e.omega.relative());
+  for (std::size_t i = 0; i < layout.solvers.size(); ++i) {
+    if (!adaptive(layout.solvers[i])) continue;
+    if (exact) {
+      const ResponseErrors e = compare_responses(resp[i], *exact);
+      out.push_back(e.mesh_force.relative());
+      out.push_back(e.omega.relative());
+    }
+    out.push_back(static_cast<double>(resp[i].stats.steps));
   }
-  if (o.cvode) out.push_back(static_cast<double>(cvode.stats.steps));
-  if (o.timings) {
-    if (o.exact) out.push_back(exact.solve_seconds);
-    if (o.modal) out.push_back(modal.solve_seconds);
-    if (o.cvode) out.push_back(cvode.solve_seconds);
-  }
+  if (o.timings)
+    for (const Response& r : resp) out.push_back(r.solve_seconds);
   return out;
 }
 
@@ -220,6 +249,25 @@ std::string identity_line(const SweepResult& r, const SweepOptions& o) {
 }
 
 }  // namespace
+
+bool SweepOptions::runs(SolverKind k) const { return std::find(solvers.begin(), solvers.end(), k) != solvers.end(); }
+
+std::vector<SolverKind> parse_sweep_solvers(const std::string& list) {
+  std::vector<SolverKind> out;
+  for (const std::string& raw : split(list, ',')) {
+    const std::string name = trim(raw);
+    SolverKind k{};
+    try {
+      k = find_solver(name).kind;
+    } catch (const InputError&) {
+      throw InputError("--solver " + list + ": unknown solver '" + name + "' (known: " + solver_names() + ")");
+    }
+    if (std::find(out.begin(), out.end(), k) != out.end())
+      throw InputError("--solver " + list + ": '" + name + "' is given twice");
+    out.push_back(k);
+  }
+  return out;
+}
 
 SweepParameter parse_sweep_parameter(const std::string& spec) {
   const auto eq = spec.find('=');
@@ -357,7 +405,13 @@ std::string sweep_id(const std::string& model_text, const SweepGrid& grid, const
     for (const auto& v : p) s << v << "\x1f";
     s << "\n";
   }
-  s << "solvers " << o.exact << o.modal << o.cvode << " timings " << o.timings << "\n";
+  // The solver selection as it has always been hashed (shard files of earlier sweeps stay valid);
+  // solvers added since are appended by name.
+  s << "solvers " << o.runs(SolverKind::Exact) << o.runs(SolverKind::Modal) << o.runs(SolverKind::Cvode);
+  for (const SolverInfo& info : solver_registry())
+    if (info.kind != SolverKind::Exact && info.kind != SolverKind::Modal && info.kind != SolverKind::Cvode && o.runs(info.kind))
+      s << " " << info.name;
+  s << " timings " << o.timings << "\n";
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(s.str())));
   return hex;
@@ -366,7 +420,7 @@ std::string sweep_id(const std::string& model_text, const SweepGrid& grid, const
 SweepResult run_sweep(const std::string& text, const std::string& path, const SweepGrid& grid, const SweepOptions& o) {
   if (o.shard_count == 0 || o.shard_index >= o.shard_count)
     throw InputError("--shard " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) + ": I must be in 0..N-1");
-  if (!o.exact && !o.modal && !o.cvode) throw InputError("--solver: choose at least one of exact, modal, cvode");
+  if (o.solvers.empty()) throw InputError("--solver: choose at least one of " + solver_names());
   const auto t0 = std::chrono::steady_clock::now();
   SweepResult r;
   r.id = sweep_id(text, grid, o);
@@ -399,12 +453,12 @@ SweepResult run_sweep(const std::string& text, const std::string& path, const Sw
   // Workers take the next unclaimed row; each point is independent, so the order of work does not
   // change any result.
   auto worker = [&](bool report) {
-    CvodeWorkspace cvode_ws;  // per thread: one SUNContext and CVODE memory, re-initialised per point
+    WorkerSolvers solvers(layout);  // per thread: CVODE/ARKODE memory re-initialised per point
     auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);  // report the first point at once
     for (std::size_t i = next++; i < n; i = next++) {
       SweepRow& row = r.rows[i];
       try {
-        row.metrics = run_point(text, path, grid, row.point, o, layout, cvode_ws);
+        row.metrics = run_point(text, path, grid, row.point, o, layout, solvers);
         row.ok = true;
       } catch (const std::exception& e) {
         row.message = e.what();

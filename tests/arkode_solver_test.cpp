@@ -131,7 +131,7 @@ TEST(Arkode, RejectsBadOptions) {
   EXPECT_THROW(solve_arkode(m, co, with([](ArkodeOptions& o) { o.atol = -1; })), InputError);
   EXPECT_THROW(solve_arkode(m, co, with([](ArkodeOptions& o) { o.dt = 2; })), InputError);
   EXPECT_THROW(solve_arkode(m, co, with([](ArkodeOptions& o) { o.max_steps = 0; })), InputError);
-  EXPECT_THROW(solve_arkode(m, co, with([](ArkodeOptions& o) { o.wall_budget_seconds = -1; })), InputError);
+  EXPECT_THROW(solve_arkode(m, co, with([](ArkodeOptions& o) { o.wall_budget = -1; })), InputError);
   EXPECT_THROW(parse_arkode_table("dopri"), InputError);
   EXPECT_EQ(parse_arkode_table("esdirk436"), ArkodeTable::Esdirk436L2sa);
 }
@@ -140,7 +140,7 @@ TEST(Arkode, RejectsBadOptions) {
 TEST(Arkode, WallBudgetFromTheModelFileStopsTheRun) {
   const Model m = load_model_file(kData + "/paper2022.toml", {parse_override("simulation.wall_budget=1e-3")});
   const ArkodeOptions o = ArkodeOptions::from_settings(m.simulation);
-  EXPECT_EQ(o.wall_budget_seconds, 1e-3);
+  EXPECT_EQ(o.wall_budget, 1e-3);
   try {
     solve_arkode(m, Coordinates::from_model(m), o);
     FAIL() << "the 8 s run finished within 1 ms";

@@ -416,7 +416,7 @@ TEST(CvodeSolver, WallClockBudgetIsEnforced) {
   const Model m = load_model_file(kData + "/paper2022.toml");
   const Coordinates co = Coordinates::from_model(m);
   CvodeOptions o = CvodeOptions::from_settings(m.simulation);
-  o.wall_budget_seconds = 1e-3;
+  o.wall_budget = 1e-3;
   EXPECT_THROW(solve_cvode(m, co, o), SolverError);
 }
 
@@ -436,7 +436,7 @@ TEST(CvodeSolver, InvalidOptionsAreInputErrors) {
   bad([](CvodeOptions& o) { o.dt = 1; });
   bad([](CvodeOptions& o) { o.max_order = 6; });
   bad([](CvodeOptions& o) { o.max_steps = 0; });
-  bad([](CvodeOptions& o) { o.wall_budget_seconds = -1; });
+  bad([](CvodeOptions& o) { o.wall_budget = -1; });
   EXPECT_THROW(parse_cvode_method("rk4"), InputError);
   EXPECT_EQ(parse_cvode_method("adams"), CvodeMethod::Adams);
 }

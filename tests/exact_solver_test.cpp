@@ -227,8 +227,8 @@ TEST_F(PaperModel, OutputsEqualStoreSample) {
   o.locate_peaks = false;
   const Eigen::MatrixXd X = exact_states(m, co, co.initial_state(m), o);
   const Response r = solve_exact(m, co, o);
-  Response s = make_response(m, "check", r.t.size());
-  for (Eigen::Index i = 0; i < r.t.size(); ++i) store_sample(co, X.col(i), i, s);
+  Response s = make_response(m, co, "check", r.t.size());
+  for (Eigen::Index i = 0; i < r.t.size(); ++i) store_sample(co, X.col(i), i, s, r.t[i]);
   EXPECT_LT(rel_diff(s.mesh_force, r.mesh_force), kStoreRel);
   EXPECT_LT(rel_diff(s.shaft_torque, r.shaft_torque), kStoreRel);
   EXPECT_LT(rel_diff(s.theta, r.theta), kStoreRel);

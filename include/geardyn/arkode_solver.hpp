@@ -17,15 +17,17 @@
 // output time; with record_steps the loads at every internal step and located extrema in
 // Response::extra_t / extra_loads), statistics and errors follow cvode_solver.hpp one to one, with
 // ARKODE's names: every negative ARKODE flag becomes a SolverError "ARKStepFUNCTION failed with
-// ARK_FLAG at t = … s: ARKODE's message; hint".
+// ARK_FLAG at t = … s: ARKODE's message; hint". A model with non-linear element laws (no modes) is
+// declared non-linear to ARKODE (Newton iterations to convergence, Jacobian from the laws' tangents).
 #pragma once
 
-#include <functional>
+#include <memory>
 #include <string>
 
 #include "geardyn/coordinates.hpp"
 #include "geardyn/model.hpp"
 #include "geardyn/response.hpp"
+#include "geardyn/solver.hpp"
 
 namespace geardyn {
 
@@ -39,33 +41,65 @@ enum class ArkodeTable {
 /// Parses "esdirk547" / "esdirk436" / "ark548" (case-sensitive). Throws InputError naming the value.
 ArkodeTable parse_arkode_table(const std::string& name);
 
-struct ArkodeOptions {
-  double t_end = 8.0;           ///< s, end time (> 0)
-  double dt = 1e-4;             ///< s, output step (0 < dt ≤ t_end)
-  long max_samples = 10000000;  ///< refuse grids with more rows than this
-  double rtol = 1e-10;          ///< relative tolerance (0 < rtol < 1)
-  double atol = 1e-12;          ///< rad, absolute tolerance on modal coordinates (> 0), as CVODE's
+/// Reusable ARKODE state (context, ARKStep memory, vectors, matrix, linear solver), re-initialised
+/// (ARKStepReInit) for a solve of the same size; one per thread. Opaque.
+class ArkodeWorkspace {
+ public:
+  ArkodeWorkspace();
+  ~ArkodeWorkspace();
+  ArkodeWorkspace(ArkodeWorkspace&&) noexcept;
+  ArkodeWorkspace& operator=(ArkodeWorkspace&&) noexcept;
+  ArkodeWorkspace(const ArkodeWorkspace&) = delete;
+  ArkodeWorkspace& operator=(const ArkodeWorkspace&) = delete;
+  long solves() const;
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// ARKODE behind the Solver interface (registry name "arkode"), with its Butcher table.
+class ArkodeSolver final : public Solver {
+ public:
+  explicit ArkodeSolver(ArkodeTable table = ArkodeTable::Esdirk547L2sa2) : table_(table) {}
+  SolverKind kind() const override { return SolverKind::Arkode; }
+  ArkodeWorkspace& workspace() { return ws_; }
+
+ protected:
+  Response run(const Model& m, const Coordinates& co, const SolveRequest& req) override;
+
+ private:
+  ArkodeTable table_;
+  ArkodeWorkspace ws_;
+};
+
+/// The settings plus what a direct call may choose (thin wrapper over ArkodeSolver).
+struct ArkodeOptions : SimulationSettings {
   ArkodeTable table = ArkodeTable::Esdirk547L2sa2;
-  long max_steps = 2000000;     ///< steps allowed per output interval (> 0)
   /// Step with ARK_ONE_STEP and record element loads at every internal step and located extremum
   /// (Response::extra_t/extra_loads). false: ARK_NORMAL to each output time, no extra samples.
   bool record_steps = true;
   bool locate_extrema = true;   ///< extrema of each shaft torque / mesh force inside steps (needs record_steps)
-  double wall_budget_seconds = 0.0;  ///< wall-clock budget, s; 0 = unlimited (SolverError when exceeded)
-  /// Called with the current time (s) about every 0.5 % of t_end and at the end; may be empty.
-  std::function<void(double t, double t_end)> progress;
+  ProgressFn progress;          ///< may be empty
 
-  /// t_end, dt, max_samples, rtol, atol, max_steps, wall_budget from [simulation].
-  static ArkodeOptions from_settings(const SimulationSettings& s);
+  static ArkodeOptions from_settings(const SimulationSettings& s) {
+    ArkodeOptions o;
+    static_cast<SimulationSettings&>(o) = s;
+    return o;
+  }
 };
 
-/// Integrates `m` (coordinates `co` = Coordinates::from_model(m)) from co.initial_state(m) on
+/// Integrates `m` (coordinates `co` = Coordinates::from_model(m)) from co.initial_state(m, opt) on
 /// output_grid(opt.t_end, opt.dt, opt.max_samples). Response::solver = "arkode". stats: steps,
 /// rhs_evals (implicit-side evaluations), jac_evals, lin_setups, err_test_fails, nonlin_iters,
-/// nonlin_conv_fails, restarts, stop_times. Throws InputError for invalid options, SolverError when
+/// nonlin_conv_fails, restarts, stop_times. Throws InputError for invalid settings, SolverError when
 /// ARKODE fails.
 Response solve_arkode(const Model& m, const Coordinates& co, const ArkodeOptions& opt);
-/// Same with ArkodeOptions::from_settings(m.simulation).
+/// Same with the model's settings.
 Response solve_arkode(const Model& m, const Coordinates& co);
+/// Runs ARKODE on a request with the given table and workspace (what ArkodeSolver::run does).
+Response run_arkode(const Model& m, const Coordinates& co, const SolveRequest& req, ArkodeTable table,
+                    ArkodeWorkspace& ws);
 
 }  // namespace geardyn

@@ -11,10 +11,12 @@
 //       Λ = diag(ω_j²) (exactly 0 for rigid modes),  Ĉ = S ΦᵀCΦ S⁻¹,  B = S Φᵀ,  S = diag(max|φ_j|).
 //
 // This is an exact change of variables of M θ̈ + C θ̇ + K θ = u, not an approximation: Ĉ is kept
-// full (non-classical damping couples the modes). Element deflections use the elastic columns
-// only:  deflection_e = G_e q  with G_e,j = g_e·Ψ_j for elastic j and exactly 0 for rigid j (a rigid
-// mode deflects nothing; its tiny round-off contribution, multiplied by a 1e4 rad coordinate,
-// is what must not enter). Absolute angles θ = Ψ q are derived for output only.
+// full (non-classical damping couples the modes). Deflections of shafts and meshes use the elastic
+// columns only:  deflection_e = G_e q  with G_e,j = g_e·Ψ_j for elastic j and exactly 0 for rigid j
+// (a rigid mode deflects no element joining two rotors; its tiny round-off contribution, multiplied
+// by a 1e4 rad coordinate, is what must not enter). A ground joins a rotor to the frame: its row
+// keeps every column, so a ground damper sees the rigid-body speed. Absolute angles θ = Ψ q are
+// derived for output only; element loads: element_loads.hpp.
 //
 // State vector of the first-order form (used by CVODE, the exact solver and the benchmarks):
 //     x = [q_1 … q_n, q̇_1 … q̇_n]   (rad, rad/s), modes in ascending frequency order.
@@ -37,9 +39,9 @@ struct Coordinates {
   Eigen::MatrixXd B;           ///< n×n, maps rotor torques (N·m) to q̈ (rad/s²)
   std::vector<bool> rigid;     ///< per mode
   std::vector<Element> elems;  ///< shafts, meshes, grounds (model order)
-  Eigen::MatrixXd G;           ///< elements×n: element deflection = G q (rigid columns 0)
-  Eigen::VectorXd k;           ///< element stiffness (N·m/rad or N/m)
-  Eigen::VectorXd c;           ///< element damping (N·m·s/rad or N·s/m)
+  Eigen::MatrixXd G;           ///< elements×n: element deflection = G q (rigid columns 0 for shafts and meshes)
+  Eigen::VectorXd k;           ///< the laws' linear stiffness per element (N·m/rad or N/m), for quasi-static loads
+  Eigen::VectorXd c;           ///< the laws' linear damping per element (N·m·s/rad or N·s/m)
   std::vector<std::size_t> shaft_rows;  ///< rows of G that are shafts, in model order
   std::vector<std::size_t> mesh_rows;   ///< rows of G that are meshes, in model order
   std::vector<std::size_t> ground_rows; ///< rows of G that are grounds, in model order
@@ -54,7 +56,9 @@ struct Coordinates {
   ///                 rigid mode), else 0.
   ///   quasi-static: as rest, plus the elastic deflections that u(0) produces in steady rigid
   ///                 acceleration: q_j = (B u(0))_j / ω_j² and q̇_j = (B u̇(0))_j / ω_j², elastic j.
-  Eigen::VectorXd initial_state(const Model& m) const;
+  Eigen::VectorXd initial_state(const Model& m, const SimulationSettings& s) const;
+  /// Same with the model's own settings (m.simulation).
+  Eigen::VectorXd initial_state(const Model& m) const { return initial_state(m, m.simulation); }
 
   /// Quasi-static element loads (N·m or N) under torques u (N·m): the loads the same torques
   /// transmit through the rigid (infinitely stiff) network in steady acceleration,

@@ -46,65 +46,23 @@
 // at every located extremum (root of d(load)/dt on the step's dense output) are appended to
 // Response::extra_t / extra_loads (columns: shafts then meshes), so peaks are found between samples.
 //
+// Non-linear element laws (element_law.hpp) without discrete modes are integrated as well: their
+// excess over the linear part enters the right-hand side as a generalised force and their tangents
+// the Jacobian (element_loads.hpp: LawForcing). Laws with modes (events) are refused.
+//
 // Errors: every negative CVODE flag becomes a SolverError "CVODE_FUNCTION failed with FLAG_NAME at
-// t = … s: CVODE's message; hint". Invalid options raise InputError.
+// t = … s: CVODE's message; hint". Invalid settings raise InputError.
 #pragma once
 
-#include <functional>
 #include <memory>
 #include <vector>
 
 #include "geardyn/coordinates.hpp"
 #include "geardyn/model.hpp"
 #include "geardyn/response.hpp"
+#include "geardyn/solver.hpp"
 
 namespace geardyn {
-
-enum class CvodeMethod {
-  Bdf,    ///< backward differentiation formulas, orders 1–5 (stiff; the default)
-  Adams,  ///< Adams–Moulton, orders 1–12 (non-stiff; for comparison). Newton iteration in both.
-};
-
-/// Parses "bdf" / "adams" (case-sensitive). Throws InputError naming the value.
-CvodeMethod parse_cvode_method(const std::string& name);
-
-struct CvodeOptions {
-  double t_end = 8.0;           ///< s, end time (> 0)
-  double dt = 1e-4;             ///< s, output step (0 < dt ≤ t_end)
-  long max_samples = 10000000;  ///< refuse grids with more rows than this
-  double rtol = 1e-10;          ///< relative tolerance (0 < rtol < 1), see the header comment
-  /// rad, absolute tolerance on modal coordinates (> 0). Default 1e-14: on the default scenario the
-  /// mesh mode's coordinate never exceeds 2.4e-7 rad, so atol = 1e-12 (4e-6 of it) would set the
-  /// mesh-force error (2.5e-8 at rtol 1e-11); at 1e-14 rtol does (6.4e-9), for < 1 % more steps.
-  double atol = 1e-14;
-  CvodeMethod method = CvodeMethod::Bdf;
-  int max_order = 0;            ///< 0 = CVODE's default (5 BDF, 12 Adams); else 1..5 / 1..12
-  long max_steps = 2000000;     ///< steps allowed per output interval (> 0)
-  bool stab_lim_det = false;    ///< BDF stability-limit detection (CVodeSetStabLimDet)
-  /// s, largest step CVODE may take (CVodeSetMaxStep). 0: no limit (the default); > 0: this value;
-  /// < 0: the automatic stability cap cvode_auto_max_step (BDF only; see above).
-  double max_step = 0.0;
-  /// Step with CV_ONE_STEP and record element loads at every internal step and located extremum
-  /// (Response::extra_t/extra_loads). false: CV_NORMAL to each output time, no extra samples.
-  bool record_steps = true;
-  /// Locate extrema of each shaft torque / mesh force inside steps (needs record_steps).
-  bool locate_extrema = true;
-  /// Wall-clock budget for the solve, s; 0 = unlimited. Exceeding it raises a SolverError.
-  double wall_budget_seconds = 0.0;
-  /// Called with the current time (s) about every 0.5 % of t_end of progress and at the end; may be
-  /// empty. Runs on the solving thread; exceptions it throws abort the solve and propagate.
-  std::function<void(double t, double t_end)> progress;
-
-  /// t_end, dt, max_samples, rtol, atol, method, max_order, max_steps, stab_lim_det, max_step
-  /// ("auto" → −1) and wall_budget (→ wall_budget_seconds) from [simulation].
-  static CvodeOptions from_settings(const SimulationSettings& s);
-};
-
-/// Integrates `m` (with its coordinates `co` = Coordinates::from_model(m)) from the initial state
-/// co.initial_state(m) over the output grid output_grid(opt.t_end, opt.dt, opt.max_samples).
-/// Fills every output row, extra samples (see above), breakpoints, stats and solve_seconds.
-/// Throws InputError for invalid options, SolverError when CVODE fails.
-Response solve_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt);
 
 /// Reusable CVODE state: one SUNDIALS context with its CVODE memory, vectors, matrix and linear
 /// solver. A solve with a workspace of the same size, method and max_order re-initialises it
@@ -121,17 +79,55 @@ class CvodeWorkspace {
   /// Number of solves this workspace has served.
   long solves() const;
   struct Impl;
+  Impl& impl() { return *impl_; }
 
  private:
   std::unique_ptr<Impl> impl_;
-  friend Response solve_cvode(const Model&, const Coordinates&, const CvodeOptions&, CvodeWorkspace&);
 };
 
+/// CVODE behind the Solver interface (registry name "cvode"): settings from the request
+/// (rtol, atol, method, max_order, max_steps, stab_lim_det, max_step, wall budget); its workspace
+/// is kept between solves.
+class CvodeSolver final : public Solver {
+ public:
+  SolverKind kind() const override { return SolverKind::Cvode; }
+  CvodeWorkspace& workspace() { return ws_; }
+
+ protected:
+  Response run(const Model& m, const Coordinates& co, const SolveRequest& req) override;
+
+ private:
+  CvodeWorkspace ws_;
+};
+
+/// The settings plus what a direct call may choose (thin wrapper over CvodeSolver for tests and
+/// programs): all of SimulationSettings, and the extra outputs and a progress callback.
+struct CvodeOptions : SimulationSettings {
+  /// Step with CV_ONE_STEP and record element loads at every internal step and located extremum
+  /// (Response::extra_t/extra_loads). false: CV_NORMAL to each output time, no extra samples.
+  bool record_steps = true;
+  /// Locate extrema of each shaft torque / mesh force inside steps (needs record_steps).
+  bool locate_extrema = true;
+  ProgressFn progress;  ///< may be empty
+
+  static CvodeOptions from_settings(const SimulationSettings& s) {
+    CvodeOptions o;
+    static_cast<SimulationSettings&>(o) = s;
+    return o;
+  }
+};
+
+/// Integrates `m` (coordinates `co` = Coordinates::from_model(m)) from co.initial_state(m, opt) on
+/// output_grid(opt.t_end, opt.dt, opt.max_samples). Throws InputError for invalid settings,
+/// SolverError when CVODE fails.
+Response solve_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt);
 /// As above, reusing `ws` (re-initialised when its size, method and max_order match).
 Response solve_cvode(const Model& m, const Coordinates& co, const CvodeOptions& opt, CvodeWorkspace& ws);
-
-/// Same with CvodeOptions::from_settings(m.simulation).
+/// Same with the model's settings.
 Response solve_cvode(const Model& m, const Coordinates& co);
+
+/// Runs CVODE on a request with the given workspace (what CvodeSolver::run does).
+Response run_cvode(const Model& m, const Coordinates& co, const SolveRequest& req, CvodeWorkspace& ws);
 
 /// The automatic step cap for BDF of maximum order `max_order` (0 = 5), s; 0 when no elastic mode
 /// needs one (e.g. every mode overdamped, or max_order ≤ 2: BDF1/2 are A-stable). See above.

@@ -38,23 +38,43 @@
 #include "geardyn/coordinates.hpp"
 #include "geardyn/model.hpp"
 #include "geardyn/response.hpp"
+#include "geardyn/solver.hpp"
 
 namespace geardyn {
 
 enum class ExactPrecision { Double, LongDouble };
 
-struct ExactOptions {
-  double t_end = 8.0;           ///< s, end time (> 0)
-  double dt = 1e-4;             ///< s, output step (0 < dt ≤ t_end)
-  long max_samples = 10000000;  ///< refuse grids with more rows than this
-  bool locate_peaks = true;     ///< find extrema of element loads between samples (see above)
+/// The exact solver's own knobs.
+struct ExactTuning {
   ExactPrecision precision = ExactPrecision::Double;
   /// Samples per block of the stacked-power product (performance only; results do not depend on
   /// it beyond round-off). 0 = default (64).
   int block = 0;
+};
 
-  /// t_end, dt, max_samples from [simulation].
-  static ExactOptions from_settings(const SimulationSettings& s);
+/// The exact solver behind the Solver interface (registry name "exact"). Linear laws only; peaks
+/// between samples when the request asks for extrema.
+class ExactSolver final : public Solver {
+ public:
+  explicit ExactSolver(ExactTuning tuning = {}) : tuning_(tuning) {}
+  SolverKind kind() const override { return SolverKind::Exact; }
+
+ protected:
+  Response run(const Model& m, const Coordinates& co, const SolveRequest& req) override;
+
+ private:
+  ExactTuning tuning_;
+};
+
+/// The settings plus the exact solver's knobs (thin wrapper over ExactSolver).
+struct ExactOptions : SimulationSettings, ExactTuning {
+  bool locate_peaks = true;     ///< find extrema of element loads between samples (see above)
+
+  static ExactOptions from_settings(const SimulationSettings& s) {
+    ExactOptions o;
+    static_cast<SimulationSettings&>(o) = s;
+    return o;
+  }
 };
 
 /// Exact response of `m` (coordinates `co` = Coordinates::from_model(m)) from co.initial_state(m)

@@ -32,6 +32,7 @@
 #include "geardyn/coordinates.hpp"
 #include "geardyn/model.hpp"
 #include "geardyn/response.hpp"
+#include "geardyn/solver.hpp"
 
 namespace geardyn {
 
@@ -40,19 +41,36 @@ enum class ModalDamping {
   Ratios,     ///< ĉ_j = 2 ζ_j ω_j with ModalOptions::damping_ratios
 };
 
-struct ModalOptions {
-  double t_end = 8.0;           ///< s, end time (> 0)
-  double dt = 1e-4;             ///< s, output step (0 < dt ≤ t_end)
-  long max_samples = 10000000;  ///< refuse grids with more rows than this
+/// The modal solver's own knobs.
+struct ModalTuning {
   ModalDamping damping = ModalDamping::Classical;
   /// ζ_j per mode in ascending frequency order (length = dofs, entries for rigid modes ignored;
   /// each ≥ 0), used with ModalDamping::Ratios.
   std::vector<double> damping_ratios;
   std::size_t modes = 0;        ///< keep the lowest N modes; 0 = all
   bool static_correction = true;  ///< quasi-static response of the discarded modes
+};
 
-  /// t_end, dt, max_samples from [simulation].
-  static ModalOptions from_settings(const SimulationSettings& s);
+/// Modal superposition behind the Solver interface (registry name "modal"). Linear laws only.
+class ModalSolver final : public Solver {
+ public:
+  explicit ModalSolver(ModalTuning tuning = {}) : tuning_(std::move(tuning)) {}
+  SolverKind kind() const override { return SolverKind::Modal; }
+
+ protected:
+  Response run(const Model& m, const Coordinates& co, const SolveRequest& req) override;
+
+ private:
+  ModalTuning tuning_;
+};
+
+/// The settings plus the modal solver's knobs (thin wrapper over ModalSolver).
+struct ModalOptions : SimulationSettings, ModalTuning {
+  static ModalOptions from_settings(const SimulationSettings& s) {
+    ModalOptions o;
+    static_cast<SimulationSettings&>(o) = s;
+    return o;
+  }
 };
 
 /// Modal-superposition response from co.initial_state(m). Response::solver = "modal".
@@ -64,6 +82,6 @@ Response solve_modal(const Model& m, const Coordinates& co);
 Response solve_modal(const Model& m, const Coordinates& co, const Eigen::VectorXd& x0, const ModalOptions& opt);
 
 /// The per-mode damping ĉ_j (1/s) the solver uses for these options (length n).
-Eigen::VectorXd modal_damping_coefficients(const Model& m, const Coordinates& co, const ModalOptions& opt);
+Eigen::VectorXd modal_damping_coefficients(const Model& m, const Coordinates& co, const ModalTuning& opt);
 
 }  // namespace geardyn

@@ -30,6 +30,9 @@
 #include <utility>
 #include <vector>
 
+#include "geardyn/element_law.hpp"
+#include "geardyn/settings.hpp"
+
 namespace geardyn {
 
 struct Rotor {
@@ -43,6 +46,7 @@ struct Shaft {
   std::size_t to = 0;      ///< rotor index b
   double stiffness = 0.0;  ///< K, N·m/rad (> 0)
   double damping = 0.0;    ///< C, N·m·s/rad (≥ 0)
+  LawPtr law;              ///< element law (element_law.hpp); null = LinearLaw(stiffness, damping)
 };
 
 struct Mesh {
@@ -53,6 +57,7 @@ struct Mesh {
   double base_radius_wheel = 0.0;    ///< rb_w, m (> 0)
   double stiffness = 0.0;            ///< Ka, N/m along the line of action (> 0)
   double damping = 0.0;              ///< Ca, N·s/m (≥ 0)
+  LawPtr law;                        ///< element law; null = LinearLaw(stiffness, damping)
 };
 
 /// A spring/damper from a rotor to the fixed frame.
@@ -61,6 +66,7 @@ struct Ground {
   std::size_t rotor = 0;
   double stiffness = 0.0;  ///< N·m/rad (≥ 0)
   double damping = 0.0;    ///< N·m·s/rad (≥ 0)
+  LawPtr law;              ///< element law; null = LinearLaw(stiffness, damping)
 };
 
 /// (time s, value) pairs, strictly increasing in time.
@@ -84,29 +90,6 @@ struct TorqueLoad {
   double phase = 0.0;         ///< rad
 };
 
-enum class InitialState {
-  Rest,         ///< all angles 0, all deflections 0, speeds 0 unless given
-  QuasiStatic,  ///< elastic deflections that the t = 0 loads produce in steady (rigid) acceleration
-};
-
-/// The [simulation] table. Every field is validated when a file is read.
-struct SimulationSettings {
-  double t_end = 8.0;     ///< s, end time (> 0)
-  double dt = 1e-4;       ///< s, output step (0 < dt ≤ t_end)
-  double rtol = 1e-10;    ///< relative tolerance (0 < rtol < 1)
-  double atol = 1e-14;    ///< absolute tolerance on angle-like states, rad (> 0); see cvode_solver.hpp
-  std::string solver = "cvode";  ///< cvode | exact | modal | arkode
-  std::string method = "bdf";    ///< CVODE linear multistep family: bdf | adams
-  int max_order = 0;             ///< 0 = CVODE's default (5 for BDF, 12 for Adams)
-  long max_steps = 2000000;      ///< CVODE steps allowed per output interval
-  bool stab_lim_det = false;     ///< CVODE BDF stability-limit detection
-  double max_step = 0.0;         ///< s, CVODE's largest step; 0 = no limit; < 0 = "auto" (cvode_auto_max_step)
-  long max_samples = 10000000;   ///< refuse runs that would write more output rows than this
-  double wall_budget = 0.0;      ///< s, wall-clock budget of a CVODE or ARKODE solve (SolverError beyond it); 0 = none
-  InitialState initial_state = InitialState::Rest;
-  std::map<std::string, double> initial_speed;  ///< rotor name → rad/s
-};
-
 struct Model {
   std::string name;
   std::string description;
@@ -123,17 +106,24 @@ struct Model {
   std::size_t rotor_index(const std::string& name) const;
 };
 
-/// One elastic element seen uniformly: deflection = g·θ, load = k·deflection + c·rate.
+/// One element seen uniformly: deflection = g·θ, load = law(deflection, rate, t, …).
 struct Element {
   enum class Kind { Shaft, Mesh, Ground };
   Kind kind = Kind::Shaft;
   std::string name;
   std::size_t index = 0;  ///< position within its kind's vector in Model
   Eigen::VectorXd g;      ///< deflection row (length dofs()), rad per rad or m per rad
-  double stiffness = 0.0;
-  double damping = 0.0;
+  double stiffness = 0.0; ///< the law's linear part: builds K (N·m/rad or N/m)
+  double damping = 0.0;   ///< the law's linear part: builds C (N·m·s/rad or N·s/m)
+  LawPtr law;             ///< never null
+  std::size_t reference_rotor = 0;  ///< whose absolute angle is the law's phase (mesh: pinion)
   /// "shaft", "mesh" or "ground".
   const char* kind_name() const;
+  /// "mesh 'main'", for messages.
+  std::string label() const;
+  /// True for shafts and meshes: they join two rotors, so a rigid-body mode deflects them by
+  /// exactly nothing. A ground joins a rotor to the frame.
+  bool internal() const { return kind != Kind::Ground; }
 };
 
 /// Shafts, then meshes, then grounds, in file order.

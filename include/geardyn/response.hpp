@@ -32,12 +32,16 @@ struct Response {
   std::vector<std::string> rotors;  ///< column names of theta/omega
   std::vector<std::string> shafts;
   std::vector<std::string> meshes;
+  std::vector<std::string> grounds;
   Eigen::VectorXd t;                ///< s
   Eigen::MatrixXd theta;            ///< rad
   Eigen::MatrixXd omega;            ///< rad/s
   Eigen::MatrixXd mesh_deflection;  ///< m
   Eigen::MatrixXd mesh_force;       ///< N, Ka·δ + Ca·δ̇
   Eigen::MatrixXd shaft_torque;     ///< N·m, K·φ + C·φ̇
+  Eigen::MatrixXd ground_torque;    ///< N·m, the ground's law on φ = θ_rotor (its damper sees the rigid-body speed)
+  std::vector<std::string> law_columns;  ///< names of the columns element laws add (element_loads.hpp)
+  Eigen::MatrixXd law_outputs;           ///< samples × law_columns
   /// Extra samples of the element loads between output times: the solver's own step points and
   /// located extrema (roots of the load's time derivative). One row of load_columns() values per
   /// extra_t entry (shafts then meshes), stored flat: a CVODE run appends ~5e5 of them, and one
@@ -57,14 +61,13 @@ struct Response {
   double solve_seconds = 0.0;       ///< wall time of the solve, excluding I/O
 };
 
-/// Allocates a response for `samples` output times and fills the names.
-Response make_response(const Model& m, const std::string& solver, Eigen::Index samples);
+/// Allocates a response for `samples` output times and fills the names (law columns from `co`).
+/// Breakpoints are left empty: a solver sets those of its own run.
+Response make_response(const Model& m, const Coordinates& co, const std::string& solver, Eigen::Index samples);
 
-/// Writes the output row `i` of `r` from the modal state x = [q, q̇] (coordinates.hpp).
-void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index i, Response& r);
-
-/// Shaft torques then mesh forces for state x (length shafts+meshes). Raw pointers: hot path.
-void element_loads(const Coordinates& co, const double* x, double* loads);
+/// Writes the output row `i` of `r` from the modal state x = [q, q̇] (coordinates.hpp) at time t (s):
+/// angles, speeds and every element's deflection and load through element_loads.hpp.
+void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index i, Response& r, double t);
 
 /// Output grid 0, dt, 2dt, … up to t_end (t_end itself included when it is not a multiple).
 /// Throws InputError when it would have more than max_samples rows.
@@ -114,7 +117,9 @@ struct ResponseErrors {
 };
 ResponseErrors compare_responses(const Response& r, const Response& ref);
 
-/// CSV: header names every column with its unit; values printed with 17 significant digits.
+/// CSV: header names every column with its unit (t_s, theta_*_rad, omega_*_rad_s,
+/// mesh_deflection_*_m, mesh_force_*_N, shaft_torque_*_Nm, ground_torque_*_Nm, then law columns);
+/// values in shortest round-trip form.
 void write_csv(std::ostream& os, const Response& r);
 
 }  // namespace geardyn

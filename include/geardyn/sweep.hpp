@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "geardyn/model_file.hpp"
+#include "geardyn/settings.hpp"
 
 namespace geardyn {
 
@@ -32,6 +33,10 @@ struct SweepParameter {
   std::string unit;                  ///< unit text common to every value ("" = SI / dimensionless)
   std::vector<std::string> values;   ///< value text handed to --set (number and unit, or a word)
 };
+
+/// Parses a --solver list "exact,modal,cvode" (registry names; order does not matter). Throws
+/// InputError naming an unknown or repeated name.
+std::vector<SolverKind> parse_sweep_solvers(const std::string& list);
 
 /// Parses KEY=START:STOP:N (linear, N ≥ 1), KEY=START:STOP:Nlog (logarithmic; START, STOP > 0),
 /// or KEY=v1,v2,… (list). START/STOP/v may carry a unit ("12 mm:16 mm:5"); STOP is converted to
@@ -53,9 +58,10 @@ struct SweepGrid {
 
 struct SweepOptions {
   std::vector<Override> base_overrides;  ///< --set applied to every point before its parameters
-  bool exact = true;
-  bool modal = true;
-  bool cvode = false;
+  /// Solvers run at every point (solver.hpp's registry; each at most once). exact is the reference
+  /// of the error columns; the integrators (cvode, arkode) add error, step and time columns.
+  std::vector<SolverKind> solvers{SolverKind::Exact, SolverKind::Modal};
+  bool runs(SolverKind k) const;
   unsigned threads = 0;                  ///< 0 = std::thread::hardware_concurrency()
   std::size_t shard_index = 0;
   std::size_t shard_count = 1;

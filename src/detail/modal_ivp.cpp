@@ -4,7 +4,7 @@
 
 namespace geardyn::detail {
 
-ModalOde::ModalOde(const Coordinates& co, const LoadSet& loads) : n(static_cast<int>(co.n)) {
+ModalOde::ModalOde(const Coordinates& co, const LoadSet& loads) : n(static_cast<int>(co.n)), coords(&co), laws(co) {
   const auto nn = static_cast<std::size_t>(n);
   omega2.resize(nn);
   chat.resize(nn * nn);
@@ -57,9 +57,10 @@ void ModalOde::rhs(double t, const double* x, double* f) const {
     const double* b = h_coef.data() + h * static_cast<std::size_t>(n);
     for (int i = 0; i < n; ++i) f[n + i] += b[i] * sn;
   }
+  if (!laws.empty()) laws.add(*coords, t, x, f + n);
 }
 
-void ModalOde::jacobian(double* J) const {
+void ModalOde::jacobian(double t, const double* x, double* J) const {
   const auto nn = static_cast<std::size_t>(n), N = 2 * nn;
   std::fill(J, J + N * N, 0.0);
   for (std::size_t i = 0; i < nn; ++i) {
@@ -67,6 +68,7 @@ void ModalOde::jacobian(double* J) const {
     J[i * N + nn + i] = -omega2[i];     // column i, row n+i
     for (std::size_t j = 0; j < nn; ++j) J[(nn + j) * N + nn + i] = -chat[i * nn + j];
   }
+  if (!laws.empty()) laws.add_jacobian(*coords, t, x, J);
 }
 
 void throw_solver_error(const char* function, const std::string& flag_name, double t, const ModalOde& d,
@@ -82,18 +84,14 @@ void throw_solver_error(const char* function, const std::string& flag_name, doub
 
 LoadMap::LoadMap(const Coordinates& co) {
   const int n = static_cast<int>(co.n);
-  std::vector<std::size_t> elems = co.shaft_rows;
+  elems = co.shaft_rows;
   elems.insert(elems.end(), co.mesh_rows.begin(), co.mesh_rows.end());
   rows = static_cast<int>(elems.size());
   cols = 2 * n;
+  linear = first_nonlinear_element(co) == nullptr;
+  if (!linear) return;
   a.assign(static_cast<std::size_t>(rows * cols), 0.0);
-  for (int r = 0; r < rows; ++r) {
-    const auto e = static_cast<Eigen::Index>(elems[static_cast<std::size_t>(r)]);
-    for (int j = 0; j < n; ++j) {
-      a[static_cast<std::size_t>(r * cols + j)] = co.k[e] * co.G(e, j);
-      a[static_cast<std::size_t>(r * cols + n + j)] = co.c[e] * co.G(e, j);
-    }
-  }
+  for (int r = 0; r < rows; ++r) linear_load_row(co, elems[static_cast<std::size_t>(r)], a.data() + r * cols);
 }
 
 }  // namespace geardyn::detail
@@ -115,10 +113,20 @@ extern "C" int geardyn_modal_ode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, v
   }
 }
 
-extern "C" int geardyn_modal_ode_jac(sunrealtype, N_Vector, N_Vector, SUNMatrix J, void* user_data, N_Vector,
+extern "C" int geardyn_modal_ode_jac(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user_data, N_Vector,
                                      N_Vector, N_Vector) {
-  static_cast<const ModalOde*>(user_data)->jacobian(SM_DATA_D(J));  // dense, column-major
-  return 0;
+  try {
+    static_cast<const ModalOde*>(user_data)->jacobian(t, N_VGetArrayPointer(y), SM_DATA_D(J));  // dense, column-major
+    return 0;
+  } catch (const std::exception& e) {
+    try {
+      static_cast<ModalOde*>(user_data)->rhs_error = e.what();
+    } catch (...) {
+    }
+    return -1;
+  } catch (...) {
+    return -1;
+  }
 }
 
 #if SUNDIALS_VERSION_MAJOR < 7

@@ -1,13 +1,15 @@
 // Private: everything a SUNDIALS driver does that does not depend on the integrator. Shared by
 // cvode_solver.cpp and arkode_solver.cpp, which supply only the integrator's own calls.
 //
-//   ModalOde     the first-order modal system ẋ = [q̇; B u(t) − Λ q − Ĉ q̇] as plain arrays for the
-//                C callbacks (right-hand side, constant Jacobian, error handler), with the forcing
-//                of the current load segment;
-//   LoadMap      element loads (shafts then meshes) as one dense map on x;
-//   ModalIvp<I>  one solve: the output grid, the load segments (a restart at every breakpoint, the
-//                stop time exactly on it), output samples from the dense output, element loads at
-//                every step and at located extrema, step limit, wall budget and progress.
+//   ModalOde     the first-order modal system ẋ = [q̇; B u(t) − Λ q − Ĉ q̇ + law forcing] as plain
+//                arrays for the C callbacks (right-hand side, Jacobian, error handler), with the
+//                forcing of the current load segment; non-linear element laws add their excess over
+//                the linear part through LawForcing (element_loads.hpp), linear models skip it;
+//   LoadMap      element loads (shafts then meshes) as one dense map on x, when every law is linear;
+//   ModalIvp<I>  one solve of a SolveRequest: the output grid, the load segments (a restart at every
+//                breakpoint, the stop time exactly on it), output samples from the dense output,
+//                element loads at every step and at located extrema, step limit, wall budget and
+//                progress.
 //
 // Not installed; public headers expose no SUNDIALS types.
 #pragma once
@@ -30,10 +32,12 @@
 
 #include "sundials_common.hpp"
 #include "geardyn/coordinates.hpp"
+#include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
 #include "geardyn/model.hpp"
 #include "geardyn/response.hpp"
+#include "geardyn/solver.hpp"
 
 namespace geardyn::detail {
 
@@ -50,13 +54,17 @@ struct ModalOde {
   std::vector<double> h_omega, h_phase, h_coef;  ///< h_coef row h = B column of its rotor · amplitude
   std::string message;    ///< last message from the integrator's error handler
   std::string rhs_error;  ///< what an exception in the right-hand side said
+  const Coordinates* coords = nullptr;
+  LawForcing laws;        ///< non-linear element laws (empty for a linear model)
 
   ModalOde(const Coordinates& co, const LoadSet& loads);
   /// Forcing of the segment that starts at t0 (s).
   void set_segment(const Coordinates& co, const LoadSet& loads, double t0);
   void rhs(double t, const double* x, double* f) const;
-  /// The constant Jacobian [[0, I], [−Λ, −Ĉ]] into every entry of a column-major 2n×2n array.
-  void jacobian(double* J) const;
+  /// The Jacobian at (t, x) into every entry of a column-major 2n×2n array: [[0, I], [−Λ, −Ĉ]]
+  /// (constant for a linear model) plus the tangents of non-linear laws.
+  void jacobian(double t, const double* x, double* J) const;
+  bool linear() const { return laws.empty(); }
 
  private:
   std::vector<double> u0_, s0_;  // set_segment scratch
@@ -75,11 +83,15 @@ extern "C" void geardyn_modal_ode_err_handler(int code, const char* module, cons
 
 namespace geardyn::detail {
 
-/// Element loads (shafts then meshes) as a dense rows × 2n map on x = [q, q̇]:
-/// L = [k_e G_e, c_e G_e]. Applied to ẋ it gives d(load)/dt (the model is linear).
+/// Element loads (shafts then meshes) as a dense rows × 2n map on x = [q, q̇], built from
+/// linear_load_row() when every law is linear: L = [k_e G_e, c_e G_e]. Applied to ẋ it gives
+/// d(load)/dt. For a model with non-linear laws `linear` is false and each load is evaluated by
+/// its law (element_load, element_load_rate).
 struct LoadMap {
   int rows = 0, cols = 0;
-  std::vector<double> a;  ///< row-major
+  bool linear = true;
+  std::vector<std::size_t> elems;  ///< element rows: shafts then meshes
+  std::vector<double> a;  ///< row-major (linear only)
   explicit LoadMap(const Coordinates& co);
   void apply(const double* x, double* out) const {
     for (int r = 0; r < rows; ++r) {
@@ -89,55 +101,22 @@ struct LoadMap {
       out[r] = s;
     }
   }
+  /// Loads at (t, x).
+  void loads(const Coordinates& co, double t, const double* x, double* out) const {
+    if (linear) return apply(x, out);
+    for (int r = 0; r < rows; ++r) out[r] = element_load(co, elems[static_cast<std::size_t>(r)], t, x);
+  }
+  /// d(load)/dt at (t, x) with ẋ = xdot.
+  void rates(const Coordinates& co, double t, const double* x, const double* xdot, double* out) const {
+    if (linear) return apply(xdot, out);
+    for (int r = 0; r < rows; ++r) out[r] = element_load_rate(co, elems[static_cast<std::size_t>(r)], t, x, xdot);
+  }
 };
 
 /// Throws the one-line SolverError of a failed integrator call: the function, the flag's name, the
 /// time, the integrator's own message, what the right-hand side threw, and a hint.
 [[noreturn]] void throw_solver_error(const char* function, const std::string& flag_name, double t, const ModalOde& d,
                                      const char* hint);
-
-/// Checks the options every driver has (t_end, dt, rtol, atol, max_steps, wall budget); throws
-/// InputError "<who> options: …" naming the value.
-template <class O>
-void validate_common_options(const O& o, const char* who) {
-  auto require = [&](bool ok, const std::string& what) {
-    if (!ok) throw InputError(std::string(who) + " options: " + what);
-  };
-  require(std::isfinite(o.t_end) && o.t_end > 0.0, "t_end = " + num(o.t_end) + " s must be > 0");
-  require(std::isfinite(o.dt) && o.dt > 0.0 && o.dt <= o.t_end,
-          "dt = " + num(o.dt) + " s must satisfy 0 < dt <= t_end = " + num(o.t_end));
-  require(std::isfinite(o.rtol) && o.rtol > 0.0 && o.rtol < 1.0, "rtol = " + num(o.rtol) + " must satisfy 0 < rtol < 1");
-  require(std::isfinite(o.atol) && o.atol > 0.0, "atol = " + num(o.atol) + " rad must be > 0");
-  require(o.max_steps > 0, "max_steps = " + std::to_string(o.max_steps) + " must be > 0");
-  require(std::isfinite(o.wall_budget_seconds) && o.wall_budget_seconds >= 0.0,
-          "wall_budget_seconds = " + num(o.wall_budget_seconds) + " must be >= 0");
-}
-
-/// The options every driver has (a view of CvodeOptions / ArkodeOptions).
-struct IvpOptions {
-  double t_end = 0.0, dt = 0.0;  ///< s
-  long max_samples = 0;
-  long max_steps = 0;            ///< per output interval
-  bool record_steps = true;      ///< one-step mode with step loads and extrema; else normal mode
-  bool locate_extrema = true;
-  double wall_budget_seconds = 0.0;
-  std::function<void(double, double)> progress;
-
-  /// From CvodeOptions or ArkodeOptions (same field names).
-  template <class O>
-  static IvpOptions from(const O& o) {
-    IvpOptions v;
-    v.t_end = o.t_end;
-    v.dt = o.dt;
-    v.max_samples = o.max_samples;
-    v.max_steps = o.max_steps;
-    v.record_steps = o.record_steps;
-    v.locate_extrema = o.locate_extrema;
-    v.wall_budget_seconds = o.wall_budget_seconds;
-    v.progress = o.progress;
-    return v;
-  }
-};
 
 /// One solve with integrator I, which supplies (all report failure through check()):
 ///   int  evolve(double tout, N_Vector y, double* t, bool one_step)   CVode / ARKStepEvolve
@@ -154,24 +133,25 @@ struct IvpOptions {
 template <class I>
 class ModalIvp {
  public:
-  ModalIvp(const Model& m, const Coordinates& co, const IvpOptions& opt, const char* solver)
+  ModalIvp(const Model& m, const Coordinates& co, const SolveRequest& req, const char* solver)
       : co_(co),
-        opt_(opt),
+        req_(req),
         loads_(m),
         start_(std::chrono::steady_clock::now()),
         ode_(co, loads_),
         lmap_(co),
-        grid_(output_grid(opt.t_end, opt.dt, opt.max_samples)),
-        x0_(co.initial_state(m)) {
-    r_ = make_response(m, solver, grid_.size());
+        grid_(req.grid),
+        x0_(req.x0) {
+    r_ = make_response(m, co, solver, grid_.size());
     r_.t = grid_;
-    r_.breakpoints = loads_.breakpoints(opt.t_end);
+    r_.breakpoints = req.breakpoints;
     const auto E = static_cast<std::size_t>(lmap_.rows);
     dl0_.assign(E, 0.0);
     dl1_.assign(E, 0.0);
     dlm_.assign(E, 0.0);
     lv_.assign(E, 0.0);
     xs_.resize(2 * ode_.n);
+    xr_.assign(static_cast<std::size_t>(2 * ode_.n), 0.0);
     ode_.set_segment(co_, loads_, 0.0);
   }
 
@@ -185,11 +165,11 @@ class ModalIvp {
     const double* yv = N_VGetArrayPointer(y);
     std::vector<double> bounds{0.0};
     bounds.insert(bounds.end(), r_.breakpoints.begin(), r_.breakpoints.end());
-    bounds.push_back(opt_.t_end);
+    bounds.push_back(req_.t_end);
 
     // Sample at t = 0 straight from the initial state.
     while (next_out_ < grid_.size() && grid_[next_out_] <= 0.0) {
-      store_sample(co_, x0_, next_out_, r_);
+      store_sample(co_, x0_, next_out_, r_, grid_[next_out_]);
       ++next_out_;
     }
     push_loads(0.0, x0_.data());
@@ -206,16 +186,16 @@ class ModalIvp {
       }
       integ.set_stop_time(tb);
       const bool last = s + 1 == segments;
-      if (opt_.record_steps) {
+      if (req_.outputs.step_loads) {
         double t_prev = ta;
         for (;;) {
           const int flag = integ.evolve(tb, y, &t, true);
           integ.check(flag, integ.evolve_name, t_prev);
-          if (++steps_since_output_ > opt_.max_steps) too_much_work(t);
+          if (++steps_since_output_ > req_.settings.max_steps) too_much_work(t);
           // The stop time is returned as itself (SUNDIALS 6.4 interpolates there).
           const bool at_stop = integ.stopped(flag) || t >= tb;
           if (at_stop) t = tb;
-          if (opt_.locate_extrema) locate_extrema(t_prev, t);
+          if (req_.outputs.extrema) locate_extrema(t_prev, t);
           push_loads(t, yv);
           emit_outputs(t, at_stop && last, yv);
           if (++step_count_ % 256 == 0) check_budget(t);
@@ -236,7 +216,7 @@ class ModalIvp {
           if (at_stop) t = tb;
           if (has_out) {
             std::copy(yv, yv + 2 * ode_.n, xs_.data());
-            store_sample(co_, xs_, next_out_, r_);
+            store_sample(co_, xs_, next_out_, r_, grid_[next_out_]);
             ++next_out_;
           }
           if (at_stop && last) emit_outputs(t, true, yv);
@@ -247,7 +227,7 @@ class ModalIvp {
       if (!last) r_.stats.stop_times.push_back(t);
     }
     integ.add_stats(r_.stats);
-    if (opt_.progress) opt_.progress(opt_.t_end, opt_.t_end);
+    if (req_.progress) req_.progress(req_.t_end, req_.t_end);
     r_.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     integ_ = nullptr;
     tmp_ = nullptr;
@@ -263,15 +243,29 @@ class ModalIvp {
     std::ostringstream os;
     os.precision(17);
     os << integ_->evolve_name << " failed with " << I::too_much_work_flag << " at t = " << t
-       << " s: more than max_steps = " << opt_.max_steps << " steps since the last output time; hint: "
+       << " s: more than max_steps = " << req_.settings.max_steps << " steps since the last output time; hint: "
        << I::too_much_work_hint();
     throw SolverError(os.str());
   }
 
   void push_loads(double t, const double* x) {
     if (lmap_.rows == 0) return;
-    lmap_.apply(x, lv_.data());
+    lmap_.loads(co_, t, x, lv_.data());
     r_.add_extra(t, lv_.data());
+  }
+
+  // d(load)/dt of every load at t on the last step's dense output.
+  void load_rates(double t, std::vector<double>& out) {
+    const double* tv = N_VGetArrayPointer(tmp_);
+    if (lmap_.linear) {
+      dky(t, 1);
+      lmap_.apply(tv, out.data());
+      return;
+    }
+    dky(t, 0);
+    std::copy(tv, tv + 2 * ode_.n, xr_.data());
+    dky(t, 1);
+    lmap_.rates(co_, t, xr_.data(), tv, out.data());
   }
 
   // Output samples with times in (previous step, t]; at the final stop all remaining ones.
@@ -286,7 +280,7 @@ class ModalIvp {
         dky(tq, 0);
         std::copy(tv, tv + 2 * ode_.n, xs_.data());
       }
-      store_sample(co_, xs_, next_out_, r_);
+      store_sample(co_, xs_, next_out_, r_, tq);
       ++next_out_;
       steps_since_output_ = 0;
     }
@@ -298,10 +292,8 @@ class ModalIvp {
     const int E = lmap_.rows;
     if (E == 0 || !(t > t_prev)) return;
     const double* tv = N_VGetArrayPointer(tmp_);
-    dky(t_prev, 1);
-    lmap_.apply(tv, dl0_.data());
-    dky(t, 1);
-    lmap_.apply(tv, dl1_.data());
+    load_rates(t_prev, dl0_);
+    load_rates(t, dl1_);
     constexpr int kMaxIterations = 40;
     const double t_tol = 1e-9 * (t - t_prev) + 4.0 * std::numeric_limits<double>::epsilon() * std::abs(t);
     for (int e = 0; e < E; ++e) {
@@ -313,8 +305,7 @@ class ModalIvp {
       for (int it = 0; it < kMaxIterations && (b - a) > t_tol; ++it) {
         tr = (a * fb - b * fa) / (fb - fa);
         if (!(tr > a && tr < b)) tr = 0.5 * (a + b);
-        dky(tr, 1);
-        lmap_.apply(tv, dlm_.data());
+        load_rates(tr, dlm_);
         const double fr = dlm_[static_cast<std::size_t>(e)];
         if (fr == 0.0) break;
         if ((fr < 0.0) == (fa < 0.0)) {
@@ -335,20 +326,21 @@ class ModalIvp {
   }
 
   void check_budget(double t) {
-    if (opt_.wall_budget_seconds > 0.0) {
+    const double budget = req_.wall_budget();
+    if (budget > 0.0) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-      if (el > opt_.wall_budget_seconds)
+      if (el > budget)
         throw SolverError(std::string(integ_->evolve_name) + " stopped at t = " + num(t) + " s: wall-clock budget of " +
-                          num(opt_.wall_budget_seconds) + " s exceeded; hint: raise the budget or loosen rtol");
+                          num(budget) + " s exceeded; hint: raise the budget or loosen rtol");
     }
-    if (opt_.progress && t >= next_progress_) {
-      opt_.progress(t, opt_.t_end);
-      next_progress_ = t + 0.005 * opt_.t_end;
+    if (req_.progress && t >= next_progress_) {
+      req_.progress(t, req_.t_end);
+      next_progress_ = t + 0.005 * req_.t_end;
     }
   }
 
   const Coordinates& co_;
-  const IvpOptions& opt_;
+  const SolveRequest& req_;
   LoadSet loads_;
   std::chrono::steady_clock::time_point start_;
   ModalOde ode_;
@@ -363,7 +355,7 @@ class ModalIvp {
   long step_count_ = 0;
   double next_progress_ = 0.0;
   Eigen::VectorXd xs_;
-  std::vector<double> dl0_, dl1_, dlm_, lv_;
+  std::vector<double> dl0_, dl1_, dlm_, lv_, xr_;
 };
 
 }  // namespace geardyn::detail

@@ -1,0 +1,147 @@
+// geardyn — element laws: what load an element carries for a given deflection.
+//
+// Every element (shaft, mesh, ground; model.hpp) has a scalar deflection that is linear in the
+// rotor angles (twist φ in rad, or mesh deflection δ in m along the line of action) and a *law*
+// that turns the element's state into its load (torque in N·m, or force in N):
+//
+//     F = law.load(state)     state = {deflection, rate, t, phase, mode, the whole modal state}
+//
+// The law also declares its *linear part* (k, c): M, C, K, the modes and the integration
+// coordinates are built from it, and a solver that only handles linear networks (exact, modal,
+// FRF) may use F = k·deflection + c·rate in closed form — but only for a law that says
+// is_linear(). Every other solver evaluates load() and tangent() (∂F/∂deflection, ∂F/∂rate,
+// ∂F/∂t: the Jacobian), and adds F − F_linear to the linear equations of motion as a generalised
+// force. LinearLaw is the law of today's models and the only place that writes k·δ + c·δ̇.
+//
+// Piecewise laws (backlash, contact loss) have discrete *modes* (contact states). In mode m the
+// law has guard_count(m) guard functions g_i(state); a crossing of g_i in guard_direction(m, i)
+// switches to next_mode(m, i), and the load may jump there (jump()). A solver that cannot locate
+// events must refuse a law with more than one mode (solver.hpp: capabilities).
+//
+// Laws are immutable and shared (std::shared_ptr<const ElementLaw>) between copies of a model: a
+// sweep copies models per point and per thread. A law may add output columns (names with units)
+// to the response.
+//
+// Sign convention and units: model.hpp. SI everywhere.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace geardyn {
+
+/// What a law sees of one element at one instant.
+struct ElementState {
+  double deflection = 0.0;  ///< φ (rad) or δ (m)
+  double rate = 0.0;        ///< dφ/dt (rad/s) or dδ/dt (m/s)
+  double t = 0.0;           ///< time, s
+  /// Absolute angle of the element's reference rotor (mesh: the pinion, shaft: `from`, ground: its
+  /// rotor), rad: a mesh's tooth-passing phase follows it, not the deflection.
+  double phase = 0.0;
+  int mode = 0;             ///< the law's discrete state (contact state), 0 for a one-mode law
+  /// The whole modal state x = [q, q̇] (length 2·dofs, coordinates.hpp), for laws that need more
+  /// than their own element; may be null where a solver has no state (quasi-static evaluations).
+  const double* x = nullptr;
+  std::size_t dofs = 0;
+};
+
+/// The linear part of a law: the k and c that build K and C (and so the modes).
+struct LinearPart {
+  double stiffness = 0.0;  ///< N·m/rad (shaft, ground) or N/m (mesh)
+  double damping = 0.0;    ///< N·m·s/rad or N·s/m
+};
+
+/// Partial derivatives of the load: the law's contribution to a Jacobian.
+struct Tangent {
+  double d_deflection = 0.0;  ///< ∂F/∂deflection
+  double d_rate = 0.0;        ///< ∂F/∂rate
+  double d_time = 0.0;        ///< ∂F/∂t at fixed deflection and rate (time-varying laws)
+};
+
+/// Direction in which a guard function must cross zero to switch modes.
+enum class Crossing { Either = 0, Rising = 1, Falling = -1 };
+
+class ElementLaw {
+ public:
+  virtual ~ElementLaw() = default;
+
+  /// Short name for messages and outputs, e.g. "linear".
+  virtual std::string name() const = 0;
+  /// The linear part (builds M, C, K and the modal basis).
+  virtual LinearPart linear() const = 0;
+  /// True only when load() ≡ k·deflection + c·rate with the linear part, for every state, time and
+  /// mode: then closed-form linear solvers may represent the element.
+  virtual bool is_linear() const { return false; }
+
+  /// The load F (N·m or N).
+  virtual double load(const ElementState& s) const = 0;
+  /// ∂F/∂deflection, ∂F/∂rate, ∂F/∂t.
+  virtual Tangent tangent(const ElementState& s) const = 0;
+
+  // ---- discrete modes (contact states) ----
+  /// Number of modes; 1 = a smooth law without events.
+  virtual int mode_count() const { return 1; }
+  /// The mode at the start of a run.
+  virtual int initial_mode(const ElementState& /*s*/) const { return 0; }
+  /// Guard functions active in `mode`.
+  virtual int guard_count(int /*mode*/) const { return 0; }
+  /// Guard i in `mode`; a zero crossing (in guard_direction) switches modes.
+  virtual double guard(int /*mode*/, int /*i*/, const ElementState& /*s*/) const { return 0.0; }
+  virtual Crossing guard_direction(int /*mode*/, int /*i*/) const { return Crossing::Either; }
+  /// The mode entered when guard i of `mode` fires.
+  virtual int next_mode(int mode, int /*i*/) const { return mode; }
+  /// Jump of the load across a switch at state s: F(to) − F(from) (0 for a continuous law). The
+  /// vector field of the network jumps by the generalised force of this jump.
+  virtual double jump(int /*from*/, int /*to*/, const ElementState& /*s*/) const { return 0.0; }
+
+  // ---- extra outputs ----
+  /// Names (with unit suffix, e.g. "contact_state") of the columns this law adds per element.
+  virtual std::vector<std::string> output_columns() const { return {}; }
+  /// Values of those columns (output_columns().size() of them) at state s.
+  virtual void outputs(const ElementState& /*s*/, double* /*out*/) const {}
+
+  bool has_events() const { return mode_count() > 1; }
+};
+
+/// The linear elastic + viscous law F = k·deflection + c·rate.
+class LinearLaw final : public ElementLaw {
+ public:
+  LinearLaw(double stiffness, double damping) : k_(stiffness), c_(damping) {}
+  std::string name() const override { return "linear"; }
+  LinearPart linear() const override { return {k_, c_}; }
+  bool is_linear() const override { return true; }
+  double load(const ElementState& s) const override { return load(s.deflection, s.rate); }
+  Tangent tangent(const ElementState&) const override { return {k_, c_, 0.0}; }
+  /// The one place the linear element law is written out.
+  double load(double deflection, double rate) const { return k_ * deflection + c_ * rate; }
+
+ private:
+  double k_, c_;
+};
+
+using LawPtr = std::shared_ptr<const ElementLaw>;
+
+/// Parameters a law reader gets: the element's own linear data from the file, plus the numbers of
+/// its `law_parameters` table (SI, by key).
+struct LawArgs {
+  std::string element;      ///< e.g. "mesh 'main'"
+  LinearPart linear;        ///< the element's stiffness and damping as the file gives them
+  std::map<std::string, double> parameters;
+};
+
+/// Builds a law from its arguments; throws InputError naming what is wrong.
+using LawFactory = std::function<LawPtr(const LawArgs&)>;
+
+/// Registers a law under `name` so that model files can say `law = "name"` on an element
+/// (thread-safe; replaces an earlier registration of the same name). "linear" is built in.
+void register_element_law(const std::string& name, LawFactory factory);
+/// Builds the law registered as `name`; throws InputError listing the known names.
+LawPtr make_element_law(const std::string& name, const LawArgs& args);
+/// Names of every registered law, sorted.
+std::vector<std::string> element_law_names();
+
+}  // namespace geardyn

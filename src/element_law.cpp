@@ -1,0 +1,62 @@
+// geardyn — the registry of element laws that model files can name (element_law.hpp).
+#include "geardyn/element_law.hpp"
+
+#include <mutex>
+
+#include "geardyn/error.hpp"
+
+namespace geardyn {
+namespace {
+
+struct Registry {
+  std::mutex mutex;
+  std::map<std::string, LawFactory> factories;
+  Registry() {
+    factories["linear"] = [](const LawArgs& a) -> LawPtr {
+      if (!a.parameters.empty())
+        throw InputError(a.element + ": law 'linear' takes no law_parameters (it uses stiffness and damping)");
+      return std::make_shared<LinearLaw>(a.linear.stiffness, a.linear.damping);
+    };
+  }
+};
+
+Registry& registry() {
+  static Registry r;
+  return r;
+}
+
+}  // namespace
+
+void register_element_law(const std::string& name, LawFactory factory) {
+  Registry& r = registry();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  r.factories[name] = std::move(factory);
+}
+
+std::vector<std::string> element_law_names() {
+  Registry& r = registry();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  std::vector<std::string> out;
+  for (const auto& [name, f] : r.factories) out.push_back(name);
+  return out;
+}
+
+LawPtr make_element_law(const std::string& name, const LawArgs& args) {
+  LawFactory f;
+  {
+    Registry& r = registry();
+    const std::lock_guard<std::mutex> lock(r.mutex);
+    const auto it = r.factories.find(name);
+    if (it != r.factories.end()) f = it->second;
+  }
+  if (!f) {
+    std::string known;
+    for (const std::string& n : element_law_names()) known += (known.empty() ? "" : ", ") + n;
+    throw InputError(args.element + ": unknown element law '" + name + "' (known: " + known + ")");
+  }
+  LawPtr law = f(args);
+  if (!law) throw InputError(args.element + ": element law '" + name + "' could not be built");
+  return law;
+}
+
+}  // namespace geardyn

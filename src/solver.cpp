@@ -1,0 +1,124 @@
+// geardyn — the solver interface, the request, capability checks and the registry (solver.hpp).
+#include "geardyn/solver.hpp"
+
+#include "geardyn/arkode_solver.hpp"
+#include "geardyn/cvode_solver.hpp"
+#include "geardyn/element_loads.hpp"
+#include "geardyn/error.hpp"
+#include "geardyn/exact_solver.hpp"
+#include "geardyn/loads.hpp"
+#include "geardyn/modal_solver.hpp"
+
+namespace geardyn {
+namespace {
+
+template <class S>
+std::unique_ptr<Solver> make() {
+  return std::make_unique<S>();
+}
+
+// The one list of solvers. Order = the order names are listed in messages and help.
+const std::vector<SolverInfo> kRegistry = {
+    {SolverKind::Cvode, "cvode", "SUNDIALS CVODES (BDF or Adams, Newton, dense direct solver), restarts at load breakpoints",
+     {true, false, true, true}, &make<CvodeSolver>},
+    {SolverKind::Exact, "exact", "matrix exponential of the augmented (load-generating) linear system: the reference",
+     {false, false, true, false}, &make<ExactSolver>},
+    {SolverKind::Modal, "modal", "modal superposition with classical (diagonal) modal damping, closed form per segment",
+     {false, false, true, false}, &make<ModalSolver>},
+    {SolverKind::Arkode, "arkode", "SUNDIALS ARKODE ARKStep, L-stable ESDIRK547L2SA2 (order 4)",
+     {true, false, true, true}, &make<ArkodeSolver>},
+};
+
+}  // namespace
+
+const std::vector<SolverInfo>& solver_registry() { return kRegistry; }
+
+const SolverInfo& solver_info(SolverKind kind) {
+  for (const SolverInfo& s : kRegistry)
+    if (s.kind == kind) return s;
+  throw Error("solver_info: unregistered solver kind");
+}
+
+std::string solver_names(const std::string& sep) {
+  std::string out;
+  for (const SolverInfo& s : kRegistry) out += (out.empty() ? "" : sep) + s.name;
+  return out;
+}
+
+const SolverInfo& find_solver(const std::string& name) {
+  for (const SolverInfo& s : kRegistry)
+    if (name == s.name) return s;
+  throw InputError("unknown solver '" + name + "' (known: " + solver_names() + ")");
+}
+
+std::unique_ptr<Solver> make_solver(SolverKind kind) { return solver_info(kind).make(); }
+
+std::string Solver::name() const { return solver_info(kind()).name; }
+SolverCapabilities Solver::capabilities() const { return solver_info(kind()).capabilities; }
+
+void check_solver_supports(SolverKind kind, const Coordinates& co, const SolveRequest& req) {
+  const SolverInfo& info = solver_info(kind);
+  const SolverCapabilities& c = info.capabilities;
+  auto refuse = [&](const Element& e, const std::string& why) {
+    throw InputError(std::string(info.name) + " cannot solve " + e.label() + ": its element law '" + e.law->name() + "' " +
+                     why);
+  };
+  if (!c.nonlinear_laws)
+    if (const Element* e = first_nonlinear_element(co))
+      refuse(*e, "is not linear, and the " + std::string(info.name) + " solver represents linear laws only");
+  if (!c.events)
+    if (const Element* e = first_element_with_events(co))
+      refuse(*e, "has " + std::to_string(e->law->mode_count()) + " contact modes, and the " + info.name +
+                     " solver locates no events");
+  if (req.explicit_initial_state && !c.explicit_initial_state)
+    throw InputError(std::string(info.name) + " cannot start from an explicit initial state");
+}
+
+void Solver::check_supports(const Coordinates& co, const SolveRequest& req) const {
+  check_solver_supports(kind(), co, req);
+}
+
+Response Solver::solve(const Model& m, const Coordinates& co, const SolveRequest& req) {
+  check_supports(co, req);
+  Response r = run(m, co, req);
+  r.breakpoints = req.breakpoints;
+  return r;
+}
+
+namespace {
+
+// Everything but the initial state.
+SolveRequest request_base(const Model& m, const SimulationSettings& s) {
+  validate_settings(s, "simulation");
+  SolveRequest r;
+  r.settings = s;
+  r.grid = output_grid(s.t_end, s.dt, s.max_samples);
+  r.t_end = r.grid[r.grid.size() - 1];
+  r.breakpoints = LoadSet(m).breakpoints(r.t_end);
+  return r;
+}
+
+}  // namespace
+
+SolveRequest SolveRequest::make(const Model& m, const Coordinates& co, const SimulationSettings& s) {
+  SolveRequest r = request_base(m, s);
+  r.x0 = co.initial_state(m, s);
+  return r;
+}
+
+SolveRequest SolveRequest::make(const Model& m, const Coordinates& co, const SimulationSettings& s,
+                                const Eigen::VectorXd& x0) {
+  if (x0.size() != static_cast<Eigen::Index>(2 * co.n))
+    throw InputError("initial state has length " + std::to_string(x0.size()) + ", expected " + std::to_string(2 * co.n));
+  if (!x0.allFinite()) throw InputError("initial state is not finite");
+  SolveRequest r = request_base(m, s);
+  r.x0 = x0;
+  r.explicit_initial_state = true;
+  return r;
+}
+
+Response solve(const Model& m, const Coordinates& co, SolverKind kind) {
+  return make_solver(kind)->solve(m, co, SolveRequest::make(m, co, m.simulation));
+}
+
+}  // namespace geardyn

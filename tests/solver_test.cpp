@@ -1,0 +1,241 @@
+// The solver interface and registry (solver.hpp) and the element-law seam (element_law.hpp):
+//  - every solver is found by name in one registry, with its capabilities;
+//  - a linear-only solver refuses a model carrying a law it cannot represent, naming itself and
+//    the element; an integrator refuses a law with contact modes (no event location yet);
+//  - a law defined here, in the test, runs through CVODE and ARKODE: it is checked against an
+//    independent oracle (the exact solver on the model whose linear part *is* that law);
+//  - the request is built from the one settings value; solvers keep their workspaces.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "geardyn/arkode_solver.hpp"
+#include "geardyn/cvode_solver.hpp"
+#include "geardyn/element_loads.hpp"
+#include "geardyn/error.hpp"
+#include "geardyn/exact_solver.hpp"
+#include "geardyn/frf.hpp"
+#include "geardyn/model_file.hpp"
+#include "geardyn/solver.hpp"
+
+namespace geardyn {
+namespace {
+
+const std::string kData = GEARDYN_DATA_DIR;
+
+// CVODE/ARKODE against exact at their default tolerances reach ~4e-8 / 1e-10 on the paper model
+// (README "Solvers"); a law through the generalised-force path must do as well, within margin.
+constexpr double kLawVsOracleRel = 1e-6;
+
+// A law the library does not know: the mesh carries twice its linear stiffness. Declared
+// non-linear, so every solver must go through load() and tangent(), never through k·δ + c·δ̇ of
+// the linear part. Oracle: the same model with the mesh stiffness doubled, solved exactly.
+class DoubledStiffnessLaw final : public ElementLaw {
+ public:
+  DoubledStiffnessLaw(double k, double c) : k_(k), c_(c) {}
+  std::string name() const override { return "test_doubled_stiffness"; }
+  LinearPart linear() const override { return {k_, c_}; }
+  double load(const ElementState& s) const override { return 2.0 * k_ * s.deflection + c_ * s.rate; }
+  Tangent tangent(const ElementState&) const override { return {2.0 * k_, c_, 0.0}; }
+
+ private:
+  double k_, c_;
+};
+
+// A law with two contact modes (what backlash will be): integrators without events must refuse it.
+class TwoModeLaw final : public ElementLaw {
+ public:
+  std::string name() const override { return "test_two_modes"; }
+  LinearPart linear() const override { return {1e8, 0.0}; }
+  double load(const ElementState& s) const override { return s.mode == 0 ? 1e8 * s.deflection : 0.0; }
+  Tangent tangent(const ElementState& s) const override { return {s.mode == 0 ? 1e8 : 0.0, 0.0, 0.0}; }
+  int mode_count() const override { return 2; }
+  int guard_count(int) const override { return 1; }
+  double guard(int, int, const ElementState& s) const override { return s.deflection; }
+  Crossing guard_direction(int mode, int) const override { return mode == 0 ? Crossing::Falling : Crossing::Rising; }
+  int next_mode(int mode, int) const override { return 1 - mode; }
+};
+
+Model paper(double t_end) {
+  Model m = load_model_file(kData + "/paper2022.toml");
+  m.simulation.t_end = t_end;
+  return m;
+}
+
+TEST(SolverRegistry, NamesEverySolverOnceInOrder) {
+  std::vector<std::string> names;
+  for (const SolverInfo& s : solver_registry()) names.push_back(s.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"cvode", "exact", "modal", "arkode"}));
+  EXPECT_EQ(solver_names(), "cvode, exact, modal, arkode");
+  for (const SolverInfo& s : solver_registry()) {
+    EXPECT_EQ(find_solver(s.name).kind, s.kind);
+    EXPECT_EQ(make_solver(s.kind)->name(), s.name);
+    EXPECT_EQ(&solver_info(s.kind), &s);
+  }
+  EXPECT_TRUE(solver_info(SolverKind::Cvode).capabilities.nonlinear_laws);
+  EXPECT_FALSE(solver_info(SolverKind::Exact).capabilities.nonlinear_laws);
+  EXPECT_FALSE(solver_info(SolverKind::Modal).capabilities.nonlinear_laws);
+  EXPECT_FALSE(solver_info(SolverKind::Cvode).capabilities.events);
+}
+
+TEST(SolverRegistry, UnknownNameListsTheKnownOnes) {
+  try {
+    find_solver("rk4");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "unknown solver 'rk4' (known: cvode, exact, modal, arkode)");
+  }
+}
+
+TEST(SolverRegistry, ModelFileSolverIsAnEnumParsedOnce) {
+  const Model m = load_model_file(kData + "/paper2022.toml", {{"simulation.solver", "arkode"}, {"simulation.method", "adams"}});
+  EXPECT_EQ(m.simulation.solver, SolverKind::Arkode);
+  EXPECT_EQ(m.simulation.method, CvodeMethod::Adams);
+}
+
+TEST(SolverCapabilities, LinearOnlySolversRefuseANonLinearLawNamingSolverAndElement) {
+  Model m = paper(0.01);
+  m.meshes[0].law = std::make_shared<DoubledStiffnessLaw>(m.meshes[0].stiffness, m.meshes[0].damping);
+  const Coordinates co = Coordinates::from_model(m);
+  const SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  for (SolverKind k : {SolverKind::Exact, SolverKind::Modal}) {
+    const std::string name = solver_info(k).name;
+    try {
+      make_solver(k)->solve(m, co, req);
+      FAIL() << name << " answered a non-linear model";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()), name + " cannot solve mesh 'main': its element law 'test_doubled_stiffness' is not "
+                                                "linear, and the " + name + " solver represents linear laws only");
+    }
+  }
+  // The direct entry points and the FRF refuse too.
+  EXPECT_THROW(solve_exact(m, co), InputError);
+  EXPECT_THROW(exact_states(m, co, co.initial_state(m), ExactOptions::from_settings(m.simulation)), InputError);
+  EXPECT_THROW(frequency_response(m, co, FrfOptions{}), InputError);
+  // The linear load map is refused as well: there is none.
+  std::vector<double> row(2 * co.n);
+  EXPECT_THROW(linear_load_row(co, co.mesh_rows[0], row.data()), InputError);
+}
+
+TEST(SolverCapabilities, IntegratorsRefuseALawWithContactModes) {
+  Model m = paper(0.01);
+  m.meshes[0].law = std::make_shared<TwoModeLaw>();
+  const Coordinates co = Coordinates::from_model(m);
+  const SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  for (SolverKind k : {SolverKind::Cvode, SolverKind::Arkode}) {
+    try {
+      make_solver(k)->solve(m, co, req);
+      FAIL() << "no refusal";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string(solver_info(k).name) + " cannot solve mesh 'main'"), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("2 contact modes"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// The test law through both integrators vs the exact solution of the doubled-stiffness model.
+TEST(ElementLawSeam, ATestLawRunsThroughCvodeAndArkodeAgainstTheExactOracle) {
+  Model with_law = paper(2.5);  // through the 2 s breakpoint
+  const Mesh& g = with_law.meshes[0];
+  with_law.meshes[0].law = std::make_shared<DoubledStiffnessLaw>(g.stiffness, g.damping);
+  Model oracle_model = paper(2.5);
+  oracle_model.meshes[0].stiffness *= 2.0;
+
+  const Coordinates co_oracle = Coordinates::from_model(oracle_model);
+  const Response oracle = solve_exact(oracle_model, co_oracle);
+  const Coordinates co = Coordinates::from_model(with_law);
+  // The coordinates are those of the linear part: the mesh mode is lower than the oracle's.
+  EXPECT_LT(co.omega.maxCoeff(), co_oracle.omega.maxCoeff() / 1.3);
+  for (SolverKind k : {SolverKind::Cvode, SolverKind::Arkode}) {
+    const Response r = make_solver(k)->solve(with_law, co, SolveRequest::make(with_law, co, with_law.simulation));
+    const ResponseErrors e = compare_responses(r, oracle);
+    std::printf("[ measured ] %s with the test law vs exact(2k): mesh force %.2e, shaft torque %.2e, speed %.2e, %ld steps\n",
+                solver_info(k).name, e.mesh_force.relative(), e.shaft_torque.relative(), e.omega.relative(), r.stats.steps);
+    EXPECT_LT(e.mesh_force.relative(), kLawVsOracleRel) << solver_info(k).name;
+    EXPECT_LT(e.shaft_torque.relative(), kLawVsOracleRel) << solver_info(k).name;
+    EXPECT_LT(e.omega.relative(), kLawVsOracleRel) << solver_info(k).name;
+    // The step loads are the law's too: the largest recorded mesh force matches the oracle's peak.
+    double peak = 0.0, peak_oracle = oracle.mesh_force.cwiseAbs().maxCoeff();
+    for (std::size_t i = 0; i < r.extra_t.size(); ++i)
+      peak = std::max(peak, std::abs(r.extra_load(i, with_law.shafts.size())));
+    EXPECT_NEAR(peak, peak_oracle, 1e-3 * peak_oracle);
+  }
+}
+
+TEST(SolveRequest, IsBuiltFromTheSettingsAndValidatesThem) {
+  Model m = paper(8.0);
+  const Coordinates co = Coordinates::from_model(m);
+  SimulationSettings s = m.simulation;
+  s.t_end = 3.0;
+  const SolveRequest r = SolveRequest::make(m, co, s);
+  EXPECT_EQ(r.grid.size(), 30001);
+  EXPECT_EQ(r.t_end, 3.0);
+  EXPECT_EQ(r.breakpoints, (std::vector<double>{2.0}));  // the 4 s breakpoint is after the end
+  EXPECT_FALSE(r.explicit_initial_state);
+  s.dt = -1.0;
+  EXPECT_THROW(SolveRequest::make(m, co, s), InputError);
+  s = m.simulation;
+  s.max_samples = 10;
+  EXPECT_THROW(SolveRequest::make(m, co, s), InputError);
+  EXPECT_THROW(SolveRequest::make(m, co, m.simulation, Eigen::VectorXd::Zero(3)), InputError);
+}
+
+// An end time before a breakpoint gives no empty segment after it (the summary only splits at
+// breakpoints inside the run).
+TEST(SolveRequest, ARunEndingBeforeABreakpointHasNoEmptySegment) {
+  Model m = paper(3.0);
+  const Coordinates co = Coordinates::from_model(m);
+  for (const SolverInfo& s : solver_registry()) {
+    if (s.capabilities.adaptive) continue;  // integrators: same request path, covered by cli_test
+    const Response r = s.make()->solve(m, co, SolveRequest::make(m, co, m.simulation));
+    const Summary sum = summarize(m, co, r);
+    ASSERT_EQ(sum.meshes[0].segments.size(), 2u) << s.name;
+    for (const auto& seg : sum.meshes[0].segments) EXPECT_TRUE(std::isfinite(seg.max)) << s.name;
+  }
+}
+
+// A solver object keeps its workspace: the second solve re-initialises it and gives the same bits.
+TEST(SolverWorkspace, ReusedIntegratorsAreBitIdenticalToFreshOnes) {
+  const Model m = paper(0.3);
+  const Coordinates co = Coordinates::from_model(m);
+  const SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  for (SolverKind k : {SolverKind::Cvode, SolverKind::Arkode}) {
+    auto solver = make_solver(k);
+    const Response a = solver->solve(m, co, req);
+    const Response b = solver->solve(m, co, req);
+    const Response fresh = make_solver(k)->solve(m, co, req);
+    EXPECT_EQ(a.stats.steps, b.stats.steps) << solver_info(k).name;
+    EXPECT_TRUE(a.mesh_force == b.mesh_force) << solver_info(k).name;
+    EXPECT_TRUE(b.theta == fresh.theta) << solver_info(k).name;
+    EXPECT_EQ(b.extra_loads, fresh.extra_loads) << solver_info(k).name;
+  }
+  ArkodeSolver ark;
+  ark.solve(m, co, req);
+  ark.solve(m, co, req);
+  EXPECT_EQ(ark.workspace().solves(), 2);
+}
+
+// Ground torques are output columns; a ground damper sees the rigid-body speed: on the road-load
+// model the road torque is c·ω_load at every sample (c = 1.4216 N·m·s/rad, the file's value).
+TEST(GroundTorque, IsTheGroundLawOnTheFullRotorSpeed) {
+  Model m = load_model_file(kData + "/paper2022_road_load.toml");
+  m.simulation.t_end = 1.0;
+  const Coordinates co = Coordinates::from_model(m);
+  ASSERT_EQ(m.grounds.size(), 1u);
+  const double c = m.grounds[0].damping;
+  const std::size_t rotor = m.grounds[0].rotor;
+  for (SolverKind k : {SolverKind::Exact, SolverKind::Cvode, SolverKind::Modal}) {
+    const Response r = make_solver(k)->solve(m, co, SolveRequest::make(m, co, m.simulation));
+    ASSERT_EQ(r.grounds, (std::vector<std::string>{m.grounds[0].name}));
+    ASSERT_EQ(r.ground_torque.cols(), 1);
+    const double speed_max = r.omega.col(static_cast<Eigen::Index>(rotor)).cwiseAbs().maxCoeff();
+    EXPECT_GT(speed_max, 10.0);
+    const double diff =
+        (r.ground_torque.col(0) - c * r.omega.col(static_cast<Eigen::Index>(rotor))).cwiseAbs().maxCoeff();
+    EXPECT_LT(diff, 1e-9 * c * speed_max) << solver_info(k).name;
+  }
+}
+
+}  // namespace
+}  // namespace geardyn
