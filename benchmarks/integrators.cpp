@@ -91,7 +91,7 @@ Response odeint_run(const Problem& p, const std::string& name, Stepper stepper, 
       const Eigen::Index row = st.row[k++];
       if (row < 0) return;
       for (std::size_t i = 0; i < N; ++i) xs[static_cast<Eigen::Index>(i)] = sc.w[i] * yy[i];
-      store_sample(p.co, xs, row, r);
+      store_sample(p.co, xs, row, r, p.grid[row]);
     };
     const double dt0 = 1e-6;
     stepper.initialize(y, st.t.front(), dt0);  // restart: no history across the breakpoint

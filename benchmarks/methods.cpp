@@ -7,6 +7,7 @@
 #include "geardyn/cvode_solver.hpp"
 #include "geardyn/exact_solver.hpp"
 #include "geardyn/modal_solver.hpp"
+#include "geardyn/solver.hpp"
 #include "integrators.hpp"
 
 namespace geardyn::bench {
@@ -45,29 +46,28 @@ Response arkode(const Problem& p, double rtol, double atol) {
   return solve_arkode(p.model, p.co, o);
 }
 
+// A registered solver on the problem's own settings; `extrema`: peaks between samples.
+Response registered(const Problem& p, const std::string& name, bool extrema) {
+  SolveRequest req = SolveRequest::make(p.model, p.co, p.model.simulation);
+  req.outputs.extrema = extrema;
+  return make_solver(name)->solve(p.model, p.co, req);
+}
+
 }  // namespace
 
 std::vector<Method> all_methods(const std::vector<std::string>& families) {
   std::vector<Method> all;
-  all.push_back({"exact", "geardyn", 0, 0, [](const Problem& p) {
-                   ExactOptions o = ExactOptions::from_settings(p.model.simulation);
-                   o.locate_peaks = false;
-                   return solve_exact(p.model, p.co, o);
-                 }});
-  all.push_back({"exact_peaks", "geardyn", 0, 0, [](const Problem& p) {
-                   return solve_exact(p.model, p.co, ExactOptions::from_settings(p.model.simulation));
-                 }});
-  all.push_back({"modal", "geardyn", 0, 0, [](const Problem& p) { return solve_modal(p.model, p.co); }});
-  // CVODE exactly as `geardyn simulate` runs it: default tolerances (rtol 1e-10, atol 1e-14 rad) and
-  // the default output (every step recorded, extrema located).
+  // The geardyn solvers as `geardyn simulate` runs them, looked up in the registry by name.
+  all.push_back({"exact", "geardyn", 0, 0, [](const Problem& p) { return registered(p, "exact", false); }});
+  all.push_back({"exact_peaks", "geardyn", 0, 0, [](const Problem& p) { return registered(p, "exact", true); }});
+  all.push_back({"modal", "geardyn", 0, 0, [](const Problem& p) { return registered(p, "modal", true); }});
+  // CVODE and ARKODE at the default tolerances (rtol 1e-10, atol 1e-14 rad) with the default
+  // output (every step recorded, extrema located).
   const SimulationSettings defaults;  // geardyn's default tolerances
-  all.push_back({"cvode_bdf_record", "geardyn", defaults.rtol, defaults.atol, [](const Problem& p) {
-                   return solve_cvode(p.model, p.co, CvodeOptions::from_settings(p.model.simulation));
-                 }});
-  // ARKODE likewise with the library default output.
-  all.push_back({"arkode_record", "geardyn", defaults.rtol, defaults.atol, [](const Problem& p) {
-                   return solve_arkode(p.model, p.co, ArkodeOptions::from_settings(p.model.simulation));
-                 }});
+  all.push_back({"cvode_bdf_record", "geardyn", defaults.rtol, defaults.atol,
+                 [](const Problem& p) { return registered(p, "cvode", true); }});
+  all.push_back({"arkode_record", "geardyn", defaults.rtol, defaults.atol,
+                 [](const Problem& p) { return registered(p, "arkode", true); }});
   for (double tol : tolerance_levels()) {
     const double atol = tol / 100.0;
     all.push_back({"cvode_bdf", "geardyn", tol, atol,

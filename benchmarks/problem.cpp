@@ -140,7 +140,7 @@ std::vector<double> LinearOde::absolute_tolerances(double atol) const {
 }
 
 Response make_grid_response(const Problem& p, const std::string& solver) {
-  Response r = make_response(p.model, solver, p.grid.size());
+  Response r = make_response(p.model, p.co, solver, p.grid.size());
   r.t = p.grid;
   return r;
 }
