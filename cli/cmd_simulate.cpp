@@ -104,8 +104,9 @@ int cmd_simulate(const Args& args) {
         ("json", "print the summary and statistics as one JSON object");
     po::variables_map vm;
     if (!parse_args(args,
-                    "usage: geardyn simulate [MODEL.toml] [--solver cvode|arkode|exact|modal] [--t-end T] [--dt DT] [--rtol R] [--atol A]\n"
-                    "                        [--method bdf|adams] [--out response.csv] [--json] [--set KEY=VALUE ...]",
+                    "usage: geardyn simulate [MODEL.toml] [--solver " + solver_names("|") +
+                        "] [--t-end T] [--dt DT] [--rtol R] [--atol A]\n"
+                        "                        [--method bdf|adams] [--out response.csv] [--json] [--set KEY=VALUE ...]",
                     opts, pos, vm))
       return 0;
     const Model m = load_model(vm, {{"t-end", "t_end"}, {"dt", "dt"}, {"rtol", "rtol"}, {"atol", "atol"},

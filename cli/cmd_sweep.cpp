@@ -57,7 +57,7 @@ int cmd_sweep(const Args& args) {
         ("timings", "add wall-time columns (they make the CSV non-deterministic)");
     po::variables_map vm;
     if (!parse_args(args,
-                    "usage: geardyn sweep [MODEL.toml] --param KEY=START:STOP:N [--param ...] [--solver exact,modal,cvode]\n"
+                    "usage: geardyn sweep [MODEL.toml] --param KEY=START:STOP:N [--param ...] [--solver exact,modal,...]\n"
                     "                     [--threads N] [--shard I/N] [--out FILE.csv] [--json] [--timings] [--set KEY=VALUE ...]",
                     opts, pos, vm))
       return 0;

@@ -200,6 +200,23 @@ TEST(CliSweep, WritesCsvAndJsonSummary) {
   EXPECT_EQ(csv.rfind("point,shaft.*.damping_ratio,mesh.main.damping_ratio,status,", 0), 0u) << csv.substr(0, 200);
 }
 
+// The sweep takes its solvers from the registry: ARKODE too, with error and step columns named
+// after it; the CVODE columns keep their names and order.
+TEST(CliSweep, RunsEveryRegisteredIntegrator) {
+  const CliRun r = run_cli(std::string("sweep --param mesh.main.damping_ratio=0.03,0.17 --solver modal,exact,cvode,arkode") + kShort);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string head = r.out.substr(0, r.out.find('\n'));
+  const auto at = [&](const char* col) { return head.find(col); };
+  ASSERT_NE(at(",modal_error_mesh_force,"), std::string::npos) << head;
+  ASSERT_NE(at(",cvode_error_mesh_force,cvode_error_omega,cvode_steps,"), std::string::npos) << head;
+  ASSERT_NE(at(",arkode_error_mesh_force,arkode_error_omega,arkode_steps,"), std::string::npos) << head;
+  EXPECT_LT(at("cvode_steps"), at("arkode_error_mesh_force"));
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 3);
+  const CliRun twice = run_cli(std::string("sweep --param mesh.main.damping_ratio=0.03 --solver exact,exact") + kShort);
+  EXPECT_EQ(twice.status, 2);
+  EXPECT_NE(twice.err.find("'exact' is given twice"), std::string::npos) << twice.err;
+}
+
 TEST(CliSweep, FailedPointExitsFour) {
   const CliRun r = run_cli(std::string("sweep --param rotor.motor.inertia=1e-3,0") + kShort);
   EXPECT_EQ(r.status, 4) << r.err;

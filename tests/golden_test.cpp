@@ -27,6 +27,7 @@
 #include "geardyn/exact_solver.hpp"
 #include "geardyn/modal_solver.hpp"
 #include "geardyn/model_file.hpp"
+#include "geardyn/solver.hpp"
 
 namespace geardyn {
 namespace {
@@ -71,19 +72,11 @@ TEST_P(GoldenSolver, MatchesWithinItsTolerance) {
   ASSERT_EQ(g.t[g.t.size() - 1], m.simulation.t_end) << "the golden file is of another scenario; regenerate it";
   m.simulation.dt = golden_dt(g);
   const Coordinates co = Coordinates::from_model(m);
-  Response r;
-  const std::string solver = c.solver;
-  if (solver == "exact") {
-    ExactOptions o = ExactOptions::from_settings(m.simulation);
-    o.locate_peaks = false;
-    r = solve_exact(m, co, o);
-  } else if (solver == "cvode") {
-    r = solve_cvode(m, co);
-  } else if (solver == "arkode") {
-    r = solve_arkode(m, co);
-  } else {
-    r = solve_modal(m, co);
-  }
+  // Every solver through the registry, on the model's own settings (the exact one without the
+  // peak scan, which the golden grid does not need).
+  SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  if (std::string(c.solver) == "exact") req.outputs.extrema = false;
+  const Response r = make_solver(c.solver)->solve(m, co, req);
   const ResponseErrors e = compare_responses(r, g);
   EXPECT_LE(e.mesh_deflection.relative(), c.bound.deflection) << "t = " << e.mesh_deflection.t_at_max;
   EXPECT_LE(e.mesh_force.relative(), c.bound.force) << "t = " << e.mesh_force.t_at_max;
