@@ -30,7 +30,9 @@ Coordinates Coordinates::from(const Model& m, const Matrices& mats, const ModalA
   co.elems = elements(m);
   bool frame_damper = false;
   for (const Element& e : co.elems) frame_damper = frame_damper || (e.kind == Element::Kind::Ground && e.damping != 0.0);
-  if (!frame_damper)
+  // A model-level damping model (model.hpp) may damp the rigid-body mode (e.g. mass-proportional
+  // damping): its C is used as it is.
+  if (!frame_damper && !m.damping_model)
     for (Eigen::Index r = 0; r < n; ++r)
       if (modes.rigid[static_cast<std::size_t>(r)]) {
         co.Chat.row(r).setZero();

@@ -108,6 +108,12 @@ Matrices assemble(const Model& m) {
     r.K.noalias() += e.stiffness * e.g * e.g.transpose();
     r.C.noalias() += e.damping * e.g * e.g.transpose();
   }
+  if (m.damping_model) {
+    r.C = m.damping_model->damping_matrix(r.M, r.K, r.C);
+    if (r.C.rows() != n || r.C.cols() != n || !r.C.allFinite())
+      throw InputError("damping model '" + m.damping_model->name() + "' returned a " + std::to_string(r.C.rows()) + "x" +
+                       std::to_string(r.C.cols()) + " or non-finite matrix for " + std::to_string(n) + " rotors");
+  }
   return r;
 }
 

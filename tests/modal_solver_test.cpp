@@ -8,6 +8,7 @@
 
 #include "geardyn/error.hpp"
 #include "geardyn/exact_solver.hpp"
+#include "geardyn/modal.hpp"
 #include "geardyn/model_file.hpp"
 #include "lti_oracles.hpp"
 
@@ -128,6 +129,44 @@ TEST(ModalSolver, EqualsExactWhenDampingIsProportional) {
     EXPECT_LT(rel_diff(mo.mesh_force, e.mesh_force), kProportionalRel) << alpha;
     EXPECT_LT(rel_diff(mo.shaft_torque, e.shaft_torque), kProportionalRel) << alpha;
     EXPECT_LT(rel_diff(mo.omega, e.omega), kProportionalRel) << alpha;
+  }
+}
+
+// C from a model-level damping model (model.hpp: DampingModel) instead of the element dampers:
+// Rayleigh C = αM + βK built by the provider. assemble() uses it (C equals αM + βK to round-off),
+// classical modal damping is then exact, and the motion equals the one whose element dampers were
+// set to the same C (rayleigh() above). (Element loads still report their own law's k·δ + c·δ̇:
+// which damper a model-level C belongs to is the damping-model issue's to define.)
+class RayleighDamping final : public DampingModel {
+ public:
+  RayleighDamping(double a, double b) : a_(a), b_(b) {}
+  std::string name() const override { return "test_rayleigh"; }
+  Eigen::MatrixXd damping_matrix(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const Eigen::MatrixXd&) const override {
+    return a_ * M + b_ * K;
+  }
+
+ private:
+  double a_, b_;
+};
+
+TEST(ModalSolver, DampingFromAModelLevelProviderReplacesTheElementDampers) {
+  for (const auto& [alpha, beta] : {std::pair{0.0, 2e-6}, std::pair{0.5, 2e-6}}) {
+    Model m = load_model_file(kData + "/paper2022.toml");
+    m.damping_model = std::make_shared<RayleighDamping>(alpha, beta);
+    const Matrices mats = assemble(m);
+    EXPECT_LE((mats.C - (alpha * mats.M + beta * mats.K)).norm(), 1e-15 * mats.C.norm());
+    const ModalAnalysis a = analyze_modes(m, mats);
+    EXPECT_LT(a.non_proportionality_index, 1e-9);
+    const Coordinates co = Coordinates::from(m, mats, a);
+    ExactOptions eo = ExactOptions::from_settings(m.simulation);
+    eo.locate_peaks = false;
+    const Response e = solve_exact(m, co, eo), mo = solve_modal(m, co);
+    EXPECT_LT(rel_diff(mo.mesh_force, e.mesh_force), kProportionalRel) << alpha;
+    EXPECT_LT(rel_diff(mo.omega, e.omega), kProportionalRel) << alpha;
+    const Model same = rayleigh(alpha, beta);
+    const Response e2 = solve_exact(same, Coordinates::from_model(same), eo);
+    EXPECT_LT(rel_diff(e.mesh_deflection, e2.mesh_deflection), kProportionalRel) << alpha;
+    EXPECT_LT(rel_diff(e.omega, e2.omega), kProportionalRel) << alpha;
   }
 }
 

@@ -26,6 +26,7 @@
 #include <Eigen/Dense>
 #include <cstddef>
 #include <map>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -90,6 +91,20 @@ struct TorqueLoad {
   double phase = 0.0;         ///< rad
 };
 
+/// Where the damping matrix C comes from. By default (Model::damping_model null) C is the sum of
+/// the element dampers, Σ c_e g_eᵀ g_e. A model-level damping model (Rayleigh, modal damping
+/// ratios: a later issue) replaces that sum in the equations of motion; assemble() asks it, and
+/// nothing else builds C. Element loads still report their own law (k·δ + c·δ̇ for LinearLaw).
+class DampingModel {
+ public:
+  virtual ~DampingModel() = default;
+  virtual std::string name() const = 0;
+  /// C (N·m·s/rad, symmetric, positive semi-definite) from M (kg·m²), K (N·m/rad) and the sum of
+  /// the element dampers C_elements (N·m·s/rad).
+  virtual Eigen::MatrixXd damping_matrix(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
+                                         const Eigen::MatrixXd& C_elements) const = 0;
+};
+
 struct Model {
   std::string name;
   std::string description;
@@ -100,6 +115,8 @@ struct Model {
   std::vector<Ground> grounds;
   std::vector<TorqueLoad> torques;
   SimulationSettings simulation;
+  /// null: C = the element dampers' sum (see DampingModel).
+  std::shared_ptr<const DampingModel> damping_model;
 
   std::size_t dofs() const { return rotors.size(); }
   /// Index of the rotor called `name`, or throws InputError.
@@ -135,6 +152,8 @@ struct Matrices {
   Eigen::MatrixXd K;  ///< N·m/rad
 };
 
+/// M from the rotors, K from the laws' linear stiffness, C from the damping model (default: the
+/// laws' linear damping). The one place the matrices are built.
 Matrices assemble(const Model& m);
 
 /// Checks indices, positivity, finiteness and connectivity (every rotor reachable from every other
