@@ -24,6 +24,7 @@ set(GEARDYN_TESTS
   arkode_solver_test
   alloc_test
   solver_test
+  element_law_test
 )
 
 foreach(t IN LISTS GEARDYN_TESTS)
