@@ -15,6 +15,7 @@
 #include "geardyn/error.hpp"
 #include "geardyn/exact_solver.hpp"
 #include "geardyn/frf.hpp"
+#include "geardyn/modal_solver.hpp"
 #include "geardyn/model_file.hpp"
 #include "geardyn/solver.hpp"
 
@@ -181,17 +182,21 @@ TEST(SolveRequest, IsBuiltFromTheSettingsAndValidatesThem) {
   EXPECT_THROW(SolveRequest::make(m, co, m.simulation, Eigen::VectorXd::Zero(3)), InputError);
 }
 
-// An end time before a breakpoint gives no empty segment after it (the summary only splits at
-// breakpoints inside the run).
+// An end time before a breakpoint gives no empty segment after it: the model says 8 s (loads
+// switch at 2 and 4 s), the run's own settings 3 s. (Before the request carried the breakpoints,
+// responses took them from the model's t_end and the summary had an empty [4, 3) segment.)
 TEST(SolveRequest, ARunEndingBeforeABreakpointHasNoEmptySegment) {
-  Model m = paper(3.0);
+  const Model m = paper(8.0);
   const Coordinates co = Coordinates::from_model(m);
-  for (const SolverInfo& s : solver_registry()) {
-    if (s.capabilities.adaptive) continue;  // integrators: same request path, covered by cli_test
-    const Response r = s.make()->solve(m, co, SolveRequest::make(m, co, m.simulation));
+  ExactOptions eo = ExactOptions::from_settings(m.simulation);
+  ModalOptions mo = ModalOptions::from_settings(m.simulation);
+  CvodeOptions cv = CvodeOptions::from_settings(m.simulation);
+  eo.t_end = mo.t_end = cv.t_end = 3.0;
+  for (const Response& r : {solve_exact(m, co, eo), solve_modal(m, co, mo), solve_cvode(m, co, cv)}) {
+    EXPECT_EQ(r.breakpoints, (std::vector<double>{2.0})) << r.solver;
     const Summary sum = summarize(m, co, r);
-    ASSERT_EQ(sum.meshes[0].segments.size(), 2u) << s.name;
-    for (const auto& seg : sum.meshes[0].segments) EXPECT_TRUE(std::isfinite(seg.max)) << s.name;
+    ASSERT_EQ(sum.meshes[0].segments.size(), 2u) << r.solver;
+    for (const auto& seg : sum.meshes[0].segments) EXPECT_TRUE(std::isfinite(seg.max)) << r.solver;
   }
 }
 
