@@ -49,6 +49,10 @@ add_library(geardyn
   src/coordinates.cpp
   src/response.cpp
   src/exact_solver.cpp
+  src/detail/exact_system.cpp
+  src/detail/exact_expm.cpp
+  src/detail/exact_peaks.cpp
+  src/detail/exact_propagate.cpp
   src/modal_solver.cpp
   src/frf.cpp
   src/golden.cpp
