@@ -15,16 +15,17 @@ template <class S>
 class SampleGrid {
  public:
   /// `grid` = output_grid(t_end, dt, …) (s); it must outlive this object.
-  SampleGrid(const Eigen::VectorXd& grid, double dt) : grid_(grid), dt_seconds_(dt), dt_(static_cast<S>(dt)) {}
+  SampleGrid(const Eigen::VectorXd& grid, double dt)
+      : t_(grid.data()), size_(grid.size()), dt_seconds_(dt), dt_(static_cast<S>(dt)) {}
 
-  Index size() const { return grid_.size(); }
-  double back() const { return grid_[grid_.size() - 1]; }
+  Index size() const { return size_; }
+  double back() const { return t_[size_ - 1]; }
   double dt_seconds() const { return dt_seconds_; }
   S dt() const { return dt_; }
   /// Sample k lies on the lattice k·dt.
-  bool lattice(Index k) const { return grid_[k] == static_cast<double>(k) * dt_seconds_; }
+  bool lattice(Index k) const { return t_[k] == static_cast<double>(k) * dt_seconds_; }
   /// Time of sample k (s).
-  S tnom(Index k) const { return lattice(k) ? static_cast<S>(k) * dt_ : static_cast<S>(grid_[k]); }
+  S tnom(Index k) const { return lattice(k) ? static_cast<S>(k) * dt_ : static_cast<S>(t_[k]); }
   /// Two times closer than this are the same time (s).
   S tol(S t) const {
     using std::abs;
@@ -32,7 +33,8 @@ class SampleGrid {
   }
 
  private:
-  const Eigen::VectorXd& grid_;
+  const double* t_;  ///< the grid's times, s
+  Index size_;
   double dt_seconds_;
   S dt_;
 };

@@ -10,7 +10,8 @@ constexpr double kTaylorTail = 1e-22;
 constexpr int kTaylorMaxTerms = 80;
 
 template <class S>
-PeakLocator<S>::PeakLocator(const AugmentedSystem<S>& sys, bool locate) : sys_(sys), on_(locate && sys.nl() > 0) {
+PeakLocator<S>::PeakLocator(const AugmentedSystem<S>& sys, bool locate)
+    : sys_(sys), nl_(sys.nl()), on_(locate && nl_ > 0) {
   if (on_) build_taylor();
 }
 
@@ -18,7 +19,6 @@ template <class S>
 void PeakLocator<S>::build_taylor() {
   // Taylor table rows j·nl + e: R·A^j/j!, enough terms for the largest sub-step.
   const Mat<S>& A = sys_.A();
-  const Index nl = sys_.nl();
   const double norm = static_cast<double>(A.cwiseAbs().rowwise().sum().maxCoeff());
   const double tau = kScanPhase * static_cast<double>(sys_.wref()) / sys_.weff() * 1.05 + 1e-300;
   int J = 1;
@@ -29,10 +29,10 @@ void PeakLocator<S>::build_taylor() {
     ++J;
   }
   J_ = J + 1;
-  Tay_ = Mat<S>(static_cast<Index>(J_ + 1) * nl, sys_.nz());
+  Tay_ = Mat<S>(static_cast<Index>(J_ + 1) * nl_, sys_.nz());
   Mat<S> Rj = sys_.R();
   for (int j = 0; j <= J_; ++j) {
-    Tay_.middleRows(static_cast<Index>(j) * nl, nl) = Rj;
+    Tay_.middleRows(static_cast<Index>(j) * nl_, nl_) = Rj;
     Rj = (Rj * A) / static_cast<S>(j + 1);
   }
 }
@@ -56,11 +56,10 @@ const Vec<S>& PeakLocator<S>::state_at(const StepData<S>& d, Index j, Index i, c
 /// L'(τ) of element e from the Taylor coefficients in taylor_ (and L''(τ) into *d2).
 template <class S>
 S PeakLocator<S>::dload(Index e, S tau, S* d2) const {
-  const Index nl = sys_.nl();
   S v = 0, d = 0;
   for (int j = J_; j >= 1; --j) {
     d = d * tau + v;
-    v = v * tau + static_cast<S>(j) * taylor_[static_cast<Index>(j) * nl + e];
+    v = v * tau + static_cast<S>(j) * taylor_[static_cast<Index>(j) * nl_ + e];
   }
   *d2 = d;
   return v;
@@ -93,16 +92,15 @@ bool PeakLocator<S>::root(Index e, S th, S* root_tau) const {
 /// Root of d(load_e)/dt in (t_a, t_a + hsub) from the state z_a; appends every load there.
 template <class S>
 void PeakLocator<S>::refine(const Vec<S>& za, S ta, S hsub, const std::vector<Index>& elems) {
-  const Index nl = sys_.nl();
   taylor_.noalias() = Tay_ * za;  // rows j·nl + e
   const S th = hsub * sys_.wref();
   for (Index e : elems) {
     S tau;
     if (!root(e, th, &tau)) continue;
     extra_.t.push_back(static_cast<double>(ta + tau / sys_.wref()));
-    for (Index k = 0; k < nl; ++k) {
+    for (Index k = 0; k < nl_; ++k) {
       S v = 0;
-      for (int j = J_; j >= 0; --j) v = v * tau + taylor_[static_cast<Index>(j) * nl + k];
+      for (int j = J_; j >= 0; --j) v = v * tau + taylor_[static_cast<Index>(j) * nl_ + k];
       extra_.loads.push_back(static_cast<double>(v));
     }
   }
@@ -113,9 +111,10 @@ template <class S>
 template <class ZofPrev>
 void PeakLocator<S>::compare(const S* Dcur, ZofPrev&& zprev_of) {
   if (!prev_.valid) return;
+  const S* Dprev = prev_.D.data();
   changed_.clear();
-  for (Index e = 0; e < sys_.nl(); ++e)
-    if ((prev_.D[e] < S(0) && Dcur[e] > S(0)) || (prev_.D[e] > S(0) && Dcur[e] < S(0))) changed_.push_back(e);
+  for (Index e = 0; e < nl_; ++e)
+    if ((Dprev[e] < S(0) && Dcur[e] > S(0)) || (Dprev[e] > S(0) && Dcur[e] < S(0))) changed_.push_back(e);
   if (changed_.empty()) return;
   refine(zprev_of(), prev_.t, prev_.hsub, changed_);
 }
@@ -123,7 +122,7 @@ void PeakLocator<S>::compare(const S* Dcur, ZofPrev&& zprev_of) {
 template <class S>
 void PeakLocator<S>::set_prev(const S* D, const Vec<S>& z, S t, S hsub) {
   prev_.valid = true;
-  prev_.D = Eigen::Map<const Vec<S>>(D, sys_.nl());
+  prev_.D = Eigen::Map<const Vec<S>>(D, nl_);
   prev_.z = z;
   prev_.t = t;
   prev_.hsub = hsub;
@@ -141,7 +140,7 @@ void PeakLocator<S>::point(const Vec<S>& z, S t, S hsub) {
 // where a sign change needs refining, and at the chunk's last point for the next comparison.
 template <class S>
 void PeakLocator<S>::scan(const StepData<S>& d, const Chunk<S>& ch, const SampleGrid<S>& grid) {
-  const Index nl = sys_.nl(), nb = ch.Zs.cols(), b = ch.b;
+  const Index nl = nl_, nb = ch.Zs.cols(), b = ch.b;
   const Mat<S> Dall = d.Pd * ch.Zs;  // (b·m·nl) × nb
   const int m = d.m;
   for (Index c = 0; c < nb; ++c) {

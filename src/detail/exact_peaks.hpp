@@ -74,6 +74,7 @@ class PeakLocator {
   S dload(Index e, S tau, S* d2) const;
 
   const AugmentedSystem<S>& sys_;
+  Index nl_ = 0;  ///< element loads (a copy: read at every scan point)
   bool on_ = false;
   int J_ = 0;  ///< highest Taylor order
   Mat<S> Tay_;  ///< rows j·nl + e: R·A^j/j!
