@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -23,7 +24,10 @@ class SampleGrid {
   double dt_seconds() const { return dt_seconds_; }
   S dt() const { return dt_; }
   /// Sample k lies on the lattice k·dt.
-  bool lattice(Index k) const { return t_[k] == static_cast<double>(k) * dt_seconds_; }
+  bool lattice(Index k) const {
+    assert(k >= 0 && k < size_);
+    return t_[k] == static_cast<double>(k) * dt_seconds_;
+  }
   /// Time of sample k (s).
   S tnom(Index k) const { return lattice(k) ? static_cast<S>(k) * dt_ : static_cast<S>(t_[k]); }
   /// Two times closer than this are the same time (s).
