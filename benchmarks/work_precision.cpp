@@ -118,8 +118,8 @@ int export_peer(const std::string& dir) {
   for (std::size_t k = 0; k < co.mesh_rows.size(); ++k) {
     const auto e = static_cast<Eigen::Index>(co.mesh_rows[k]);
     js << (k ? "," : "") << "{\"g\": " << json_vector(co.elems[static_cast<std::size_t>(e)].g)
-       << ", \"G\": " << json_vector(Eigen::VectorXd(co.G.row(e).transpose())) << ", \"k\": " << g17(co.k[e])
-       << ", \"c\": " << g17(co.c[e]) << "}";
+       << ", \"G\": " << json_vector(Eigen::VectorXd(co.G.row(e).transpose())) << ", \"k\": " << g17(co.elems[static_cast<std::size_t>(e)].stiffness)
+       << ", \"c\": " << g17(co.elems[static_cast<std::size_t>(e)].damping) << "}";
   }
   js << "],\n";
   js << "\"bounds\": " << json_vector(p.bounds) << ",\n\"segments\": [";

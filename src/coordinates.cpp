@@ -41,12 +41,8 @@ Coordinates Coordinates::from(const Model& m, const Matrices& mats, const ModalA
   co.B = s.asDiagonal() * Phi.transpose();
   const Eigen::Index ne = static_cast<Eigen::Index>(co.elems.size());
   co.G.resize(ne, n);
-  co.k.resize(ne);
-  co.c.resize(ne);
   for (Eigen::Index e = 0; e < ne; ++e) {
     const Element& el = co.elems[static_cast<std::size_t>(e)];
-    co.k[e] = el.stiffness;
-    co.c[e] = el.damping;
     // Rigid columns are exactly 0 for shafts and meshes (see element_loads.hpp); a ground keeps them.
     for (Eigen::Index j = 0; j < n; ++j)
       co.G(e, j) = co.rigid[static_cast<std::size_t>(j)] && el.internal() ? 0.0 : el.g.dot(co.Psi.col(j));
@@ -96,7 +92,9 @@ Eigen::VectorXd Coordinates::initial_state(const Model& m, const SimulationSetti
 Eigen::VectorXd Coordinates::quasi_static_loads(const Eigen::VectorXd& u) const {
   Eigen::VectorXd q = B * u;
   for (Eigen::Index j = 0; j < q.size(); ++j) q[j] = rigid[static_cast<std::size_t>(j)] ? 0.0 : q[j] / omega2[j];
-  return k.cwiseProduct(G * q);
+  Eigen::VectorXd f = G * q;  // static deflections; their loads through each law's linear stiffness
+  for (Eigen::Index e = 0; e < f.size(); ++e) f[e] *= elems[static_cast<std::size_t>(e)].stiffness;
+  return f;
 }
 
 }  // namespace geardyn

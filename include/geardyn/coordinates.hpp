@@ -38,10 +38,8 @@ struct Coordinates {
   Eigen::MatrixXd Chat;        ///< n×n, 1/s; rigid-mode rows/columns exactly 0 unless a ground damper exists
   Eigen::MatrixXd B;           ///< n×n, maps rotor torques (N·m) to q̈ (rad/s²)
   std::vector<bool> rigid;     ///< per mode
-  std::vector<Element> elems;  ///< shafts, meshes, grounds (model order)
+  std::vector<Element> elems;  ///< shafts, meshes, grounds (model order), each with its law
   Eigen::MatrixXd G;           ///< elements×n: element deflection = G q (rigid columns 0 for shafts and meshes)
-  Eigen::VectorXd k;           ///< the laws' linear stiffness per element (N·m/rad or N/m), for quasi-static loads
-  Eigen::VectorXd c;           ///< the laws' linear damping per element (N·m·s/rad or N·s/m)
   std::vector<std::size_t> shaft_rows;  ///< rows of G that are shafts, in model order
   std::vector<std::size_t> mesh_rows;   ///< rows of G that are meshes, in model order
   std::vector<std::size_t> ground_rows; ///< rows of G that are grounds, in model order
