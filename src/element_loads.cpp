@@ -96,7 +96,7 @@ void LawForcing::add(const Coordinates& co, double t, const double* x, double* q
     const Element& el = co.elems[rows_[r]];
     const ElementState s = element_state(co, rows_[r], t, x);
     const LinearPart lin = el.law->linear();
-    const double excess = el.law->load(s) - (lin.stiffness * s.deflection + lin.damping * s.rate);
+    const double excess = el.law->load(s) - LinearLaw::load(lin, s.deflection, s.rate);
     const double* b = b_.data() + r * n;
     for (std::size_t i = 0; i < n; ++i) qdd[i] -= b[i] * excess;
   }

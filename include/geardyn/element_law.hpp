@@ -116,8 +116,11 @@ class LinearLaw final : public ElementLaw {
   bool is_linear() const override { return true; }
   double load(const ElementState& s) const override { return load(s.deflection, s.rate); }
   Tangent tangent(const ElementState&) const override { return {k_, c_, 0.0}; }
-  /// The one place the linear element law is written out.
-  double load(double deflection, double rate) const { return k_ * deflection + c_ * rate; }
+  double load(double deflection, double rate) const { return load({k_, c_}, deflection, rate); }
+  /// The one place the linear element law is written out: k·deflection + c·rate.
+  static double load(const LinearPart& p, double deflection, double rate) {
+    return p.stiffness * deflection + p.damping * rate;
+  }
 
  private:
   double k_, c_;
