@@ -63,7 +63,7 @@ target_compile_definitions(geardyn PUBLIC GEARDYN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(geardyn
   PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE tomlplusplus::tomlplusplus
-          SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
+          SUNDIALS::cvodes_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
           $<BUILD_INTERFACE:geardyn_warnings>)
 
