@@ -21,6 +21,7 @@ find_package(Boost REQUIRED COMPONENTS program_options)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+include(GNUInstallDirs)
 
 # Warnings for our own targets only.
 add_library(geardyn_warnings INTERFACE)
@@ -54,8 +55,16 @@ add_library(geardyn
   src/golden.cpp
   src/sweep.cpp
   src/plot.cpp
+  src/data_dir.cpp
 )
 add_library(geardyn::geardyn ALIAS geardyn)
+# data_dir() (include/geardyn/data_dir.hpp): the source tree's data for build-tree binaries, the
+# installed share/geardyn found relative to bin/ or lib/ (relocatable), the configured install path.
+set(GEARDYN_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/geardyn)
+file(RELATIVE_PATH _geardyn_bin_to_data ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/geardyn)
+file(RELATIVE_PATH _geardyn_lib_to_data ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_FULL_DATADIR}/geardyn)
+set_source_files_properties(src/data_dir.cpp PROPERTIES COMPILE_DEFINITIONS
+  "GEARDYN_SOURCE_DATA_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/data\";GEARDYN_BUILD_TREE_DIR=\"${CMAKE_BINARY_DIR}\";GEARDYN_INSTALL_DATA_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/geardyn\";GEARDYN_BINDIR_TO_DATA=\"${_geardyn_bin_to_data}\";GEARDYN_LIBDIR_TO_DATA=\"${_geardyn_lib_to_data}\"")
 target_include_directories(geardyn PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
@@ -65,6 +74,7 @@ target_link_libraries(geardyn
   PRIVATE tomlplusplus::tomlplusplus
           SUNDIALS::cvodes_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
+          ${CMAKE_DL_LIBS}
           $<BUILD_INTERFACE:geardyn_warnings>)
 
 add_executable(geardyn_cli
@@ -79,8 +89,6 @@ add_executable(geardyn_cli
   cli/cmd_plot.cpp
 )
 set_target_properties(geardyn_cli PROPERTIES OUTPUT_NAME geardyn)
-target_compile_definitions(geardyn_cli PRIVATE
-  GEARDYN_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(geardyn_cli PRIVATE geardyn Boost::program_options
   nlohmann_json::nlohmann_json geardyn_warnings)
 
@@ -110,10 +118,9 @@ if(GEARDYN_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
 
-include(GNUInstallDirs)
 install(TARGETS geardyn geardyn_cli EXPORT geardynTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/geardyn DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/geardyn)
+install(DIRECTORY data/ DESTINATION ${GEARDYN_INSTALL_DATADIR})

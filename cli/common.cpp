@@ -12,16 +12,12 @@
 #include <thread>
 #include <unistd.h>
 
+#include "geardyn/data_dir.hpp"
 #include "geardyn/error.hpp"
 
 namespace geardyn::cli {
 
-std::string data_dir() {
-  if (const char* d = std::getenv("GEARDYN_DATA_DIR"); d && *d) return d;
-  return GEARDYN_DATA_DIR;
-}
-
-std::string default_model_path() { return data_dir() + "/paper2022.toml"; }
+std::string default_model_path() { return geardyn::data_dir() + "/paper2022.toml"; }
 
 void add_model_options(po::options_description& opts, po::positional_options_description& pos) {
   opts.add_options()

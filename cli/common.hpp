@@ -25,8 +25,8 @@ enum Exit : int {
 
 namespace po = boost::program_options;
 
-/// The bundled paper model (data/paper2022.toml). $GEARDYN_DATA_DIR overrides the data folder.
-std::string data_dir();
+/// The bundled paper model: geardyn::data_dir() + "/paper2022.toml" ($GEARDYN_DATA_DIR overrides
+/// the data folder; see include/geardyn/data_dir.hpp).
 std::string default_model_path();
 
 /// Adds the positional MODEL and --set KEY=VALUE (repeatable) to a command's options.

@@ -23,6 +23,7 @@ set(GEARDYN_TESTS
   cvode_solver_test
   arkode_solver_test
   alloc_test
+  data_dir_test
 )
 
 foreach(t IN LISTS GEARDYN_TESTS)
