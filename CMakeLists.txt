@@ -1,15 +1,16 @@
-cmake_minimum_required(VERSION 3.20)
+cmake_minimum_required(VERSION 3.21)
 project(geardyn VERSION 0.1.0 LANGUAGES CXX
         DESCRIPTION "Time-domain dynamics of geared torsional drivetrains")
 
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+# As a subproject (add_subdirectory) geardyn leaves the build type and the tests to the parent.
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 
-option(GEARDYN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GEARDYN_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(GEARDYN_BUILD_BENCHMARKS "Build the Google Benchmark harnesses" OFF)
 option(GEARDYN_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(GEARDYN_SANITIZE_THREAD "Build with ThreadSanitizer (not together with GEARDYN_SANITIZE)" OFF)
@@ -58,6 +59,9 @@ add_library(geardyn
   src/data_dir.cpp
 )
 add_library(geardyn::geardyn ALIAS geardyn)
+# Position-independent so that a shared module (e.g. Python bindings) can link the static library.
+set_target_properties(geardyn PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME geardyn)
+target_compile_features(geardyn PUBLIC cxx_std_17)
 # data_dir() (include/geardyn/data_dir.hpp): the source tree's data for build-tree binaries, the
 # installed share/geardyn found relative to bin/ or lib/ (relocatable), the configured install path.
 set(GEARDYN_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/geardyn)
@@ -67,7 +71,7 @@ set_source_files_properties(src/data_dir.cpp PROPERTIES COMPILE_DEFINITIONS
   "GEARDYN_SOURCE_DATA_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/data\";GEARDYN_BUILD_TREE_DIR=\"${CMAKE_BINARY_DIR}\";GEARDYN_INSTALL_DATA_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/geardyn\";GEARDYN_BINDIR_TO_DATA=\"${_geardyn_bin_to_data}\";GEARDYN_LIBDIR_TO_DATA=\"${_geardyn_lib_to_data}\"")
 target_include_directories(geardyn PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(geardyn PUBLIC GEARDYN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(geardyn
   PUBLIC Eigen3::Eigen Threads::Threads
@@ -118,9 +122,22 @@ if(GEARDYN_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
 
-install(TARGETS geardyn geardyn_cli EXPORT geardynTargets
+# Install: headers, the library with its exported targets (geardyn::geardyn) and package config,
+# the CLI and the bundled data. Consumers: find_package(geardyn) (README "Using geardyn as a library").
+include(CMakePackageConfigHelpers)
+set(GEARDYN_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/geardyn)
+install(TARGETS geardyn EXPORT geardynTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS geardyn_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/geardyn DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY data/ DESTINATION ${GEARDYN_INSTALL_DATADIR})
+install(EXPORT geardynTargets NAMESPACE geardyn:: FILE geardynTargets.cmake
+  DESTINATION ${GEARDYN_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/geardynConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/geardynConfig.cmake
+  INSTALL_DESTINATION ${GEARDYN_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/geardynConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/geardynConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/geardynConfigVersion.cmake
+  DESTINATION ${GEARDYN_INSTALL_CMAKEDIR})
