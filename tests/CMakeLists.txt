@@ -39,3 +39,7 @@ endforeach()
 # cli_test runs the real executable: it must be built first.
 add_dependencies(cli_test geardyn_cli)
 add_dependencies(bad_input_test geardyn_cli)
+
+# include/geardyn/geardyn.hpp includes every public header.
+add_test(NAME install.umbrella_header_complete
+  COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -P ${CMAKE_CURRENT_SOURCE_DIR}/umbrella_header_test.cmake)
