@@ -100,7 +100,7 @@ int cmd_compare(const Args& args) {
       j["wall_time_s"] = {{"exact", exact.solve_seconds}, {"cvode", cvode.solve_seconds}, {"modal", modal.solve_seconds}};
       j["worst_cvode_relative_error"] = number(worst_cvode);
       if (gate > 0.0) j["fail_above"] = {{"threshold", gate}, {"failed", gate_failed}};
-      std::cout << j.dump(2) << "\n";
+      print_json(j);
     } else {
       std::printf("model: %s (%s)\n", m.name.c_str(), m.source.c_str());
       std::printf("grid: 0..%g s, dt = %g s (%ld samples); CVODE rtol = %g, atol = %g rad\n", m.simulation.t_end,

@@ -117,7 +117,7 @@ int cmd_frf(const Args& args) {
       j["modal_method"] = "classical modal damping: diagonal of PhiT*C*Phi";
       if (vm.count("out"))
         write_file_atomically(vm["out"].as<std::string>(), [&](std::ostream& os) { write_frf_csv(os, r); });
-      std::cout << j.dump(2) << "\n";
+      print_json(j);
       return 0;
     }
     if (!vm.count("out")) {

@@ -115,7 +115,7 @@ int cmd_modes(const Args& args) {
     j["non_proportionality_index"] = number(a.non_proportionality_index);
     j["matrices"] = {{"M", matrix_json(mats.M)}, {"C", matrix_json(mats.C)}, {"K", matrix_json(mats.K)},
                      {"units", {{"M", "kg*m^2"}, {"C", "N*m*s/rad"}, {"K", "N*m/rad"}}}};
-    std::cout << j.dump(2) << "\n";
+    print_json(j);
     return 0;
   });
 }

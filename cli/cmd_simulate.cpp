@@ -166,7 +166,7 @@ int cmd_simulate(const Args& args) {
     for (const auto& g : sum.shafts) shafts.push_back(signal_json(g, false));
     j["summary"] = {{"meshes", meshes}, {"shafts", shafts}};
     j["output"] = out.empty() ? nlohmann::json(nullptr) : nlohmann::json(out);
-    std::cout << j.dump(2) << "\n";
+    print_json(j);
     return 0;
   });
 }

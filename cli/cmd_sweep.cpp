@@ -132,7 +132,7 @@ int cmd_sweep(const Args& args) {
         best[r.metric_names[c]] = {{"point", arg->point}, {"value", arg->metrics[c]}, {"params", params}};
       }
       j["argmax"] = best;
-      std::cout << j.dump(2) << "\n";
+      print_json(j);
     }
     return static_cast<int>(r.failures ? kSweepFailed : kOk);
   });

@@ -119,6 +119,11 @@ void write_file_atomically(const std::string& path, const std::function<void(std
 
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
+void print_json(nlohmann::json j) {
+  j["schema_version"] = kJsonSchemaVersion;
+  std::cout << j.dump(2) << "\n";
+}
+
 bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }
 
 int run(const std::string& command, const std::function<int()>& body) {

@@ -57,6 +57,14 @@ void check_writable(const std::string& path);
 /// JSON of a double: NaN/inf become null.
 nlohmann::json number(double v);
 
+/// Version of the layout of every --json output, the "schema_version" key of each object. Raise it
+/// when a key is removed or renamed or changes meaning; adding a key does not change it.
+constexpr int kJsonSchemaVersion = 1;
+
+/// Prints a command's --json object on stdout (indent 2, newline), with "schema_version" added.
+/// Every --json output goes through here.
+void print_json(nlohmann::json j);
+
 /// Runs a command body, mapping exceptions to messages on stderr and exit statuses.
 int run(const std::string& command, const std::function<int()>& body);
 

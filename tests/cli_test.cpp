@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -454,6 +455,46 @@ TEST(CliSimulate, BadTimeAndToleranceValuesExitTwo) {
     EXPECT_EQ(r.status, 2) << a << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << a << ": " << r.err;
     EXPECT_NE(r.err.find("--"), std::string::npos) << a << ": message should name the option: " << r.err;
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// Every --json output carries "schema_version" = 1 (cli/common.hpp kJsonSchemaVersion, added in
+// one helper). Every command whose --help offers --json must be in this list.
+TEST(CliJson, EveryJsonOutputHasSchemaVersion) {
+  const std::string brief = " --set simulation.t_end=0.2 --set simulation.dt=1e-3";
+  const std::map<std::string, std::string> json_runs = {
+      {"modes", "modes --json"},
+      {"simulate", "simulate --json --solver exact" + brief},
+      {"compare", "compare --json --t-end 0.2 --dt 1e-3"},
+      {"frf", "frf --json --points 20"},
+      {"sweep", "sweep --json --solver exact --param mesh.main.damping_ratio=0.03,0.17" + brief},
+  };
+  const CliRun help = run_cli("--help");
+  ASSERT_EQ(help.status, 0);
+  std::istringstream lines(help.out.substr(help.out.find("commands:")));
+  std::string line;
+  std::getline(lines, line);
+  int commands = 0;
+  while (std::getline(lines, line) && line.rfind("  ", 0) == 0) {
+    const std::string name = line.substr(2, line.find(' ', 2) - 2);
+    ++commands;
+    const CliRun h = run_cli(name + " --help");
+    if (h.out.find("--json") != std::string::npos) {
+      EXPECT_EQ(json_runs.count(name), 1u) << name << " offers --json";
+    }
+  }
+  EXPECT_GE(commands, 7);
+  for (const auto& [name, args] : json_runs) {
+    const CliRun r = run_cli(args);
+    ASSERT_EQ(r.status, 0) << args << ": " << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_TRUE(j.is_object()) << args;
+    ASSERT_TRUE(j.contains("schema_version")) << args;
+    EXPECT_EQ(j["schema_version"], 1) << args;
   }
 }
 
