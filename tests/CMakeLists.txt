@@ -42,18 +42,18 @@ add_dependencies(bad_input_test geardyn_cli)
 
 # The installed package: install this build to a scratch prefix, build examples/ against it with
 # find_package(geardyn), run it and the installed CLI (tests/install_test.cmake). In sanitizer
-# builds the example is linked with the same sanitizer runtimes (the library's objects need them).
-set(_install_test_link_flags "")
+# builds the example is compiled and linked with the same -fsanitize (see the script for why).
+set(_install_test_sanitizer_flags "")
 if(GEARDYN_SANITIZE)
-  set(_install_test_link_flags "-fsanitize=address,undefined")
+  set(_install_test_sanitizer_flags "-fsanitize=address,undefined")
 elseif(GEARDYN_SANITIZE_THREAD)
-  set(_install_test_link_flags "-fsanitize=thread")
+  set(_install_test_sanitizer_flags "-fsanitize=thread")
 endif()
 add_test(NAME install.find_package_example
   COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test -DGENERATOR=${CMAKE_GENERATOR}
-    -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_TYPE=$<CONFIG> -DLINK_FLAGS=${_install_test_link_flags}
+    -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_TYPE=$<CONFIG> -DSANITIZER_FLAGS=${_install_test_sanitizer_flags}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install.find_package_example PROPERTIES TIMEOUT 600 LABELS install)
 

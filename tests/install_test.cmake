@@ -4,8 +4,10 @@
 # its own prefix, including after the prefix has been copied elsewhere (data_dir() rule 2).
 #
 # Variables: BUILD_DIR (the geardyn build tree, already built), SOURCE_DIR, WORK_DIR (scratch,
-# wiped), GENERATOR, CXX_COMPILER, BUILD_TYPE, LINK_FLAGS (sanitizer link flags of the build, passed
-# to the example: the static library's instrumented objects need the sanitizer runtimes).
+# wiped), GENERATOR, CXX_COMPILER, BUILD_TYPE, SANITIZER_FLAGS (the build's -fsanitize=..., if any:
+# the example is compiled and linked with them too. The instrumented static library needs the
+# sanitizer runtimes, and Eigen's allocator differs under __SANITIZE_ADDRESS__: mixing an ASan
+# library with an uninstrumented consumer frees Eigen memory with the wrong function).
 foreach(v BUILD_DIR SOURCE_DIR WORK_DIR GENERATOR CXX_COMPILER)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "install_test.cmake: -D${v}=... is required")
@@ -54,7 +56,7 @@ endif()
 # The example, built against the installed package only.
 run("configure examples/" "${CMAKE_COMMAND}" -S "${SOURCE_DIR}/examples" -B "${WORK_DIR}/examples" -G "${GENERATOR}"
     "-DCMAKE_PREFIX_PATH=${prefix}" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}" "-DCMAKE_BUILD_TYPE=${BUILD_TYPE}"
-    "-DCMAKE_EXE_LINKER_FLAGS=${LINK_FLAGS}")
+    "-DCMAKE_CXX_FLAGS=${SANITIZER_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${SANITIZER_FLAGS}")
 run("build examples/" "${CMAKE_COMMAND}" --build "${WORK_DIR}/examples" --config "${BUILD_TYPE}")
 find_program(example modes_and_solvers PATHS "${WORK_DIR}/examples" PATH_SUFFIXES "${BUILD_TYPE}" NO_DEFAULT_PATH REQUIRED)
 run("modes_and_solvers" "${example}")
