@@ -41,6 +41,8 @@ endif()
 
 add_library(geardyn
   src/units.cpp
+  src/settings.cpp
+  src/element_law.cpp
   src/model.cpp
   src/model_file.cpp
   src/loads.cpp
@@ -49,6 +51,8 @@ add_library(geardyn
   src/arkode_solver.cpp
   src/detail/modal_ivp.cpp
   src/coordinates.cpp
+  src/element_loads.cpp
+  src/solver.cpp
   src/response.cpp
   src/exact_solver.cpp
   src/modal_solver.cpp

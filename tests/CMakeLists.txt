@@ -23,6 +23,8 @@ set(GEARDYN_TESTS
   cvode_solver_test
   arkode_solver_test
   alloc_test
+  solver_test
+  element_law_test
   data_dir_test
 )
 
