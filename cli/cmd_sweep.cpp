@@ -8,6 +8,7 @@
 #include "geardyn/error.hpp"
 #include "geardyn/io.hpp"
 #include "geardyn/model_file.hpp"
+#include "geardyn/solver.hpp"
 #include "geardyn/sweep.hpp"
 #include "progress.hpp"
 
@@ -29,18 +30,6 @@ void parse_shard(const std::string& spec, SweepOptions& o) {
     throw InputError("--shard " + spec + ": I must be between 0 and N-1");
 }
 
-void parse_solvers(const std::string& list, SweepOptions& o) {
-  o.exact = o.modal = o.cvode = false;
-  std::vector<std::string> names = split_csv_line(list);
-  if (names.back().empty()) names.pop_back();  // "exact," and "" as before: a trailing comma is no name
-  for (const std::string& name : names) {
-    if (name == "exact") o.exact = true;
-    else if (name == "modal") o.modal = true;
-    else if (name == "cvode") o.cvode = true;
-    else throw InputError("--solver " + list + ": unknown solver '" + name + "' (known: exact, modal, cvode)");
-  }
-}
-
 }  // namespace
 
 int cmd_sweep(const Args& args) {
@@ -53,7 +42,7 @@ int cmd_sweep(const Args& args) {
          "swept parameter (repeatable; Cartesian product, last varies fastest): KEY=START:STOP:N, "
          "KEY=START:STOP:Nlog or KEY=v1,v2,...; KEY as for --set, values may carry units")
         ("points", po::value<std::string>(), "CSV file with one parameter set per row (header: KEYs) instead of --param")
-        ("solver", po::value<std::string>()->default_value("exact,modal"), "solvers to run: any of exact,modal,cvode (exact is the reference)")
+        ("solver", po::value<std::string>()->default_value("exact,modal"), ("solvers to run, comma-separated: any of " + solver_names() + " (exact is the reference)").c_str())
         ("threads", po::value<unsigned>()->default_value(0), "worker threads (0 = all cores)")
         ("shard", po::value<std::string>(), "run shard I/N: every N-th point starting at I (for job arrays)")
         ("out", po::value<std::string>(), "write the CSV here (atomically); default: standard output")
@@ -61,7 +50,7 @@ int cmd_sweep(const Args& args) {
         ("timings", "add wall-time columns (they make the CSV non-deterministic)");
     po::variables_map vm;
     if (!parse_args(args,
-                    "usage: geardyn sweep [MODEL.toml] --param KEY=START:STOP:N [--param ...] [--solver exact,modal,cvode]\n"
+                    "usage: geardyn sweep [MODEL.toml] --param KEY=START:STOP:N [--param ...] [--solver exact,modal,...]\n"
                     "                     [--threads N] [--shard I/N] [--out FILE.csv] [--json] [--timings] [--set KEY=VALUE ...]",
                     opts, pos, vm))
       return 0;
@@ -69,7 +58,7 @@ int cmd_sweep(const Args& args) {
     SweepOptions o;
     if (vm.count("set"))
       for (const auto& s : vm["set"].as<std::vector<std::string>>()) o.base_overrides.push_back(parse_override(s));
-    parse_solvers(vm["solver"].as<std::string>(), o);
+    o.solvers = parse_sweep_solvers(vm["solver"].as<std::string>());
     o.threads = vm["threads"].as<unsigned>();
     o.timings = vm.count("timings") > 0;
     if (vm.count("shard")) parse_shard(vm["shard"].as<std::string>(), o);
@@ -125,7 +114,7 @@ int cmd_sweep(const Args& args) {
         best[r.metric_names[c]] = {{"point", arg->point}, {"value", arg->metrics[c]}, {"params", params}};
       }
       j["argmax"] = best;
-      std::cout << j.dump(2) << "\n";
+      print_json(j);
     }
     return static_cast<int>(r.failures ? kSweepFailed : kOk);
   });

@@ -7,17 +7,13 @@
 #include <iostream>
 #include <unistd.h>
 
+#include "geardyn/data_dir.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/io.hpp"
 
 namespace geardyn::cli {
 
-std::string data_dir() {
-  if (const char* d = std::getenv("GEARDYN_DATA_DIR"); d && *d) return d;
-  return GEARDYN_DATA_DIR;
-}
-
-std::string default_model_path() { return data_dir() + "/paper2022.toml"; }
+std::string default_model_path() { return geardyn::data_dir() + "/paper2022.toml"; }
 
 void add_model_options(po::options_description& opts, po::positional_options_description& pos) {
   opts.add_options()
@@ -41,11 +37,16 @@ bool parse_args(const std::vector<std::string>& args, const std::string& usage, 
   return true;
 }
 
-Model load_model(const po::variables_map& vm) {
+Model load_model(const po::variables_map& vm, const std::vector<Shortcut>& shortcuts) {
   const std::string path = vm.count("model") ? vm["model"].as<std::string>() : default_model_path();
   std::vector<Override> overrides;
   if (vm.count("set"))
     for (const auto& s : vm["set"].as<std::vector<std::string>>()) overrides.push_back(parse_override(s));
+  // Command-line shortcuts are overrides of [simulation], validated like the file's own values.
+  for (const Shortcut& sc : shortcuts)
+    if (vm.count(sc.option))
+      overrides.emplace_back(std::string("simulation.") + sc.key, vm[sc.option].as<std::string>(),
+                             std::string("--") + sc.option + " " + vm[sc.option].as<std::string>());
   return load_model_file(path, overrides);
 }
 
@@ -73,6 +74,11 @@ void install_signal_handlers() {
 }
 
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+void print_json(nlohmann::json j) {
+  j["schema_version"] = kJsonSchemaVersion;
+  std::cout << j.dump(2) << "\n";
+}
 
 bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }
 

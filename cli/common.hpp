@@ -26,8 +26,8 @@ enum Exit : int {
 
 namespace po = boost::program_options;
 
-/// The bundled paper model (data/paper2022.toml). $GEARDYN_DATA_DIR overrides the data folder.
-std::string data_dir();
+/// The bundled paper model: geardyn::data_dir() + "/paper2022.toml" ($GEARDYN_DATA_DIR overrides
+/// the data folder; see include/geardyn/data_dir.hpp).
 std::string default_model_path();
 
 /// Adds the positional MODEL and --set KEY=VALUE (repeatable) to a command's options.
@@ -38,8 +38,16 @@ void add_model_options(po::options_description& opts, po::positional_options_des
 bool parse_args(const std::vector<std::string>& args, const std::string& usage, const po::options_description& opts,
                 const po::positional_options_description& pos, po::variables_map& vm);
 
-/// Loads MODEL (or the bundled default) with the --set overrides.
-Model load_model(const po::variables_map& vm);
+/// A command-line option that overrides a [simulation] key (e.g. --t-end → simulation.t_end).
+struct Shortcut {
+  const char* option;
+  const char* key;
+};
+
+/// Loads MODEL (or the bundled default) with the --set overrides, then the shortcut options that
+/// were given (as overrides "simulation.KEY", validated like the file's own values: a bad value is
+/// reported as "--t-end -1: …").
+Model load_model(const po::variables_map& vm, const std::vector<Shortcut>& shortcuts = {});
 
 /// SIGINT and SIGTERM end the program at once with status 130 / 143 and one line on stderr,
 /// after removing the temporary files of writes in progress (geardyn::remove_temporary_files:
@@ -50,6 +58,14 @@ void install_signal_handlers();
 
 /// JSON of a double: NaN/inf become null.
 nlohmann::json number(double v);
+
+/// Version of the layout of every --json output, the "schema_version" key of each object. Raise it
+/// when a key is removed or renamed or changes meaning; adding a key does not change it.
+constexpr int kJsonSchemaVersion = 1;
+
+/// Prints a command's --json object on stdout (indent 2, newline), with "schema_version" added.
+/// Every --json output goes through here.
+void print_json(nlohmann::json j);
 
 /// Runs a command body, mapping exceptions to messages on stderr and exit statuses.
 int run(const std::string& command, const std::function<int()>& body);

@@ -14,6 +14,7 @@
 #include <toml++/toml.h>
 
 #include "geardyn/error.hpp"
+#include "geardyn/solver.hpp"
 #include "geardyn/units.hpp"
 
 namespace geardyn {
@@ -710,19 +711,24 @@ void flag(const SimulationField& f, SimulationSettings& s) {
   s.*Member = f.rd.boolean(f.t, f.key, f.path);
 }
 
+// A solver of the registry (solver.hpp).
 void read_solver(const SimulationField& f, SimulationSettings& s) {
-  s.solver = f.rd.string(f.t, f.key, f.path);
-  if (s.solver != "cvode" && s.solver != "exact" && s.solver != "modal" && s.solver != "arkode")
-    f.fail("unknown solver (known: cvode, exact, modal, arkode)");
+  const std::string name = f.rd.string(f.t, f.key, f.path);
+  try {
+    s.solver = find_solver(name).kind;
+  } catch (const InputError&) {
+    f.fail("unknown solver (known: " + solver_names() + ")");
+  }
 }
 
 void read_method(const SimulationField& f, SimulationSettings& s) {
-  s.method = f.rd.string(f.t, f.key, f.path);
-  if (s.method != "bdf" && s.method != "adams") f.fail("unknown method (known: bdf, adams)");
+  const std::string name = f.rd.string(f.t, f.key, f.path);
+  if (name != "bdf" && name != "adams") f.fail("unknown method (known: bdf, adams)");
+  s.method = parse_cvode_method(name);
 }
 
 void read_max_order(const SimulationField& f, SimulationSettings& s) {
-  s.max_order = static_cast<int>(f.rd.integer(f.t, f.key, f.path, 0, s.method == "adams" ? 12 : 5));
+  s.max_order = static_cast<int>(f.rd.integer(f.t, f.key, f.path, 0, s.method == CvodeMethod::Adams ? 12 : 5));
 }
 
 // A time, 0 (no limit) or "auto" (stored as < 0: cvode_auto_max_step).
@@ -806,7 +812,7 @@ void read_simulation(const Reader& rd, const toml::table& root, Model& m) {
     }
   }
   // Reject runs whose grid alone would be absurd before any solver allocates it.
-  const double samples = std::floor(s.t_end / s.dt) + 2.0;
+  const double samples = output_sample_count(s.t_end, s.dt);
   if (samples > static_cast<double>(s.max_samples))
     throw InputError(rd.file() + ": simulation.dt = " + format_number(s.dt) + " s with t_end = " + format_number(s.t_end) +
                      " s gives " + format_number(samples) + " output samples, more than simulation.max_samples = " +
