@@ -47,7 +47,7 @@ struct Shaft {
   std::size_t to = 0;      ///< rotor index b
   double stiffness = 0.0;  ///< K, N·m/rad (> 0)
   double damping = 0.0;    ///< C, N·m·s/rad (≥ 0)
-  LawPtr law;              ///< element law (element_law.hpp); null = LinearLaw(stiffness, damping)
+  LawPtr law = nullptr;    ///< element law (element_law.hpp); null = LinearLaw(stiffness, damping)
 };
 
 struct Mesh {
@@ -58,7 +58,7 @@ struct Mesh {
   double base_radius_wheel = 0.0;    ///< rb_w, m (> 0)
   double stiffness = 0.0;            ///< Ka, N/m along the line of action (> 0)
   double damping = 0.0;              ///< Ca, N·s/m (≥ 0)
-  LawPtr law;                        ///< element law; null = LinearLaw(stiffness, damping)
+  LawPtr law = nullptr;              ///< element law; null = LinearLaw(stiffness, damping)
 };
 
 /// A spring/damper from a rotor to the fixed frame.
@@ -67,7 +67,7 @@ struct Ground {
   std::size_t rotor = 0;
   double stiffness = 0.0;  ///< N·m/rad (≥ 0)
   double damping = 0.0;    ///< N·m·s/rad (≥ 0)
-  LawPtr law;              ///< element law; null = LinearLaw(stiffness, damping)
+  LawPtr law = nullptr;    ///< element law; null = LinearLaw(stiffness, damping)
 };
 
 /// (time s, value) pairs, strictly increasing in time.
