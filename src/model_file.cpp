@@ -8,6 +8,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -394,6 +395,35 @@ double damping(const Reader& rd, const toml::table& t, const std::string& p, Qua
 
 // ---- [model] -------------------------------------------------------------------------------
 
+// An element's `law = "NAME"` (element_law.hpp's registry) with its `law_parameters` table of
+// numbers (SI); without `law` the element is linear (LinearLaw of its stiffness and damping).
+const Keys kLawKeys{"law", "law_parameters"};
+
+LawPtr element_law(const Reader& rd, const toml::table& t, const std::string& p, const std::string& label,
+                   LinearPart linear) {
+  if (!rd.has(t, "law")) {
+    if (rd.has(t, "law_parameters")) rd.fail(t, "law_parameters", p + ".law_parameters", "given without a law");
+    return nullptr;
+  }
+  LawArgs args{label, linear, {}};
+  if (const toml::node* n = t.get("law_parameters")) {
+    const toml::table* pt = n->as_table();
+    if (!pt) rd.fail(t, "law_parameters", p + ".law_parameters", "expected a table of name = number (SI)");
+    for (auto&& [k, v] : *pt) {
+      const std::optional<double> x = v.value<double>();
+      if (!x || !std::isfinite(*x))
+        rd.fail(*pt, std::string(k.str()), p + ".law_parameters." + std::string(k.str()), "expected a finite number (SI)");
+      args.parameters[std::string(k.str())] = *x;
+    }
+  }
+  const std::string name = rd.string(t, "law", p + ".law");
+  try {
+    return make_element_law(name, args);
+  } catch (const InputError& e) {
+    rd.fail(t, "law", p + ".law", e.what());
+  }
+}
+
 const Keys kModelKeys{"name", "description"};
 
 void read_model_table(const Reader& rd, const toml::table& root, Model& m) {
@@ -432,7 +462,8 @@ void read_rotors(const Reader& rd, const toml::table& root, Model& m) {
 
 // ---- [[shaft]] -----------------------------------------------------------------------------
 
-const Keys kShaftKeys{"name", "from", "to", "stiffness", "diameter", "length", "shear_modulus", "damping", "damping_ratio"};
+const Keys kShaftKeys{"name",   "from",    "to",           "stiffness", "diameter", "length", "shear_modulus",
+                      "damping", "damping_ratio", "law",     "law_parameters"};
 const Keys kShaftGeometry{"diameter", "length", "shear_modulus"};  // the derivation a given stiffness replaces
 
 // Stiffness given directly or from the geometry; exactly one may be present.
@@ -464,6 +495,7 @@ Shaft read_shaft(const Reader& rd, const toml::table& t, std::size_t i, const Mo
   const double ja = m.rotors[s.from].inertia, jb = m.rotors[s.to].inertia;
   s.damping = damping(rd, t, p, Quantity::TorsionalDamping,
                       [&](double xi) { return shaft_damping_from_ratio(xi, s.stiffness, ja, jb); });
+  s.law = element_law(rd, t, p, "shaft '" + s.name + "'", {s.stiffness, s.damping});
   return s;
 }
 
@@ -480,6 +512,7 @@ const Keys kMeshKeys = [] {
   Keys k{"name", "pinion", "wheel", "base_radius_pinion", "base_radius_wheel", "teeth_pinion", "teeth_wheel", "module",
          "pressure_angle", "stiffness", "damping", "damping_ratio"};
   k.insert(kMeshStiffnessModel.begin(), kMeshStiffnessModel.end());
+  k.insert(kLawKeys.begin(), kLawKeys.end());
   return k;
 }();
 
@@ -589,6 +622,7 @@ Mesh read_mesh(const Reader& rd, const toml::table& t, std::size_t i, const Mode
   g.damping = damping(rd, t, p, Quantity::LinearDamping, [&](double xi) {
     return mesh_damping_from_ratio(xi, g.stiffness, g.base_radius_pinion, jp, g.base_radius_wheel, jw);
   });
+  g.law = element_law(rd, t, p, "mesh '" + g.name + "'", {g.stiffness, g.damping});
   return g;
 }
 
@@ -598,7 +632,7 @@ void read_meshes(const Reader& rd, const toml::table& root, Model& m) {
 
 // ---- [[ground]] ----------------------------------------------------------------------------
 
-const Keys kGroundKeys{"name", "rotor", "stiffness", "damping", "damping_ratio"};
+const Keys kGroundKeys{"name", "rotor", "stiffness", "damping", "damping_ratio", "law", "law_parameters"};
 
 Ground read_ground(const Reader& rd, const toml::table& t, std::size_t i, const Model& m) {
   std::string p = "ground[" + std::to_string(i) + "]";
@@ -616,6 +650,7 @@ Ground read_ground(const Reader& rd, const toml::table& t, std::size_t i, const 
     return 2.0 * xi * std::sqrt(g.stiffness * j);
   });
   if (!(g.stiffness > 0.0 || g.damping > 0.0)) rd.fail(t, "rotor", p + ".rotor", "a ground needs stiffness or damping > 0");
+  g.law = element_law(rd, t, p, "ground '" + g.name + "'", {g.stiffness, g.damping});
   return g;
 }
 

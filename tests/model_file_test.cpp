@@ -206,3 +206,53 @@ TEST(ModelFile, MissingEmptyOrDirectoryFiles) {
 
 }  // namespace
 }  // namespace geardyn
+
+namespace geardyn {
+namespace {
+
+// A law the test registers: model files name it with `law` and give its numbers in
+// `law_parameters` (SI); the reader hands it the element's linear part as the file gives it.
+class ScaledLaw final : public ElementLaw {
+ public:
+  ScaledLaw(LinearPart lin, double factor) : lin_(lin), factor_(factor) {}
+  std::string name() const override { return "test_scaled"; }
+  LinearPart linear() const override { return lin_; }
+  double load(const ElementState& s) const override { return factor_ * LinearLaw::load(lin_, s.deflection, s.rate); }
+  Tangent tangent(const ElementState&) const override { return {factor_ * lin_.stiffness, factor_ * lin_.damping, 0.0}; }
+  double factor() const { return factor_; }
+
+ private:
+  LinearPart lin_;
+  double factor_;
+};
+
+TEST(ModelFile, AnElementNamesARegisteredLawWithItsParameters) {
+  register_element_law("test_scaled", [](const LawArgs& a) -> LawPtr {
+    const auto f = a.parameters.find("factor");
+    if (f == a.parameters.end()) throw InputError(a.element + ": law 'test_scaled' needs law_parameters.factor");
+    return std::make_shared<ScaledLaw>(a.linear, f->second);
+  });
+  const Model m = load_model_string(std::string(kBase) + "law = \"test_scaled\"\nlaw_parameters = { factor = 2.5 }\n", "f.toml");
+  ASSERT_TRUE(m.shafts[0].law);
+  EXPECT_EQ(m.shafts[0].law->name(), "test_scaled");
+  EXPECT_EQ(dynamic_cast<const ScaledLaw&>(*m.shafts[0].law).factor(), 2.5);
+  EXPECT_EQ(m.shafts[0].law->linear().stiffness, 100.0);
+  EXPECT_EQ(m.shafts[0].law->linear().damping, m.shafts[0].damping);
+  // Without `law` an element is linear (no law object: LinearLaw of its stiffness and damping).
+  EXPECT_FALSE(load_model_string(kBase, "f.toml").shafts[0].law);
+  // By --set too.
+  EXPECT_EQ(load_model_string(kBase, "f.toml", {parse_override("shaft.s.law=linear")}).shafts[0].law->name(), "linear");
+
+  const std::string unknown = error_of(std::string(kBase) + "law = \"nope\"\n");
+  EXPECT_EQ(unknown.rfind("f.toml:16: shaft.s.law = \"nope\": shaft 's': unknown element law 'nope' (known: ", 0), 0u) << unknown;
+  const std::string missing = error_of(std::string(kBase) + "law = \"test_scaled\"\n");
+  EXPECT_NE(missing.find("needs law_parameters.factor"), std::string::npos) << missing;
+  const std::string orphan = error_of(std::string(kBase) + "law_parameters = { factor = 2 }\n");
+  EXPECT_NE(orphan.find("shaft.s.law_parameters = "), std::string::npos) << orphan;
+  EXPECT_NE(orphan.find("given without a law"), std::string::npos) << orphan;
+  const std::string text = error_of(std::string(kBase) + "law = \"test_scaled\"\nlaw_parameters = { factor = \"x\" }\n");
+  EXPECT_NE(text.find("expected a finite number (SI)"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace geardyn
