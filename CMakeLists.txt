@@ -53,6 +53,7 @@ add_library(geardyn
   src/coordinates.cpp
   src/element_loads.cpp
   src/solver.cpp
+  src/solver_registry.cpp
   src/response.cpp
   src/exact_solver.cpp
   src/detail/exact_system.cpp

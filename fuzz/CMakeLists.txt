@@ -12,6 +12,9 @@ set(_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -f
 
 add_library(geardyn_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/src/units.cpp
+  ${PROJECT_SOURCE_DIR}/src/settings.cpp
+  ${PROJECT_SOURCE_DIR}/src/element_law.cpp
+  ${PROJECT_SOURCE_DIR}/src/solver_registry.cpp
   ${PROJECT_SOURCE_DIR}/src/model.cpp
   ${PROJECT_SOURCE_DIR}/src/model_file.cpp
   ${PROJECT_SOURCE_DIR}/src/loads.cpp

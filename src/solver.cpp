@@ -1,4 +1,5 @@
-// geardyn — the solver interface, the request, capability checks and the registry (solver.hpp).
+// geardyn — the solver interface, the request, capability checks and the constructors (solver.hpp).
+// The names and capabilities: solver_registry.cpp.
 #include "geardyn/solver.hpp"
 
 #include "geardyn/arkode_solver.hpp"
@@ -10,48 +11,16 @@
 #include "geardyn/modal_solver.hpp"
 
 namespace geardyn {
-namespace {
 
-template <class S>
-std::unique_ptr<Solver> make() {
-  return std::make_unique<S>();
+std::unique_ptr<Solver> make_solver(SolverKind kind) {
+  switch (kind) {  // one case per registry entry (solver_registry.cpp); -Wswitch names a missing one
+    case SolverKind::Cvode: return std::make_unique<CvodeSolver>();
+    case SolverKind::Exact: return std::make_unique<ExactSolver>();
+    case SolverKind::Modal: return std::make_unique<ModalSolver>();
+    case SolverKind::Arkode: return std::make_unique<ArkodeSolver>();
+  }
+  throw Error("make_solver: unregistered solver kind");
 }
-
-// The one list of solvers. Order = the order names are listed in messages and help.
-const std::vector<SolverInfo> kRegistry = {
-    {SolverKind::Cvode, "cvode", "SUNDIALS CVODES (BDF or Adams, Newton, dense direct solver), restarts at load breakpoints",
-     {true, false, true, true}, &make<CvodeSolver>},
-    {SolverKind::Exact, "exact", "matrix exponential of the augmented (load-generating) linear system: the reference",
-     {false, false, true, false}, &make<ExactSolver>},
-    {SolverKind::Modal, "modal", "modal superposition with classical (diagonal) modal damping, closed form per segment",
-     {false, false, true, false}, &make<ModalSolver>},
-    {SolverKind::Arkode, "arkode", "SUNDIALS ARKODE ARKStep, L-stable ESDIRK547L2SA2 (order 4)",
-     {true, false, true, true}, &make<ArkodeSolver>},
-};
-
-}  // namespace
-
-const std::vector<SolverInfo>& solver_registry() { return kRegistry; }
-
-const SolverInfo& solver_info(SolverKind kind) {
-  for (const SolverInfo& s : kRegistry)
-    if (s.kind == kind) return s;
-  throw Error("solver_info: unregistered solver kind");
-}
-
-std::string solver_names(const std::string& sep) {
-  std::string out;
-  for (const SolverInfo& s : kRegistry) out += (out.empty() ? "" : sep) + s.name;
-  return out;
-}
-
-const SolverInfo& find_solver(const std::string& name) {
-  for (const SolverInfo& s : kRegistry)
-    if (name == s.name) return s;
-  throw InputError("unknown solver '" + name + "' (known: " + solver_names() + ")");
-}
-
-std::unique_ptr<Solver> make_solver(SolverKind kind) { return solver_info(kind).make(); }
 
 std::string Solver::name() const { return solver_info(kind()).name; }
 SolverCapabilities Solver::capabilities() const { return solver_info(kind()).capabilities; }

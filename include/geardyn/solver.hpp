@@ -95,7 +95,6 @@ struct SolverInfo {
   const char* name;         ///< "cvode", "exact", "modal", "arkode"
   const char* summary;      ///< one line for --help and the README table
   SolverCapabilities capabilities;
-  std::unique_ptr<Solver> (*make)();
 };
 
 /// Every solver, in the order names are listed: cvode, exact, modal, arkode.
@@ -106,7 +105,7 @@ const SolverInfo& find_solver(const std::string& name);
 /// "cvode, exact, modal, arkode" (with `sep` between names).
 std::string solver_names(const std::string& sep = ", ");
 std::unique_ptr<Solver> make_solver(SolverKind kind);
-inline std::unique_ptr<Solver> make_solver(const std::string& name) { return find_solver(name).make(); }
+inline std::unique_ptr<Solver> make_solver(const std::string& name) { return make_solver(find_solver(name).kind); }
 
 /// What Solver::check_supports does, for solver `kind` without an instance.
 void check_solver_supports(SolverKind kind, const Coordinates& co, const SolveRequest& req);
