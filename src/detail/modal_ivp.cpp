@@ -98,9 +98,14 @@ LoadMap::LoadMap(const Coordinates& co) {
 
 using geardyn::detail::ModalOde;
 
-extern "C" int geardyn_modal_ode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+namespace {
+
+// The CVRhsFn / ARKLsJacFn contract: no exception crosses into C; what was thrown is kept for the
+// solver's message and the callback returns -1.
+template <class F>
+int guarded(void* user_data, F&& f) noexcept {
   try {
-    static_cast<const ModalOde*>(user_data)->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    f(*static_cast<ModalOde*>(user_data));
     return 0;
   } catch (const std::exception& e) {
     try {
@@ -113,20 +118,16 @@ extern "C" int geardyn_modal_ode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, v
   }
 }
 
+}  // namespace
+
+extern "C" int geardyn_modal_ode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+  return guarded(user_data, [&](const ModalOde& d) { d.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)); });
+}
+
 extern "C" int geardyn_modal_ode_jac(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user_data, N_Vector,
                                      N_Vector, N_Vector) {
-  try {
-    static_cast<const ModalOde*>(user_data)->jacobian(t, N_VGetArrayPointer(y), SM_DATA_D(J));  // dense, column-major
-    return 0;
-  } catch (const std::exception& e) {
-    try {
-      static_cast<ModalOde*>(user_data)->rhs_error = e.what();
-    } catch (...) {
-    }
-    return -1;
-  } catch (...) {
-    return -1;
-  }
+  // Dense, column-major.
+  return guarded(user_data, [&](const ModalOde& d) { d.jacobian(t, N_VGetArrayPointer(y), SM_DATA_D(J)); });
 }
 
 #if SUNDIALS_VERSION_MAJOR < 7
