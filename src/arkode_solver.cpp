@@ -139,10 +139,7 @@ struct ArkodeIntegrator {
 // solves of the same size (ARKStepReInit). Member order = reverse destruction order.
 struct ArkodeWorkspace::Impl {
   sundials::Context ctx;
-  sunindextype n = 0;
-  NVectorPtr y, tmp, abstol;
-  MatrixPtr A;
-  LinSolPtr LS;
+  detail::DenseHandles h;
   ArkodePtr mem;
   long solves = 0;
 };
@@ -153,28 +150,6 @@ ArkodeWorkspace::ArkodeWorkspace(ArkodeWorkspace&&) noexcept = default;
 ArkodeWorkspace& ArkodeWorkspace::operator=(ArkodeWorkspace&&) noexcept = default;
 long ArkodeWorkspace::solves() const { return impl_->solves; }
 
-namespace {
-
-// Creates the handles for a system of size N (the previous ones, if any, are freed first).
-void create(ArkodeWorkspace::Impl& ws, sunindextype N) {
-  ws.mem.reset();
-  ws.LS.reset();
-  ws.A.reset();
-  ws.y.reset(N_VNew_Serial(N, ws.ctx));
-  ws.tmp.reset(N_VNew_Serial(N, ws.ctx));
-  ws.abstol.reset(N_VNew_Serial(N, ws.ctx));
-  if (!ws.y || !ws.tmp || !ws.abstol) throw SolverError("N_VNew_Serial failed: out of memory");
-  // ARKODE clones its work vectors from y, operations table included.
-  if (N_VEnableFusedOps_Serial(ws.y.get(), SUNTRUE) != 0) throw SolverError("N_VEnableFusedOps_Serial failed");
-  ws.A.reset(SUNDenseMatrix(N, N, ws.ctx));
-  if (!ws.A) throw SolverError("SUNDenseMatrix failed: out of memory");
-  ws.LS.reset(SUNLinSol_Dense(ws.y.get(), ws.A.get(), ws.ctx));
-  if (!ws.LS) throw SolverError("SUNLinSol_Dense failed");
-  ws.n = N;
-}
-
-}  // namespace
-
 Response run_arkode(const Model& m, const Coordinates& co, const SolveRequest& req, ArkodeTable table,
                     ArkodeWorkspace& wsp) {
   ArkodeWorkspace::Impl& ws = wsp.impl();
@@ -182,13 +157,16 @@ Response run_arkode(const Model& m, const Coordinates& co, const SolveRequest& r
   ModalIvp<ArkodeIntegrator> ivp(m, co, req, "arkode");
   ModalOde& d = ivp.ode();
   const sunindextype N = 2 * d.n;
-  const bool fresh = !ws.mem || ws.n != N;
-  if (fresh) create(ws, N);
+  const bool fresh = !ws.mem || ws.h.n != N;
+  if (fresh) {
+    ws.mem.reset();
+    ws.h.create(ws.ctx, N);
+  }
   ++ws.solves;
-  N_Vector y = ws.y.get();
+  N_Vector y = ws.h.y.get();
   std::copy(ivp.x0().data(), ivp.x0().data() + N, N_VGetArrayPointer(y));
   const std::vector<double> atol = cvode_absolute_tolerances(co, opt.atol);
-  std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(ws.abstol.get()));
+  std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(ws.h.abstol.get()));
   if (fresh) {
     ws.mem.reset(ARKStepCreate(nullptr, geardyn_modal_ode_rhs, 0.0, y, ws.ctx));
     if (!ws.mem) throw SolverError("ARKStepCreate failed: out of memory or invalid input");
@@ -196,7 +174,7 @@ Response run_arkode(const Model& m, const Coordinates& co, const SolveRequest& r
   void* ark = ws.mem.get();
   ArkodeIntegrator integ{ark, d};
   if (fresh) {
-    integ.check(ARKStepSetLinearSolver(ark, ws.LS.get(), ws.A.get()), "ARKStepSetLinearSolver", 0.0);
+    integ.check(ARKStepSetLinearSolver(ark, ws.h.LS.get(), ws.h.A.get()), "ARKStepSetLinearSolver", 0.0);
     integ.check(ARKStepSetJacFn(ark, geardyn_modal_ode_jac), "ARKStepSetJacFn", 0.0);
   } else {
     integ.check(ARKStepReInit(ark, nullptr, geardyn_modal_ode_rhs, 0.0, y), "ARKStepReInit", 0.0);
@@ -206,7 +184,7 @@ Response run_arkode(const Model& m, const Coordinates& co, const SolveRequest& r
   integ.check(ARKStepSetErrHandlerFn(ark, geardyn_modal_ode_err_handler, &d), "ARKStepSetErrHandlerFn", 0.0);
 #endif
   integ.check(ARKStepSetUserData(ark, &d), "ARKStepSetUserData", 0.0);
-  integ.check(ARKStepSVtolerances(ark, opt.rtol, ws.abstol.get()), "ARKStepSVtolerances", 0.0);
+  integ.check(ARKStepSVtolerances(ark, opt.rtol, ws.h.abstol.get()), "ARKStepSVtolerances", 0.0);
   integ.check(ARKStepSetTableNum(ark, table_id(table), ARKODE_ERK_NONE), "ARKStepSetTableNum", 0.0);
   if (d.linear()) {
     integ.check(ARKStepSetLinear(ark, 0), "ARKStepSetLinear", 0.0);  // linear in x, constant Jacobian
@@ -224,7 +202,7 @@ Response run_arkode(const Model& m, const Coordinates& co, const SolveRequest& r
     integ.check(ARKStepSetDeduceImplicitRhs(ark, SUNFALSE), "ARKStepSetDeduceImplicitRhs", 0.0);
   }
   integ.check(ARKStepSetMaxNumSteps(ark, opt.max_steps), "ARKStepSetMaxNumSteps", 0.0);
-  return ivp.run(integ, y, ws.tmp.get());
+  return ivp.run(integ, y, ws.h.tmp.get());
 }
 
 ArkodeTable parse_arkode_table(const std::string& name) {

@@ -51,12 +51,9 @@ using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
 // reverse destruction order: CVODE memory is freed first, the context last.
 struct CvodeWorkspace::Impl {
   sundials::Context ctx;
-  sunindextype n = 0;
   int lmm = -1;        // CV_BDF or CV_ADAMS
   int max_order = -1;  // CVODE cannot raise the maximum order of existing memory
-  NVectorPtr y, tmp, abstol;
-  MatrixPtr A;
-  LinSolPtr LS;
+  detail::DenseHandles h;
   CvodePtr mem;
   long solves = 0;
 };
@@ -156,32 +153,20 @@ Response run_cvode(const Model& m, const Coordinates& co, const SolveRequest& re
   const sunindextype N = 2 * d.n;
 
   const int lmm = opt.method == CvodeMethod::Bdf ? CV_BDF : CV_ADAMS;
-  const bool fresh = !ws.mem || ws.n != N || ws.lmm != lmm || ws.max_order != opt.max_order;
+  const bool fresh = !ws.mem || ws.h.n != N || ws.lmm != lmm || ws.max_order != opt.max_order;
   if (fresh) {
     ws.mem.reset();
-    ws.LS.reset();
-    ws.A.reset();
-    ws.y.reset(N_VNew_Serial(N, ws.ctx));
-    ws.tmp.reset(N_VNew_Serial(N, ws.ctx));
-    ws.abstol.reset(N_VNew_Serial(N, ws.ctx));
-    if (!ws.y || !ws.tmp || !ws.abstol) throw SolverError("N_VNew_Serial failed: out of memory");
-    // CVODE clones its work vectors from y, operations table included.
-    if (N_VEnableFusedOps_Serial(ws.y.get(), SUNTRUE) != 0) throw SolverError("N_VEnableFusedOps_Serial failed");
-    ws.A.reset(SUNDenseMatrix(N, N, ws.ctx));
-    if (!ws.A) throw SolverError("SUNDenseMatrix failed: out of memory");
-    ws.LS.reset(SUNLinSol_Dense(ws.y.get(), ws.A.get(), ws.ctx));
-    if (!ws.LS) throw SolverError("SUNLinSol_Dense failed");
+    ws.h.create(ws.ctx, N);
     ws.mem.reset(CVodeCreate(lmm, ws.ctx));
     if (!ws.mem) throw SolverError("CVodeCreate failed: out of memory");
-    ws.n = N;
     ws.lmm = lmm;
     ws.max_order = opt.max_order;
   }
   ++ws.solves;
-  N_Vector y = ws.y.get();
+  N_Vector y = ws.h.y.get();
   std::copy(ivp.x0().data(), ivp.x0().data() + N, N_VGetArrayPointer(y));
   const std::vector<double> atol = cvode_absolute_tolerances(co, opt.atol);
-  std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(ws.abstol.get()));
+  std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(ws.h.abstol.get()));
   void* cv = ws.mem.get();
   CvodeIntegrator integ{cv, d};
 
@@ -190,7 +175,7 @@ Response run_cvode(const Model& m, const Coordinates& co, const SolveRequest& re
 #endif
   if (fresh) {
     integ.check(CVodeInit(cv, geardyn_modal_ode_rhs, 0.0, y), "CVodeInit", 0.0);
-    integ.check(CVodeSetLinearSolver(cv, ws.LS.get(), ws.A.get()), "CVodeSetLinearSolver", 0.0);
+    integ.check(CVodeSetLinearSolver(cv, ws.h.LS.get(), ws.h.A.get()), "CVodeSetLinearSolver", 0.0);
     integ.check(CVodeSetJacFn(cv, geardyn_modal_ode_jac), "CVodeSetJacFn", 0.0);
     if (opt.max_order > 0) integ.check(CVodeSetMaxOrd(cv, opt.max_order), "CVodeSetMaxOrd", 0.0);
   } else {
@@ -199,14 +184,14 @@ Response run_cvode(const Model& m, const Coordinates& co, const SolveRequest& re
   }
   // Every per-run setting is set again: a reused workspace must not inherit the previous run's.
   integ.check(CVodeSetUserData(cv, &d), "CVodeSetUserData", 0.0);
-  integ.check(CVodeSVtolerances(cv, opt.rtol, ws.abstol.get()), "CVodeSVtolerances", 0.0);
+  integ.check(CVodeSVtolerances(cv, opt.rtol, ws.h.abstol.get()), "CVodeSVtolerances", 0.0);
   integ.check(CVodeSetMaxNumSteps(cv, opt.max_steps), "CVodeSetMaxNumSteps", 0.0);
   double h_max = opt.max_step;
   if (h_max < 0.0) h_max = opt.method == CvodeMethod::Bdf ? cvode_auto_max_step(co, opt.max_order) : 0.0;
   integ.check(CVodeSetMaxStep(cv, h_max > 0.0 ? h_max : 0.0), "CVodeSetMaxStep", 0.0);  // 0 = no limit
   if (opt.method == CvodeMethod::Bdf)
     integ.check(CVodeSetStabLimDet(cv, opt.stab_lim_det ? SUNTRUE : SUNFALSE), "CVodeSetStabLimDet", 0.0);
-  return ivp.run(integ, y, ws.tmp.get());
+  return ivp.run(integ, y, ws.h.tmp.get());
 }
 
 namespace {

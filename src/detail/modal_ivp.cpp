@@ -4,6 +4,22 @@
 
 namespace geardyn::detail {
 
+void DenseHandles::create(SUNContext ctx, sunindextype size) {
+  LS.reset();
+  A.reset();
+  y.reset(N_VNew_Serial(size, ctx));
+  tmp.reset(N_VNew_Serial(size, ctx));
+  abstol.reset(N_VNew_Serial(size, ctx));
+  if (!y || !tmp || !abstol) throw SolverError("N_VNew_Serial failed: out of memory");
+  // The integrators clone their work vectors from y, operations table included.
+  if (N_VEnableFusedOps_Serial(y.get(), SUNTRUE) != 0) throw SolverError("N_VEnableFusedOps_Serial failed");
+  A.reset(SUNDenseMatrix(size, size, ctx));
+  if (!A) throw SolverError("SUNDenseMatrix failed: out of memory");
+  LS.reset(SUNLinSol_Dense(y.get(), A.get(), ctx));
+  if (!LS) throw SolverError("SUNLinSol_Dense failed");
+  n = size;
+}
+
 ModalOde::ModalOde(const Coordinates& co, const LoadSet& loads) : n(static_cast<int>(co.n)), coords(&co), laws(co) {
   const auto nn = static_cast<std::size_t>(n);
   omega2.resize(nn);
