@@ -43,6 +43,7 @@ add_library(geardyn
   src/units.cpp
   src/settings.cpp
   src/element_law.cpp
+  src/backlash.cpp
   src/model.cpp
   src/model_file.cpp
   src/loads.cpp

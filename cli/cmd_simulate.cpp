@@ -23,8 +23,29 @@ nlohmann::json stats_json(const SolverStats& s) {
           {"nonlin_iters", s.nonlin_iters},
           {"nonlin_conv_fails", s.nonlin_conv_fails},
           {"restarts", s.restarts},
+          {"events", s.events},
+          {"grazes", s.grazes},
+          {"root_returns", s.root_returns},
+          {"root_evals", s.root_evals},
           {"stop_times_s", s.stop_times},
           {"matrix_exponentials", s.matrix_exponentials}};
+}
+
+nlohmann::json contact_json(const ContactStats& c) {
+  return {{"separations", c.separations},
+          {"impacts", c.impacts},
+          {"back_side_impacts", c.back_side_impacts},
+          {"time_fraction_apart", number(c.time_fraction_apart)},
+          {"max_impact_speed_m_s", number(c.max_impact_speed_m_s)},
+          {"events", c.events},
+          {"grazes", c.grazes}};
+}
+
+void print_contact(const char* indent, const ContactStats& c) {
+  std::printf("%scontact: %ld separations, %ld impacts (%ld on the back flank), apart %.4g %% of the time, "
+              "max impact speed %.4g m/s, %ld events, %ld grazes\n",
+              indent, c.separations, c.impacts, c.back_side_impacts, 100.0 * c.time_fraction_apart, c.max_impact_speed_m_s,
+              c.events, c.grazes);
 }
 
 nlohmann::json signal_json(const SignalSummary& s, bool mesh) {
@@ -35,11 +56,13 @@ nlohmann::json signal_json(const SignalSummary& s, bool mesh) {
     if (mesh) {
       j["quasi_static_max_abs"] = number(g.quasi_static_max_abs);
       j["dynamic_factor"] = number(g.dynamic_factor);
+      if (s.has_contact) j["contact"] = contact_json(g.contact);
     }
     segs.push_back(j);
   }
   nlohmann::json j = {{"name", s.name}, {"unit", s.unit}, {"segments", segs}};
-  if (mesh) j["contact_loss"] = {{"sign_changes", s.sign_changes}, {"first_sign_change_s", number(s.first_sign_change)}};
+  if (mesh && s.has_contact) j["contact"] = contact_json(s.contact);
+  else if (mesh) j["contact_loss"] = {{"sign_changes", s.sign_changes}, {"first_sign_change_s", number(s.first_sign_change)}};
   return j;
 }
 
@@ -53,6 +76,9 @@ void print_summary(const Model& m, const Response& r, const Summary& sum, const 
                 "            %ld error-test failures, %ld nonlinear iterations, %ld convergence failures, %ld restarts at breakpoints\n",
                 s.steps, 1e6 * r.solve_seconds / static_cast<double>(s.steps), s.rhs_evals, s.jac_evals, s.lin_setups, s.err_test_fails,
                 s.nonlin_iters, s.nonlin_conv_fails, s.restarts);
+  if (s.events > 0 || s.root_returns > 0)
+    std::printf("events: %ld contact events (each a restart), %ld grazes, %ld root returns, %ld guard evaluations\n", s.events,
+                s.grazes, s.root_returns, s.root_evals);
   if (!s.stop_times.empty()) {
     std::printf("stopped exactly at breakpoints:");
     for (double t : s.stop_times) std::printf(" %.17g s", t);
@@ -71,7 +97,15 @@ void print_summary(const Model& m, const Response& r, const Summary& sum, const 
       }
       std::printf("\n");
     }
-    if (mesh) {
+    if (mesh && sig.has_contact) {
+      for (const auto& g : sig.segments) {
+        char seg[48];
+        std::snprintf(seg, sizeof seg, "[%g, %g) ", g.t0, g.t1);
+        std::printf("%-17s ", seg);
+        print_contact("", g.contact);
+      }
+      print_contact("whole run:        ", sig.contact);
+    } else if (mesh) {
       if (sig.sign_changes > 0)
         std::printf("contact loss: the mesh force changes sign %ld times, first at t = %.6f s (real teeth would separate;\n"
                     "              the linear model ignores it)\n",
@@ -101,18 +135,22 @@ int cmd_simulate(const Args& args) {
         ("atol", po::value<std::string>(), "CVODE absolute tolerance on modal coordinates, rad (see README)")
         ("method", po::value<std::string>(), "CVODE method: bdf or adams")
         ("out", po::value<std::string>(), "write the response CSV here (atomically; units in the header)")
+        ("events", po::value<std::string>(), "write the contact-event log CSV here (t_s,element,from,to,x_m,xdot_m_s,graze)")
         ("json", "print the summary and statistics as one JSON object");
     po::variables_map vm;
     if (!parse_args(args,
                     "usage: geardyn simulate [MODEL.toml] [--solver " + solver_names("|") +
                         "] [--t-end T] [--dt DT] [--rtol R] [--atol A]\n"
-                        "                        [--method bdf|adams] [--out response.csv] [--json] [--set KEY=VALUE ...]",
+                        "                        [--method bdf|adams] [--out response.csv] [--events events.csv]\n"
+                        "                        [--json] [--set KEY=VALUE ...]",
                     opts, pos, vm))
       return 0;
     const Model m = load_model(vm, {{"t-end", "t_end"}, {"dt", "dt"}, {"rtol", "rtol"}, {"atol", "atol"},
                                     {"method", "method"}, {"solver", "solver"}});
     const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
     if (!out.empty()) check_writable(out);
+    const std::string events = vm.count("events") ? vm["events"].as<std::string>() : "";
+    if (!events.empty()) check_writable(events);
     const Coordinates co = Coordinates::from_model(m);
     const SolverInfo& solver = solver_info(m.simulation.solver);
 
@@ -123,6 +161,7 @@ int cmd_simulate(const Args& args) {
     bar.finish();
     const Summary sum = summarize(m, co, r);
     if (!out.empty()) write_file_atomically(out, [&](std::ostream& os) { write_csv(os, r); });
+    if (!events.empty()) write_file_atomically(events, [&](std::ostream& os) { write_events_csv(os, co, r); });
 
     if (!vm.count("json")) {
       print_summary(m, r, sum, out);
@@ -146,6 +185,7 @@ int cmd_simulate(const Args& args) {
     for (const auto& g : sum.shafts) shafts.push_back(signal_json(g, false));
     j["summary"] = {{"meshes", meshes}, {"shafts", shafts}};
     j["output"] = out.empty() ? nlohmann::json(nullptr) : nlohmann::json(out);
+    j["events_output"] = events.empty() ? nlohmann::json(nullptr) : nlohmann::json(events);
     print_json(j);
     return 0;
   });

@@ -111,6 +111,17 @@ struct ArkodeIntegrator {
   void restart(double t, N_Vector y) {
     check(ARKStepReInit(mem, nullptr, geardyn_modal_ode_rhs, t, y), "ARKStepReInit", t);
   }
+  int roots = 0;
+  void root_init(int n) {
+    roots = n;
+    check(ARKStepRootInit(mem, n, n > 0 ? geardyn_modal_ode_roots : nullptr), "ARKStepRootInit", 0.0);
+    if (n > 0) check(ARKStepSetNoInactiveRootWarn(mem), "ARKStepSetNoInactiveRootWarn", 0.0);
+  }
+  void set_root_directions(int* dir) {
+    if (roots > 0) check(ARKStepSetRootDirection(mem, dir), "ARKStepSetRootDirection", ode.t0);
+  }
+  void root_info(int* found) { check(ARKStepGetRootInfo(mem, found), "ARKStepGetRootInfo", ode.t0); }
+  static bool rooted(int flag) { return flag == ARK_ROOT_RETURN; }
   void add_stats(SolverStats& s) const {
     long v = 0, fe = 0, fi = 0;
     const double t = ode.t0;
@@ -128,6 +139,10 @@ struct ArkodeIntegrator {
     s.nonlin_iters += v;
     check(ARKStepGetNumNonlinSolvConvFails(mem, &v), "ARKStepGetNumNonlinSolvConvFails", t);
     s.nonlin_conv_fails += v;
+    if (roots > 0) {
+      check(ARKStepGetNumGEvals(mem, &v), "ARKStepGetNumGEvals", t);
+      s.root_evals += v;
+    }
   }
   static constexpr const char* too_much_work_flag = "ARK_TOO_MUCH_WORK";
   static const char* too_much_work_hint() { return hint_for(ARK_TOO_MUCH_WORK); }
@@ -172,7 +187,7 @@ Response run_arkode(const Model& m, const Coordinates& co, const SolveRequest& r
     if (!ws.mem) throw SolverError("ARKStepCreate failed: out of memory or invalid input");
   }
   void* ark = ws.mem.get();
-  ArkodeIntegrator integ{ark, d};
+  ArkodeIntegrator integ{ark, d, 0};
   if (fresh) {
     integ.check(ARKStepSetLinearSolver(ark, ws.h.LS.get(), ws.h.A.get()), "ARKStepSetLinearSolver", 0.0);
     integ.check(ARKStepSetJacFn(ark, geardyn_modal_ode_jac), "ARKStepSetJacFn", 0.0);
@@ -186,8 +201,11 @@ Response run_arkode(const Model& m, const Coordinates& co, const SolveRequest& r
   integ.check(ARKStepSetUserData(ark, &d), "ARKStepSetUserData", 0.0);
   integ.check(ARKStepSVtolerances(ark, opt.rtol, ws.h.abstol.get()), "ARKStepSVtolerances", 0.0);
   integ.check(ARKStepSetTableNum(ark, table_id(table), ARKODE_ERK_NONE), "ARKStepSetTableNum", 0.0);
-  if (d.linear()) {
-    integ.check(ARKStepSetLinear(ark, 0), "ARKStepSetLinear", 0.0);  // linear in x, constant Jacobian
+  if (d.linear_within_modes()) {
+    // Linear in x with a constant Jacobian, or so between events (piecewise-linear laws such as
+    // backlash): every event restarts ARKODE, whose first step after a restart builds a fresh
+    // Jacobian and Newton matrix, so the shortcuts below hold within each contact state.
+    integ.check(ARKStepSetLinear(ark, 0), "ARKStepSetLinear", 0.0);
     integ.check(ARKStepSetLSetupFrequency(ark, 0), "ARKStepSetLSetupFrequency", 0.0);  // ARKODE's default
     // Each stage solve is exact for a linear system, so f at the stage follows from the solve
     // instead of another RHS call: 30–40 % fewer RHS evaluations (benchmarks/, same errors).

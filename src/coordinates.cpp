@@ -1,5 +1,7 @@
 #include "geardyn/coordinates.hpp"
 
+#include "geardyn/backlash.hpp"
+
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
 
@@ -74,6 +76,32 @@ Eigen::VectorXd Coordinates::initial_state(const Model& m, const SimulationSetti
     const Eigen::VectorXd a = A.completeOrthogonalDecomposition().solve(b);
     for (std::size_t c = 0; c < rigid_cols.size(); ++c) x[nn + rigid_cols[c]] = a[static_cast<Eigen::Index>(c)];
   }
+  const Eigen::Index ne = static_cast<Eigen::Index>(elems.size());
+  if (settings.initial_state == InitialState::Deflections) {
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(ne), v = Eigen::VectorXd::Zero(ne);
+    for (Eigen::Index e = 0; e < ne; ++e) {
+      const Element& el = elems[static_cast<std::size_t>(e)];
+      const std::string key = std::string(el.kind_name()) + "." + el.name;
+      if (auto it = settings.initial_deflection.find(key); it != settings.initial_deflection.end()) d[e] = it->second;
+      if (auto it = settings.initial_deflection_rate.find(key); it != settings.initial_deflection_rate.end()) v[e] = it->second;
+    }
+    for (const auto& [key, value] : settings.initial_deflection)
+      if (!has_element(key)) throw InputError(m.source + ": simulation.initial_deflection." + key + ": no such element");
+    for (const auto& [key, value] : settings.initial_deflection_rate)
+      if (!has_element(key)) throw InputError(m.source + ": simulation.initial_deflection_rate." + key + ": no such element");
+    x.head(nn) = from_deflections(m, d, "simulation.initial_deflection");
+    x.tail(nn) += from_deflections(m, v, "simulation.initial_deflection_rate");
+    return x;
+  }
+  // Laws with a clearance (backlash) start where their contact begins: x = +b on the drive flank
+  // at rest; quasi-static, on the flank that carries the mean load (below).
+  Eigen::VectorXd offset = Eigen::VectorXd::Zero(ne);
+  bool offsets = false;
+  for (Eigen::Index e = 0; e < ne; ++e)
+    if (const auto* bl = dynamic_cast<const BacklashLaw*>(elems[static_cast<std::size_t>(e)].law.get())) {
+      offset[e] = bl->half_backlash();
+      offsets = offsets || offset[e] != 0.0;
+    }
   if (settings.initial_state == InitialState::QuasiStatic) {
     const LoadSet loads(m);
     const Eigen::VectorXd u0 = loads.evaluate(0.0);
@@ -85,8 +113,38 @@ Eigen::VectorXd Coordinates::initial_state(const Model& m, const SimulationSetti
       x[j] = f[j] / omega2[j];
       x[nn + j] += df[j] / omega2[j];
     }
+    if (offsets) {
+      const Eigen::VectorXd F = quasi_static_loads(u0);  // the flank carrying a negative load is the back one
+      Eigen::VectorXd d = G * x.head(nn);
+      for (Eigen::Index e = 0; e < ne; ++e) d[e] += F[e] < 0.0 ? -offset[e] : offset[e];
+      x.head(nn) = from_deflections(m, d, "initial_state = quasi-static");
+    }
+  } else if (offsets) {
+    x.head(nn) = from_deflections(m, offset, "initial_state = rest");
   }
   return x;
+}
+
+bool Coordinates::has_element(const std::string& key) const {
+  for (const Element& el : elems)
+    if (std::string(el.kind_name()) + "." + el.name == key) return true;
+  return false;
+}
+
+Eigen::VectorXd Coordinates::from_deflections(const Model& m, const Eigen::VectorXd& d, const std::string& what) const {
+  // G q = d, minimum norm: the rigid-body coordinates (columns of G that are 0 for internal
+  // elements) stay 0. A closed loop of elements constrains the deflections: a residual is refused.
+  const Eigen::VectorXd q = G.completeOrthogonalDecomposition().solve(d);
+  const Eigen::VectorXd res = G * q - d;
+  for (Eigen::Index e = 0; e < d.size(); ++e) {
+    const double scale = std::max(std::abs(d[e]), d.cwiseAbs().maxCoeff());
+    if (std::abs(res[e]) > 1e-9 * scale) {
+      const Element& el = elems[static_cast<std::size_t>(e)];
+      throw InputError(m.source + ": " + what + ": the deflections cannot all hold at once (a closed loop of elements; " +
+                       el.label() + " would be off by " + std::to_string(res[e]) + ")");
+    }
+  }
+  return q;
 }
 
 Eigen::VectorXd Coordinates::quasi_static_loads(const Eigen::VectorXd& u) const {

@@ -121,6 +121,17 @@ struct CvodeIntegrator {
   int dky(double t, int k, N_Vector out) { return CVodeGetDky(mem, t, k, out); }
   void set_stop_time(double t) { check(CVodeSetStopTime(mem, t), "CVodeSetStopTime", t); }
   void restart(double t, N_Vector y) { check(CVodeReInit(mem, t, y), "CVodeReInit", t); }
+  int roots = 0;
+  void root_init(int n) {
+    roots = n;
+    check(CVodeRootInit(mem, n, n > 0 ? geardyn_modal_ode_roots : nullptr), "CVodeRootInit", 0.0);
+    if (n > 0) check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn", 0.0);
+  }
+  void set_root_directions(int* dir) {
+    if (roots > 0) check(CVodeSetRootDirection(mem, dir), "CVodeSetRootDirection", ode.t0);
+  }
+  void root_info(int* found) { check(CVodeGetRootInfo(mem, found), "CVodeGetRootInfo", ode.t0); }
+  static bool rooted(int flag) { return flag == CV_ROOT_RETURN; }
   void add_stats(SolverStats& s) const {
     long v = 0;
     const double t = ode.t0;
@@ -138,6 +149,10 @@ struct CvodeIntegrator {
     s.nonlin_iters += v;
     check(CVodeGetNumNonlinSolvConvFails(mem, &v), "CVodeGetNumNonlinSolvConvFails", t);
     s.nonlin_conv_fails += v;
+    if (roots > 0) {
+      check(CVodeGetNumGEvals(mem, &v), "CVodeGetNumGEvals", t);
+      s.root_evals += v;
+    }
   }
   static constexpr const char* too_much_work_flag = "CV_TOO_MUCH_WORK";
   static const char* too_much_work_hint() { return hint_for(CV_TOO_MUCH_WORK); }
@@ -168,7 +183,7 @@ Response run_cvode(const Model& m, const Coordinates& co, const SolveRequest& re
   const std::vector<double> atol = cvode_absolute_tolerances(co, opt.atol);
   std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(ws.h.abstol.get()));
   void* cv = ws.mem.get();
-  CvodeIntegrator integ{cv, d};
+  CvodeIntegrator integ{cv, d, 0};
 
 #if SUNDIALS_VERSION_MAJOR < 7
   integ.check(CVodeSetErrHandlerFn(cv, geardyn_modal_ode_err_handler, &d), "CVodeSetErrHandlerFn", 0.0);

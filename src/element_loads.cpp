@@ -68,9 +68,10 @@ std::vector<LawColumn> law_output_columns(const Coordinates& co) {
   std::vector<LawColumn> out;
   for (std::size_t e = 0; e < co.elems.size(); ++e) {
     const Element& el = co.elems[e];
-    const std::vector<std::string> names = el.law->output_columns();
-    for (std::size_t c = 0; c < names.size(); ++c)
-      out.push_back({e, c, std::string(el.kind_name()) + "_" + el.name + "_" + names[c]});
+    const std::vector<ElementLaw::OutputColumn> cols = el.law->output_columns();
+    for (std::size_t c = 0; c < cols.size(); ++c)
+      out.push_back({e, c, std::string(el.kind_name()) + "_" + cols[c].quantity + "_" + el.name +
+                               (cols[c].unit.empty() ? "" : "_" + cols[c].unit)});
   }
   return out;
 }
@@ -90,11 +91,11 @@ LawForcing::LawForcing(const Coordinates& co) {
   }
 }
 
-void LawForcing::add(const Coordinates& co, double t, const double* x, double* qdd) const {
+void LawForcing::add(const Coordinates& co, double t, const double* x, double* qdd, const int* modes) const {
   const std::size_t n = co.n;
   for (std::size_t r = 0; r < rows_.size(); ++r) {
     const Element& el = co.elems[rows_[r]];
-    const ElementState s = element_state(co, rows_[r], t, x);
+    const ElementState s = element_state(co, rows_[r], t, x, modes ? modes[rows_[r]] : 0);
     const LinearPart lin = el.law->linear();
     const double excess = el.law->load(s) - LinearLaw::load(lin, s.deflection, s.rate);
     const double* b = b_.data() + r * n;
@@ -102,11 +103,11 @@ void LawForcing::add(const Coordinates& co, double t, const double* x, double* q
   }
 }
 
-void LawForcing::add_jacobian(const Coordinates& co, double t, const double* x, double* J) const {
+void LawForcing::add_jacobian(const Coordinates& co, double t, const double* x, double* J, const int* modes) const {
   const std::size_t n = co.n, N = 2 * n;
   for (std::size_t r = 0; r < rows_.size(); ++r) {
     const Element& el = co.elems[rows_[r]];
-    const ElementState s = element_state(co, rows_[r], t, x);
+    const ElementState s = element_state(co, rows_[r], t, x, modes ? modes[rows_[r]] : 0);
     const Tangent d = el.law->tangent(s);
     const LinearPart lin = el.law->linear();
     const double kx = d.d_deflection - lin.stiffness, cx = d.d_rate - lin.damping;

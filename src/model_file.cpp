@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <toml++/toml.h>
 
+#include "geardyn/backlash.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/solver.hpp"
 #include "geardyn/units.hpp"
@@ -510,7 +511,7 @@ const Keys kMeshStiffnessModel{"stiffness_model", "youngs_modulus", "youngs_modu
                                "operating_pressure_angle", "helix_angle", "pitch_diameter_pinion"};
 const Keys kMeshKeys = [] {
   Keys k{"name", "pinion", "wheel", "base_radius_pinion", "base_radius_wheel", "teeth_pinion", "teeth_wheel", "module",
-         "pressure_angle", "stiffness", "damping", "damping_ratio"};
+         "pressure_angle", "stiffness", "damping", "damping_ratio", "backlash", "damping_in_clearance"};
   k.insert(kMeshStiffnessModel.begin(), kMeshStiffnessModel.end());
   k.insert(kLawKeys.begin(), kLawKeys.end());
   return k;
@@ -605,6 +606,21 @@ double mesh_stiffness(const Reader& rd, const toml::table& t, const std::string&
   return rd.positive(t, "stiffness", p + ".stiffness", Quantity::LinearStiffness);
 }
 
+// `backlash` (m, ≥ 0, total clearance along the line of action) makes the mesh a BacklashLaw
+// (backlash.hpp), even at 0; `damping_in_clearance` (bool) only with it.
+void read_backlash(const Reader& rd, const toml::table& t, const std::string& p, Mesh& g) {
+  if (!rd.has(t, "backlash")) {
+    if (rd.has(t, "damping_in_clearance"))
+      rd.fail(t, "damping_in_clearance", p + ".damping_in_clearance", "only used with backlash");
+    return;
+  }
+  if (g.law) rd.fail(t, "backlash", p + ".backlash", "give either backlash or law, not both");
+  const double backlash = rd.non_negative(t, "backlash", p + ".backlash", Quantity::Length);
+  const bool in_clearance =
+      rd.has(t, "damping_in_clearance") && rd.boolean(t, "damping_in_clearance", p + ".damping_in_clearance");
+  g.law = std::make_shared<BacklashLaw>(g.stiffness, g.damping, backlash, in_clearance);
+}
+
 Mesh read_mesh(const Reader& rd, const toml::table& t, std::size_t i, const Model& m) {
   const std::string p = element_path("mesh", t, i);
   rd.check_keys(t, kMeshKeys, p + ".");
@@ -623,6 +639,7 @@ Mesh read_mesh(const Reader& rd, const toml::table& t, std::size_t i, const Mode
     return mesh_damping_from_ratio(xi, g.stiffness, g.base_radius_pinion, jp, g.base_radius_wheel, jw);
   });
   g.law = element_law(rd, t, p, "mesh '" + g.name + "'", {g.stiffness, g.damping});
+  read_backlash(rd, t, p, g);
   return g;
 }
 
@@ -783,7 +800,36 @@ void read_initial_state(const SimulationField& f, SimulationSettings& s) {
   const std::string v = f.rd.string(f.t, f.key, f.path);
   if (v == "rest") s.initial_state = InitialState::Rest;
   else if (v == "quasi-static") s.initial_state = InitialState::QuasiStatic;
-  else f.fail("must be \"rest\" or \"quasi-static\"");
+  else if (v == "deflections") s.initial_state = InitialState::Deflections;
+  else f.fail("must be \"rest\", \"quasi-static\" or \"deflections\"");
+}
+
+// [simulation.initial_deflection] / [simulation.initial_deflection_rate]: tables mesh, shaft and
+// ground of NAME = value (meshes m and m/s, shafts and grounds rad and rad/s). Only with
+// initial_state = "deflections" (checked after the rows).
+template <bool Rate>
+void read_initial_deflection(const SimulationField& f, SimulationSettings& s) {
+  const toml::table* top = f.t.get(f.key)->as_table();
+  if (!top) f.fail("expected tables mesh, shaft and ground of NAME = value");
+  for (auto&& [kk, kv] : *top) {
+    const std::string kind(kk.str());
+    const std::string kpath = f.path + "." + kind;
+    if (kind != "mesh" && kind != "shaft" && kind != "ground")
+      f.rd.fail(*top, kind, kpath, "unknown element kind (known: mesh, shaft, ground)");
+    const toml::table* et = kv.as_table();
+    if (!et) f.rd.fail(*top, kind, kpath, "expected a table of NAME = value");
+    for (auto&& [nk, nv] : *et) {
+      const std::string name(nk.str()), path = kpath + "." + name;
+      bool known = false;
+      if (kind == "mesh") for (const Mesh& x : f.m.meshes) known = known || x.name == name;
+      if (kind == "shaft") for (const Shaft& x : f.m.shafts) known = known || x.name == name;
+      if (kind == "ground") for (const Ground& x : f.m.grounds) known = known || x.name == name;
+      if (!known) f.rd.fail(*et, name, path, "no " + kind + " named '" + name + "'");
+      const Quantity q = kind == "mesh" ? (Rate ? Quantity::Velocity : Quantity::Length)
+                                        : (Rate ? Quantity::AngularVelocity : Quantity::Angle);
+      (Rate ? s.initial_deflection_rate : s.initial_deflection)[kind + "." + name] = f.rd.quantity(*et, name, path, q);
+    }
+  }
 }
 
 // A table rotor = speed (rad/s).
@@ -817,6 +863,8 @@ constexpr SimulationRow kSimulationRows[] = {
     custom("max_step",    read_max_step),  // after t_end
     custom("initial_state", read_initial_state),
     custom("initial_speed", read_initial_speed),
+    custom("initial_deflection", read_initial_deflection<false>),
+    custom("initial_deflection_rate", read_initial_deflection<true>),
 };
 
 const Keys kSimulationKeys = [] {
@@ -845,6 +893,9 @@ void read_simulation(const Reader& rd, const toml::table& root, Model& m) {
       }
       if (row.then) row.then(f, s);
     }
+    for (const char* key : {"initial_deflection", "initial_deflection_rate"})
+      if (rd.has(*t, key) && s.initial_state != InitialState::Deflections)
+        rd.fail(*t, key, std::string("simulation.") + key, "only used with initial_state = \"deflections\"");
   }
   // Reject runs whose grid alone would be absurd before any solver allocates it.
   const double samples = output_sample_count(s.t_end, s.dt);
@@ -907,33 +958,41 @@ toml::node_view<toml::node> parsed_value(toml::table& holder, const std::string&
   return holder["v"];
 }
 
-// The table simulation.KEY / model.KEY (or simulation.initial_speed.ROTOR) addresses, created
-// when the file has none.
+// The table parts[from .. size−2] names inside t, each level created when the file has none: the
+// table a dotted --set key such as simulation.initial_deflection.mesh.main ends in.
+toml::table* nested_table(toml::table* t, const std::vector<std::string>& parts, std::size_t from, const std::string& origin) {
+  for (std::size_t i = from; i + 1 < parts.size(); ++i) {
+    toml::node* n = t->get(parts[i]);
+    if (!n) {
+      t->insert(parts[i], toml::table{});
+      n = t->get(parts[i]);
+    }
+    t = n->as_table();
+    if (!t) throw InputError(origin + ": '" + parts[i] + "' is not a table in the model file");
+  }
+  return t;
+}
+
+// The table simulation.KEY / model.KEY (or a nested one: simulation.initial_speed.ROTOR,
+// simulation.initial_deflection.mesh.NAME) addresses, created when the file has none.
 toml::table* section_target(toml::table& root, const std::vector<std::string>& parts, const std::string& origin) {
   const std::string& kind = parts[0];
-  if (parts.size() < 2 || parts.size() > 3 || (parts.size() == 3 && !(kind == "simulation" && parts[1] == "initial_speed")))
-    throw InputError(origin + ": malformed key (expected " + kind + ".KEY" + (kind == "simulation" ? " or simulation.initial_speed.ROTOR" : "") + ")");
+  if (parts.size() < 2 || (parts.size() > 2 && kind != "simulation"))
+    throw InputError(origin + ": malformed key (expected " + kind + ".KEY" +
+                     (kind == "simulation" ? ", simulation.initial_speed.ROTOR or simulation.initial_deflection.KIND.NAME" : "") + ")");
   toml::table* t = root.get_as<toml::table>(kind);
   if (!t) {
     root.insert(kind, toml::table{});
     t = root.get_as<toml::table>(kind);
   }
-  if (parts.size() == 3) {
-    toml::table* sp = t->get_as<toml::table>("initial_speed");
-    if (!sp) {
-      t->insert("initial_speed", toml::table{});
-      sp = t->get_as<toml::table>("initial_speed");
-    }
-    t = sp;
-  }
-  return t;
+  return nested_table(t, parts, 1, origin);
 }
 
 // The [[KIND]] tables KIND.SEL.KEY addresses: SEL is a name (a rotor for grounds, a 0-based
 // position for torques) or `*` for all of them. At least one, or InputError.
 std::vector<toml::table*> element_targets(toml::table& root, const std::vector<std::string>& parts, const std::string& origin) {
   const std::string& kind = parts[0];
-  if (parts.size() != 3) throw InputError(origin + ": malformed key (expected " + kind + "." + (kind == "torque" ? "N" : kind == "ground" ? "ROTOR" : "NAME") + ".KEY)");
+  if (parts.size() < 3) throw InputError(origin + ": malformed key (expected " + kind + "." + (kind == "torque" ? "N" : kind == "ground" ? "ROTOR" : "NAME") + ".KEY)");
   const std::string& sel = parts[1];
   std::vector<toml::table*> targets;
   toml::array* a = root.get_as<toml::array>(kind);
@@ -974,7 +1033,7 @@ void apply_override(Reader& rd, toml::table& root, const Override& o) {
   std::vector<toml::table*> targets;
   if (kind == "simulation" || kind == "model") targets.push_back(section_target(root, parts, origin));
   else if (kind == "rotor" || kind == "shaft" || kind == "mesh" || kind == "ground" || kind == "torque")
-    targets = element_targets(root, parts, origin);
+    for (toml::table* t : element_targets(root, parts, origin)) targets.push_back(nested_table(t, parts, 2, origin));
   else throw InputError(origin + ": unknown kind '" + kind + "' (known: rotor, shaft, mesh, ground, torque, simulation, model)");
 
   const std::string& key = parts.back();
@@ -1066,11 +1125,18 @@ void check_override_key(const std::string& toml_text, const std::string& source_
     const auto colon = m.find(": ");
     throw InputError(where + (colon == std::string::npos ? m : m.substr(colon + 2)));
   }
-  const std::string kind = key.substr(0, key.find('.'));
-  const std::string last = key.substr(key.rfind('.') + 1);
-  const bool speed = key.rfind("simulation.initial_speed.", 0) == 0;  // the rotor name is checked on load
+  // The key of the section's table: KIND.KEY… for simulation and model, KIND.NAME.KEY… for
+  // elements; what a nested table holds (rotor and element names) is checked on load.
+  std::vector<std::string> parts{""};
+  for (char c : key) {
+    if (c == '.') parts.emplace_back();
+    else parts.back() += c;
+  }
+  const std::string& kind = parts[0];
+  const bool section = kind == "simulation" || kind == "model";
+  const std::string& last = parts[std::min(parts.size() - 1, std::size_t(section ? 1 : 2))];
   const Keys* allowed = section_keys(kind);
-  if (!speed && allowed && !allowed->count(last))
+  if (allowed && !allowed->count(last))
     throw InputError(where + "unknown key '" + key + "'" + suggestion(last, *allowed));
 }
 

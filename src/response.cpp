@@ -41,7 +41,9 @@ Response make_response(const Model& m, const Coordinates& co, const std::string&
   return r;
 }
 
-void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index i, Response& r, double t) {
+void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index i, Response& r, double t,
+                  const int* modes) {
+  auto mode = [&](std::size_t e) { return modes ? modes[e] : 0; };
   const Eigen::Index n = static_cast<Eigen::Index>(co.n);
   const auto q = x.head(n);
   const auto qd = x.tail(n);
@@ -53,15 +55,15 @@ void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index 
     r.omega(i, j) = psi.dot(qd);
   }
   for (std::size_t k = 0; k < co.shaft_rows.size(); ++k)
-    r.shaft_torque(i, static_cast<Eigen::Index>(k)) = element_load(co, co.shaft_rows[k], t, x.data());
+    r.shaft_torque(i, static_cast<Eigen::Index>(k)) = element_load(co, co.shaft_rows[k], t, x.data(), mode(co.shaft_rows[k]));
   for (std::size_t k = 0; k < co.mesh_rows.size(); ++k) {
     const std::size_t e = co.mesh_rows[k];
-    const ElementState st = element_state(co, e, t, x.data());
+    const ElementState st = element_state(co, e, t, x.data(), mode(e));
     r.mesh_deflection(i, static_cast<Eigen::Index>(k)) = st.deflection;
     r.mesh_force(i, static_cast<Eigen::Index>(k)) = co.elems[e].law->load(st);
   }
   for (std::size_t k = 0; k < co.ground_rows.size(); ++k)
-    r.ground_torque(i, static_cast<Eigen::Index>(k)) = element_load(co, co.ground_rows[k], t, x.data());
+    r.ground_torque(i, static_cast<Eigen::Index>(k)) = element_load(co, co.ground_rows[k], t, x.data(), mode(co.ground_rows[k]));
   if (r.law_outputs.cols() > 0) {
     double buf[16];
     Eigen::Index col = 0;
@@ -69,7 +71,7 @@ void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index 
       const std::size_t nc = co.elems[e].law->output_columns().size();
       if (nc == 0) continue;
       if (nc > 16) throw Error(co.elems[e].label() + ": an element law may add at most 16 output columns");
-      co.elems[e].law->outputs(element_state(co, e, t, x.data()), buf);
+      co.elems[e].law->outputs(element_state(co, e, t, x.data(), mode(e)), buf);
       for (std::size_t c = 0; c < nc; ++c) r.law_outputs(i, col++) = buf[c];
     }
   }
@@ -224,7 +226,17 @@ Summary summarize(const Model& m, const Coordinates& co, const Response& r) {
 
   Summary out;
   for (std::size_t k = 0; k < n_sh; ++k) out.shafts.push_back(signal(k, "shaft_torque_" + r.shafts[k] + "_Nm", "N*m", false));
-  for (std::size_t k = 0; k < n_me; ++k) out.meshes.push_back(signal(n_sh + k, "mesh_force_" + r.meshes[k] + "_N", "N", true));
+  for (std::size_t k = 0; k < n_me; ++k) {
+    SignalSummary s = signal(n_sh + k, "mesh_force_" + r.meshes[k] + "_N", "N", true);
+    const std::size_t e = co.mesh_rows[k];
+    if (dynamic_cast<const BacklashLaw*>(co.elems[e].law.get()) && !r.initial_modes.empty() && nseg > 0) {
+      s.has_contact = true;
+      for (std::size_t g = 0; g < nseg; ++g)
+        s.segments[g].contact = contact_stats(r, e, bounds[g], bounds[g + 1], g + 1 == nseg);
+      s.contact = contact_stats(r, e, bounds.front(), bounds.back(), true);
+    }
+    out.meshes.push_back(std::move(s));
+  }
   return out;
 }
 
@@ -298,6 +310,22 @@ void write_csv(std::ostream& os, const Response& r) {
     row(r.law_outputs);
     line += '\n';
     os << line;
+  }
+}
+
+void write_events_csv(std::ostream& os, const Coordinates& co, const Response& r) {
+  os << "t_s,element,from,to,x_m,xdot_m_s,graze\n";
+  char buf[32];
+  auto num = [&](double v) {
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, res.ptr);
+  };
+  for (const ModeEvent& e : r.events) {
+    const Element& el = co.elems[e.element];
+    const bool bl = dynamic_cast<const BacklashLaw*>(el.law.get()) != nullptr;
+    const int from = bl ? BacklashLaw::contact(e.from) : e.from, to = bl ? BacklashLaw::contact(e.to) : e.to;
+    os << num(e.t) << ',' << el.kind_name() << '_' << el.name << ',' << from << ',' << to << ',' << num(e.deflection) << ','
+       << num(e.rate) << ',' << (e.graze ? 1 : 0) << '\n';
   }
 }
 

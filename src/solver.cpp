@@ -32,13 +32,13 @@ void check_solver_supports(SolverKind kind, const Coordinates& co, const SolveRe
     throw InputError(std::string(info.name) + " cannot solve " + e.label() + ": its element law '" + e.law->name() + "' " +
                      why);
   };
-  if (!c.nonlinear_laws)
-    if (const Element* e = first_nonlinear_element(co))
-      refuse(*e, "is not linear, and the " + std::string(info.name) + " solver represents linear laws only");
   if (!c.events)
     if (const Element* e = first_element_with_events(co))
       refuse(*e, "has " + std::to_string(e->law->mode_count()) + " contact modes, and the " + info.name +
                      " solver locates no events");
+  if (!c.nonlinear_laws)
+    if (const Element* e = first_nonlinear_element(co))
+      refuse(*e, "is not linear, and the " + std::string(info.name) + " solver represents linear laws only");
   if (req.explicit_initial_state && !c.explicit_initial_state)
     throw InputError(std::string(info.name) + " cannot start from an explicit initial state");
 }

@@ -80,6 +80,7 @@ Dimension dimension_of(Quantity q) {
     case Quantity::Time: return dim(0, 0, 1, 0);
     case Quantity::Frequency: return dim(0, 0, -1, 0);
     case Quantity::AngularVelocity: return dim(0, 0, -1, 1);
+    case Quantity::Velocity: return dim(0, 1, -1, 0);
   }
   return dim(0, 0, 0, 0);
 }
@@ -99,6 +100,7 @@ std::string si_unit_name(Quantity q) {
     case Quantity::Time: return "s";
     case Quantity::Frequency: return "Hz";
     case Quantity::AngularVelocity: return "rad/s";
+    case Quantity::Velocity: return "m/s";
   }
   return "?";
 }
@@ -118,6 +120,7 @@ std::string quantity_name(Quantity q) {
     case Quantity::Time: return "time";
     case Quantity::Frequency: return "frequency";
     case Quantity::AngularVelocity: return "angular velocity";
+    case Quantity::Velocity: return "velocity";
   }
   return "quantity";
 }

@@ -185,7 +185,7 @@ TEST(ModelFile, EveryValidationErrorNamesFileLineAndKey) {
       {"max_step word", with("[simulation]\nmax_step = \"fast\"\n"), "simulation.max_step = \"fast\": expected a time (e.g. \"20 us\"), 0 (no limit) or \"auto\""},
       {"max_step unit", with("[simulation]\nmax_step = \"20 mm\"\n"), "simulation.max_step = \"20 mm\": unit 'mm'"},
       {"max_step above t_end", with("[simulation]\nt_end = 1\nmax_step = 2\n"), "simulation.max_step = 2: must not exceed t_end = 1 s"},
-      {"bad initial state", with("[simulation]\ninitial_state = \"moving\"\n"), "must be \"rest\" or \"quasi-static\""},
+      {"bad initial state", with("[simulation]\ninitial_state = \"moving\"\n"), "must be \"rest\", \"quasi-static\" or \"deflections\""},
       {"initial speed unknown rotor", with("[simulation.initial_speed]\nx = 1\n"), "no rotor named 'x'"},
       {"ground twice", with("[[ground]]\nrotor = \"a\"\nstiffness = 1\n[[ground]]\nrotor = \"a\"\nstiffness = 2\n"), "already has a [[ground]]"},
       {"ground nothing", with("[[ground]]\nrotor = \"a\"\n"), "a ground needs stiffness or damping > 0"},

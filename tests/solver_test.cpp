@@ -76,7 +76,10 @@ TEST(SolverRegistry, NamesEverySolverOnceInOrder) {
   EXPECT_TRUE(solver_info(SolverKind::Cvode).capabilities.nonlinear_laws);
   EXPECT_FALSE(solver_info(SolverKind::Exact).capabilities.nonlinear_laws);
   EXPECT_FALSE(solver_info(SolverKind::Modal).capabilities.nonlinear_laws);
-  EXPECT_FALSE(solver_info(SolverKind::Cvode).capabilities.events);
+  EXPECT_TRUE(solver_info(SolverKind::Cvode).capabilities.events);
+  EXPECT_TRUE(solver_info(SolverKind::Arkode).capabilities.events);
+  EXPECT_FALSE(solver_info(SolverKind::Exact).capabilities.events);
+  EXPECT_FALSE(solver_info(SolverKind::Modal).capabilities.events);
 }
 
 TEST(SolverRegistry, UnknownNameListsTheKnownOnes) {
@@ -118,12 +121,12 @@ TEST(SolverCapabilities, LinearOnlySolversRefuseANonLinearLawNamingSolverAndElem
   EXPECT_THROW(linear_load_row(co, co.mesh_rows[0], row.data()), InputError);
 }
 
-TEST(SolverCapabilities, IntegratorsRefuseALawWithContactModes) {
+TEST(SolverCapabilities, ClosedFormSolversRefuseALawWithContactModes) {
   Model m = paper(0.01);
   m.meshes[0].law = std::make_shared<TwoModeLaw>();
   const Coordinates co = Coordinates::from_model(m);
   const SolveRequest req = SolveRequest::make(m, co, m.simulation);
-  for (SolverKind k : {SolverKind::Cvode, SolverKind::Arkode}) {
+  for (SolverKind k : {SolverKind::Exact, SolverKind::Modal}) {
     try {
       make_solver(k)->solve(m, co, req);
       FAIL() << "no refusal";

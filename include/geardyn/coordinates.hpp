@@ -54,7 +54,17 @@ struct Coordinates {
   ///                 rigid mode), else 0.
   ///   quasi-static: as rest, plus the elastic deflections that u(0) produces in steady rigid
   ///                 acceleration: q_j = (B u(0))_j / ω_j² and q̇_j = (B u̇(0))_j / ω_j², elastic j.
+  ///   deflections:  q from the listed element deflections (simulation.initial_deflection,
+  ///                 unlisted 0) and q̇ from their rates plus the initial_speed rigid motion;
+  ///                 InputError if a closed loop cannot take them.
+  ///   Backlash meshes (backlash.hpp) start in contact: at rest x = +b on the drive flank; quasi-
+  ///   static, the static deflection plus b on the flank that carries the load at t = 0.
   Eigen::VectorXd initial_state(const Model& m, const SimulationSettings& s) const;
+  /// The q (length n) whose element deflections G q are d (one per element), minimum norm (no
+  /// rigid-body part); InputError naming `what` if d is inconsistent (a closed loop).
+  Eigen::VectorXd from_deflections(const Model& m, const Eigen::VectorXd& d, const std::string& what) const;
+  /// True if "KIND.NAME" names an element.
+  bool has_element(const std::string& key) const;
   /// Same with the model's own settings (m.simulation).
   Eigen::VectorXd initial_state(const Model& m) const { return initial_state(m, m.simulation); }
 

@@ -16,7 +16,10 @@
 // Piecewise laws (backlash, contact loss) have discrete *modes* (contact states). In mode m the
 // law has guard_count(m) guard functions g_i(state); a crossing of g_i in guard_direction(m, i)
 // switches to next_mode(m, i), and the load may jump there (jump()). A solver that cannot locate
-// events must refuse a law with more than one mode (solver.hpp: capabilities).
+// events must refuse a law with more than one mode (solver.hpp: capabilities). The guard's time
+// derivative guard_rate() lets a solver stop at every extremum of a guard, so that a guard that
+// crosses zero and returns inside one step is still caught, and one that only touches zero is
+// reported as a graze (|guard| ≤ graze_tolerance() at the extremum).
 //
 // Laws are immutable and shared (std::shared_ptr<const ElementLaw>) between copies of a model: a
 // sweep copies models per point and per thread. A law may add output columns (names with units)
@@ -92,6 +95,12 @@ class ElementLaw {
   /// Guard i in `mode`; a zero crossing (in guard_direction) switches modes.
   virtual double guard(int /*mode*/, int /*i*/, const ElementState& /*s*/) const { return 0.0; }
   virtual Crossing guard_direction(int /*mode*/, int /*i*/) const { return Crossing::Either; }
+  /// d(guard i)/dt along the motion at state s (s.rate = d(deflection)/dt).
+  virtual double guard_rate(int /*mode*/, int /*i*/, const ElementState& /*s*/) const { return 0.0; }
+  /// A guard extremum within this distance of zero (in the guard's unit) is a graze.
+  virtual double graze_tolerance() const { return 0.0; }
+  /// Name of a mode for messages and event logs.
+  virtual std::string mode_label(int mode) const { return std::to_string(mode); }
   /// The mode entered when guard i of `mode` fires.
   virtual int next_mode(int mode, int /*i*/) const { return mode; }
   /// Jump of the load across a switch at state s: F(to) − F(from) (0 for a continuous law). The
@@ -99,12 +108,21 @@ class ElementLaw {
   virtual double jump(int /*from*/, int /*to*/, const ElementState& /*s*/) const { return 0.0; }
 
   // ---- extra outputs ----
-  /// Names (with unit suffix, e.g. "contact_state") of the columns this law adds per element.
-  virtual std::vector<std::string> output_columns() const { return {}; }
+  /// The columns this law adds per element: a quantity and its unit suffix ("" for a pure
+  /// number), named KIND_QUANTITY_ELEMENT[_UNIT] in outputs (e.g. mesh_contact_main).
+  struct OutputColumn {
+    std::string quantity;
+    std::string unit;
+  };
+  virtual std::vector<OutputColumn> output_columns() const { return {}; }
   /// Values of those columns (output_columns().size() of them) at state s.
   virtual void outputs(const ElementState& /*s*/, double* /*out*/) const {}
 
   bool has_events() const { return mode_count() > 1; }
+  /// True when, within each mode, load() is affine in (deflection, rate) with a tangent that does
+  /// not depend on the state or time (a piecewise-linear law such as backlash): an integrator may
+  /// then treat the system as linear between events (ARKODE's linear-system shortcuts).
+  virtual bool linear_in_mode() const { return is_linear(); }
 };
 
 /// The linear elastic + viscous law F = k·deflection + c·rate.

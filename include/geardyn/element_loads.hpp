@@ -56,10 +56,12 @@ class LawForcing {
  public:
   explicit LawForcing(const Coordinates& co);
   bool empty() const { return rows_.empty(); }
-  /// Adds the term above to the accelerations qdd (length n) at state x, time t.
-  void add(const Coordinates& co, double t, const double* x, double* qdd) const;
-  /// Adds its Jacobian to the lower half of the column-major 2n×2n matrix J.
-  void add_jacobian(const Coordinates& co, double t, const double* x, double* J) const;
+  /// Adds the term above to the accelerations qdd (length n) at state x, time t, with each
+  /// element's law in modes[e] (e a row of co.elems; null: every law in mode 0).
+  void add(const Coordinates& co, double t, const double* x, double* qdd, const int* modes = nullptr) const;
+  /// Adds its Jacobian (the tangents in the same modes) to the lower half of the column-major
+  /// 2n×2n matrix J.
+  void add_jacobian(const Coordinates& co, double t, const double* x, double* J, const int* modes = nullptr) const;
 
  private:
   std::vector<std::size_t> rows_;  ///< elements with non-linear laws

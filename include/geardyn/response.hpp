@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "geardyn/backlash.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/model.hpp"
 
@@ -24,6 +25,20 @@ struct SolverStats {
   long restarts = 0;               ///< re-initialisations at load breakpoints
   std::vector<double> stop_times;  ///< times the solver stopped exactly at a breakpoint, s
   long matrix_exponentials = 0;    ///< exact solver: distinct step lengths exponentiated
+  long events = 0;                 ///< mode switches of element laws (contact events)
+  long grazes = 0;                 ///< guard extrema within the graze tolerance of zero
+  long root_returns = 0;           ///< integrator returns at a located root (events, grazes, guard extrema)
+  long root_evals = 0;             ///< evaluations of the root (guard) functions
+};
+
+/// A switch of an element law's mode (a contact event), or a graze: located by an integrator.
+struct ModeEvent {
+  double t = 0.0;           ///< s
+  std::size_t element = 0;  ///< row of Coordinates::elems
+  int from = 0, to = 0;     ///< the law's modes (equal for a graze)
+  double deflection = 0.0;  ///< the element's deflection at t, m (mesh) or rad
+  double rate = 0.0;        ///< its rate, m/s or rad/s
+  bool graze = false;       ///< the guard touched zero within the law's graze tolerance, no switch
 };
 
 /// A response on an output grid. Rows are samples; columns follow the model's order.
@@ -59,6 +74,10 @@ struct Response {
   std::vector<double> breakpoints;  ///< load breakpoints inside (0, t_end), s
   SolverStats stats;
   double solve_seconds = 0.0;       ///< wall time of the solve, excluding I/O
+  /// Laws with modes: each element's mode at t = 0 (rows of Coordinates::elems; 0 for one-mode
+  /// laws) and every event in time order. Empty for a model without such laws.
+  std::vector<int> initial_modes;
+  std::vector<ModeEvent> events;
 };
 
 /// Allocates a response for `samples` output times and fills the names (law columns from `co`).
@@ -66,8 +85,10 @@ struct Response {
 Response make_response(const Model& m, const Coordinates& co, const std::string& solver, Eigen::Index samples);
 
 /// Writes the output row `i` of `r` from the modal state x = [q, q̇] (coordinates.hpp) at time t (s):
-/// angles, speeds and every element's deflection and load through element_loads.hpp.
-void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index i, Response& r, double t);
+/// angles, speeds and every element's deflection and load through element_loads.hpp, each law in
+/// modes[e] (e a row of co.elems; null: mode 0).
+void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index i, Response& r, double t,
+                  const int* modes = nullptr);
 
 /// Output grid 0, dt, 2dt, … up to t_end (t_end itself included when it is not a multiple).
 /// Throws InputError when it would have more than max_samples rows.
@@ -79,6 +100,7 @@ struct SignalSegmentStats {
   double mean = 0.0, rms = 0.0;  ///< time averages (trapezoid on the output grid)
   double quasi_static_max_abs = 0.0;
   double dynamic_factor = 0.0;   ///< max|F| / max|F_qs|; NaN when max|F_qs| < 1e-3 of its run maximum
+  ContactStats contact;          ///< backlash meshes (SignalSummary::has_contact) only
 };
 
 struct SignalSummary {
@@ -87,6 +109,10 @@ struct SignalSummary {
   std::vector<SignalSegmentStats> segments;
   long sign_changes = 0;           ///< contact loss (meshes): times F changes sign
   double first_sign_change = 0.0;  ///< s, NaN if none
+  /// A backlash mesh: contact statistics per segment (SignalSegmentStats::contact) and over the
+  /// run (contact); these replace the linear model's contact loss.
+  bool has_contact = false;
+  ContactStats contact;
 };
 
 struct Summary {
@@ -121,5 +147,12 @@ ResponseErrors compare_responses(const Response& r, const Response& ref);
 /// mesh_deflection_*_m, mesh_force_*_N, shaft_torque_*_Nm, ground_torque_*_Nm, then law columns);
 /// values in shortest round-trip form.
 void write_csv(std::ostream& os, const Response& r);
+
+/// The event log of a run with contact laws: one row per mode switch or graze, in time order,
+/// t_s,element,from,to,x_m,xdot_m_s,graze with element KIND_NAME (mesh_main); from and to the
+/// contact (+1 drive flank, 0 apart, −1 back flank) of backlash meshes, the law's mode index
+/// otherwise; x and ẋ the element's deflection and rate at the event (rad, rad/s for a shaft or
+/// ground law); graze 1 for a graze (from = to).
+void write_events_csv(std::ostream& os, const Coordinates& co, const Response& r);
 
 }  // namespace geardyn

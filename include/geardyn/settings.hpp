@@ -13,6 +13,7 @@ namespace geardyn {
 enum class InitialState {
   Rest,         ///< all angles 0, all deflections 0, speeds 0 unless given
   QuasiStatic,  ///< elastic deflections that the t = 0 loads produce in steady (rigid) acceleration
+  Deflections,  ///< element deflections and rates as listed (initial_deflection, initial_deflection_rate)
 };
 
 /// The time-domain solvers (names, capabilities and constructors: solver.hpp's registry).
@@ -48,6 +49,10 @@ struct SimulationSettings {
   double wall_budget = 0.0;      ///< s, wall-clock budget of a CVODE or ARKODE solve (SolverError beyond it); 0 = none
   InitialState initial_state = InitialState::Rest;
   std::map<std::string, double> initial_speed;  ///< rotor name → rad/s
+  /// initial_state = deflections: "KIND.NAME" (mesh.main, shaft.I, ground.load) → deflection (m
+  /// for meshes, rad otherwise) and its rate (m/s, rad/s); unlisted elements start at 0.
+  std::map<std::string, double> initial_deflection;
+  std::map<std::string, double> initial_deflection_rate;
 };
 
 /// Checks settings built in code (a model file's are checked as they are read, with file and line):

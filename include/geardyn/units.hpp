@@ -46,6 +46,7 @@ enum class Quantity {
   Time,                 // s
   Frequency,            // Hz; "rad/s" and "rpm" are converted to Hz
   AngularVelocity,      // rad/s; "Hz" (rev/s) and "rpm" are converted to rad/s
+  Velocity,             // m/s
 };
 
 Dimension dimension_of(Quantity q);

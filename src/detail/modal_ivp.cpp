@@ -39,6 +39,51 @@ ModalOde::ModalOde(const Coordinates& co, const LoadSet& loads) : n(static_cast<
   }
   u0_.assign(nn, 0.0);
   s0_.assign(nn, 0.0);
+  modes.assign(co.elems.size(), 0);
+  for (std::size_t e = 0; e < co.elems.size(); ++e) {
+    const ElementLaw& law = *co.elems[e].law;
+    if (!law.has_events()) continue;
+    int width = 0;
+    for (int m = 0; m < law.mode_count(); ++m) width = std::max(width, law.guard_count(m));
+    ev_elems.push_back(e);
+    ev_width.push_back(width);
+    ev_base.push_back(root_count);
+    root_count += 2 * width;
+  }
+}
+
+bool ModalOde::linear_within_modes() const {
+  for (const Element& el : coords->elems)
+    if (!el.law->linear_in_mode()) return false;
+  return true;
+}
+
+void ModalOde::roots(double t, const double* x, double* g) const {
+  for (std::size_t k = 0; k < ev_elems.size(); ++k) {
+    const std::size_t e = ev_elems[k];
+    const ElementLaw& law = *coords->elems[e].law;
+    const ElementState s = element_state(*coords, e, t, x, modes[e]);
+    const int w = ev_width[k], active = law.guard_count(modes[e]);
+    double* gk = g + ev_base[k];
+    for (int i = 0; i < w; ++i) {
+      gk[i] = i < active ? law.guard(modes[e], i, s) : 1.0;
+      gk[w + i] = i < active ? law.guard_rate(modes[e], i, s) : 1.0;
+    }
+  }
+}
+
+void ModalOde::root_directions(int* dir) const {
+  for (std::size_t k = 0; k < ev_elems.size(); ++k) {
+    const std::size_t e = ev_elems[k];
+    const ElementLaw& law = *coords->elems[e].law;
+    const int w = ev_width[k], active = law.guard_count(modes[e]);
+    int* dk = dir + ev_base[k];
+    for (int i = 0; i < w; ++i) {
+      const int d = i < active ? static_cast<int>(law.guard_direction(modes[e], i)) : 0;
+      dk[i] = d;
+      dk[w + i] = -d;  // falling guard: its minimum (rate rising); rising guard: its maximum
+    }
+  }
 }
 
 // u(t) = p + s·(t − t0) + harmonics on the segment that starts at t0.
@@ -73,7 +118,7 @@ void ModalOde::rhs(double t, const double* x, double* f) const {
     const double* b = h_coef.data() + h * static_cast<std::size_t>(n);
     for (int i = 0; i < n; ++i) f[n + i] += b[i] * sn;
   }
-  if (!laws.empty()) laws.add(*coords, t, x, f + n);
+  if (!laws.empty()) laws.add(*coords, t, x, f + n, modes.data());
 }
 
 void ModalOde::jacobian(double t, const double* x, double* J) const {
@@ -84,7 +129,102 @@ void ModalOde::jacobian(double t, const double* x, double* J) const {
     J[i * N + nn + i] = -omega2[i];     // column i, row n+i
     for (std::size_t j = 0; j < nn; ++j) J[(nn + j) * N + nn + i] = -chat[i * nn + j];
   }
-  if (!laws.empty()) laws.add_jacobian(*coords, t, x, J);
+  if (!laws.empty()) laws.add_jacobian(*coords, t, x, J, modes.data());
+}
+
+ModeTracker::ModeTracker(ModalOde& ode) : ode_(ode), f_(static_cast<std::size_t>(2 * ode.n), 0.0) {
+  found.assign(static_cast<std::size_t>(ode.root_count), 0);
+  directions.assign(static_cast<std::size_t>(ode.root_count), 0);
+}
+
+void ModeTracker::record(double t, const double* x, std::size_t e, int from, int to, bool graze, Response& r) const {
+  const ElementState s = element_state(*ode_.coords, e, t, x, to);
+  r.events.push_back({t, e, from, to, s.deflection, s.rate, graze});
+  if (graze) ++r.stats.grazes;
+  else ++r.stats.events;
+}
+
+void ModeTracker::start(double t, const double* x, Response& r) {
+  const Coordinates& co = *ode_.coords;
+  for (std::size_t e = 0; e < co.elems.size(); ++e)
+    ode_.modes[e] = co.elems[e].law->initial_mode(element_state(co, e, t, x, 0));
+  r.initial_modes = ode_.modes;
+  settle(t, x, r);
+  ode_.root_directions(directions.data());
+}
+
+bool ModeTracker::settle(double t, const double* x, Response& r) {
+  const Coordinates& co = *ode_.coords;
+  bool any = false;
+  for (const std::size_t e : ode_.ev_elems) {
+    const ElementLaw& law = *co.elems[e].law;
+    for (int hop = 0; hop < law.mode_count(); ++hop) {
+      const int m = ode_.modes[e];
+      const ElementState s = element_state(co, e, t, x, m);
+      int fire = -1;
+      for (int i = 0; i < law.guard_count(m) && fire < 0; ++i) {
+        const Crossing dir = law.guard_direction(m, i);
+        if (dir == Crossing::Either) continue;
+        const double sign = dir == Crossing::Rising ? 1.0 : -1.0;
+        double g = law.guard(m, i, s);
+        if (g == 0.0) g = law.guard_rate(m, i, s);
+        if (g == 0.0) {
+          // Touching zero at rest: the guard's acceleration decides (guards affine in the
+          // deflection: guard_rate of a state whose rate is the deflection's acceleration).
+          ode_.rhs(t, x, f_.data());
+          ElementState a = s;
+          a.rate = co.G.row(static_cast<Eigen::Index>(e)).dot(
+              Eigen::Map<const Eigen::VectorXd>(f_.data() + ode_.n, ode_.n));
+          g = law.guard_rate(m, i, a);
+        }
+        if (sign * g > 0.0) fire = i;
+      }
+      if (fire < 0) break;
+      const int to = law.next_mode(m, fire);
+      ode_.modes[e] = to;
+      record(t, x, e, m, to, false, r);
+      any = true;
+    }
+  }
+  if (any) ode_.root_directions(directions.data());
+  return any;
+}
+
+bool ModeTracker::on_root(double t, const double* x, const int* root_info, Response& r) {
+  const Coordinates& co = *ode_.coords;
+  ++r.stats.root_returns;
+  bool any = false;
+  for (std::size_t k = 0; k < ode_.ev_elems.size(); ++k) {
+    const std::size_t e = ode_.ev_elems[k];
+    const ElementLaw& law = *co.elems[e].law;
+    const int m = ode_.modes[e], w = ode_.ev_width[k], active = law.guard_count(m);
+    const int* fk = root_info + ode_.ev_base[k];
+    int fire = -1;
+    for (int i = 0; i < active && fire < 0; ++i)
+      if (fk[i] != 0) fire = i;
+    if (fire >= 0) {
+      const int to = law.next_mode(m, fire);
+      ode_.modes[e] = to;
+      record(t, x, e, m, to, false, r);
+      any = true;
+      continue;
+    }
+    // An extremum of a guard: a graze if it only touches zero (a crossing is caught by settle()).
+    const ElementState s = element_state(co, e, t, x, m);
+    for (int i = 0; i < active; ++i) {
+      if (fk[w + i] == 0) continue;
+      const double g = law.guard(m, i, s);
+      const Crossing d = law.guard_direction(m, i);
+      const bool past = (d == Crossing::Rising && g > 0.0) || (d == Crossing::Falling && g < 0.0);
+      if (!past && std::abs(g) <= law.graze_tolerance()) {
+        record(t, x, e, m, m, true, r);
+        break;
+      }
+    }
+  }
+  if (settle(t, x, r)) any = true;
+  if (any) ode_.root_directions(directions.data());
+  return any;
 }
 
 void throw_solver_error(const char* function, const std::string& flag_name, double t, const ModalOde& d,
@@ -138,6 +278,10 @@ int guarded(void* user_data, F&& f) noexcept {
 
 extern "C" int geardyn_modal_ode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
   return guarded(user_data, [&](const ModalOde& d) { d.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)); });
+}
+
+extern "C" int geardyn_modal_ode_roots(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data) {
+  return guarded(user_data, [&](const ModalOde& d) { d.roots(t, N_VGetArrayPointer(y), g); });
 }
 
 extern "C" int geardyn_modal_ode_jac(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user_data, N_Vector,

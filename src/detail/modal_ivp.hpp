@@ -56,6 +56,15 @@ struct ModalOde {
   std::string rhs_error;  ///< what an exception in the right-hand side said
   const Coordinates* coords = nullptr;
   LawForcing laws;        ///< non-linear element laws (empty for a linear model)
+  /// The current mode of every element's law (rows of co.elems). The right-hand side and the
+  /// Jacobian read it and never decide it: the driver switches it at located events.
+  std::vector<int> modes;
+  /// Root functions of the laws with modes: for event element k (row ev_elems[k]) with at most
+  /// ev_width[k] guards in any mode, slots ev_base[k] + i are guard i and ev_base[k] + width + i
+  /// its rate (a root there is an extremum of the guard). Unused slots hold 1 (never a root).
+  std::vector<std::size_t> ev_elems;
+  std::vector<int> ev_width, ev_base;
+  int root_count = 0;
 
   ModalOde(const Coordinates& co, const LoadSet& loads);
   /// Forcing of the segment that starts at t0 (s).
@@ -65,6 +74,14 @@ struct ModalOde {
   /// (constant for a linear model) plus the tangents of non-linear laws.
   void jacobian(double t, const double* x, double* J) const;
   bool linear() const { return laws.empty(); }
+  /// Linear between events: every non-linear law is piecewise linear in its modes.
+  bool linear_within_modes() const;
+  /// The root functions (root_count of them) at (t, x) in the current modes.
+  void roots(double t, const double* x, double* g) const;
+  /// CVODE/ARKODE root directions for the current modes: guards cross in their law's direction;
+  /// a guard rate must cross towards the extremum that could hide two crossings (a minimum for a
+  /// falling guard, a maximum for a rising one).
+  void root_directions(int* dir) const;
 
  private:
   std::vector<double> u0_, s0_;  // set_segment scratch
@@ -74,6 +91,7 @@ struct ModalOde {
 
 // C callbacks; user_data is a geardyn::detail::ModalOde.
 extern "C" int geardyn_modal_ode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data);
+extern "C" int geardyn_modal_ode_roots(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data);
 extern "C" int geardyn_modal_ode_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data,
                                      N_Vector, N_Vector, N_Vector);
 #if SUNDIALS_VERSION_MAJOR < 7
@@ -101,16 +119,47 @@ struct LoadMap {
       out[r] = s;
     }
   }
-  /// Loads at (t, x).
-  void loads(const Coordinates& co, double t, const double* x, double* out) const {
+  /// Loads at (t, x), each law in modes[e] (rows of co.elems).
+  void loads(const Coordinates& co, double t, const double* x, const int* modes, double* out) const {
     if (linear) return apply(x, out);
-    for (int r = 0; r < rows; ++r) out[r] = element_load(co, elems[static_cast<std::size_t>(r)], t, x);
+    for (int r = 0; r < rows; ++r) {
+      const std::size_t e = elems[static_cast<std::size_t>(r)];
+      out[r] = element_load(co, e, t, x, modes[e]);
+    }
   }
   /// d(load)/dt at (t, x) with ẋ = xdot.
-  void rates(const Coordinates& co, double t, const double* x, const double* xdot, double* out) const {
+  void rates(const Coordinates& co, double t, const double* x, const double* xdot, const int* modes, double* out) const {
     if (linear) return apply(xdot, out);
-    for (int r = 0; r < rows; ++r) out[r] = element_load_rate(co, elems[static_cast<std::size_t>(r)], t, x, xdot);
+    for (int r = 0; r < rows; ++r) {
+      const std::size_t e = elems[static_cast<std::size_t>(r)];
+      out[r] = element_load_rate(co, e, t, x, xdot, modes[e]);
+    }
   }
+};
+
+/// The modes of the laws with events during one solve: the initial modes, the switch at each
+/// located root, and the consistency check after it (a guard of the new mode that is already past
+/// zero fires at once: with backlash 0 the apart state is crossed in one instant). Records every
+/// switch and graze into the response. The integrator is restarted by the caller when a mode
+/// switched, so the right-hand side never straddles a switch.
+class ModeTracker {
+ public:
+  explicit ModeTracker(ModalOde& ode);
+  int roots() const { return ode_.root_count; }
+  /// Modes at the start: each law's initial_mode of its state at (t, x), then settled.
+  void start(double t, const double* x, Response& r);
+  /// A root return at (t, x); `found` is the integrator's root info (±1 where a root was found).
+  /// True if a mode switched.
+  bool on_root(double t, const double* x, const int* found, Response& r);
+  /// Fires every guard of the current modes that is past zero at (t, x), or at zero and moving
+  /// past it (rate, else acceleration); repeats until none fires. True if a mode switched.
+  bool settle(double t, const double* x, Response& r);
+  std::vector<int> found, directions;  ///< scratch for the integrator's root info and directions
+
+ private:
+  void record(double t, const double* x, std::size_t e, int from, int to, bool graze, Response& r) const;
+  ModalOde& ode_;
+  std::vector<double> f_;  // right-hand side scratch (accelerations at a guard touching zero)
 };
 
 /// Throws the one-line SolverError of a failed integrator call: the function, the flag's name, the
@@ -123,7 +172,11 @@ struct LoadMap {
 ///   bool stopped(int flag)                       flag is the stop-time return
 ///   int  dky(double t, int k, N_Vector out)      k-th derivative of the dense output
 ///   void set_stop_time(double t)
-///   void restart(double t, N_Vector y)           re-initialise at a breakpoint
+///   void restart(double t, N_Vector y)           re-initialise at a breakpoint or an event
+///   void root_init(int n)                        n root functions (geardyn_modal_ode_roots), 0 = none
+///   void set_root_directions(int* dir)           CVodeSetRootDirection / ARKStepSetRootDirection
+///   void root_info(int* found)                   which roots were found at a root return
+///   bool rooted(int flag)                        flag is the root return
 ///   void add_stats(SolverStats& s)               counters since the last (re)start
 ///   void check(int flag, const char* function, double t)   throws SolverError on flag < 0
 ///   too_much_work_flag, too_much_work_hint()                for the step-limit message
@@ -140,6 +193,7 @@ class ModalIvp {
         start_(std::chrono::steady_clock::now()),
         ode_(co, loads_),
         lmap_(co),
+        modes_(ode_),
         grid_(req.grid),
         x0_(req.x0) {
     r_ = make_response(m, co, solver, grid_.size());
@@ -159,6 +213,8 @@ class ModalIvp {
   const Eigen::VectorXd& x0() const { return x0_; }
 
   /// Integrates from x0 (already in y) to t_end; tmp is dense-output scratch of the same length.
+  /// Laws with modes: the integrator's root finding locates their guards (ModeTracker); at each
+  /// switch the integrator is restarted at the event, so no step straddles one.
   Response run(I& integ, N_Vector y, N_Vector tmp) {
     integ_ = &integ;
     tmp_ = tmp;
@@ -167,9 +223,14 @@ class ModalIvp {
     bounds.insert(bounds.end(), r_.breakpoints.begin(), r_.breakpoints.end());
     bounds.push_back(req_.t_end);
 
+    integ.root_init(modes_.roots());
+    if (modes_.roots() > 0) {
+      modes_.start(0.0, x0_.data(), r_);
+      integ.set_root_directions(modes_.directions.data());
+    }
     // Sample at t = 0 straight from the initial state.
     while (next_out_ < grid_.size() && grid_[next_out_] <= 0.0) {
-      store_sample(co_, x0_, next_out_, r_, grid_[next_out_]);
+      store_sample(co_, x0_, next_out_, r_, grid_[next_out_], ode_.modes.data());
       ++next_out_;
     }
     push_loads(0.0, x0_.data());
@@ -181,6 +242,7 @@ class ModalIvp {
       if (s > 0) {
         integ.add_stats(r_.stats);  // a restart resets the counters
         ode_.set_segment(co_, loads_, ta);
+        if (modes_.roots() > 0 && modes_.settle(ta, yv, r_)) integ.set_root_directions(modes_.directions.data());
         integ.restart(ta, y);
         ++r_.stats.restarts;
       }
@@ -192,14 +254,16 @@ class ModalIvp {
           const int flag = integ.evolve(tb, y, &t, true);
           integ.check(flag, integ.evolve_name, t_prev);
           if (++steps_since_output_ > req_.settings.max_steps) too_much_work(t);
+          const bool root = integ.rooted(flag);
           // The stop time is returned as itself (SUNDIALS 6.4 interpolates there).
-          const bool at_stop = integ.stopped(flag) || t >= tb;
+          bool at_stop = !root && (integ.stopped(flag) || t >= tb);
           if (at_stop) t = tb;
           if (req_.outputs.extrema) locate_extrema(t_prev, t);
           push_loads(t, yv);
           emit_outputs(t, at_stop && last, yv);
           if (++step_count_ % 256 == 0) check_budget(t);
           t_prev = t;
+          if (root) at_stop = on_root(t, tb, y, last);
           if (at_stop) break;
         }
       } else {
@@ -209,18 +273,20 @@ class ModalIvp {
           const double tout = has_out ? grid_[next_out_] : tb;
           const int flag = integ.evolve(tout, y, &t, false);
           integ.check(flag, integ.evolve_name, t);
+          const bool root = integ.rooted(flag);
           // An output time equal to the stop time may come back as an ordinary output (success, state
           // interpolated at tb), and later calls with tout = tb return at once without the stop-time
           // flag (SUNDIALS 6.4): reaching tb is the stop either way.
-          const bool at_stop = integ.stopped(flag) || t >= tb;
+          bool at_stop = !root && (integ.stopped(flag) || t >= tb);
           if (at_stop) t = tb;
-          if (has_out) {
+          if (has_out && (!root || grid_[next_out_] <= t)) {
             std::copy(yv, yv + 2 * ode_.n, xs_.data());
-            store_sample(co_, xs_, next_out_, r_, grid_[next_out_]);
+            store_sample(co_, xs_, next_out_, r_, grid_[next_out_], ode_.modes.data());
             ++next_out_;
           }
           if (at_stop && last) emit_outputs(t, true, yv);
           check_budget(t);
+          if (root) at_stop = on_root(t, tb, y, last);
           if (at_stop) break;
         }
       }
@@ -237,6 +303,26 @@ class ModalIvp {
  private:
   void dky(double t, int k) { integ_->check(integ_->dky(t, k, tmp_), integ_->dky_name, t); }
 
+  // A root return at t: switch modes; restart the integrator there when one switched. True when t
+  // is the segment's end tb (then the segment is done; at the last one the remaining samples
+  // are written).
+  bool on_root(double t, double tb, N_Vector y, bool last) {
+    const double* yv = N_VGetArrayPointer(y);
+    integ_->root_info(modes_.found.data());
+    const bool switched = modes_.on_root(t, yv, modes_.found.data(), r_);
+    if (t >= tb) {
+      if (last) emit_outputs(tb, true, yv);
+      return true;
+    }
+    if (switched) {
+      integ_->add_stats(r_.stats);  // a restart resets the counters
+      integ_->restart(t, y);
+      integ_->set_stop_time(tb);
+      integ_->set_root_directions(modes_.directions.data());
+    }
+    return false;
+  }
+
   // The integrators' own step limit applies per call; in one-step mode the limit between output
   // times is enforced here, with the integrator's flag name.
   [[noreturn]] void too_much_work(double t) const {
@@ -250,7 +336,7 @@ class ModalIvp {
 
   void push_loads(double t, const double* x) {
     if (lmap_.rows == 0) return;
-    lmap_.loads(co_, t, x, lv_.data());
+    lmap_.loads(co_, t, x, ode_.modes.data(), lv_.data());
     r_.add_extra(t, lv_.data());
   }
 
@@ -265,7 +351,7 @@ class ModalIvp {
     dky(t, 0);
     std::copy(tv, tv + 2 * ode_.n, xr_.data());
     dky(t, 1);
-    lmap_.rates(co_, t, xr_.data(), tv, out.data());
+    lmap_.rates(co_, t, xr_.data(), tv, ode_.modes.data(), out.data());
   }
 
   // Output samples with times in (previous step, t]; at the final stop all remaining ones.
@@ -280,7 +366,7 @@ class ModalIvp {
         dky(tq, 0);
         std::copy(tv, tv + 2 * ode_.n, xs_.data());
       }
-      store_sample(co_, xs_, next_out_, r_, tq);
+      store_sample(co_, xs_, next_out_, r_, tq, ode_.modes.data());
       ++next_out_;
       steps_since_output_ = 0;
     }
@@ -345,6 +431,7 @@ class ModalIvp {
   std::chrono::steady_clock::time_point start_;
   ModalOde ode_;
   LoadMap lmap_;
+  ModeTracker modes_;
   Eigen::VectorXd grid_;
   Eigen::VectorXd x0_;
   Response r_;
