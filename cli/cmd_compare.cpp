@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/modal.hpp"
 #include "geardyn/solver.hpp"
@@ -30,6 +31,84 @@ nlohmann::json metric_json(const ErrorMetric& e) {
           {"t_at_max_s", number(e.t_at_max)}};
 }
 
+// The first `n` output samples of r (errors over an initial window).
+Response first_samples(const Response& r, Eigen::Index n) {
+  Response h = r;
+  h.t = r.t.head(n);
+  h.theta = r.theta.topRows(n);
+  h.omega = r.omega.topRows(n);
+  h.mesh_deflection = r.mesh_deflection.topRows(n);
+  h.mesh_force = r.mesh_force.topRows(n);
+  h.shaft_torque = r.shaft_torque.topRows(n);
+  h.ground_torque = r.ground_torque.topRows(n);
+  h.law_outputs = r.law_outputs.topRows(n);
+  return h;
+}
+
+// A model with contact laws (backlash): exact and modal cannot run it, so CVODE is the reference
+// and ARKODE is compared against it, over the whole run and up to the first contact event (before
+// it the two integrate the same smooth system; after it impacts amplify every difference).
+int compare_with_events(const Model& m, const Coordinates& co, const Element& el, double gate, bool json) {
+  const SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  const Response cvode = make_solver(SolverKind::Cvode)->solve(m, co, req);
+  const Response arkode = make_solver(SolverKind::Arkode)->solve(m, co, req);
+  const ResponseErrors e = compare_responses(arkode, cvode);
+  double t_first = m.simulation.t_end;
+  for (const Response* r : {&cvode, &arkode})
+    for (const ModeEvent& ev : r->events)
+      if (!ev.graze) {
+        t_first = std::min(t_first, ev.t);
+        break;
+      }
+  Eigen::Index n_before = 0;
+  while (n_before < cvode.t.size() && cvode.t[n_before] < t_first) ++n_before;
+  const bool window = n_before > 1 && n_before < cvode.t.size();
+  const ResponseErrors eb = window ? compare_responses(first_samples(arkode, n_before), first_samples(cvode, n_before)) : e;
+  double worst = 0.0;
+  for (const Row& r : kRows) worst = std::max(worst, (e.*r.field).relative());
+  const bool gate_failed = gate > 0.0 && !(worst <= gate);
+  const std::string why = el.label() + " has a " + el.law->name() + " law with " + std::to_string(el.law->mode_count()) +
+                          " contact modes; exact and modal represent linear laws only";
+  if (json) {
+    nlohmann::json j;
+    j["model"] = {{"name", m.name}, {"source", m.source}};
+    j["grid"] = {{"t_end_s", m.simulation.t_end}, {"dt_s", m.simulation.dt}, {"samples", cvode.t.size()}};
+    j["reference"] = "cvode";
+    j["skipped"] = {{"solvers", {"exact", "modal"}}, {"reason", why}};
+    j["tolerances"] = {{"rtol", m.simulation.rtol}, {"atol_rad", m.simulation.atol}};
+    j["runs"] = {{"cvode", {{"steps", cvode.stats.steps}, {"events", cvode.stats.events}, {"grazes", cvode.stats.grazes}}},
+                 {"arkode", {{"steps", arkode.stats.steps}, {"events", arkode.stats.events}, {"grazes", arkode.stats.grazes}}}};
+    nlohmann::json q = nlohmann::json::object();
+    for (const Row& r : kRows)
+      q[r.quantity] = {{"unit", r.unit}, {"whole_run", metric_json(e.*r.field)}, {"before_first_event", metric_json(eb.*r.field)}};
+    j["first_event_s"] = number(t_first);
+    j["errors_arkode_vs_cvode"] = q;
+    j["wall_time_s"] = {{"cvode", cvode.solve_seconds}, {"arkode", arkode.solve_seconds}};
+    j["worst_relative_difference"] = number(worst);
+    if (gate > 0.0) j["fail_above"] = {{"threshold", gate}, {"failed", gate_failed}};
+    print_json(j);
+  } else {
+    std::printf("model: %s (%s)\n", m.name.c_str(), m.source.c_str());
+    std::printf("exact and modal skipped: %s.\nreference: cvode; compared: arkode (rtol = %g, atol = %g rad)\n", why.c_str(),
+                m.simulation.rtol, m.simulation.atol);
+    std::printf("first contact event at t = %.9g s\n", t_first);
+    std::printf("\narkode against cvode (relative = max |difference| / max |cvode|):\n");
+    std::printf("%-16s %-6s %13s %13s %15s %15s\n", "quantity", "unit", "whole_abs", "whole_rel", "before_ev_abs", "before_ev_rel");
+    for (const Row& r : kRows) {
+      const ErrorMetric &a = e.*r.field, &b = eb.*r.field;
+      std::printf("%-16s %-6s %13.3e %13.3e %15.3e %15.3e\n", r.quantity, r.unit, a.max_abs, a.relative(), b.max_abs, b.relative());
+    }
+    std::printf("\nevents: cvode %ld (%ld grazes, %ld steps), arkode %ld (%ld grazes, %ld steps); impacts amplify differences,\n"
+                "so after the first event compare the event statistics as well as the samples\n",
+                cvode.stats.events, cvode.stats.grazes, cvode.stats.steps, arkode.stats.events, arkode.stats.grazes,
+                arkode.stats.steps);
+    std::printf("wall time: cvode %.1f ms, arkode %.1f ms\n", cvode.solve_seconds * 1e3, arkode.solve_seconds * 1e3);
+    if (gate > 0.0)
+      std::printf("regression gate --fail-above %g: worst relative difference %.3e -> %s\n", gate, worst, gate_failed ? "FAILED" : "ok");
+  }
+  return gate_failed ? static_cast<int>(kGateFailed) : 0;
+}
+
 }  // namespace
 
 int cmd_compare(const Args& args) {
@@ -51,7 +130,8 @@ int cmd_compare(const Args& args) {
                     "[--json] [--set KEY=VALUE ...]\n\n"
                     "Runs the exact LTI solver (the reference), CVODE and modal superposition (classical damping) on\n"
                     "the same output grid and reports each one's error against exact. Relative error = max |error| over\n"
-                    "the grid and columns / max |exact|.",
+                    "the grid and columns / max |exact|. For a model with contact laws (backlash) exact and modal\n"
+                    "cannot run: CVODE is the reference and ARKODE is compared with it.",
                     opts, pos, vm))
       return 0;
     // The shortcuts go through the model file's validation (a bad --dt is reported like a bad dt).
@@ -64,6 +144,7 @@ int cmd_compare(const Args& args) {
     const Matrices mats = assemble(m);
     const ModalAnalysis modes = analyze_modes(m, mats);
     const Coordinates co = Coordinates::from(m, mats, modes);
+    if (const Element* el = first_element_with_events(co)) return compare_with_events(m, co, *el, gate, vm.count("json") > 0);
 
     const SolveRequest req = SolveRequest::make(m, co, m.simulation);
     auto run_solver = [&](SolverKind k) { return make_solver(k)->solve(m, co, req); };

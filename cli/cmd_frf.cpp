@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "geardyn/backlash.hpp"
 #include "common.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/frf.hpp"
@@ -82,7 +83,12 @@ int cmd_frf(const Args& args) {
                     "('modal', diagonal of PhiT*C*Phi). Where they differ, the classical assumption is wrong.",
                     opts, pos, vm))
       return 0;
-    const Model m = load_model(vm);
+    const Model file_model = load_model(vm);
+    // A frequency response is linear: backlash meshes are linearised about drive-flank contact.
+    const bool linearised = has_backlash(file_model);
+    const Model m = with_contact_state(file_model, ContactState::Drive);
+    if (linearised && !vm.count("json"))
+      std::fprintf(stderr, "geardyn frf: linearised about drive-flank contact: the backlash meshes' clearance is ignored\n");
     const Coordinates co = Coordinates::from_model(m);
     FrfOptions o;
     o.rotor = vm.count("rotor") ? m.rotor_index(vm["rotor"].as<std::string>()) : 0;
@@ -96,6 +102,7 @@ int cmd_frf(const Args& args) {
       nlohmann::json j;
       j["model"] = {{"name", m.name}, {"source", m.source}};
       j["input_rotor"] = r.input_rotor;
+      j["linearised_about"] = linearised ? nlohmann::json("drive-flank contact (backlash ignored)") : nlohmann::json(nullptr);
       j["frequency_hz"] = std::vector<double>(r.frequency_hz.data(), r.frequency_hz.data() + r.frequency_hz.size());
       nlohmann::json outs = nlohmann::json::array();
       for (std::size_t k = 0; k < r.outputs.size(); ++k) {

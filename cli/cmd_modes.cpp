@@ -4,6 +4,8 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "geardyn/backlash.hpp"
+#include "geardyn/error.hpp"
 #include "common.hpp"
 #include "geardyn/modal.hpp"
 
@@ -84,18 +86,32 @@ int cmd_modes(const Args& args) {
     po::options_description opts("geardyn modes options");
     po::positional_options_description pos;
     add_model_options(opts, pos);
-    opts.add_options()("json", "print one JSON object instead of the table");
+    opts.add_options()("json", "print one JSON object instead of the table")(
+        "contact", po::value<std::string>(),
+        "backlash meshes: the modes of one contact state, drive (teeth in contact, the default) or apart");
     po::variables_map vm;
-    if (!parse_args(args, "usage: geardyn modes [MODEL.toml] [--json] [--set KEY=VALUE ...]", opts, pos, vm)) return 0;
-    const Model m = load_model(vm);
+    if (!parse_args(args, "usage: geardyn modes [MODEL.toml] [--contact drive|apart] [--json] [--set KEY=VALUE ...]", opts,
+                    pos, vm))
+      return 0;
+    const Model file_model = load_model(vm);
+    const std::string contact = vm.count("contact") ? vm["contact"].as<std::string>() : "drive";
+    const ContactState state = parse_contact_state(contact);
+    if (vm.count("contact") && !has_backlash(file_model))
+      throw InputError("--contact " + contact + ": the model has no backlash mesh (every mesh is always in contact)");
+    const Model m = with_contact_state(file_model, state);
     const Matrices mats = assemble(m);
     const ModalAnalysis a = analyze_modes(m, mats);
     if (!vm.count("json")) {
+      if (has_backlash(file_model))
+        std::printf("contact state of the backlash meshes: %s%s\n", contact.c_str(),
+                    state == ContactState::Drive ? " (teeth in contact; the back flank has the same modes)"
+                                                 : " (no mesh stiffness: the gears turn freely within the clearance)");
       print_table(m, mats, a);
       return 0;
     }
     nlohmann::json j;
     j["model"] = {{"name", m.name}, {"description", m.description}, {"source", m.source}};
+    if (has_backlash(file_model)) j["contact_state"] = contact;
     j["dofs"] = a.dofs;
     j["rigid_tolerance"] = kRigidTolerance;
     nlohmann::json modes = nlohmann::json::array();

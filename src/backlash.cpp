@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "geardyn/error.hpp"
+#include "geardyn/model.hpp"
 #include "geardyn/response.hpp"
 
 namespace geardyn {
@@ -73,6 +74,30 @@ double BacklashLaw::jump(int from, int to, const ElementState& s) const {
 }
 
 // 1e-6 of the half clearance, and at least 1 fm: far below any tolerance a run can ask for.
+ContactState parse_contact_state(const std::string& name) {
+  if (name == "drive") return ContactState::Drive;
+  if (name == "apart") return ContactState::Apart;
+  throw InputError("--contact " + name + ": expected drive or apart");
+}
+
+Model with_contact_state(const Model& m, ContactState state) {
+  Model out = m;
+  for (Mesh& g : out.meshes) {
+    const auto* bl = dynamic_cast<const BacklashLaw*>(g.law.get());
+    if (!bl) continue;
+    const LinearPart lin = bl->linear();
+    if (state == ContactState::Drive) g.law = std::make_shared<LinearLaw>(lin.stiffness, lin.damping);
+    else g.law = std::make_shared<LinearLaw>(0.0, bl->damping_in_clearance() ? lin.damping : 0.0);
+  }
+  return out;
+}
+
+bool has_backlash(const Model& m) {
+  for (const Mesh& g : m.meshes)
+    if (dynamic_cast<const BacklashLaw*>(g.law.get())) return true;
+  return false;
+}
+
 ContactStats contact_stats(const Response& r, std::size_t element, double t0, double t1, bool last) {
   ContactStats c;
   if (element >= r.initial_modes.size() || !(t1 > t0)) return c;

@@ -15,7 +15,9 @@
 #include <malloc.h>
 #endif
 
+#include "geardyn/backlash.hpp"
 #include "geardyn/coordinates.hpp"
+#include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/io.hpp"
 #include "geardyn/modal.hpp"
@@ -113,6 +115,13 @@ MetricLayout layout_for(const Model& m, const ModalAnalysis& a, const SweepOptio
     l.names.push_back("rms_mesh_force_" + g.name + "_N");
   }
   for (const Shaft& s : m.shafts) l.names.push_back("peak_shaft_torque_" + s.name + "_Nm");
+  for (const Mesh& g : m.meshes)
+    if (dynamic_cast<const BacklashLaw*>(g.law.get())) {
+      l.names.push_back("separations_" + g.name);
+      l.names.push_back("impacts_" + g.name);
+      l.names.push_back("time_fraction_apart_" + g.name);
+      l.names.push_back("max_impact_speed_" + g.name + "_m_s");
+    }
   if (exact && o.runs(SolverKind::Modal)) {
     l.names.push_back("modal_error_mesh_force");
     l.names.push_back("modal_error_omega");
@@ -166,6 +175,14 @@ void load_metrics(const Model& m, const Response& ref, const Summary& sum, std::
     for (const auto& seg : sum.shafts[s].segments) peak = std::max({peak, std::abs(seg.max), std::abs(seg.min)});
     out.push_back(peak);
   }
+  for (std::size_t g = 0; g < m.meshes.size(); ++g)
+    if (dynamic_cast<const BacklashLaw*>(m.meshes[g].law.get())) {
+      const ContactStats& c = sum.meshes[g].contact;
+      out.push_back(static_cast<double>(c.separations));
+      out.push_back(static_cast<double>(c.impacts));
+      out.push_back(c.time_fraction_apart);
+      out.push_back(c.max_impact_speed_m_s);
+    }
 }
 
 std::vector<double> run_point(const std::string& text, const std::string& path, const SweepGrid& grid, std::size_t p,
@@ -410,16 +427,30 @@ bool tune_heap_for_sweeps() {
 #endif
 }
 
-SweepResult run_sweep(const std::string& text, const std::string& path, const SweepGrid& grid, const SweepOptions& o) {
-  if (o.shard_count == 0 || o.shard_index >= o.shard_count)
-    throw InputError("--shard " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) + ": I must be in 0..N-1");
-  if (o.solvers.empty()) throw InputError("--solver: choose at least one of " + solver_names());
+std::vector<SolverKind> default_sweep_solvers(const Model& m) {
+  const Coordinates co = Coordinates::from_model(m);
+  if (first_element_with_events(co) || first_nonlinear_element(co)) return {SolverKind::Cvode};
+  return {SolverKind::Exact, SolverKind::Modal};
+}
+
+SweepResult run_sweep(const std::string& text, const std::string& path, const SweepGrid& grid, const SweepOptions& options) {
+  if (options.shard_count == 0 || options.shard_index >= options.shard_count)
+    throw InputError("--shard " + std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count) +
+                     ": I must be in 0..N-1");
   const auto t0 = std::chrono::steady_clock::now();
+  // The base model must be valid; its structure names the metric columns and, when no solver is
+  // chosen, the solvers (default_sweep_solvers). A solver that cannot run it is refused here.
+  const Model base = load_model_string(text, path, options.base_overrides);
+  SweepOptions o = options;
+  if (o.solvers.empty()) o.solvers = default_sweep_solvers(base);
+  {
+    const Coordinates co = Coordinates::from_model(base);
+    const SolveRequest req = SolveRequest::make(base, co, base.simulation);
+    for (SolverKind k : o.solvers) check_solver_supports(k, co, req);
+  }
   SweepResult r;
   r.id = sweep_id(text, grid, o);
   r.total_points = grid.size();
-  // The base model must be valid; its structure names the metric columns.
-  const Model base = load_model_string(text, path, o.base_overrides);
   // A --param that addresses nothing is bad input, not a failure of every point.
   for (const std::string& key : grid.keys) check_override_key(text, path, key, "--param");
   const MetricLayout layout = layout_for(base, analyze_modes(base), o);

@@ -68,6 +68,19 @@ class BacklashLaw final : public ElementLaw {
 };
 
 struct Response;
+struct Model;
+
+/// A contact state of every backlash mesh at once, for linear analyses (modes, FRF).
+enum class ContactState { Drive, Apart };
+/// "drive" or "apart" → ContactState; InputError otherwise.
+ContactState parse_contact_state(const std::string& name);
+/// m with every backlash mesh replaced by the linear law of one contact state: drive — the law's
+/// linear part (k, c; the back flank has the same law); apart — no stiffness, and the damper c
+/// only if damping_in_clearance. Other elements unchanged. The apart model has one more rigid-body
+/// mode per separated mesh that cut the network in two.
+Model with_contact_state(const Model& m, ContactState state);
+/// True if m has a backlash mesh.
+bool has_backlash(const Model& m);
 
 /// Contact statistics of one backlash mesh over [t0, t1), from a response's initial modes and
 /// events (Response::events): a separation is contact (±1) → apart; an impact apart → contact

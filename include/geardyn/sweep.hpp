@@ -37,6 +37,9 @@ struct SweepParameter {
 /// Parses a --solver list "exact,modal,cvode" (registry names; order does not matter). Throws
 /// InputError naming an unknown or repeated name.
 std::vector<SolverKind> parse_sweep_solvers(const std::string& list);
+/// The solvers a sweep runs when none are chosen: exact and modal for a linear model, cvode for a
+/// model with non-linear or contact laws (backlash), which exact and modal cannot solve.
+std::vector<SolverKind> default_sweep_solvers(const Model& m);
 
 /// Parses KEY=START:STOP:N (linear, N ≥ 1), KEY=START:STOP:Nlog (logarithmic; START, STOP > 0),
 /// or KEY=v1,v2,… (list). START/STOP/v may carry a unit ("12 mm:16 mm:5"); STOP is converted to
@@ -60,7 +63,8 @@ struct SweepOptions {
   std::vector<Override> base_overrides;  ///< --set applied to every point before its parameters
   /// Solvers run at every point (solver.hpp's registry; each at most once). exact is the reference
   /// of the error columns; the integrators (cvode, arkode) add error, step and time columns.
-  std::vector<SolverKind> solvers{SolverKind::Exact, SolverKind::Modal};
+  /// Empty: default_sweep_solvers() of the base model.
+  std::vector<SolverKind> solvers;
   bool runs(SolverKind k) const;
   unsigned threads = 0;                  ///< 0 = std::thread::hardware_concurrency()
   std::size_t shard_index = 0;
