@@ -26,6 +26,7 @@ set(GEARDYN_TESTS
   alloc_test
   solver_test
   element_law_test
+  backlash_test
   data_dir_test
 )
 

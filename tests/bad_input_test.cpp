@@ -71,6 +71,8 @@ std::vector<std::string> leftovers(const std::string& dir, const std::vector<std
 #define ROTORS "[[rotor]]\nname = \"a\"\ninertia = 1\n[[rotor]]\nname = \"b\"\ninertia = 1\n"
 #define SHAFT "[[shaft]]\nname = \"s\"\nfrom = \"a\"\nto = \"b\"\nstiffness = 10\n"
 #define GOOD ROTORS SHAFT
+#define MESH "[[mesh]]\nname = \"g\"\npinion = \"a\"\nwheel = \"b\"\nbase_radius_pinion = 0.01\nbase_radius_wheel = 0.02\nstiffness = 1e8\n"
+#define BACKLASH ROTORS MESH "backlash = \"100 um\"\n"
 
 struct Bad {
   const char* name;
@@ -137,6 +139,26 @@ const Bad kTable[] = {
     {"empty_file_sweep", "sweep $MODEL --param shaft.s.stiffness=1,2", "", "$MODEL: the model file is empty", true},
     {"model_missing_sweep", "sweep $DIR/nonexistent.toml --param shaft.s.stiffness=1,2", nullptr,
      "$DIR/nonexistent.toml: cannot open the model file", true},
+    // --- backlash (issue 13): keys on the mesh, initial deflections, solvers that cannot run it ---
+    {"backlash_negative", "simulate $MODEL", ROTORS MESH "backlash = \"-10 um\"\n", "$MODEL:14: mesh.g.backlash = \"-10 um\": must be >= 0", true},
+    {"backlash_nan", "sweep $MODEL --param mesh.g.stiffness=1e8,2e8", ROTORS MESH "backlash = nan\n", "$MODEL:14: mesh.g.backlash = nan: must be finite", true},
+    {"backlash_wrong_unit", "simulate $MODEL", ROTORS MESH "backlash = \"100 rad\"\n", "$MODEL:14: mesh.g.backlash = \"100 rad\": unit 'rad'", true},
+    {"damping_in_clearance_not_bool", "modes $MODEL", BACKLASH "damping_in_clearance = 3\n", "$MODEL:15: mesh.g.damping_in_clearance = 3: expected true or false"},
+    {"damping_in_clearance_without_backlash", "simulate $MODEL", ROTORS MESH "damping_in_clearance = true\n", "mesh.g.damping_in_clearance = true: only used with backlash", true},
+    {"backlash_with_law", "modes $MODEL", ROTORS MESH "law = \"linear\"\nbacklash = 0\n", "mesh.g.backlash = 0: give either backlash or law, not both"},
+    {"backlash_exact", "simulate $MODEL", BACKLASH "[simulation]\nsolver = \"exact\"\nt_end = 0.05\n", "exact cannot solve mesh 'g': its element law 'backlash' has 3 contact modes", true},
+    {"backlash_modal", "simulate $MODEL", BACKLASH "[simulation]\nsolver = \"modal\"\nt_end = 0.05\n", "modal cannot solve mesh 'g': its element law 'backlash' has 3 contact modes", true},
+    {"backlash_sweep_exact", "sweep $MODEL --solver exact --param mesh.g.stiffness=1e8,2e8" SHORT, BACKLASH, "exact cannot solve mesh 'g'", true},
+    {"initial_deflection_unknown", "simulate $MODEL", BACKLASH "[simulation]\ninitial_state = \"deflections\"\ninitial_deflection.mesh.h = \"1 um\"\n",
+     "$MODEL:17: simulation.initial_deflection.mesh.h = \"1 um\": no mesh named 'h'", true},
+    {"initial_deflection_wrong_unit", "simulate $MODEL", BACKLASH "[simulation]\ninitial_state = \"deflections\"\ninitial_deflection.mesh.g = \"1 rad\"\n",
+     "$MODEL:17: simulation.initial_deflection.mesh.g = \"1 rad\": unit 'rad'", true},
+    {"initial_deflection_unknown_kind", "modes $MODEL", BACKLASH "[simulation]\ninitial_state = \"deflections\"\ninitial_deflection.gear.g = 1\n",
+     "simulation.initial_deflection.gear", false},
+    {"initial_deflection_rate_wrong_unit", "simulate $MODEL", BACKLASH "[simulation]\ninitial_state = \"deflections\"\ninitial_deflection_rate.mesh.g = \"1 rad/s\"\n",
+     "simulation.initial_deflection_rate.mesh.g = \"1 rad/s\"", true},
+    {"initial_deflection_without_state", "simulate $MODEL", BACKLASH "[simulation]\ninitial_deflection.mesh.g = \"1 um\"\n",
+     "simulation.initial_deflection = {table}: only used with initial_state = \"deflections\"", true},
     // --- --set ---
     {"set_no_equals", "modes --set foo", nullptr, "--set foo: expected KEY=VALUE"},
     {"set_empty_value", "compare --set simulation.t_end=", nullptr, "--set simulation.t_end=: empty value"},
