@@ -4,7 +4,11 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "geardyn/backlash.hpp"
 #include "geardyn/coordinates.hpp"
+#include "geardyn/element_loads.hpp"
+#include "geardyn/error.hpp"
+#include "geardyn/io.hpp"
 #include "geardyn/plot.hpp"
 #include "geardyn/solver.hpp"
 
@@ -15,11 +19,13 @@ int cmd_plot(const Args& args) {
     po::options_description opts("geardyn plot options");
     po::positional_options_description pos;
     opts.add_options()
-        ("kind", po::value<std::string>(), "modes | response | compare | sweep | work-precision")
+        ("kind", po::value<std::string>(), "modes | response | compare | contact | sweep | work-precision")
         ("input", po::value<std::string>(), "modes/response/compare: MODEL.toml (default: bundled); sweep, work-precision: the CSV")
         ("out", po::value<std::string>(), "output prefix: writes PREFIX.svg and PREFIX.png (and PREFIX.csv when the plot makes its data)")
         ("csv", po::value<std::string>(), "response: a response CSV from 'geardyn simulate --out' (default: run the exact solver)")
         ("zoom", po::value<double>()->default_value(0.02), "response: half-width of the zoom windows, s")
+        ("from", po::value<double>(), "contact: start of the window, s (default 0)")
+        ("to", po::value<double>(), "contact: end of the window, s (default t_end)")
         ("metric", po::value<std::string>(), "sweep: the metric column to map (e.g. peak_mesh_force_main_N)")
         ("x", po::value<std::string>(), "sweep: parameter on the x axis (default: the first swept)")
         ("y", po::value<std::string>(), "sweep: parameter on the y axis (default: the second swept)")
@@ -31,12 +37,13 @@ int cmd_plot(const Args& args) {
                     "usage: geardyn plot modes [MODEL] --out PREFIX\n"
                     "       geardyn plot response [MODEL] [--csv RESPONSE.csv] [--zoom S] --out PREFIX\n"
                     "       geardyn plot compare [MODEL] --out PREFIX\n"
+                    "       geardyn plot contact [MODEL] [--from T0] [--to T1] --out PREFIX   (backlash vs linear mesh)\n"
                     "       geardyn plot sweep SWEEP.csv --metric NAME [--x KEY] [--y KEY] --out PREFIX\n"
                     "       geardyn plot work-precision BENCH.csv [--error-column NAME] --out PREFIX\n\n"
                     "Figures are rendered by gnuplot (Debian package gnuplot-nox); the CSV is always the source of truth.",
                     opts, pos, vm))
       return 0;
-    if (!vm.count("kind")) throw InputError("which plot? modes, response, compare, sweep or work-precision (see geardyn plot --help)");
+    if (!vm.count("kind")) throw InputError("which plot? modes, response, compare, contact, sweep or work-precision (see geardyn plot --help)");
     if (!vm.count("out")) throw InputError("--out PREFIX is required (writes PREFIX.svg and PREFIX.png)");
     const std::string kind = vm["kind"].as<std::string>(), out = vm["out"].as<std::string>();
     check_writable(out);
@@ -59,11 +66,34 @@ int cmd_plot(const Args& args) {
         const Coordinates co = Coordinates::from_model(m);
         SolveRequest req = SolveRequest::make(m, co, m.simulation);
         req.outputs.extrema = false;
-        const Response r = make_solver(SolverKind::Exact)->solve(m, co, req);
+        // Exact for a linear model; a model with contact laws (backlash) needs CVODE's events.
+        const SolverKind k = first_element_with_events(co) ? SolverKind::Cvode : SolverKind::Exact;
+        const Response r = make_solver(k)->solve(m, co, req);
         csv = out + ".csv";
         write_file_atomically(csv, [&](std::ostream& os) { write_csv(os, r); });
       }
       plot_response(m, csv, out, vm["zoom"].as<double>());
+    } else if (kind == "contact") {
+      const Model m = model();
+      if (!has_backlash(m) || m.meshes.empty()) throw InputError("plot contact needs a model with a backlash mesh");
+      const Model lin = with_contact_state(m, ContactState::Drive);
+      const double t0 = vm.count("from") ? vm["from"].as<double>() : 0.0;
+      const double t1 = vm.count("to") ? vm["to"].as<double>() : m.simulation.t_end;
+      if (!(t0 >= 0.0 && t1 > t0 && t1 <= m.simulation.t_end))
+        throw InputError("--from/--to: need 0 <= from < to <= t_end = " + std::to_string(m.simulation.t_end) + " s");
+      std::string mesh;
+      for (const Mesh& g : m.meshes)
+        if (mesh.empty() && dynamic_cast<const BacklashLaw*>(g.law.get())) mesh = g.name;
+      auto run_to_csv = [&](const Model& mm, SolverKind k, const std::string& path) {
+        const Coordinates co = Coordinates::from_model(mm);
+        SolveRequest req = SolveRequest::make(mm, co, mm.simulation);
+        req.outputs.extrema = false;
+        const Response r = make_solver(k)->solve(mm, co, req);
+        write_file_atomically(path, [&](std::ostream& os) { write_csv(os, r); });
+      };
+      run_to_csv(lin, SolverKind::Exact, out + "_linear.csv");
+      run_to_csv(m, SolverKind::Cvode, out + "_backlash.csv");
+      plot_contact(out + "_linear.csv", out + "_backlash.csv", mesh, out, t0, t1);
     } else if (kind == "compare") {
       const Model m = model();
       const Coordinates co = Coordinates::from_model(m);
@@ -82,7 +112,7 @@ int cmd_plot(const Args& args) {
       if (!vm.count("input")) throw InputError("plot work-precision needs the benchmark CSV");
       plot_work_precision(vm["input"].as<std::string>(), out, vm["error-column"].as<std::string>());
     } else {
-      throw InputError("unknown plot '" + kind + "' (known: modes, response, compare, sweep, work-precision)");
+      throw InputError("unknown plot '" + kind + "' (known: modes, response, compare, contact, sweep, work-precision)");
     }
     std::cerr << "geardyn plot: wrote " << out << ".svg and " << out << ".png\n";
     return 0;

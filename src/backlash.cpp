@@ -40,10 +40,12 @@ Tangent BacklashLaw::tangent(const ElementState& s) const {
   return {k_, c_, 0.0};
 }
 
-// At x = +b exactly the teeth touch the drive flank with zero force (the "rest" initial state).
+// At x = +b the teeth touch the drive flank with zero force (the "rest" initial state). The
+// state's deflection comes from modal coordinates and may miss ±b by a rounding error: within the
+// graze tolerance a flank counts as touched.
 int BacklashLaw::initial_mode(const ElementState& s) const {
-  if (s.deflection >= b_) return kDrive;
-  if (s.deflection <= -b_) return kBack;
+  if (s.deflection >= b_ - graze_tolerance()) return kDrive;
+  if (s.deflection <= -b_ + graze_tolerance()) return kBack;
   return kApart;
 }
 

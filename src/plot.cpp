@@ -173,6 +173,17 @@ void plot_modes(const Model& m, const ModalAnalysis& a, const std::string& prefi
   render(prefix, g.str(), 900 * cols / 2 + 300, 330 * rows + 60);
 }
 
+// The contact-state columns (mesh_contact_NAME) of a response CSV as gnuplot series on the right
+// axis, "" when there are none.
+std::string contact_series(const std::vector<std::string>& h, const std::string& data, const std::string& every) {
+  std::string s;
+  for (std::size_t c = 0; c < h.size(); ++c)
+    if (h[c].rfind("mesh_contact_", 0) == 0)
+      s += (s.empty() ? "" : ", ") + data + " " + every + "using 1:" + std::to_string(c + 1) + " axes x1y2 with steps ls 20 lw 1.5 title 'contact " +
+           h[c].substr(13) + " (right)'";
+  return s;
+}
+
 void plot_response(const Model& m, const std::string& csv, const std::string& prefix, double zoom_s) {
   const std::vector<std::string> h = read_header(csv);
   const std::vector<double> bps = LoadSet(m).breakpoints(m.simulation.t_end);
@@ -212,7 +223,13 @@ void plot_response(const Model& m, const std::string& csv, const std::string& pr
   }
   g << "set ylabel 'shaft twist (mrad)'\nset y2label 'mesh deflection ({/Symbol m}m)'\nset y2tics\nset ytics nomirror\n"
     << (tw.empty() ? "plot NaN notitle" : tw) << "\nunset y2label\nunset y2tics\nset ytics mirror\n";
-  g << "set ylabel 'mesh force (N)'\n" << series("mesh_force_", "_N", "") << "\n";
+  // Backlash meshes: their contact state (+1 drive flank, 0 apart, −1 back flank) on the right axis.
+  const std::string contact = contact_series(h, d, "every 5 ");
+  g << "set ylabel 'mesh force (N)'\n";
+  if (!contact.empty())
+    g << "set y2label 'contact (1 drive, 0 apart, -1 back)'\nset y2range [-1.5:1.5]\nset y2tics 1\nset ytics nomirror\n"
+      << series("mesh_force_", "_N", "") << ", " << contact << "\nunset y2label\nunset y2tics\nset y2range [*:*]\nset ytics mirror\n";
+  else g << series("mesh_force_", "_N", "") << "\n";
   g << "set ylabel 'shaft torque (N m)'\n" << series("shaft_torque_", "_Nm", "") << "\n";
   g << "unset multiplot\n";
   render(prefix, g.str(), 1200, 1300);
@@ -240,7 +257,10 @@ void plot_response(const Model& m, const std::string& csv, const std::string& pr
       const double lo = std::max(0.0, c - zoom_s), hi = c == 0.0 ? zoom_s : c + zoom_s;
       z << "set xrange [" << num(lo) << ":" << num(hi) << "]\n" << breakpoint_arrows({c})
         << "set title 't = " << fmt("%.4g", c) << " s'\n";
-      if (what == "mesh") z << "set ylabel 'mesh force (N)'\n" << full("mesh_force_", "_N") << "\n";
+      if (what == "mesh" && !contact.empty())
+        z << "set ylabel 'mesh force (N)'\nset y2range [-1.5:1.5]\nset y2tics 1\nset ytics nomirror\n" << full("mesh_force_", "_N") << ", "
+          << contact_series(h, d, "") << "\nunset y2tics\nset y2range [*:*]\nset ytics mirror\n";
+      else if (what == "mesh") z << "set ylabel 'mesh force (N)'\n" << full("mesh_force_", "_N") << "\n";
       else z << "set ylabel 'shaft torque (N m)'\n" << full("shaft_torque_", "_Nm") << "\n";
     }
   }
@@ -379,6 +399,24 @@ void plot_work_precision(const std::string& csv, const std::string& prefix, cons
          methods[k] + "'";
   g << p << "\n";
   render(prefix, g.str(), 1100, 700);
+}
+
+void plot_contact(const std::string& linear_csv, const std::string& backlash_csv, const std::string& mesh, const std::string& prefix,
+                  double t0, double t1) {
+  const std::vector<std::string> hl = read_header(linear_csv), hb = read_header(backlash_csv);
+  const std::size_t fl = column_of(hl, "mesh_force_" + mesh + "_N", linear_csv);
+  const std::size_t fb = column_of(hb, "mesh_force_" + mesh + "_N", backlash_csv);
+  const std::size_t cb = column_of(hb, "mesh_contact_" + mesh, backlash_csv);
+  std::ostringstream g;
+  g << "set multiplot layout 2,1 title \"mesh '" << label(mesh) << "': linear mesh vs backlash, " << fmt("%.4g", t0) << " to "
+    << fmt("%.4g", t1) << " s\" noenhanced\n"
+    << "set xrange [" << num(t0) << ":" << num(t1) << "]\nset xlabel 't (s)'\nset key outside right top vertical\nset lmargin 12\nset rmargin 24\n"
+    << "set ylabel 'mesh force (N)'\nplot 0 ls 20 notitle, " << q(linear_csv) << " using 1:" << fl << " with lines ls 1 title 'linear', "
+    << q(backlash_csv) << " using 1:" << fb << " with lines ls 2 dt solid title 'backlash'\n"
+    << "set ylabel 'contact'\nset yrange [-1.3:1.3]\nset ytics ('back -1' -1, 'apart 0' 0, 'drive +1' 1)\n"
+    << "plot " << q(backlash_csv) << " using 1:" << cb << " with steps ls 2 dt solid lw 2 title 'backlash contact'\n"
+    << "unset multiplot\n";
+  render(prefix, g.str(), 1200, 800);
 }
 
 }  // namespace geardyn

@@ -530,6 +530,13 @@ TEST(BacklashPaper, CvodeAndArkodeAgreeUpToTheFirstSeparation) {
   }
   EXPECT_LT(diff / peak, 1e-6);
   RecordProperty("mesh_force_relative_before_separation", std::to_string(diff / peak));
+  // The rest state sits on the contact surface to the last bit: no solver and no tolerance may see
+  // a separation in that rounding (CVODE at rtol 1e-11 once did, at t = 2e-9 s with ẋ = 1.7e-13 m/s).
+  Model tight = m;
+  tight.simulation.rtol = 1e-11;
+  const Response cv11 = make_solver(SolverKind::Cvode)->solve(tight, co, SolveRequest::make(tight, co, tight.simulation));
+  ASSERT_FALSE(switches(cv11).empty());
+  EXPECT_NEAR(switches(cv11)[0].t, t_sep, 1e-8);
   // The rest state puts the teeth on the drive flank with zero force.
   EXPECT_DOUBLE_EQ(cv.mesh_deflection(0, 0), 50e-6);
   EXPECT_EQ(cv.mesh_force(0, 0), 0.0);

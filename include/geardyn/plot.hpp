@@ -38,12 +38,18 @@ void plot_modes(const Model& m, const ModalAnalysis& a, const std::string& prefi
 /// A response CSV (write_csv format): rotor speeds, shaft twists (θ_from − θ_to) and mesh
 /// deflection, mesh forces, shaft torques against time with the load breakpoints marked
 /// (PREFIX.svg/.png), and zoom windows of ±`zoom_s` around each breakpoint and the start
-/// (PREFIX_zoom.svg/.png).
+/// (PREFIX_zoom.svg/.png). Backlash meshes' contact states (mesh_contact_* columns) are drawn on
+/// the right axis of the mesh-force panels.
 void plot_response(const Model& m, const std::string& response_csv, const std::string& prefix, double zoom_s = 0.02);
 
 /// Each solver's difference from the exact reference against time (log scale): mesh force and
 /// rotor speeds. `solvers` are responses on the reference's grid. Writes PREFIX.csv too.
 void plot_compare(const Response& exact, const std::vector<Response>& solvers, const std::string& prefix);
+
+/// Mesh force of `mesh` from a linear run and a backlash run (response CSVs on any grids), and the
+/// backlash run's contact state (mesh_contact_MESH), over [t0, t1] s: PREFIX.svg/.png.
+void plot_contact(const std::string& linear_csv, const std::string& backlash_csv, const std::string& mesh, const std::string& prefix,
+                  double t0, double t1);
 
 /// Heat map of `metric` over two swept parameters of a sweep CSV (x = first parameter column,
 /// y = second, unless named).

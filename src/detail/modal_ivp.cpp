@@ -166,8 +166,10 @@ bool ModeTracker::settle(double t, const double* x, Response& r) {
         const Crossing dir = law.guard_direction(m, i);
         if (dir == Crossing::Either) continue;
         const double sign = dir == Crossing::Rising ? 1.0 : -1.0;
+        // Within the graze tolerance the guard counts as zero (a state on a contact surface holds
+        // it only to rounding): then where it is heading decides.
         double g = law.guard(m, i, s);
-        if (g == 0.0) g = law.guard_rate(m, i, s);
+        if (std::abs(g) <= law.graze_tolerance()) g = law.guard_rate(m, i, s);
         if (g == 0.0) {
           // Touching zero at rest: the guard's acceleration decides (guards affine in the
           // deflection: guard_rate of a state whose rate is the deflection's acceleration).
@@ -202,6 +204,17 @@ bool ModeTracker::on_root(double t, const double* x, const int* root_info, Respo
     int fire = -1;
     for (int i = 0; i < active && fire < 0; ++i)
       if (fk[i] != 0) fire = i;
+    if (fire >= 0) {
+      // A crossing located while the guard moves against its direction is rounding noise of a
+      // state that sits on the surface (x = b to the last bit at the rest state): no switch.
+      const ElementState s = element_state(co, e, t, x, m);
+      const double rate = law.guard_rate(m, fire, s);
+      const Crossing d = law.guard_direction(m, fire);
+      if ((d == Crossing::Falling && rate > 0.0) || (d == Crossing::Rising && rate < 0.0)) {
+        fire = -1;
+        any = true;  // restart all the same: CVODE refuses a root function that stays at zero
+      }
+    }
     if (fire >= 0) {
       const int to = law.next_mode(m, fire);
       ode_.modes[e] = to;

@@ -149,7 +149,9 @@ class ModeTracker {
   /// Modes at the start: each law's initial_mode of its state at (t, x), then settled.
   void start(double t, const double* x, Response& r);
   /// A root return at (t, x); `found` is the integrator's root info (±1 where a root was found).
-  /// True if a mode switched.
+  /// True if the integrator must restart at t: a mode switched, or a crossing was rejected as
+  /// rounding noise (the guard moving against its direction; the integrator would otherwise stop
+  /// at the same zero again).
   bool on_root(double t, const double* x, const int* found, Response& r);
   /// Fires every guard of the current modes that is past zero at (t, x), or at zero and moving
   /// past it (rate, else acceleration); repeats until none fires. True if a mode switched.
