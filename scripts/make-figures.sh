@@ -17,6 +17,7 @@ else
   "$GEARDYN" plot response --out "$out/response"   # runs the exact solver itself
 fi
 "$GEARDYN" plot compare --out "$out/compare"
+"$GEARDYN" plot contact data/paper2022_backlash.toml --set simulation.t_end=2.1 --from 1.99 --to 2.08 --out "$out/backlash_contact"
 "$GEARDYN" sweep --param 'shaft.*.damping_ratio=0.005:0.007:5' --param 'mesh.main.damping_ratio=0.03:0.17:15' \
   --out "$out/sweep.csv"
 "$GEARDYN" plot sweep "$out/sweep.csv" --metric modal_error_mesh_force --out "$out/sweep_modal_error"

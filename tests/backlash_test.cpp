@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -100,6 +101,13 @@ std::vector<ModeEvent> switches(const Response& r) {
 
 double max_abs(const Eigen::VectorXd& v) { return v.cwiseAbs().maxCoeff(); }
 
+// A measured figure for the test's XML/JSON report (--gtest_output).
+std::string sci(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3e", v);
+  return b;
+}
+
 // ---------------------------------------------------------------------------------------------
 TEST(BacklashLaw, LoadsGuardsAndJumpsOfEachContactState) {
   const BacklashLaw on(1e8, 500.0, 100e-6, false), always(1e8, 500.0, 100e-6, true);
@@ -180,7 +188,7 @@ TEST(BacklashCvode, UndampedReleaseFollowsTheClosedFormPiecewiseSolution) {
       worst = std::max(worst, std::abs(ke + 0.5 * p.k * pen * pen - e0) / e0);
     }
     EXPECT_LT(worst, 1e-9);
-    RecordProperty(std::string(solver) + "_energy_error", std::to_string(worst));
+    RecordProperty(std::string(solver) + "_energy_error", sci(worst));
   }
 }
 
@@ -206,7 +214,7 @@ TEST(BacklashCvode, BacklashZeroEqualsTheLinearExactSolution) {
   const ResponseErrors e = compare_responses(bl.r, ex.r);
   EXPECT_LT(e.mesh_force.relative(), 1e-9);
   EXPECT_LT(e.omega.relative(), 1e-9);
-  RecordProperty("mesh_force_relative", std::to_string(e.mesh_force.relative()));
+  RecordProperty("mesh_force_relative", sci(e.mesh_force.relative()));
 }
 
 // A mean load that always exceeds the alternating one keeps the drive flank in contact: the
@@ -322,7 +330,7 @@ TEST(BacklashCvode, EnergyBalanceWithEitherDampingRule) {
     }
     const double residual = work - (ke + 0.5 * p.k * pen * pen + dissipated);
     EXPECT_LT(std::abs(residual) / e_el, 1e-6) << "work " << work << " J, dissipated " << dissipated << " J";
-    RecordProperty(damp_apart ? "residual_always" : "residual_contact_only", std::to_string(residual / e_el));
+    RecordProperty(damp_apart ? "residual_always" : "residual_contact_only", sci(residual / e_el));
   }
 }
 
@@ -450,7 +458,7 @@ TEST(BacklashOracle, ForcedGearPairAgreesWithAnIndependentRkf78Integration) {
       ASSERT_EQ(ev.size(), o.event_t.size());
       for (std::size_t k = 0; k < ev.size(); ++k) EXPECT_NEAR(ev[k].t, o.event_t[k], 1e-10) << k;
       RecordProperty(std::string(solver) + (damp_apart ? "_always" : "_contact") + "_force_relative",
-                     std::to_string(worst / peak));
+                     sci(worst / peak));
     }
   }
 }
@@ -529,7 +537,7 @@ TEST(BacklashPaper, CvodeAndArkodeAgreeUpToTheFirstSeparation) {
     peak = std::max(peak, std::abs(cv.mesh_force(i, 0)));
   }
   EXPECT_LT(diff / peak, 1e-6);
-  RecordProperty("mesh_force_relative_before_separation", std::to_string(diff / peak));
+  RecordProperty("mesh_force_relative_before_separation", sci(diff / peak));
   // The rest state sits on the contact surface to the last bit: no solver and no tolerance may see
   // a separation in that rounding (CVODE at rtol 1e-11 once did, at t = 2e-9 s with ẋ = 1.7e-13 m/s).
   Model tight = m;
