@@ -1,10 +1,12 @@
 // libFuzzer target: the model loader end to end. TOML text → load_model_string (parse, validate,
-// derive) → assemble → analyze_modes → Coordinates::from → initial_state. Any input must either
+// derive) → assemble → analyze_modes → Coordinates::from → initial_state (and the apart-state
+// modes of a backlash model). Any input must either
 // give a model or raise InputError (SolverError is not expected here); everything else — a crash,
 // a sanitizer report, another exception type, a hang — is a finding.
 #include <cstdint>
 #include <string>
 
+#include "geardyn/backlash.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/modal.hpp"
@@ -19,6 +21,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const geardyn::ModalAnalysis a = geardyn::analyze_modes(m, mats);
     const geardyn::Coordinates co = geardyn::Coordinates::from(m, mats, a);
     (void)co.initial_state(m);
+    if (geardyn::has_backlash(m)) {  // the contact states' linear models (modes --contact)
+      const geardyn::Model apart = geardyn::with_contact_state(m, geardyn::ContactState::Apart);
+      (void)geardyn::analyze_modes(apart, geardyn::assemble(apart));
+    }
   } catch (const geardyn::InputError&) {
   }
   return 0;

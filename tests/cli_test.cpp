@@ -515,4 +515,89 @@ TEST(CliJson, EveryJsonOutputHasSchemaVersion) {
   }
 }
 
+// ---- backlash models through every command (issue 13) ----
+const std::string kBacklash = kData + "/gear_pair_backlash.toml";
+
+TEST(CliBacklash, SimulateWritesContactColumnEventLogAndContactSummary) {
+  const std::string csv = temp_dir() + "/bl.csv", ev = temp_dir() + "/bl_events.csv";
+  const CliRun r = run_cli("simulate '" + kBacklash + "' --t-end 10ms --json --out '" + csv + "' --events '" + ev + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& mesh = j["summary"]["meshes"][0];
+  EXPECT_FALSE(mesh.contains("contact_loss"));
+  const auto& c = mesh["contact"];
+  const long events = j["statistics"]["events"].get<long>();
+  EXPECT_GT(events, 10);
+  EXPECT_EQ(c["events"].get<long>(), events);
+  EXPECT_EQ(c["separations"].get<long>() + c["impacts"].get<long>(), events);
+  EXPECT_GT(c["max_impact_speed_m_s"].get<double>(), 0.0);
+  EXPECT_GT(c["time_fraction_apart"].get<double>(), 0.0);
+  EXPECT_LT(c["time_fraction_apart"].get<double>(), 1.0);
+  EXPECT_EQ(mesh["segments"][0]["contact"]["events"].get<long>(), events);  // one load segment
+  EXPECT_EQ(j["events_output"], ev);
+  // The event log: header, one row per event, contact values in {-1, 0, 1}.
+  std::istringstream log(slurp(ev));
+  std::string line;
+  std::getline(log, line);
+  EXPECT_EQ(line, "t_s,element,from,to,x_m,xdot_m_s,graze");
+  long rows = 0;
+  while (std::getline(log, line)) {
+    ++rows;
+    EXPECT_EQ(line.find(",mesh_main,"), line.find(',')) << line;
+  }
+  EXPECT_EQ(rows, events);
+  std::istringstream resp(slurp(csv));
+  std::getline(resp, line);
+  EXPECT_NE(line.find(",mesh_contact_main"), std::string::npos) << line;
+  // The printed summary replaces "contact loss" by the contact statistics.
+  const CliRun t = run_cli("simulate '" + kBacklash + "' --t-end 10ms");
+  ASSERT_EQ(t.status, 0) << t.err;
+  EXPECT_NE(t.out.find("separations"), std::string::npos) << t.out;
+  EXPECT_EQ(t.out.find("contact loss"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("contact events (each a restart)"), std::string::npos) << t.out;
+}
+
+TEST(CliBacklash, CompareRunsCvodeAgainstArkodeAndSaysWhy) {
+  const CliRun r = run_cli("compare '" + kBacklash + "' --t-end 10ms --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["reference"], "cvode");
+  EXPECT_NE(j["skipped"]["reason"].get<std::string>().find("backlash"), std::string::npos);
+  EXPECT_EQ(j["runs"]["cvode"]["events"], j["runs"]["arkode"]["events"]);
+  EXPECT_LT(j["errors_arkode_vs_cvode"]["mesh_force"]["before_first_event"]["relative"].get<double>(), 1e-6);
+  const CliRun t = run_cli("compare '" + kBacklash + "' --t-end 10ms");
+  ASSERT_EQ(t.status, 0) << t.err;
+  EXPECT_NE(t.out.find("exact and modal skipped"), std::string::npos) << t.out;
+}
+
+TEST(CliBacklash, ModesOfEachContactStateAndFrfLinearisation) {
+  CliRun r = run_cli("modes '" + kBacklash + "' --contact apart --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["contact_state"], "apart");
+  for (const auto& mode : j["modes"]) EXPECT_TRUE(mode["rigid_body"].get<bool>());  // two free gears
+  r = run_cli("modes '" + kBacklash + "' --contact drive --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  // ω_n² = k/m_e = 1e8 · 1.8: the drive-contact mode of the pair.
+  EXPECT_NEAR(j["modes"][1]["omega_rad_s"].get<double>(), std::sqrt(1.8e8), 1e-6);
+  r = run_cli("modes '" + kBacklash + "' --contact sideways");
+  EXPECT_EQ(r.status, 2);
+  r = run_cli("modes --contact apart");  // the bundled linear model has no backlash
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("no backlash mesh"), std::string::npos) << r.err;
+  r = run_cli("frf '" + kBacklash + "' --points 20 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(nlohmann::json::parse(r.out)["linearised_about"].get<std::string>().find("drive-flank"), std::string::npos);
+}
+
+TEST(CliBacklash, SweepDefaultsToCvodeWithContactColumns) {
+  const CliRun r = run_cli("sweep '" + kBacklash + "' --set simulation.t_end=5ms --param 'mesh.main.backlash=50um,100um'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string header = r.out.substr(0, r.out.find('\n'));
+  for (const char* col : {"separations_main", "impacts_main", "time_fraction_apart_main", "max_impact_speed_main_m_s", "cvode_steps"})
+    EXPECT_NE(header.find(col), std::string::npos) << col << " in " << header;
+  EXPECT_EQ(header.find("modal_error"), std::string::npos) << header;
+}
+
 }  // namespace
