@@ -588,5 +588,36 @@ TEST(BacklashInitialState, QuasiStaticPicksTheLoadedFlankAndLoopsAreRefused) {
   EXPECT_NEAR(d[2], -2e-3, 1e-15);
 }
 
+// --set reaches the new keys, nested tables by dotted path included.
+TEST(BacklashModelFile, OverridesReachBacklashAndNestedInitialDeflections) {
+  const Model m = load_model_file(kData + "/gear_pair_backlash.toml",
+                                  {{"mesh.main.backlash", "200 um"},
+                                   {"mesh.main.damping_in_clearance", "false"},
+                                   {"simulation.initial_state", "deflections"},
+                                   {"simulation.initial_deflection.mesh.main", "30 um"},
+                                   {"simulation.initial_deflection_rate.mesh.main", "0.5 m/s"}});
+  const auto* law = dynamic_cast<const BacklashLaw*>(m.meshes[0].law.get());
+  ASSERT_NE(law, nullptr);
+  EXPECT_DOUBLE_EQ(law->half_backlash(), 100e-6);
+  EXPECT_FALSE(law->damping_in_clearance());
+  EXPECT_DOUBLE_EQ(m.simulation.initial_deflection.at("mesh.main"), 30e-6);
+  EXPECT_DOUBLE_EQ(m.simulation.initial_deflection_rate.at("mesh.main"), 0.5);
+  const Coordinates co = Coordinates::from_model(m);
+  const Eigen::VectorXd x = co.initial_state(m);
+  EXPECT_NEAR(co.G.row(static_cast<Eigen::Index>(co.mesh_rows[0])).dot(x.head(2)), 30e-6, 1e-18);
+  EXPECT_NEAR(co.G.row(static_cast<Eigen::Index>(co.mesh_rows[0])).dot(x.tail(2)), 0.5, 1e-14);
+  // A linear mesh becomes a backlash mesh by --set, and the key names the element at fault.
+  const Model paper = load_model_file(kData + "/paper2022.toml", {{"mesh.main.backlash", "0.1 mm"}});
+  EXPECT_TRUE(has_backlash(paper));
+  try {
+    load_model_file(kData + "/gear_pair_backlash.toml",
+                    {{"simulation.initial_state", "deflections"}, {"simulation.initial_deflection.mesh.nope", "1 um"}});
+    FAIL() << "an unknown mesh was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("simulation.initial_deflection.mesh.nope"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no mesh named 'nope'"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace geardyn
