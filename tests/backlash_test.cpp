@@ -77,6 +77,19 @@ struct Pair {
   Model model() const { return load_model_string(toml(), "pair.toml"); }
 };
 
+// The Kahraman–Singh setting of data/gear_pair_backlash.toml: ζ = 0.05, mean mesh force
+// T_m/rb_p = 500 N balanced by the wheel's load torque, harmonic pinion torque of amplitude `amp`
+// (N·m; 60 gives F_a = 1000 N) at `ratio`·ω_n.
+Pair forced_pair(double amp = 60.0, double ratio = 0.9) {
+  Pair p;
+  p.c = 2.0 * 0.05 * std::sqrt(p.k * p.me());
+  p.tp = 15.0;
+  p.tw = -30.0;
+  p.tp_amp = amp;
+  p.tp_hz = ratio * p.wn() / (2.0 * kPi);
+  return p;
+}
+
 struct PairRun {
   Model m;
   Coordinates co;
@@ -196,13 +209,8 @@ TEST(BacklashCvode, UndampedReleaseFollowsTheClosedFormPiecewiseSolution) {
 // zero crossing of x is still an event (drive → apart → back in one instant), yet the response
 // must be the linear model's, computed by the exact solver.
 TEST(BacklashCvode, BacklashZeroEqualsTheLinearExactSolution) {
-  Pair p;
+  Pair p = forced_pair();
   p.backlash = 0.0;
-  p.c = 2.0 * 0.05 * std::sqrt(p.k * p.me());
-  p.tp = 15.0;
-  p.tw = -30.0;
-  p.tp_amp = 60.0;
-  p.tp_hz = 0.9 * p.wn() / (2.0 * kPi);
   p.t_end = 5e-3;
   p.dt = 5e-6;
   const PairRun bl = solve_pair(p);
@@ -220,12 +228,7 @@ TEST(BacklashCvode, BacklashZeroEqualsTheLinearExactSolution) {
 // A mean load that always exceeds the alternating one keeps the drive flank in contact: the
 // response is the linear model's with the deflection shifted by b.
 TEST(BacklashCvode, PreloadThatNeverSeparatesIsTheLinearResponseShiftedByB) {
-  Pair p;
-  p.c = 2.0 * 0.05 * std::sqrt(p.k * p.me());
-  p.tp = 15.0;
-  p.tw = -30.0;
-  p.tp_amp = 6.0;  // F_a = 100 N against F_m = 500 N, at 0.3 ω_n: x̄ stays well above 1
-  p.tp_hz = 0.3 * p.wn() / (2.0 * kPi);
+  Pair p = forced_pair(6.0, 0.3);  // F_a = 100 N against F_m = 500 N, at 0.3 ω_n: x̄ stays well above 1
   p.t_end = 5e-3;
   p.dt = 5e-6;
   p.initial = "quasi-static";
@@ -274,13 +277,8 @@ double integrate(const std::vector<double>& t, const std::vector<double>& f) {
 TEST(BacklashCvode, EnergyBalanceWithEitherDampingRule) {
   for (bool damp_apart : {false, true}) {
     SCOPED_TRACE(damp_apart ? "damping in clearance" : "damping in contact only");
-    Pair p;
-    p.c = 2.0 * 0.05 * std::sqrt(p.k * p.me());
+    Pair p = forced_pair();
     p.damp_apart = damp_apart;
-    p.tp = 15.0;
-    p.tw = -30.0;
-    p.tp_amp = 60.0;
-    p.tp_hz = 0.9 * p.wn() / (2.0 * kPi);
     p.t_end = 4e-3;
     p.dt = 1e-7;
     const PairRun first = solve_pair(p);
@@ -426,13 +424,9 @@ OracleResult run_oracle(const Pair& p, const Eigen::VectorXd& grid) {
 TEST(BacklashOracle, ForcedGearPairAgreesWithAnIndependentRkf78Integration) {
   for (bool damp_apart : {true, false}) {
     SCOPED_TRACE(damp_apart ? "damping everywhere" : "damping in contact only");
-    Pair p;
-    p.c = 2.0 * 0.05 * std::sqrt(p.k * p.me());
+    Pair p = forced_pair();
     p.damp_apart = damp_apart;
-    p.tp = 15.0;
-    p.tw = -30.0;
-    p.tp_amp = 60.0;
-    p.tp_hz = 1921.78;
+    p.tp_hz = 1921.78;  // the bundled file's rounded 0.9 ω_n/(2π)
     // With the damper only in contact the impacts amplify differences: between CVODE (rtol 1e-13)
     // and ARKODE the event times differ by 1e-15 s at the first events, 1e-13 s at 5 ms and 3e-11 s
     // at 10 ms (36 events), while ARKODE stays within 1e-13 s of this oracle. That run is compared
