@@ -250,48 +250,7 @@ class ModalIvp {
       }
       integ.set_stop_time(tb);
       const bool last = s + 1 == segments;
-      if (req_.outputs.step_loads) {
-        double t_prev = ta;
-        for (;;) {
-          const int flag = integ.evolve(tb, y, &t, true);
-          integ.check(flag, integ.evolve_name, t_prev);
-          if (++steps_since_output_ > req_.settings.max_steps) too_much_work(t);
-          const bool root = integ.rooted(flag);
-          // The stop time is returned as itself (SUNDIALS 6.4 interpolates there).
-          bool at_stop = !root && (integ.stopped(flag) || t >= tb);
-          if (at_stop) t = tb;
-          if (req_.outputs.extrema) locate_extrema(t_prev, t);
-          push_loads(t, yv);
-          emit_outputs(t, at_stop && last, yv);
-          if (++step_count_ % 256 == 0) check_budget(t);
-          t_prev = t;
-          if (root) at_stop = on_root(t, tb, y, last);
-          if (at_stop) break;
-        }
-      } else {
-        // Normal mode: one call per output time in (ta, tb], then on to tb.
-        for (;;) {
-          const bool has_out = next_out_ < grid_.size() && grid_[next_out_] <= tb;
-          const double tout = has_out ? grid_[next_out_] : tb;
-          const int flag = integ.evolve(tout, y, &t, false);
-          integ.check(flag, integ.evolve_name, t);
-          const bool root = integ.rooted(flag);
-          // An output time equal to the stop time may come back as an ordinary output (success, state
-          // interpolated at tb), and later calls with tout = tb return at once without the stop-time
-          // flag (SUNDIALS 6.4): reaching tb is the stop either way.
-          bool at_stop = !root && (integ.stopped(flag) || t >= tb);
-          if (at_stop) t = tb;
-          if (has_out && (!root || grid_[next_out_] <= t)) {
-            std::copy(yv, yv + 2 * ode_.n, xs_.data());
-            store_sample(co_, xs_, next_out_, r_, grid_[next_out_], ode_.modes.data());
-            ++next_out_;
-          }
-          if (at_stop && last) emit_outputs(t, true, yv);
-          check_budget(t);
-          if (root) at_stop = on_root(t, tb, y, last);
-          if (at_stop) break;
-        }
-      }
+      t = req_.outputs.step_loads ? step_segment(ta, tb, last, y) : output_segment(tb, last, y);
       if (!last) r_.stats.stop_times.push_back(t);
     }
     integ.add_stats(r_.stats);
@@ -304,6 +263,60 @@ class ModalIvp {
 
  private:
   void dky(double t, int k) { integ_->check(integ_->dky(t, k, tmp_), integ_->dky_name, t); }
+
+  // One load segment (ta, tb] step by step: element loads at every step and located extrema, output
+  // samples from the dense output, contact events at root returns. Returns tb.
+  double step_segment(double ta, double tb, bool last, N_Vector y) {
+    I& integ = *integ_;
+    const double* yv = N_VGetArrayPointer(y);
+    double t = ta, t_prev = ta;
+    for (;;) {
+      const int flag = integ.evolve(tb, y, &t, true);
+      integ.check(flag, integ.evolve_name, t_prev);
+      if (++steps_since_output_ > req_.settings.max_steps) too_much_work(t);
+      const bool root = integ.rooted(flag);
+      // The stop time is returned as itself (SUNDIALS 6.4 interpolates there).
+      bool at_stop = !root && (integ.stopped(flag) || t >= tb);
+      if (at_stop) t = tb;
+      if (req_.outputs.extrema) locate_extrema(t_prev, t);
+      push_loads(t, yv);
+      emit_outputs(t, at_stop && last, yv);
+      if (++step_count_ % 256 == 0) check_budget(t);
+      t_prev = t;
+      if (root) at_stop = on_root(t, tb, y, last);
+      if (at_stop) return tb;
+    }
+  }
+
+  // One load segment in normal mode: one call per output time in (ta, tb], then on to tb; contact
+  // events at root returns. Returns tb.
+  double output_segment(double tb, bool last, N_Vector y) {
+    I& integ = *integ_;
+    const double* yv = N_VGetArrayPointer(y);
+    double t = 0.0;
+    for (;;) {
+      const bool has_out = next_out_ < grid_.size() && grid_[next_out_] <= tb;
+      const double tout = has_out ? grid_[next_out_] : tb;
+      const int flag = integ.evolve(tout, y, &t, false);
+      integ.check(flag, integ.evolve_name, t);
+      const bool root = integ.rooted(flag);
+      // An output time equal to the stop time may come back as an ordinary output (success, state
+      // interpolated at tb), and later calls with tout = tb return at once without the stop-time
+      // flag (SUNDIALS 6.4): reaching tb is the stop either way.
+      bool at_stop = !root && (integ.stopped(flag) || t >= tb);
+      if (at_stop) t = tb;
+      // A root before the output time leaves that sample for a later call.
+      if (has_out && (!root || grid_[next_out_] <= t)) {
+        std::copy(yv, yv + 2 * ode_.n, xs_.data());
+        store_sample(co_, xs_, next_out_, r_, grid_[next_out_], ode_.modes.data());
+        ++next_out_;
+      }
+      if (at_stop && last) emit_outputs(t, true, yv);
+      check_budget(t);
+      if (root) at_stop = on_root(t, tb, y, last);
+      if (at_stop) return tb;
+    }
+  }
 
   // A root return at t: switch modes; restart the integrator there when one switched. True when t
   // is the segment's end tb (then the segment is done; at the last one the remaining samples
