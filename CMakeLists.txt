@@ -43,7 +43,7 @@ add_library(geardyn
   src/units.cpp
   src/settings.cpp
   src/element_law.cpp
-  src/backlash.cpp
+  src/mesh_law.cpp
   src/model.cpp
   src/model_file.cpp
   src/loads.cpp

@@ -67,8 +67,8 @@ int compare_with_events(const Model& m, const Coordinates& co, const Element& el
   double worst = 0.0;
   for (const Row& r : kRows) worst = std::max(worst, (e.*r.field).relative());
   const bool gate_failed = gate > 0.0 && !(worst <= gate);
-  const std::string why = el.label() + " has a " + el.law->name() + " law with " + std::to_string(el.law->mode_count()) +
-                          " contact modes; exact and modal represent linear laws only";
+  const std::string why = el.label() + " has a " + el.law->name() +
+                          " law that switches between discrete states; exact and modal represent linear laws only";
   if (json) {
     nlohmann::json j;
     j["model"] = {{"name", m.name}, {"source", m.source}};

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "geardyn/backlash.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "common.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/frf.hpp"

@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "geardyn/backlash.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "geardyn/error.hpp"
 #include "common.hpp"
 #include "geardyn/modal.hpp"

@@ -4,7 +4,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "geardyn/backlash.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
@@ -83,7 +83,7 @@ int cmd_plot(const Args& args) {
         throw InputError("--from/--to: need 0 <= from < to <= t_end = " + std::to_string(m.simulation.t_end) + " s");
       std::string mesh;
       for (const Mesh& g : m.meshes)
-        if (mesh.empty() && dynamic_cast<const BacklashLaw*>(g.law.get())) mesh = g.name;
+        if (mesh.empty() && dynamic_cast<const GearMeshLaw*>(g.law.get())) mesh = g.name;
       auto run_to_csv = [&](const Model& mm, SolverKind k, const std::string& path) {
         const Coordinates co = Coordinates::from_model(mm);
         SolveRequest req = SolveRequest::make(mm, co, mm.simulation);

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "geardyn/backlash.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/modal.hpp"

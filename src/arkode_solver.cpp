@@ -122,6 +122,13 @@ struct ArkodeIntegrator {
   }
   void root_info(int* found) { check(ARKStepGetRootInfo(mem, found), "ARKStepGetRootInfo", ode.t0); }
   static bool rooted(int flag) { return flag == ARK_ROOT_RETURN; }
+  void last_step(double& lo, double& hi) {
+    double tn = 0.0, h = 0.0;
+    check(ARKStepGetCurrentTime(mem, &tn), "ARKStepGetCurrentTime", ode.t0);
+    check(ARKStepGetLastStep(mem, &h), "ARKStepGetLastStep", ode.t0);
+    lo = tn - h;
+    hi = tn;
+  }
   void add_stats(SolverStats& s) const {
     long v = 0, fe = 0, fi = 0;
     const double t = ode.t0;

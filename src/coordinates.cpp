@@ -1,6 +1,6 @@
 #include "geardyn/coordinates.hpp"
 
-#include "geardyn/backlash.hpp"
+#include "geardyn/mesh_law.hpp"
 
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
@@ -95,12 +95,14 @@ Eigen::VectorXd Coordinates::initial_state(const Model& m, const SimulationSetti
   }
   // Laws with a clearance (backlash) start where their contact begins: x = +b on the drive flank
   // at rest; quasi-static, on the flank that carries the mean load (below).
-  Eigen::VectorXd offset = Eigen::VectorXd::Zero(ne);
+  Eigen::VectorXd half = Eigen::VectorXd::Zero(ne), te = Eigen::VectorXd::Zero(ne);
   bool offsets = false;
   for (Eigen::Index e = 0; e < ne; ++e)
-    if (const auto* bl = dynamic_cast<const BacklashLaw*>(elems[static_cast<std::size_t>(e)].law.get())) {
-      offset[e] = bl->half_backlash();
-      offsets = offsets || offset[e] != 0.0;
+    if (const auto* law = dynamic_cast<const GearMeshLaw*>(elems[static_cast<std::size_t>(e)].law.get())) {
+      // x = δ − e(φ0) = b: the teeth touch with zero force (φ0 = the phase offset at rest).
+      half[e] = law->half_backlash();
+      te[e] = law->spec().transmission_error.empty() ? 0.0 : law->transmission_error(law->spec().phase_offset);
+      offsets = offsets || half[e] != 0.0 || te[e] != 0.0;
     }
   if (settings.initial_state == InitialState::QuasiStatic) {
     const LoadSet loads(m);
@@ -116,11 +118,11 @@ Eigen::VectorXd Coordinates::initial_state(const Model& m, const SimulationSetti
     if (offsets) {
       const Eigen::VectorXd F = quasi_static_loads(u0);  // the flank carrying a negative load is the back one
       Eigen::VectorXd d = G * x.head(nn);
-      for (Eigen::Index e = 0; e < ne; ++e) d[e] += F[e] < 0.0 ? -offset[e] : offset[e];
+      for (Eigen::Index e = 0; e < ne; ++e) d[e] += (F[e] < 0.0 ? -half[e] : half[e]) + te[e];
       x.head(nn) = from_deflections(m, d, "initial_state = quasi-static");
     }
   } else if (offsets) {
-    x.head(nn) = from_deflections(m, offset, "initial_state = rest");
+    x.head(nn) = from_deflections(m, half + te, "initial_state = rest");
   }
   return x;
 }

@@ -132,6 +132,13 @@ struct CvodeIntegrator {
   }
   void root_info(int* found) { check(CVodeGetRootInfo(mem, found), "CVodeGetRootInfo", ode.t0); }
   static bool rooted(int flag) { return flag == CV_ROOT_RETURN; }
+  void last_step(double& lo, double& hi) {
+    double tn = 0.0, h = 0.0;
+    check(CVodeGetCurrentTime(mem, &tn), "CVodeGetCurrentTime", ode.t0);
+    check(CVodeGetLastStep(mem, &h), "CVodeGetLastStep", ode.t0);
+    lo = tn - h;
+    hi = tn;
+  }
   void add_stats(SolverStats& s) const {
     long v = 0;
     const double t = ode.t0;

@@ -22,6 +22,7 @@ ElementState element_state(const Coordinates& co, std::size_t e, double t, const
   s.rate = co.G.row(ix(e)).dot(qd);
   s.t = t;
   s.phase = co.Psi.row(ix(el.reference_rotor)).dot(q);
+  s.phase_rate = co.Psi.row(ix(el.reference_rotor)).dot(qd);
   s.mode = mode;
   s.x = x;
   s.dofs = co.n;
@@ -36,8 +37,10 @@ double element_load_rate(const Coordinates& co, std::size_t e, double t, const d
   const Index n = ix(co.n);
   const ElementState s = element_state(co, e, t, x, mode);
   const Tangent d = co.elems[e].law->tangent(s);
-  const double accel = co.G.row(ix(e)).dot(CMap(xdot + n, n));  // δ̈
-  return d.d_deflection * s.rate + d.d_rate * accel + d.d_time;
+  const CMap qdd(xdot + n, n);
+  const double accel = co.G.row(ix(e)).dot(qdd);                                       // δ̈
+  const double phase_accel = co.Psi.row(ix(co.elems[e].reference_rotor)).dot(qdd);    // θ̈_ref
+  return d.d_deflection * s.rate + d.d_rate * accel + d.d_time + d.d_phase * s.phase_rate + d.d_phase_rate * phase_accel;
 }
 
 void linear_load_row(const Coordinates& co, std::size_t e, double* row) {
@@ -70,8 +73,8 @@ std::vector<LawColumn> law_output_columns(const Coordinates& co) {
     const Element& el = co.elems[e];
     const std::vector<ElementLaw::OutputColumn> cols = el.law->output_columns();
     for (std::size_t c = 0; c < cols.size(); ++c)
-      out.push_back({e, c, std::string(el.kind_name()) + "_" + cols[c].quantity + "_" + el.name +
-                               (cols[c].unit.empty() ? "" : "_" + cols[c].unit)});
+      out.push_back({e, c, (cols[c].kind_prefix ? std::string(el.kind_name()) + "_" : std::string()) + cols[c].quantity + "_" +
+                               el.name + (cols[c].unit.empty() ? "" : "_" + cols[c].unit)});
   }
   return out;
 }
@@ -112,12 +115,17 @@ void LawForcing::add_jacobian(const Coordinates& co, double t, const double* x, 
     const LinearPart lin = el.law->linear();
     const double kx = d.d_deflection - lin.stiffness, cx = d.d_rate - lin.damping;
     const double* b = b_.data() + r * n;
+    // ∂F/∂q_j = kx·G_ej + ∂F/∂phase·Ψ_ref,j (a phase-dependent law sees the absolute angle), and
+    // the same for the rates.
+    const bool phase = d.d_phase != 0.0 || d.d_phase_rate != 0.0;
     for (std::size_t j = 0; j < n; ++j) {
       const double g = co.G(ix(rows_[r]), ix(j));
-      if (g == 0.0) continue;
+      const double psi = phase ? co.Psi(ix(el.reference_rotor), ix(j)) : 0.0;
+      const double dq = kx * g + d.d_phase * psi, dv = cx * g + d.d_phase_rate * psi;
+      if (dq == 0.0 && dv == 0.0) continue;
       for (std::size_t i = 0; i < n; ++i) {
-        J[j * N + n + i] -= b[i] * kx * g;        // ∂q̈_i/∂q_j
-        J[(n + j) * N + n + i] -= b[i] * cx * g;  // ∂q̈_i/∂q̇_j
+        J[j * N + n + i] -= b[i] * dq;        // ∂q̈_i/∂q_j
+        J[(n + j) * N + n + i] -= b[i] * dv;  // ∂q̈_i/∂q̇_j
       }
     }
   }

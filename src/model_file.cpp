@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -14,7 +15,7 @@
 #include <stdexcept>
 #include <toml++/toml.h>
 
-#include "geardyn/backlash.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/solver.hpp"
 #include "geardyn/units.hpp"
@@ -340,6 +341,35 @@ class Reader {
     return out;
   }
 
+  // [[n, amplitude, phase], …]: n an integer ≥ 1, amplitude in q (a number is SI), phase an angle.
+  std::vector<MeshHarmonic> harmonics(const toml::table& t, const std::string& key, const std::string& path, Quantity q) const {
+    const toml::node* n = t.get(key);
+    const toml::array* a = n ? n->as_array() : nullptr;
+    if (!a || a->empty()) fail(t, key, path, "expected a non-empty array of [n, amplitude, phase] triples");
+    std::vector<MeshHarmonic> out;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::array* e = (*a)[i].as_array();
+      if (!e || e->size() != 3) fail(t, key, path, "entry " + std::to_string(i) + " is not an [n, amplitude, phase] triple");
+      const auto order = (*e)[0].value<std::int64_t>();
+      if (!order || *order < 1 || *order > 1000 || !(*e)[0].is_integer())
+        fail(t, key, path, "entry " + std::to_string(i) + ": the harmonic number n must be an integer in 1..1000");
+      toml::table item;
+      item.insert("a", *e->get(1));
+      item.insert("phase", *e->get(2));
+      MeshHarmonic h;
+      h.n = static_cast<int>(*order);
+      try {
+        h.amplitude = quantity(item, "a", path, q);
+        h.phase = quantity(item, "phase", path, Quantity::Angle);
+      } catch (const InputError& ex) {
+        const std::string m = ex.what();
+        fail(t, key, path, "entry " + std::to_string(i) + ": " + m.substr(m.find(": ") + 2));
+      }
+      out.push_back(h);
+    }
+    return out;
+  }
+
   const std::string& file() const { return file_; }
 
  private:
@@ -511,7 +541,8 @@ const Keys kMeshStiffnessModel{"stiffness_model", "youngs_modulus", "youngs_modu
                                "operating_pressure_angle", "helix_angle", "pitch_diameter_pinion"};
 const Keys kMeshKeys = [] {
   Keys k{"name", "pinion", "wheel", "base_radius_pinion", "base_radius_wheel", "teeth_pinion", "teeth_wheel", "module",
-         "pressure_angle", "stiffness", "damping", "damping_ratio", "backlash", "damping_in_clearance"};
+         "pressure_angle", "stiffness", "damping", "damping_ratio", "backlash", "damping_in_clearance", "mesh_phase",
+         "mesh_frequency", "phase_offset", "stiffness_variation", "transmission_error"};
   k.insert(kMeshStiffnessModel.begin(), kMeshStiffnessModel.end());
   k.insert(kLawKeys.begin(), kLawKeys.end());
   return k;
@@ -606,19 +637,110 @@ double mesh_stiffness(const Reader& rd, const toml::table& t, const std::string&
   return rd.positive(t, "stiffness", p + ".stiffness", Quantity::LinearStiffness);
 }
 
-// `backlash` (m, ≥ 0, total clearance along the line of action) makes the mesh a BacklashLaw
-// (backlash.hpp), even at 0; `damping_in_clearance` (bool) only with it.
-void read_backlash(const Reader& rd, const toml::table& t, const std::string& p, Mesh& g) {
-  if (!rd.has(t, "backlash")) {
-    if (rd.has(t, "damping_in_clearance"))
-      rd.fail(t, "damping_in_clearance", p + ".damping_in_clearance", "only used with backlash");
-    return;
+// The keys that make a mesh a GearMeshLaw (mesh_law.hpp): `backlash` (m, ≥ 0, total clearance
+// along the line of action; even 0), `damping_in_clearance` (bool, only with it), the mesh phase
+// (`mesh_phase` = "angle" | "frequency", `mesh_frequency`, `phase_offset`), the tables
+// [mesh.stiffness_variation] (kind = "rectangular" | "fourier") and [mesh.transmission_error].
+const Keys kStiffnessVariationKeys{"kind", "contact_ratio", "amplitude", "addendum", "harmonics"};
+const Keys kTransmissionErrorKeys{"harmonics"};
+
+// ε_α of external spur gears at the standard centre distance with addendum coefficient h_a:
+// (√(r_a1² − r_b1²) + √(r_a2² − r_b2²) − a sin α) / (π m cos α), r_a = r + h_a m.
+double geometric_contact_ratio(const ToothGeometry& g, double addendum) {
+  const double m = g.module, r1 = 0.5 * g.zp * m, r2 = 0.5 * g.zw * m, a = r1 + r2;
+  const double rb1 = r1 * std::cos(g.alpha), rb2 = r2 * std::cos(g.alpha);
+  const double ra1 = r1 + addendum * m, ra2 = r2 + addendum * m;
+  return (std::sqrt(ra1 * ra1 - rb1 * rb1) + std::sqrt(ra2 * ra2 - rb2 * rb2) - a * std::sin(g.alpha)) /
+         (kPi * m * std::cos(g.alpha));
+}
+
+const toml::table& sub_table(const Reader& rd, const toml::table& t, const std::string& key, const std::string& path, const Keys& keys) {
+  const toml::table* sub = t.get(key)->as_table();
+  if (!sub) rd.fail(t, key, path, "expected a table");
+  rd.check_keys(*sub, keys, path + ".");
+  return *sub;
+}
+
+void read_stiffness_variation(const Reader& rd, const toml::table& t, const std::string& p, const ToothGeometry& tooth,
+                              MeshLawSpec& spec) {
+  const std::string sp = p + ".stiffness_variation";
+  const toml::table& v = sub_table(rd, t, "stiffness_variation", sp, kStiffnessVariationKeys);
+  const std::string kind = rd.string(v, "kind", sp + ".kind");
+  if (kind == "rectangular") {
+    spec.variation = MeshLawSpec::Stiffness::Rectangular;
+    const toml::node* cr = v.get("contact_ratio");
+    if (cr && cr->as_string() && cr->as_string()->get() == "geometry") {
+      if (!tooth.teeth || !(tooth.alpha > 0.0))
+        rd.fail(v, "contact_ratio", sp + ".contact_ratio", "\"geometry\" needs teeth_pinion, teeth_wheel, module and pressure_angle");
+      const double ha = rd.optional_quantity(v, "addendum", sp + ".addendum", Quantity::Dimensionless, 1.0);
+      if (!(ha > 0.0 && ha <= 2.0)) rd.fail(v, "addendum", sp + ".addendum", "must be in (0, 2]");
+      spec.contact_ratio = geometric_contact_ratio(tooth, ha);
+      if (!(spec.contact_ratio > 1.0 && spec.contact_ratio <= 2.0))
+        rd.fail(v, "contact_ratio", sp + ".contact_ratio", "the geometry gives " + format_number(spec.contact_ratio) + ", outside (1, 2]");
+    } else {
+      if (rd.has(v, "addendum")) rd.fail(v, "addendum", sp + ".addendum", "only used with contact_ratio = \"geometry\"");
+      spec.contact_ratio = rd.quantity(v, "contact_ratio", sp + ".contact_ratio", Quantity::Dimensionless);
+      if (!(spec.contact_ratio > 1.0 && spec.contact_ratio <= 2.0))
+        rd.fail(v, "contact_ratio", sp + ".contact_ratio", "must be in (1, 2] (or \"geometry\")");
+    }
+    spec.amplitude = rd.quantity(v, "amplitude", sp + ".amplitude", Quantity::Dimensionless);
+    if (!(spec.amplitude >= 0.0 && spec.amplitude < 1.0)) rd.fail(v, "amplitude", sp + ".amplitude", "must be in [0, 1)");
+    if (rd.has(v, "harmonics")) rd.fail(v, "harmonics", sp + ".harmonics", "only used with kind = \"fourier\"");
+  } else if (kind == "fourier") {
+    spec.variation = MeshLawSpec::Stiffness::Fourier;
+    for (const char* k : {"contact_ratio", "amplitude", "addendum"})
+      if (rd.has(v, k)) rd.fail(v, k, sp + "." + k, "only used with kind = \"rectangular\"");
+    spec.stiffness_harmonics = rd.harmonics(v, "harmonics", sp + ".harmonics", Quantity::Dimensionless);
+    const auto [lowest, where] = fourier_minimum(spec.stiffness_harmonics);
+    if (!(lowest > 0.0))
+      rd.fail(v, "harmonics", sp + ".harmonics",
+              "the stiffness k_m (1 + sum a_n cos(n phi + phase_n)) reaches " + format_number(lowest) + " k_m <= 0 at phi = " +
+                  format_number(where) + " rad");
+  } else {
+    rd.fail(v, "kind", sp + ".kind", "unknown kind (known: rectangular, fourier)");
   }
-  if (g.law) rd.fail(t, "backlash", p + ".backlash", "give either backlash or law, not both");
-  const double backlash = rd.non_negative(t, "backlash", p + ".backlash", Quantity::Length);
-  const bool in_clearance =
-      rd.has(t, "damping_in_clearance") && rd.boolean(t, "damping_in_clearance", p + ".damping_in_clearance");
-  g.law = std::make_shared<BacklashLaw>(g.stiffness, g.damping, backlash, in_clearance);
+}
+
+void read_mesh_law(const Reader& rd, const toml::table& t, const std::string& p, const ToothGeometry& tooth, Mesh& g) {
+  MeshLawSpec spec;
+  spec.stiffness = g.stiffness;
+  spec.damping = g.damping;
+  spec.clearance = rd.has(t, "backlash");
+  if (spec.clearance) spec.backlash = rd.non_negative(t, "backlash", p + ".backlash", Quantity::Length);
+  if (rd.has(t, "damping_in_clearance")) {
+    if (!spec.clearance) rd.fail(t, "damping_in_clearance", p + ".damping_in_clearance", "only used with backlash");
+    spec.damping_in_clearance = rd.boolean(t, "damping_in_clearance", p + ".damping_in_clearance");
+  }
+  if (rd.has(t, "stiffness_variation")) read_stiffness_variation(rd, t, p, tooth, spec);
+  if (rd.has(t, "transmission_error")) {
+    const toml::table& te = sub_table(rd, t, "transmission_error", p + ".transmission_error", kTransmissionErrorKeys);
+    spec.transmission_error = rd.harmonics(te, "harmonics", p + ".transmission_error.harmonics", Quantity::Length);
+  }
+  // The mesh phase: only for a varying stiffness or a transmission error.
+  const std::string phase = rd.has(t, "mesh_phase") ? rd.string(t, "mesh_phase", p + ".mesh_phase") : "angle";
+  if (phase != "angle" && phase != "frequency") rd.fail(t, "mesh_phase", p + ".mesh_phase", "must be \"angle\" or \"frequency\"");
+  if (!spec.needs_phase())
+    for (const char* k : {"mesh_phase", "mesh_frequency", "phase_offset"})
+      if (rd.has(t, k)) rd.fail(t, k, p + "." + k, "only used with stiffness_variation or transmission_error");
+  spec.phase = phase == "angle" ? MeshLawSpec::Phase::Angle : MeshLawSpec::Phase::Frequency;
+  spec.phase_offset = rd.optional_quantity(t, "phase_offset", p + ".phase_offset", Quantity::Angle, 0.0);
+  if (spec.needs_phase() && spec.phase == MeshLawSpec::Phase::Angle) {
+    if (rd.has(t, "mesh_frequency")) rd.fail(t, "mesh_frequency", p + ".mesh_frequency", "only used with mesh_phase = \"frequency\"");
+    if (!tooth.teeth)
+      rd.fail(t, rd.has(t, "mesh_phase") ? "mesh_phase" : (rd.has(t, "stiffness_variation") ? "stiffness_variation" : "transmission_error"),
+              p + (rd.has(t, "mesh_phase") ? ".mesh_phase" : rd.has(t, "stiffness_variation") ? ".stiffness_variation" : ".transmission_error"),
+              "the angle mesh phase needs teeth_pinion (the mesh frequency is z_p times the pinion speed); give the tooth "
+              "geometry or mesh_phase = \"frequency\" with mesh_frequency");
+    spec.teeth_pinion = static_cast<int>(tooth.zp);
+  }
+  if (spec.needs_phase() && spec.phase == MeshLawSpec::Phase::Frequency) {
+    if (!rd.has(t, "mesh_frequency")) rd.fail(t, "mesh_phase", p + ".mesh_phase", "\"frequency\" needs mesh_frequency (Hz)");
+    spec.mesh_frequency_hz = rd.positive(t, "mesh_frequency", p + ".mesh_frequency", Quantity::Frequency);
+  }
+  if (!spec.clearance && !spec.needs_phase()) return;  // a linear mesh
+  if (g.law) rd.fail(t, spec.clearance ? "backlash" : "stiffness_variation", p + (spec.clearance ? ".backlash" : ".stiffness_variation"),
+                     "give either law or the mesh keys backlash/stiffness_variation/transmission_error, not both");
+  g.law = std::make_shared<GearMeshLaw>(spec);
 }
 
 Mesh read_mesh(const Reader& rd, const toml::table& t, std::size_t i, const Model& m) {
@@ -639,7 +761,7 @@ Mesh read_mesh(const Reader& rd, const toml::table& t, std::size_t i, const Mode
     return mesh_damping_from_ratio(xi, g.stiffness, g.base_radius_pinion, jp, g.base_radius_wheel, jw);
   });
   g.law = element_law(rd, t, p, "mesh '" + g.name + "'", {g.stiffness, g.damping});
-  read_backlash(rd, t, p, g);
+  read_mesh_law(rd, t, p, tooth, g);
   return g;
 }
 

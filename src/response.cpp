@@ -229,7 +229,7 @@ Summary summarize(const Model& m, const Coordinates& co, const Response& r) {
   for (std::size_t k = 0; k < n_me; ++k) {
     SignalSummary s = signal(n_sh + k, "mesh_force_" + r.meshes[k] + "_N", "N", true);
     const std::size_t e = co.mesh_rows[k];
-    if (dynamic_cast<const BacklashLaw*>(co.elems[e].law.get()) && !r.initial_modes.empty() && nseg > 0) {
+    if (dynamic_cast<const GearMeshLaw*>(co.elems[e].law.get()) && !r.initial_modes.empty() && nseg > 0) {
       s.has_contact = true;
       for (std::size_t g = 0; g < nseg; ++g)
         s.segments[g].contact = contact_stats(r, e, bounds[g], bounds[g + 1], g + 1 == nseg);
@@ -322,8 +322,8 @@ void write_events_csv(std::ostream& os, const Coordinates& co, const Response& r
   };
   for (const ModeEvent& e : r.events) {
     const Element& el = co.elems[e.element];
-    const bool bl = dynamic_cast<const BacklashLaw*>(el.law.get()) != nullptr;
-    const int from = bl ? BacklashLaw::contact(e.from) : e.from, to = bl ? BacklashLaw::contact(e.to) : e.to;
+    const bool bl = dynamic_cast<const GearMeshLaw*>(el.law.get()) != nullptr;
+    const int from = bl ? GearMeshLaw::contact(e.from) : e.from, to = bl ? GearMeshLaw::contact(e.to) : e.to;
     os << num(e.t) << ',' << el.kind_name() << '_' << el.name << ',' << from << ',' << to << ',' << num(e.deflection) << ','
        << num(e.rate) << ',' << (e.graze ? 1 : 0) << '\n';
   }

@@ -34,7 +34,7 @@ void check_solver_supports(SolverKind kind, const Coordinates& co, const SolveRe
   };
   if (!c.events)
     if (const Element* e = first_element_with_events(co))
-      refuse(*e, "has " + std::to_string(e->law->mode_count()) + " contact modes, and the " + info.name +
+      refuse(*e, "switches between discrete states (contact or stiffness: events), and the " + std::string(info.name) +
                      " solver locates no events");
   if (!c.nonlinear_laws)
     if (const Element* e = first_nonlinear_element(co))

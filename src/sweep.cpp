@@ -15,7 +15,7 @@
 #include <malloc.h>
 #endif
 
-#include "geardyn/backlash.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
@@ -116,7 +116,7 @@ MetricLayout layout_for(const Model& m, const ModalAnalysis& a, const SweepOptio
   }
   for (const Shaft& s : m.shafts) l.names.push_back("peak_shaft_torque_" + s.name + "_Nm");
   for (const Mesh& g : m.meshes)
-    if (dynamic_cast<const BacklashLaw*>(g.law.get())) {
+    if (dynamic_cast<const GearMeshLaw*>(g.law.get())) {
       l.names.push_back("separations_" + g.name);
       l.names.push_back("impacts_" + g.name);
       l.names.push_back("time_fraction_apart_" + g.name);
@@ -176,7 +176,7 @@ void load_metrics(const Model& m, const Response& ref, const Summary& sum, std::
     out.push_back(peak);
   }
   for (std::size_t g = 0; g < m.meshes.size(); ++g)
-    if (dynamic_cast<const BacklashLaw*>(m.meshes[g].law.get())) {
+    if (dynamic_cast<const GearMeshLaw*>(m.meshes[g].law.get())) {
       const ContactStats& c = sum.meshes[g].contact;
       out.push_back(static_cast<double>(c.separations));
       out.push_back(static_cast<double>(c.impacts));

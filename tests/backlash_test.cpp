@@ -20,7 +20,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <boost/numeric/odeint.hpp>
 
-#include "geardyn/backlash.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
@@ -122,41 +122,41 @@ std::string sci(double v) {
 }
 
 // ---------------------------------------------------------------------------------------------
-TEST(BacklashLaw, LoadsGuardsAndJumpsOfEachContactState) {
-  const BacklashLaw on(1e8, 500.0, 100e-6, false), always(1e8, 500.0, 100e-6, true);
+TEST(GearMeshLaw, LoadsGuardsAndJumpsOfEachContactState) {
+  const GearMeshLaw on(1e8, 500.0, 100e-6, false), always(1e8, 500.0, 100e-6, true);
   ElementState s;
   s.deflection = 70e-6;
   s.rate = 0.2;
-  s.mode = BacklashLaw::kDrive;
+  s.mode = GearMeshLaw::kDrive;
   EXPECT_DOUBLE_EQ(on.load(s), 1e8 * 20e-6 + 500.0 * 0.2);
-  s.mode = BacklashLaw::kBack;
+  s.mode = GearMeshLaw::kBack;
   EXPECT_DOUBLE_EQ(on.load(s), 1e8 * 120e-6 + 500.0 * 0.2);
-  s.mode = BacklashLaw::kApart;
+  s.mode = GearMeshLaw::kApart;
   EXPECT_EQ(on.load(s), 0.0);
   EXPECT_DOUBLE_EQ(always.load(s), 100.0);
   EXPECT_EQ(on.tangent(s).d_deflection, 0.0);
   EXPECT_EQ(on.tangent(s).d_rate, 0.0);
   EXPECT_EQ(always.tangent(s).d_rate, 500.0);
   // Guards: drive x − b falling → apart; apart x − b rising → drive, x + b falling → back.
-  EXPECT_EQ(on.guard_count(BacklashLaw::kDrive), 1);
-  EXPECT_EQ(on.guard_count(BacklashLaw::kApart), 2);
-  EXPECT_DOUBLE_EQ(on.guard(BacklashLaw::kDrive, 0, s), 20e-6);
-  EXPECT_DOUBLE_EQ(on.guard(BacklashLaw::kApart, 1, s), 120e-6);
-  EXPECT_EQ(on.guard_direction(BacklashLaw::kDrive, 0), Crossing::Falling);
-  EXPECT_EQ(on.guard_direction(BacklashLaw::kApart, 0), Crossing::Rising);
-  EXPECT_EQ(on.guard_direction(BacklashLaw::kApart, 1), Crossing::Falling);
-  EXPECT_EQ(on.guard_direction(BacklashLaw::kBack, 0), Crossing::Rising);
-  EXPECT_EQ(on.next_mode(BacklashLaw::kApart, 0), BacklashLaw::kDrive);
-  EXPECT_EQ(on.next_mode(BacklashLaw::kApart, 1), BacklashLaw::kBack);
-  EXPECT_EQ(on.next_mode(BacklashLaw::kBack, 0), BacklashLaw::kApart);
+  EXPECT_EQ(on.guard_count(GearMeshLaw::kDrive), 1);
+  EXPECT_EQ(on.guard_count(GearMeshLaw::kApart), 2);
+  EXPECT_DOUBLE_EQ(on.guard(GearMeshLaw::kDrive, 0, s), 20e-6);
+  EXPECT_DOUBLE_EQ(on.guard(GearMeshLaw::kApart, 1, s), 120e-6);
+  EXPECT_EQ(on.guard_direction(GearMeshLaw::kDrive, 0), Crossing::Falling);
+  EXPECT_EQ(on.guard_direction(GearMeshLaw::kApart, 0), Crossing::Rising);
+  EXPECT_EQ(on.guard_direction(GearMeshLaw::kApart, 1), Crossing::Falling);
+  EXPECT_EQ(on.guard_direction(GearMeshLaw::kBack, 0), Crossing::Rising);
+  EXPECT_EQ(on.next_mode(GearMeshLaw::kApart, 0), GearMeshLaw::kDrive);
+  EXPECT_EQ(on.next_mode(GearMeshLaw::kApart, 1), GearMeshLaw::kBack);
+  EXPECT_EQ(on.next_mode(GearMeshLaw::kBack, 0), GearMeshLaw::kApart);
   // At contact onset (x = b) the gated damper makes the force jump by c·ẋ; the elastic part is 0.
   s.deflection = 50e-6;
-  EXPECT_DOUBLE_EQ(on.jump(BacklashLaw::kApart, BacklashLaw::kDrive, s), 100.0);
-  EXPECT_DOUBLE_EQ(always.jump(BacklashLaw::kApart, BacklashLaw::kDrive, s), 0.0);
-  EXPECT_EQ(on.initial_mode(s), BacklashLaw::kDrive);
+  EXPECT_DOUBLE_EQ(on.jump(GearMeshLaw::kApart, GearMeshLaw::kDrive, s), 100.0);
+  EXPECT_DOUBLE_EQ(always.jump(GearMeshLaw::kApart, GearMeshLaw::kDrive, s), 0.0);
+  EXPECT_EQ(on.initial_mode(s), GearMeshLaw::kDrive);
   s.deflection = 0.0;
-  EXPECT_EQ(on.initial_mode(s), BacklashLaw::kApart);
-  EXPECT_THROW(BacklashLaw(1e8, 0.0, -1e-6, false), InputError);
+  EXPECT_EQ(on.initial_mode(s), GearMeshLaw::kApart);
+  EXPECT_THROW(GearMeshLaw(1e8, 0.0, -1e-6, false), InputError);
 }
 
 // Undamped, unloaded pair released from x(0) = A·b: a quarter of the contact period π/(2ω_n) to
@@ -176,8 +176,8 @@ TEST(BacklashCvode, UndampedReleaseFollowsTheClosedFormPiecewiseSolution) {
     const double w = p.wn(), quarter = kPi / (2.0 * w), flight = 2.0 / ((A - 1.0) * w);
     const std::vector<ModeEvent> ev = switches(run.r);
     ASSERT_GE(ev.size(), 5u);
-    const int expected_to[] = {BacklashLaw::kApart, BacklashLaw::kBack, BacklashLaw::kApart, BacklashLaw::kDrive,
-                               BacklashLaw::kApart};
+    const int expected_to[] = {GearMeshLaw::kApart, GearMeshLaw::kBack, GearMeshLaw::kApart, GearMeshLaw::kDrive,
+                               GearMeshLaw::kApart};
     const double expected_t[] = {quarter, quarter + flight, 3 * quarter + flight, 3 * quarter + 2 * flight,
                                  5 * quarter + 2 * flight};
     const double T = (2.0 * kPi + 4.0 / (A - 1.0)) / w;
@@ -310,7 +310,7 @@ TEST(BacklashCvode, EnergyBalanceWithEitherDampingRule) {
         const double xd = p.rbp * r.omega(j, 0) - p.rbw * r.omega(j, 1);
         ts.push_back(r.t[j]);
         pin.push_back(u[0] * r.omega(j, 0) + u[1] * r.omega(j, 1));
-        const bool damper = damp_apart || modes[seg] != BacklashLaw::kApart;
+        const bool damper = damp_apart || modes[seg] != GearMeshLaw::kApart;
         pdis.push_back(damper ? p.c * xd * xd : 0.0);
       }
       work += integrate(ts, pin);
@@ -339,13 +339,13 @@ TEST(BacklashCvode, EnergyBalanceWithEitherDampingRule) {
 // with fixed rkf78 steps from the step's start.
 struct Oracle {
   const Pair& p;
-  int mode = BacklashLaw::kDrive;
+  int mode = GearMeshLaw::kDrive;
   using State = std::array<double, 2>;
   double force(const State& y) const {
     const double b = p.b();
     switch (mode) {
-      case BacklashLaw::kDrive: return p.k * (y[0] - b) + p.c * y[1];
-      case BacklashLaw::kBack: return p.k * (y[0] + b) + p.c * y[1];
+      case GearMeshLaw::kDrive: return p.k * (y[0] - b) + p.c * y[1];
+      case GearMeshLaw::kBack: return p.k * (y[0] + b) + p.c * y[1];
       default: return p.damp_apart ? p.c * y[1] : 0.0;
     }
   }
@@ -356,10 +356,10 @@ struct Oracle {
   // The mode a guard crossing at y leads to, or the same mode.
   int next(const State& y) const {
     const double b = p.b();
-    if (mode == BacklashLaw::kDrive && y[0] < b) return BacklashLaw::kApart;
-    if (mode == BacklashLaw::kBack && y[0] > -b) return BacklashLaw::kApart;
-    if (mode == BacklashLaw::kApart && y[0] > b) return BacklashLaw::kDrive;
-    if (mode == BacklashLaw::kApart && y[0] < -b) return BacklashLaw::kBack;
+    if (mode == GearMeshLaw::kDrive && y[0] < b) return GearMeshLaw::kApart;
+    if (mode == GearMeshLaw::kBack && y[0] > -b) return GearMeshLaw::kApart;
+    if (mode == GearMeshLaw::kApart && y[0] > b) return GearMeshLaw::kDrive;
+    if (mode == GearMeshLaw::kApart && y[0] < -b) return GearMeshLaw::kBack;
     return mode;
   }
 };
@@ -498,8 +498,8 @@ TEST(BacklashCvode, GrazingIsReportedAndTwoCrossingsInsideOneStepAreCaught) {
         EXPECT_EQ(grazes, 1);
       } else if (what == "crossing") {
         ASSERT_EQ(ev.size(), 2u);
-        EXPECT_EQ(ev[0].to, BacklashLaw::kBack);
-        EXPECT_EQ(ev[1].to, BacklashLaw::kApart);
+        EXPECT_EQ(ev[0].to, GearMeshLaw::kBack);
+        EXPECT_EQ(ev[1].to, GearMeshLaw::kApart);
         EXPECT_NEAR(0.5 * (ev[0].t + ev[1].t), t_turn, 1e-6 * t_turn);
       } else {
         EXPECT_TRUE(grazes == 1 || ev.size() == 2u) << grazes << " grazes, " << ev.size() << " events";
@@ -520,8 +520,8 @@ TEST(BacklashPaper, CvodeAndArkodeAgreeUpToTheFirstSeparation) {
   ASSERT_FALSE(switches(cv).empty());
   ASSERT_FALSE(switches(ak).empty());
   const double t_sep = switches(cv)[0].t;
-  EXPECT_EQ(switches(cv)[0].from, BacklashLaw::kDrive);
-  EXPECT_EQ(switches(cv)[0].to, BacklashLaw::kApart);
+  EXPECT_EQ(switches(cv)[0].from, GearMeshLaw::kDrive);
+  EXPECT_EQ(switches(cv)[0].to, GearMeshLaw::kApart);
   EXPECT_GT(t_sep, 2.0);
   EXPECT_LT(t_sep, 2.01);
   EXPECT_NEAR(switches(ak)[0].t, t_sep, 1e-9);
@@ -590,7 +590,7 @@ TEST(BacklashModelFile, OverridesReachBacklashAndNestedInitialDeflections) {
                                    {"simulation.initial_state", "deflections"},
                                    {"simulation.initial_deflection.mesh.main", "30 um"},
                                    {"simulation.initial_deflection_rate.mesh.main", "0.5 m/s"}});
-  const auto* law = dynamic_cast<const BacklashLaw*>(m.meshes[0].law.get());
+  const auto* law = dynamic_cast<const GearMeshLaw*>(m.meshes[0].law.get());
   ASSERT_NE(law, nullptr);
   EXPECT_DOUBLE_EQ(law->half_backlash(), 100e-6);
   EXPECT_FALSE(law->damping_in_clearance());

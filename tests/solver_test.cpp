@@ -133,7 +133,7 @@ TEST(SolverCapabilities, ClosedFormSolversRefuseALawWithContactModes) {
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(std::string(solver_info(k).name) + " cannot solve mesh 'main'"), std::string::npos)
           << e.what();
-      EXPECT_NE(std::string(e.what()).find("2 contact modes"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("switches between discrete states"), std::string::npos) << e.what();
     }
   }
 }

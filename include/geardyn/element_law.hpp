@@ -28,6 +28,7 @@
 // Sign convention and units: model.hpp. SI everywhere.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <functional>
 #include <map>
@@ -45,6 +46,7 @@ struct ElementState {
   /// Absolute angle of the element's reference rotor (mesh: the pinion, shaft: `from`, ground: its
   /// rotor), rad: a mesh's tooth-passing phase follows it, not the deflection.
   double phase = 0.0;
+  double phase_rate = 0.0;  ///< its rate, rad/s
   int mode = 0;             ///< the law's discrete state (contact state), 0 for a one-mode law
   /// The whole modal state x = [q, q̇] (length 2·dofs, coordinates.hpp), for laws that need more
   /// than their own element; may be null where a solver has no state (quasi-static evaluations).
@@ -63,6 +65,8 @@ struct Tangent {
   double d_deflection = 0.0;  ///< ∂F/∂deflection
   double d_rate = 0.0;        ///< ∂F/∂rate
   double d_time = 0.0;        ///< ∂F/∂t at fixed deflection and rate (time-varying laws)
+  double d_phase = 0.0;       ///< ∂F/∂phase (the reference rotor's angle), N/rad or N·m/rad
+  double d_phase_rate = 0.0;  ///< ∂F/∂(phase rate)
 };
 
 /// Direction in which a guard function must cross zero to switch modes.
@@ -86,8 +90,17 @@ class ElementLaw {
   virtual Tangent tangent(const ElementState& s) const = 0;
 
   // ---- discrete modes (contact states) ----
-  /// Number of modes; 1 = a smooth law without events.
+  /// Number of distinct modes; 1 = a smooth law without events. A law may number its modes
+  /// beyond this (a cycle index carried in the mode number): mode_count() counts the distinct laws.
   virtual int mode_count() const { return 1; }
+  /// True when a solver must locate events (guards, or switch_times) for this law.
+  virtual bool has_events() const { return mode_count() > 1; }
+  /// The most guards any mode has (the root functions a solver reserves for this element).
+  virtual int max_guards() const {
+    int w = 0;
+    for (int m = 0; m < mode_count(); ++m) w = std::max(w, guard_count(m));
+    return w;
+  }
   /// The mode at the start of a run.
   virtual int initial_mode(const ElementState& /*s*/) const { return 0; }
   /// Guard functions active in `mode`.
@@ -97,8 +110,14 @@ class ElementLaw {
   virtual Crossing guard_direction(int /*mode*/, int /*i*/) const { return Crossing::Either; }
   /// d(guard i)/dt along the motion at state s (s.rate = d(deflection)/dt).
   virtual double guard_rate(int /*mode*/, int /*i*/, const ElementState& /*s*/) const { return 0.0; }
-  /// A guard extremum within this distance of zero (in the guard's unit) is a graze.
-  virtual double graze_tolerance() const { return 0.0; }
+  /// A guard extremum within this distance of zero (in the guard's unit) is a graze; within it a
+  /// state counts as on the guard's surface.
+  virtual double graze_tolerance(int /*mode*/, int /*i*/) const { return 0.0; }
+  /// Mode switches at known times in (t0, t1] (s), appended to `out` in order: a solver stops
+  /// exactly there (a stop time, not a root) and sets mode_at_time().
+  virtual void switch_times(double /*t0*/, double /*t1*/, std::vector<double>& /*out*/) const {}
+  /// The mode from time t on, given the mode before t (for switch_times).
+  virtual int mode_at_time(int mode, double /*t*/) const { return mode; }
   /// Name of a mode for messages and event logs.
   virtual std::string mode_label(int mode) const { return std::to_string(mode); }
   /// The mode entered when guard i of `mode` fires.
@@ -113,12 +132,12 @@ class ElementLaw {
   struct OutputColumn {
     std::string quantity;
     std::string unit;
+    bool kind_prefix = true;  ///< false: QUANTITY_ELEMENT[_UNIT] (transmission_error_main_m)
   };
   virtual std::vector<OutputColumn> output_columns() const { return {}; }
   /// Values of those columns (output_columns().size() of them) at state s.
   virtual void outputs(const ElementState& /*s*/, double* /*out*/) const {}
 
-  bool has_events() const { return mode_count() > 1; }
   /// True when, within each mode, load() is affine in (deflection, rate) with a tangent that does
   /// not depend on the state or time (a piecewise-linear law such as backlash): an integrator may
   /// then treat the system as linear between events (ARKODE's linear-system shortcuts).

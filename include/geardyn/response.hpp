@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "geardyn/backlash.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/model.hpp"
 
@@ -26,6 +26,7 @@ struct SolverStats {
   std::vector<double> stop_times;  ///< times the solver stopped exactly at a breakpoint, s
   long matrix_exponentials = 0;    ///< exact solver: distinct step lengths exponentiated
   long events = 0;                 ///< mode switches of element laws (contact events)
+  long switch_stops = 0;           ///< restarts at the laws' known switch times (frequency-phase stiffness)
   long grazes = 0;                 ///< guard extrema within the graze tolerance of zero
   long root_returns = 0;           ///< integrator returns at a located root (events, grazes, guard extrema)
   long root_evals = 0;             ///< evaluations of the root (guard) functions
@@ -39,6 +40,7 @@ struct ModeEvent {
   double deflection = 0.0;  ///< the element's deflection at t, m (mesh) or rad
   double rate = 0.0;        ///< its rate, m/s or rad/s
   bool graze = false;       ///< the guard touched zero within the law's graze tolerance, no switch
+  double guard = 0.0;       ///< the fired guard's value at the event (0 to rounding; its unit: m or rad)
 };
 
 /// A response on an output grid. Rows are samples; columns follow the model's order.

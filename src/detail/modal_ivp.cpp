@@ -43,8 +43,7 @@ ModalOde::ModalOde(const Coordinates& co, const LoadSet& loads) : n(static_cast<
   for (std::size_t e = 0; e < co.elems.size(); ++e) {
     const ElementLaw& law = *co.elems[e].law;
     if (!law.has_events()) continue;
-    int width = 0;
-    for (int m = 0; m < law.mode_count(); ++m) width = std::max(width, law.guard_count(m));
+    const int width = law.max_guards();
     ev_elems.push_back(e);
     ev_width.push_back(width);
     ev_base.push_back(root_count);
@@ -70,6 +69,29 @@ void ModalOde::roots(double t, const double* x, double* g) const {
       gk[w + i] = i < active ? law.guard_rate(modes[e], i, s) : 1.0;
     }
   }
+}
+
+bool ModalOde::is_guard_slot(int slot) const {
+  for (std::size_t k = 0; k < ev_elems.size(); ++k) {
+    const int i = slot - ev_base[k];
+    if (i < 0 || i >= 2 * ev_width[k]) continue;
+    return i < coords->elems[ev_elems[k]].law->guard_count(modes[ev_elems[k]]);
+  }
+  return false;
+}
+
+void ModalOde::slot_guard(int slot, double t, const double* x, double& g, double& rate) const {
+  for (std::size_t k = 0; k < ev_elems.size(); ++k) {
+    const int i = slot - ev_base[k];
+    if (i < 0 || i >= ev_width[k]) continue;
+    const std::size_t e = ev_elems[k];
+    const ElementLaw& law = *coords->elems[e].law;
+    const ElementState s = element_state(*coords, e, t, x, modes[e]);
+    g = law.guard(modes[e], i, s);
+    rate = law.guard_rate(modes[e], i, s);
+    return;
+  }
+  g = rate = 0.0;
 }
 
 void ModalOde::root_directions(int* dir) const {
@@ -137,9 +159,16 @@ ModeTracker::ModeTracker(ModalOde& ode) : ode_(ode), f_(static_cast<std::size_t>
   directions.assign(static_cast<std::size_t>(ode.root_count), 0);
 }
 
-void ModeTracker::record(double t, const double* x, std::size_t e, int from, int to, bool graze, Response& r) const {
+void ModeTracker::record(double t, const double* x, std::size_t e, int from, int to, bool graze, Response& r, int guard) const {
+  const ElementLaw& law = *ode_.coords->elems[e].law;
   const ElementState s = element_state(*ode_.coords, e, t, x, to);
-  r.events.push_back({t, e, from, to, s.deflection, s.rate, graze});
+  ModeEvent ev{t, e, from, to, s.deflection, s.rate, graze};
+  if (guard >= 0) {
+    ElementState sf = s;
+    sf.mode = from;
+    ev.guard = law.guard(from, guard, sf);
+  }
+  r.events.push_back(ev);
   if (graze) ++r.stats.grazes;
   else ++r.stats.events;
 }
@@ -153,12 +182,16 @@ void ModeTracker::start(double t, const double* x, Response& r) {
   ode_.root_directions(directions.data());
 }
 
+// A chain of instant switches at one state is short (backlash 0: drive → apart → back); more hops
+// than this would be a law whose guards contradict each other.
+constexpr int kMaxHops = 8;
+
 bool ModeTracker::settle(double t, const double* x, Response& r) {
   const Coordinates& co = *ode_.coords;
   bool any = false;
   for (const std::size_t e : ode_.ev_elems) {
     const ElementLaw& law = *co.elems[e].law;
-    for (int hop = 0; hop < law.mode_count(); ++hop) {
+    for (int hop = 0; hop < kMaxHops; ++hop) {
       const int m = ode_.modes[e];
       const ElementState s = element_state(co, e, t, x, m);
       int fire = -1;
@@ -169,7 +202,7 @@ bool ModeTracker::settle(double t, const double* x, Response& r) {
         // Within the graze tolerance the guard counts as zero (a state on a contact surface holds
         // it only to rounding): then where it is heading decides.
         double g = law.guard(m, i, s);
-        if (std::abs(g) <= law.graze_tolerance()) g = law.guard_rate(m, i, s);
+        if (std::abs(g) <= law.graze_tolerance(m, i)) g = law.guard_rate(m, i, s);
         if (g == 0.0) {
           // Touching zero at rest: the guard's acceleration decides (guards affine in the
           // deflection: guard_rate of a state whose rate is the deflection's acceleration).
@@ -184,7 +217,7 @@ bool ModeTracker::settle(double t, const double* x, Response& r) {
       if (fire < 0) break;
       const int to = law.next_mode(m, fire);
       ode_.modes[e] = to;
-      record(t, x, e, m, to, false, r);
+      record(t, x, e, m, to, false, r, fire);
       any = true;
     }
   }
@@ -218,7 +251,7 @@ bool ModeTracker::on_root(double t, const double* x, const int* root_info, Respo
     if (fire >= 0) {
       const int to = law.next_mode(m, fire);
       ode_.modes[e] = to;
-      record(t, x, e, m, to, false, r);
+      record(t, x, e, m, to, false, r, fire);
       any = true;
       continue;
     }
@@ -229,13 +262,31 @@ bool ModeTracker::on_root(double t, const double* x, const int* root_info, Respo
       const double g = law.guard(m, i, s);
       const Crossing d = law.guard_direction(m, i);
       const bool past = (d == Crossing::Rising && g > 0.0) || (d == Crossing::Falling && g < 0.0);
-      if (!past && std::abs(g) <= law.graze_tolerance()) {
+      if (!past && std::abs(g) <= law.graze_tolerance(m, i)) {
         record(t, x, e, m, m, true, r);
         break;
       }
     }
   }
   if (settle(t, x, r)) any = true;
+  if (any) ode_.root_directions(directions.data());
+  return any;
+}
+
+void ModeTracker::switch_times(double t0, double t1, std::vector<double>& out) const {
+  for (const std::size_t e : ode_.ev_elems) ode_.coords->elems[e].law->switch_times(t0, t1, out);
+}
+
+bool ModeTracker::at_time(double t, const double* x, Response& r) {
+  const Coordinates& co = *ode_.coords;
+  bool any = false;
+  for (const std::size_t e : ode_.ev_elems) {
+    const int from = ode_.modes[e], to = co.elems[e].law->mode_at_time(from, t);
+    if (to == from) continue;
+    ode_.modes[e] = to;
+    record(t, x, e, from, to, false, r);
+    any = true;
+  }
   if (any) ode_.root_directions(directions.data());
   return any;
 }

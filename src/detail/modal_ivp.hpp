@@ -82,6 +82,10 @@ struct ModalOde {
   /// a guard rate must cross towards the extremum that could hide two crossings (a minimum for a
   /// falling guard, a maximum for a rising one).
   void root_directions(int* dir) const;
+  /// True if root slot `slot` is a guard (not a guard rate, not unused) in the current modes;
+  /// slot_guard gives its value and rate at (t, x).
+  bool is_guard_slot(int slot) const;
+  void slot_guard(int slot, double t, const double* x, double& g, double& rate) const;
 
  private:
   std::vector<double> u0_, s0_;  // set_segment scratch
@@ -156,10 +160,15 @@ class ModeTracker {
   /// Fires every guard of the current modes that is past zero at (t, x), or at zero and moving
   /// past it (rate, else acceleration); repeats until none fires. True if a mode switched.
   bool settle(double t, const double* x, Response& r);
+  /// Known switch times of the laws (stop times, not roots) in (t0, t1], appended to out.
+  void switch_times(double t0, double t1, std::vector<double>& out) const;
+  /// Modes from time t on (a known switch time); true if one changed.
+  bool at_time(double t, const double* x, Response& r);
   std::vector<int> found, directions;  ///< scratch for the integrator's root info and directions
 
  private:
-  void record(double t, const double* x, std::size_t e, int from, int to, bool graze, Response& r) const;
+  // Appends the event; `guard` ≥ 0 names the fired guard of `from`, whose value at x it keeps.
+  void record(double t, const double* x, std::size_t e, int from, int to, bool graze, Response& r, int guard = -1) const;
   ModalOde& ode_;
   std::vector<double> f_;  // right-hand side scratch (accelerations at a guard touching zero)
 };
@@ -179,6 +188,7 @@ class ModeTracker {
 ///   void set_root_directions(int* dir)           CVodeSetRootDirection / ARKStepSetRootDirection
 ///   void root_info(int* found)                   which roots were found at a root return
 ///   bool rooted(int flag)                        flag is the root return
+///   void last_step(double& lo, double& hi)       the last step's interval (dense output valid there)
 ///   void add_stats(SolverStats& s)               counters since the last (re)start
 ///   void check(int flag, const char* function, double t)   throws SolverError on flag < 0
 ///   too_much_work_flag, too_much_work_hint()                for the step-limit message
@@ -221,10 +231,22 @@ class ModalIvp {
     integ_ = &integ;
     tmp_ = tmp;
     const double* yv = N_VGetArrayPointer(y);
+    // Segment bounds: load breakpoints and the laws' known switch times (both stop times).
+    std::vector<double> law_times;
+    modes_.switch_times(0.0, req_.t_end, law_times);
     std::vector<double> bounds{0.0};
-    bounds.insert(bounds.end(), r_.breakpoints.begin(), r_.breakpoints.end());
-    bounds.push_back(req_.t_end);
-
+    std::vector<bool> load_bound{true};
+    std::size_t li = 0;
+    for (std::size_t bi = 0; bi <= r_.breakpoints.size(); ++bi) {
+      const double next_load = bi < r_.breakpoints.size() ? r_.breakpoints[bi] : req_.t_end;
+      for (; li < law_times.size() && law_times[li] <= next_load; ++li)
+        if (law_times[li] < next_load && law_times[li] > bounds.back()) {
+          bounds.push_back(law_times[li]);
+          load_bound.push_back(false);
+        }
+      bounds.push_back(next_load);
+      load_bound.push_back(true);
+    }
     integ.root_init(modes_.roots());
     if (modes_.roots() > 0) {
       modes_.start(0.0, x0_.data(), r_);
@@ -244,14 +266,18 @@ class ModalIvp {
       if (s > 0) {
         integ.add_stats(r_.stats);  // a restart resets the counters
         ode_.set_segment(co_, loads_, ta);
-        if (modes_.roots() > 0 && modes_.settle(ta, yv, r_)) integ.set_root_directions(modes_.directions.data());
+        if (modes_.roots() > 0) {
+          const bool switched = modes_.at_time(ta, yv, r_);
+          if (modes_.settle(ta, yv, r_) || switched) integ.set_root_directions(modes_.directions.data());
+        }
         integ.restart(ta, y);
-        ++r_.stats.restarts;
+        if (load_bound[s]) ++r_.stats.restarts;
+        else ++r_.stats.switch_stops;
       }
       integ.set_stop_time(tb);
       const bool last = s + 1 == segments;
       t = req_.outputs.step_loads ? step_segment(ta, tb, last, y) : output_segment(tb, last, y);
-      if (!last) r_.stats.stop_times.push_back(t);
+      if (!last && load_bound[s + 1]) r_.stats.stop_times.push_back(t);
     }
     integ.add_stats(r_.stats);
     if (req_.progress) req_.progress(req_.t_end, req_.t_end);
@@ -324,6 +350,7 @@ class ModalIvp {
   bool on_root(double t, double tb, N_Vector y, bool last) {
     const double* yv = N_VGetArrayPointer(y);
     integ_->root_info(modes_.found.data());
+    t = polish(t, y);
     const bool switched = modes_.on_root(t, yv, modes_.found.data(), r_);
     if (t >= tb) {
       if (last) emit_outputs(tb, true, yv);
@@ -336,6 +363,31 @@ class ModalIvp {
       integ_->set_root_directions(modes_.directions.data());
     }
     return false;
+  }
+
+  // The integrator returns a root to ~100 ulp of t; on a phase guard (φ̇ ~ 1e5 rad/s) that is
+  // ~1e-8 rad. Newton on the fired guard along the last step's dense output puts the event on
+  // the guard's zero to a few ulp of the guard; y becomes the state there. Returns the time.
+  double polish(double t, N_Vector y) {
+    int slot = -1;
+    for (int i = 0; i < modes_.roots() && slot < 0; ++i)
+      if (modes_.found[static_cast<std::size_t>(i)] != 0 && ode_.is_guard_slot(i)) slot = i;
+    if (slot < 0) return t;
+    double lo = 0.0, hi = 0.0;
+    integ_->last_step(lo, hi);
+    double* yv = N_VGetArrayPointer(y);
+    const double* tv = N_VGetArrayPointer(tmp_);
+    for (int it = 0; it < 4; ++it) {
+      double g = 0.0, rate = 0.0;
+      ode_.slot_guard(slot, t, yv, g, rate);
+      if (g == 0.0 || !(std::abs(rate) > 0.0)) break;
+      const double next = std::clamp(t - g / rate, lo, hi);
+      if (next == t) break;
+      t = next;
+      dky(t, 0);
+      std::copy(tv, tv + 2 * ode_.n, yv);
+    }
+    return t;
   }
 
   // The integrators' own step limit applies per call; in one-step mode the limit between output

@@ -1,0 +1,188 @@
+// geardyn — the non-linear gear mesh law: backlash (tooth separation and back-flank impacts),
+// time-varying mesh stiffness and static transmission error.
+//
+// The mesh phase φ (rad) counts tooth pairs: one mesh cycle is 2π. Angle phase (the default)
+// follows the pinion, φ = z_p θ_p + φ0, so the mesh frequency follows the speed; frequency phase
+// is φ = 2π f t + φ0 (constant-speed studies). The relative displacement along the line of action
+// is the dynamic transmission error minus the static one,
+//     x = δ − e(φ),  δ = rb_p θ_p − rb_w θ_w,  e(φ) = Σ e_n cos(nφ + ψ_n)  (m; e = 0 without TE),
+// and the damper sees ẋ = δ̇ − e'(φ) φ̇. With b = backlash/2 (b = 0 and no clearance without a
+// backlash key), contact is decided by displacement only (Kahraman & Singh 1990):
+//     drive flank   x >  b:   F = k(φ) (x − b) + c ẋ
+//     apart        |x| ≤ b:   F = c ẋ if damping_in_clearance, else 0
+//     back flank    x < −b:   F = k(φ) (x + b) + c ẋ
+// Same k and c on both flanks. With damping_in_clearance = false (the default; Modelica's
+// ElastoBacklash2) the force jumps by c·ẋ where contact begins or ends, and just before a
+// separation the damper may pull. The stiffness k(φ) has cycle mean k_m (the mesh's stiffness):
+//     none:         k = k_m
+//     rectangular:  two tooth pairs in contact for the share c_r − 1 of each cycle (Lin & Parker
+//                   2002): k = k_m (1 + ε(2 − c_r)) while (φ mod 2π) < 2π(c_r − 1), else
+//                   k_m (1 − ε(c_r − 1));
+//     fourier:      k = k_m (1 + Σ a_n cos(nφ + ψ_n)), k > 0 everywhere.
+// The linear part (k_m, c) builds M, C, K and the modes (drive-flank contact, mean stiffness).
+//
+// Modes. A mode number carries the contact state (kDrive, kApart, kBack), the stiffness state of
+// a rectangular stiffness (kDouble, kSingle) and, under angle phase, the mesh cycle it is in:
+//     mode = (cycle · S + stiffness) · 3 + contact,   S = 2 for rectangular stiffness, else 1,
+// so that the right-hand side reads every switching quantity from the mode, never from the state.
+// Guards of a mode: the contact guards x − b and x + b (as in backlash: drive x − b falling →
+// apart; apart x − b rising → drive, x + b falling → back; back x + b rising → apart), then, for a
+// rectangular stiffness under angle phase, the cycle's next boundary φ − φ_up (rising) and its
+// previous one φ − φ_down (falling). Under frequency phase the stiffness switches are at known
+// times (switch_times), stop times for the integrator, not roots.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "geardyn/element_law.hpp"
+
+namespace geardyn {
+
+/// A harmonic n, amplitude, phase (rad): amplitude · cos(n φ + phase).
+struct MeshHarmonic {
+  int n = 1;
+  double amplitude = 0.0;  ///< 1 (stiffness, relative to k_m) or m (transmission error)
+  double phase = 0.0;      ///< rad
+};
+
+/// Everything a model file may say about one mesh's non-linear law.
+struct MeshLawSpec {
+  double stiffness = 0.0;  ///< k_m, N/m (> 0): the cycle mean
+  double damping = 0.0;    ///< c, N·s/m (≥ 0)
+  bool clearance = false;  ///< a backlash key was given (then contact states and events)
+  double backlash = 0.0;   ///< 2b, m (≥ 0)
+  bool damping_in_clearance = false;
+
+  enum class Phase { Angle, Frequency };
+  Phase phase = Phase::Angle;
+  int teeth_pinion = 0;          ///< z_p (angle phase)
+  double mesh_frequency_hz = 0;  ///< f (frequency phase), Hz (> 0)
+  double phase_offset = 0.0;     ///< φ0, rad
+
+  enum class Stiffness { Constant, Rectangular, Fourier };
+  Stiffness variation = Stiffness::Constant;
+  double contact_ratio = 0.0;    ///< c_r in (1, 2] (rectangular)
+  double amplitude = 0.0;        ///< ε in [0, 1) (rectangular)
+  std::vector<MeshHarmonic> stiffness_harmonics;  ///< a_n (fourier)
+  std::vector<MeshHarmonic> transmission_error;   ///< e_n, m
+
+  bool needs_phase() const { return variation != Stiffness::Constant || !transmission_error.empty(); }
+};
+
+/// min over one cycle of 1 + Σ a_n cos(nφ + ψ_n) and where it is (rad), sampled finely and
+/// refined: a Fourier stiffness must stay > 0.
+std::pair<double, double> fourier_minimum(const std::vector<MeshHarmonic>& h);
+
+class GearMeshLaw final : public ElementLaw {
+ public:
+  enum Contact : int { kDrive = 0, kApart = 1, kBack = 2 };
+  enum StiffnessState : int { kDouble = 0, kSingle = 1 };
+  /// Contact value of a mode: +1 drive flank, 0 apart, −1 back flank.
+  static int contact(int mode);
+  /// The contact state (kDrive, kApart, kBack) of a mode.
+  static int contact_state(int mode);
+  /// "drive", "apart" or "back".
+  static const char* contact_name(int contact_state);
+
+  /// Throws InputError when the spec is inconsistent (the model file checks it first, with lines).
+  explicit GearMeshLaw(MeshLawSpec spec);
+  /// The backlash law of issue 13: stiffness k, damping c, clearance 2b, no stiffness variation.
+  GearMeshLaw(double stiffness, double damping, double backlash, bool damping_in_clearance);
+
+  const MeshLawSpec& spec() const { return spec_; }
+  std::string name() const override;
+  LinearPart linear() const override { return {spec_.stiffness, spec_.damping}; }
+  double backlash() const { return spec_.backlash; }
+  double half_backlash() const { return b_; }
+  bool damping_in_clearance() const { return spec_.damping_in_clearance; }
+  bool has_clearance() const { return spec_.clearance; }
+  bool rectangular() const { return spec_.variation == MeshLawSpec::Stiffness::Rectangular; }
+
+  /// Stiffness state of a mode (kDouble, kSingle; kDouble without rectangular stiffness).
+  int stiffness_state(int mode) const;
+  /// Mesh cycle index of a mode (angle phase, rectangular stiffness; 0 otherwise).
+  int cycle(int mode) const;
+  int make_mode(int cycle, int stiffness_state, int contact_state) const;
+  /// The two stiffness levels of a rectangular stiffness, N/m: {double pair, single pair}.
+  std::array<double, 2> rectangular_levels() const;
+  /// Mesh phase φ (rad) and its rate (rad/s) at state s.
+  double phase(const ElementState& s) const;
+  double phase_rate(const ElementState& s) const;
+  /// Mesh stiffness (N/m) in `mode` at phase φ; static transmission error e(φ) (m) and its φ-derivatives.
+  double stiffness(int mode, double phi) const;
+  double transmission_error(double phi, int derivative = 0) const;
+
+  double load(const ElementState& s) const override;
+  Tangent tangent(const ElementState& s) const override;
+  bool linear_in_mode() const override;
+
+  int mode_count() const override { return 3 * (rectangular() ? 2 : 1); }
+  bool has_events() const override { return spec_.clearance || rectangular(); }
+  int max_guards() const override;
+  int initial_mode(const ElementState& s) const override;
+  int guard_count(int mode) const override;
+  double guard(int mode, int i, const ElementState& s) const override;
+  double guard_rate(int mode, int i, const ElementState& s) const override;
+  Crossing guard_direction(int mode, int i) const override;
+  int next_mode(int mode, int i) const override;
+  double jump(int from, int to, const ElementState& s) const override;
+  double graze_tolerance(int mode, int i) const override;
+  std::string mode_label(int mode) const override;
+  void switch_times(double t0, double t1, std::vector<double>& out) const override;
+  int mode_at_time(int mode, double t) const override;
+
+  /// Columns: contact (with a clearance; mesh_contact_NAME), stiffness (with a variation;
+  /// mesh_stiffness_NAME_N_m), transmission_error (with TE; transmission_error_NAME_m).
+  std::vector<OutputColumn> output_columns() const override;
+  void outputs(const ElementState& s, double* out) const override;
+
+ private:
+  // Elastic part's offset: x − b (drive), x + b (back), and whether the teeth touch.
+  int contact_guards(int mode) const;
+  int rectangular_state_at(double phi) const;
+  MeshLawSpec spec_;
+  double b_ = 0.0;
+  double two_pi_f_ = 0.0;  // frequency phase: dφ/dt
+};
+
+struct Response;
+struct Model;
+
+/// A state of every non-linear mesh at once, for linear analyses (modes, FRF): drive-flank contact
+/// at the mean stiffness, apart (backlash meshes), or a rectangular stiffness's single- or
+/// double-pair level (in contact).
+enum class ContactState { Drive, Apart, Single, Double };
+/// "drive", "apart", "single" or "double" → ContactState; InputError otherwise.
+ContactState parse_contact_state(const std::string& name);
+/// m with every GearMeshLaw mesh replaced by the linear law of one state: drive — the law's
+/// linear part (k_m, c; the back flank has the same law); apart — no stiffness, and the damper c
+/// only if damping_in_clearance (meshes without a clearance stay in contact); single/double — the
+/// rectangular stiffness's level (InputError for a mesh without one). Other elements unchanged.
+/// The apart model has one more rigid-body mode per separated mesh that cut the network in two.
+Model with_contact_state(const Model& m, ContactState state);
+/// True if m has a mesh with a clearance (backlash key).
+bool has_backlash(const Model& m);
+/// True if m has any GearMeshLaw mesh (backlash, varying stiffness or transmission error).
+bool has_mesh_law(const Model& m);
+
+/// Contact statistics of one backlash mesh over [t0, t1), from a response's initial modes and
+/// events (Response::events): a separation is contact (±1) → apart; an impact apart → contact
+/// (either flank); a back-side impact apart → back flank.
+struct ContactStats {
+  long separations = 0;
+  long impacts = 0;
+  long back_side_impacts = 0;
+  long events = 0;                     ///< every mode switch
+  long stiffness_switches = 0;         ///< switches of a rectangular stiffness (the contact unchanged)
+  long grazes = 0;
+  double time_fraction_apart = 0.0;    ///< share of [t0, t1) with the teeth apart
+  double max_impact_speed_m_s = 0.0;   ///< largest |ẋ| at an impact, m/s
+};
+
+/// `element` is the mesh's row of Coordinates::elems; events at t1 count only when t1 is the end
+/// of the run (last = true).
+ContactStats contact_stats(const Response& r, std::size_t element, double t0, double t1, bool last);
+
+}  // namespace geardyn
