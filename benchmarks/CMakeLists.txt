@@ -7,6 +7,7 @@ add_library(geardyn_bench_problem STATIC
   problem.cpp
   integrators.cpp
   methods.cpp
+  backlash_problem.cpp
 )
 target_include_directories(geardyn_bench_problem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(geardyn_bench_problem PRIVATE
@@ -23,3 +24,6 @@ target_link_libraries(bench_sweep PRIVATE geardyn_bench_problem benchmark::bench
 
 add_executable(work_precision work_precision.cpp)
 target_link_libraries(work_precision PRIVATE geardyn_bench_problem geardyn_warnings)
+
+add_executable(backlash_precision backlash_precision.cpp)
+target_link_libraries(backlash_precision PRIVATE geardyn_bench_problem geardyn_warnings)

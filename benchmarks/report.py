@@ -40,6 +40,156 @@ def read(path):
     return rows
 
 
+def read_backlash(path):
+    if not path or not os.path.exists(path):
+        return []
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        for k in ("rtol", "median_s", "err_F_full", "err_F_pre", "t_diverge_s", "first_event_s"):
+            try:
+                r[k] = float(r[k])
+            except (ValueError, TypeError, KeyError):
+                r[k] = math.nan
+        for k in ("steps", "events", "root_returns", "rhs_evals", "repeats", "events_pre", "rejected_events"):
+            try:
+                r[k] = int(r[k])
+            except (ValueError, TypeError, KeyError):
+                r[k] = None
+    return rows
+
+
+BL_GEARDYN = ("cvode_bdf", "arkode")  # geardyn's direct integrators in the backlash sweep
+
+
+def front_time(points, e):
+    """Time to reach error e on the work-precision front of `points` [(err, time)]: the lower
+    envelope (Pareto front), log-log interpolated between its points; a point more accurate than e
+    reaches e too (its time caps the answer). None when no point is as accurate as e."""
+    pts = sorted(p for p in points if p[0] > 0 and p[1] > 0 and math.isfinite(p[0]))
+    front = []
+    for err, t in pts:  # ascending error: keep points faster than every more accurate one
+        if not front or t < front[-1][1]:
+            front.append((err, t))
+    if not front or e < front[0][0]:
+        return None
+    for (e0, t0), (e1, t1) in zip(front, front[1:]):
+        if e0 <= e <= e1:
+            w = (math.log(e) - math.log(e0)) / (math.log(e1) - math.log(e0))
+            return math.exp(math.log(t0) + w * (math.log(t1) - math.log(t0)))
+    return front[-1][1]  # looser than the loosest front point: its time
+
+
+def backlash_section(bl, status):
+    """Markdown lines of the backlash benchmark and its target row (name, met, measured)."""
+    L = []
+    ref = [r for r in bl if r["family"] == "cvode_bdf_reference"]
+    runs = [r for r in bl if r["family"] != "cvode_bdf_reference"]
+    okr = [r for r in runs if ok(r) and not math.isnan(r["err_F_full"])]
+    sc = [r for r in okr if r["owner"] == "scipy"]
+    L.append("## Backlash work–precision\n")
+    L.append("Problem: `data/paper2022_backlash.toml` (paper2022 with 100 µm clearance, damper in contact only), 8 s, "
+             "output every 0.1 ms; contact from 0 to 2.0017 s, rattle after the torque drop at 2 s. Every method "
+             "integrates geardyn's scaled modal coordinates (`benchmarks/backlash_problem.hpp`). Tolerances: rtol as "
+             "listed, atol = geardyn's default 1e-14 rad on every modal coordinate (atol·ω_j on its rate) for "
+             "every method. Reference: geardyn `cvode` (BDF) at the tightest rtol below (row "
+             "`cvode_bdf_reference`, timed once). Errors: max |F − F_ref| / max |F_ref| of the mesh force on the "
+             "0.1 ms grid, over 0–8 s and over 0–2 s (before the first separation), each window normalised by "
+             "its own max |F_ref|; *diverges at*: first output time with |ΔF| > 1 % of max |F_ref| (- : never). "
+             "Time: median wall time (geardyn and odeint: ≥ 3 repeats; scipy runs slower than 3 s timed once). "
+             "Events: contact-mode switches (in parentheses: those before 2 s, which are all spurious, see the "
+             "notes); *roots*: integrator root returns. × best scipy: time of the fastest scipy run with "
+             "equal or better error in that window, divided by this row's time.\n")
+    L.append("| method | rtol | median ms | repeats | steps | RHS evals | events (before 2 s) | roots | µs/event "
+             "| err F 0–8 s | err F 0–2 s | diverges at s | × best scipy (0–8 s) | × best scipy (0–2 s) |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    order = {"geardyn": 0, "odeint": 1, "scipy": 2}
+    first = {}
+    for i, r in enumerate(bl):
+        first.setdefault(r["family"], i)
+    shown = sorted(bl, key=lambda r: (r["family"] != "cvode_bdf_reference", order.get(r["owner"], 3),
+                                      first[r["family"]], -r["rtol"]))
+
+    def ratio(r, key):
+        if r["owner"] == "scipy" or r["family"] == "cvode_bdf_reference":
+            return ""
+        b = [x for x in sc if x[key] <= r[key]]
+        if not b:
+            return "-"
+        return fmt_ratio(min(x["median_s"] for x in b) / r["median_s"])
+
+    for r in shown:
+        if not ok(r):
+            L.append(f"| {r['family']} | {r['rtol']:.0e} | {r['status']} | | | | | | | | | | | |")
+            continue
+        isref = r["family"] == "cvode_bdf_reference"
+        ev = "-" if r["events"] is None else str(r["events"])
+        if r["events_pre"] is not None:
+            ev += f" ({r['events_pre']})"
+        if r.get("rejected_events") not in (None, ""):
+            ev += f", {r['rejected_events']} rejected"
+        upe = "-" if r["events"] in (None, 0) else f"{r['median_s'] / r['events'] * 1e6:.0f}"
+        tdv = "-" if math.isnan(r["t_diverge_s"]) or r["t_diverge_s"] < 0 else f"{r['t_diverge_s']:.4f}"
+        L.append(f"| {r['family']} | {r['rtol']:.0e} | {fmt_t(r['median_s'])} | {r['repeats']} | "
+                 f"{r['steps'] if r['steps'] else '-'} | {r['rhs_evals'] if r['rhs_evals'] else '-'} | {ev} | "
+                 f"{r['root_returns'] if r['root_returns'] else '-'} | {upe} | "
+                 f"{'(ref)' if isref else fmt_e(r['err_F_full'])} | {'(ref)' if isref else fmt_e(r['err_F_pre'])} | "
+                 f"{'-' if isref else tdv} | {ratio(r, 'err_F_full')} | {ratio(r, 'err_F_pre')} |")
+    L.append("")
+    if status:
+        L.append(f"scipy: {status}\n")
+    # The target: geardyn's fastest direct integrator vs the best scipy at equal accuracy.
+    target = None
+    g_pts = {k: [(r[k], r["median_s"]) for r in okr if r["owner"] == "geardyn" and r["family"] in BL_GEARDYN]
+             for k in ("err_F_full", "err_F_pre")}
+    s_pts = {k: [(r[k], r["median_s"]) for r in sc] for k in ("err_F_full", "err_F_pre")}
+    o_pts = {k: [(r[k], r["median_s"]) for r in okr if r["owner"] == "odeint"] for k in ("err_F_full", "err_F_pre")}
+
+    # The reference's own error, estimated by the cvode_bdf run one decade looser: levels below it
+    # cannot be resolved and are left out.
+    floor = {"err_F_full": 0.0, "err_F_pre": 0.0}
+    if ref:
+        near = [r for r in okr if r["family"] == "cvode_bdf" and abs(r["rtol"] / ref[0]["rtol"] - 10.0) < 1e-6]
+        if near:
+            floor = {k: near[0][k] for k in floor}
+            L.append(f"Reference accuracy (the `cvode_bdf` run at rtol {near[0]['rtol']:.0e} against it): "
+                     f"{fmt_e(floor['err_F_full'])} over 0–8 s, {fmt_e(floor['err_F_pre'])} over 0–2 s; errors "
+                     "near these values measure the reference as much as the method, and error levels below them "
+                     "are left out of the comparison.\n")
+    L.append("Speed at equal accuracy (time to reach a mesh-force error level on each side's work–precision front: "
+             "the lower envelope of its runs, log-log interpolated between them; geardyn = the faster of `cvode_bdf` "
+             "and `arkode`, scipy = the faster of Radau and LSODA):\n")
+    L.append("| window | error level | geardyn ms | best scipy ms | scipy / geardyn | rosenbrock4_deadzone ms |")
+    L.append("|---|---|---|---|---|---|")
+    worst = {}
+    for key, win in (("err_F_full", "0–8 s"), ("err_F_pre", "0–2 s")):
+        for ex in range(-2, -12, -1):
+            E = 10.0 ** ex
+            if E < floor[key]:
+                continue
+            tg, ts, to = front_time(g_pts[key], E), front_time(s_pts[key], E), front_time(o_pts[key], E)
+            if tg is None or ts is None:
+                continue
+            q = ts / tg
+            worst.setdefault(key, (q, E))
+            if q < worst[key][0]:
+                worst[key] = (q, E)
+            L.append(f"| {win} | 1e{ex} | {fmt_t(tg)} | {fmt_t(ts)} | {q:.2f} | {fmt_t(to) if to else '-'} |")
+    L.append("")
+    if sc and worst:
+        parts = []
+        for key, win in (("err_F_full", "0–8 s"), ("err_F_pre", "0–2 s")):
+            if key in worst:
+                parts.append(f"{win}: smallest {worst[key][0]:.2f}× (at error 1e{round(math.log10(worst[key][1]))})")
+        met = all(w[0] >= 20 for w in worst.values())
+        target = ("backlash: geardyn's fastest direct integrator ≥ 20× faster than the best scipy at equal mesh-force "
+                  "accuracy", met, "; ".join(parts) + " over the error levels both reach")
+    elif not sc:
+        target = ("backlash: geardyn's fastest direct integrator ≥ 20× faster than the best scipy at equal mesh-force "
+                  "accuracy", False, "no scipy results")
+    return L, target
+
+
 def ok(r):
     return r["status"] == "ok" and not math.isnan(r["median_s"])
 
@@ -123,6 +273,9 @@ def main():
     ap.add_argument("--sweep")
     ap.add_argument("--scipy")
     ap.add_argument("--scipy-status", default="")
+    ap.add_argument("--backlash", help="backlash_precision CSV")
+    ap.add_argument("--backlash-scipy", help="scipy_backlash.py CSV")
+    ap.add_argument("--backlash-scipy-status", default="")
     ap.add_argument("--machine", required=True, help="file of 'key: value' lines")
     ap.add_argument("--out", required=True, help="results/<date>.md")
     ap.add_argument("--plot-dir", required=True)
@@ -223,6 +376,11 @@ def main():
                          f"CPU time per point rises {c[2] / c[1]:.2f}× with 2 threads (shared caches, memory), so on "
                          f"two otherwise idle cores the speed-up would be 2 × {c[1]:.2f} / {c[2]:.2f} = "
                          f"**{proj:.2f}×** (projection).\n")
+    bl_target = None
+    bl = read_backlash(a.backlash) + read_backlash(a.backlash_scipy)
+    if bl:
+        bl_lines, bl_target = backlash_section(bl, a.backlash_scipy_status)
+        L += bl_lines
     if have_plot:
         L.append("## Plot\n")
         L.append(f"![work-precision]({svg_name})\n")
@@ -287,6 +445,8 @@ def main():
         T.append(("sweep speed-up 1 → 2 threads ≥ 1.8×", sp >= 1.8,
                   f"{sp:.2f}× wall" + (f"; {sweep_proj:.2f}× projected for two idle cores from CPU time"
                                        if sweep_proj else "")))
+    if bl_target:
+        T.append(bl_target)
     L.append("| target | met | measured |")
     L.append("|---|---|---|")
     for name, met, what in T:

@@ -3,7 +3,7 @@
 # its own build directory, runs every harness and writes benchmarks/results/<date>.md, its plot, and
 # the results block of BENCHMARKS.md.
 #
-#   bash benchmarks/run.sh            # everything (about 10 minutes on 2 cores)
+#   bash benchmarks/run.sh            # everything (about 20 minutes on 2 cores)
 #   GEARDYN_BENCH_QUICK=1 bash benchmarks/run.sh   # smoke test: few tolerances, short budgets
 #
 # Environment: GEARDYN_BENCH_BUILD (build dir, default <repo>/build-bench), GEARDYN_BENCH_JOBS (make
@@ -41,7 +41,7 @@ fi
 log "configure + build (Release) in $build"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DGEARDYN_BUILD_BENCHMARKS=ON \
       -DGEARDYN_BUILD_TESTS=OFF >"$work/cmake.log" 2>&1 || { cat "$work/cmake.log"; exit 1; }
-cmake --build "$build" -j "$jobs" --target work_precision bench_solvers bench_sweep geardyn_cli >"$work/build.log" 2>&1 ||
+cmake --build "$build" -j "$jobs" --target work_precision backlash_precision bench_solvers bench_sweep geardyn_cli >"$work/build.log" 2>&1 ||
   { tail -50 "$work/build.log"; exit 1; }
 bin="$build/benchmarks"
 
@@ -87,6 +87,28 @@ else
   log "$scipy_status"
 fi
 
+# --- 5b. backlash work-precision (data/paper2022_backlash.toml): geardyn CVODE/ARKODE with event
+# location, odeint rosenbrock4 on the dead zone inside the RHS, scipy Radau/LSODA with events ---
+log "backlash work-precision harness"
+if [ "$quick" = 1 ]; then
+  blargs=(--tols 1e-6,1e-8 --min-time 0 --max-repeats 3 --budget 4)
+  bsargs=(--tols 1e-6 --budget 30 --total-budget 60)
+else
+  blargs=(--tols 1e-5,1e-6,1e-7,1e-8,1e-9,1e-10,1e-11 --min-time 1 --max-repeats 5 --budget 10)
+  bsargs=(--tols 1e-5,1e-6,1e-7,1e-8,1e-9,1e-10 --budget 60 --total-budget 420)
+fi
+"$bin/backlash_precision" "${blargs[@]}" --out "$raw/backlash.csv" 2>&1 | tee "$work/backlash.log" >&2
+backlash_scipy_status=""
+if [ "$pyscipy" != none ]; then
+  mkdir -p "$work/backlash_peer"
+  "$bin/backlash_precision" --export-peer "$work/backlash_peer" >&2
+  "$py" "$here/peers/scipy_backlash.py" --problem "$work/backlash_peer" --out "$raw/backlash_scipy.csv" "${bsargs[@]}" 2>&1 |
+    tee "$work/backlash_scipy.log" >&2
+  backlash_scipy_status="$pyscipy; per-run budget ${bsargs[3]} s, total ${bsargs[5]} s; runs over budget are listed as such"
+else
+  backlash_scipy_status="python3-scipy is not installed: the scipy backlash peer was skipped"
+fi
+
 # --- 6. Google Benchmark cross-check (same methods, other timing machinery) --------------------
 if [ "$quick" = 1 ]; then gbt=0.05; else gbt=0.3; fi
 log "Google Benchmark executables"
@@ -100,6 +122,8 @@ echo "Wall time of this run: $(( $(date +%s) - t_start )) s" >>"$raw/machine.txt
 # --- 7. report ----------------------------------------------------------------------------------
 "$py" "$here/report.py" --wp "$raw/work_precision.csv" --cold "$raw/cold_heap.csv" --sweep "$raw/sweep.csv" \
   $( [ -f "$raw/scipy.csv" ] && echo --scipy "$raw/scipy.csv" ) --scipy-status "$scipy_status" \
+  --backlash "$raw/backlash.csv" $( [ -f "$raw/backlash_scipy.csv" ] && echo --backlash-scipy "$raw/backlash_scipy.csv" ) \
+  --backlash-scipy-status "$backlash_scipy_status" \
   --machine "$raw/machine.txt" --out "$results/$date.md" --plot-dir "$work" --benchmarks-md "$root/BENCHMARKS.md"
 { echo; echo '## Google Benchmark cross-check'; echo; echo '```text'; cat "$work/bench_solvers.txt" "$work/bench_sweep.txt" | grep -v '^\*\*\*'; echo '```'; } >>"$results/$date.md"
 # The same work-precision data as a PNG through geardyn's own plotting (gnuplot pngcairo), one

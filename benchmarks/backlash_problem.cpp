@@ -1,0 +1,247 @@
+#include "backlash_problem.hpp"
+
+#include <boost/numeric/odeint.hpp>
+#include <boost/numeric/ublas/matrix.hpp>
+#include <boost/numeric/ublas/vector.hpp>
+
+#include <chrono>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "geardyn/backlash.hpp"
+#include "geardyn/error.hpp"
+#include "geardyn/loads.hpp"
+#include "geardyn/solver.hpp"
+
+#ifndef GEARDYN_BENCH_DATA_DIR
+#error "GEARDYN_BENCH_DATA_DIR must name the bundled data folder"
+#endif
+
+namespace geardyn::bench {
+
+std::string backlash_model_path() { return std::string(GEARDYN_BENCH_DATA_DIR) + "/paper2022_backlash.toml"; }
+
+namespace {
+
+BacklashProblem build(double reference_rtol) {
+  BacklashProblem bp;
+  Problem& p = bp.base;
+  p.model = load_model_file(backlash_model_path());
+  p.co = Coordinates::from_model(p.model);
+  p.x0 = p.co.initial_state(p.model);
+  const SimulationSettings& s = p.model.simulation;
+  p.grid = output_grid(s.t_end, s.dt, s.max_samples);
+  p.bounds.push_back(0.0);
+  for (double t : LoadSet(p.model).breakpoints(s.t_end)) p.bounds.push_back(t);
+  p.bounds.push_back(s.t_end);
+  if (p.co.mesh_rows.size() != 1) throw Error("backlash benchmark: the model must have exactly one mesh");
+  bp.mesh = p.co.mesh_rows[0];
+  const Element& el = p.co.elems[bp.mesh];
+  const auto* law = dynamic_cast<const BacklashLaw*>(el.law.get());
+  if (!law) throw Error("backlash benchmark: the mesh's law is not 'backlash'");
+  bp.k = law->linear().stiffness;
+  bp.c = law->linear().damping;
+  bp.half_backlash = law->half_backlash();
+  bp.damping_in_clearance = law->damping_in_clearance();
+  const auto n = static_cast<Eigen::Index>(p.co.n);
+  bp.G = p.co.G.row(static_cast<Eigen::Index>(bp.mesh)).transpose();
+  bp.b_force = p.co.B * el.g;
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (p.co.rigid[static_cast<std::size_t>(j)]) bp.b_force[j] = 0.0;  // as LawForcing does
+  const SimulationSettings defaults;
+  const auto t0 = std::chrono::steady_clock::now();
+  p.reference = run_backlash_geardyn(bp, SolverKind::Cvode, reference_rtol, defaults.atol);
+  p.exact_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const Eigen::VectorXd F = p.reference.mesh_force.col(0);
+  while (bp.pre_rows < p.grid.size() && p.grid[bp.pre_rows] <= kPreWindowEnd + 1e-12) ++bp.pre_rows;
+  bp.max_ref_full = F.cwiseAbs().maxCoeff();
+  bp.max_ref_pre = F.head(bp.pre_rows).cwiseAbs().maxCoeff();
+  return bp;
+}
+
+}  // namespace
+
+const BacklashProblem& backlash_problem(double reference_rtol) {
+  static const BacklashProblem p = build(reference_rtol);
+  return p;
+}
+
+BacklashAccuracy backlash_accuracy(const BacklashProblem& p, const Response& r) {
+  const Response& ref = p.base.reference;
+  if (r.t.size() != ref.t.size() || r.mesh_force.cols() != 1) throw Error("backlash_accuracy: grids differ");
+  BacklashAccuracy a;
+  double full = 0.0, pre = 0.0;
+  for (Eigen::Index i = 0; i < r.t.size(); ++i) {
+    const double d = std::abs(r.mesh_force(i, 0) - ref.mesh_force(i, 0));
+    if (!(d == d)) {  // NaN: count it as a total loss
+      full = pre = std::numeric_limits<double>::infinity();
+      break;
+    }
+    full = std::max(full, d);
+    if (i < p.pre_rows) pre = std::max(pre, d);
+    if (a.t_diverge < 0.0 && d > kDivergeShare * p.max_ref_full) a.t_diverge = r.t[i];
+  }
+  a.err_full = full / p.max_ref_full;
+  a.err_pre = pre / p.max_ref_pre;
+  return a;
+}
+
+Response run_backlash_geardyn(const BacklashProblem& bp, SolverKind kind, double rtol, double atol) {
+  const Problem& p = bp.base;
+  SimulationSettings s = p.model.simulation;
+  s.rtol = rtol;
+  s.atol = atol;
+  SolveRequest req = SolveRequest::make(p.model, p.co, s);
+  req.outputs.step_loads = false;
+  req.outputs.extrema = false;
+  return make_solver(kind)->solve(p.model, p.co, req);
+}
+
+// ---------------------------------------------------------------------------------------------
+// rosenbrock4 on the dead zone inside the right-hand side.
+namespace {
+
+using uvec = boost::numeric::ublas::vector<double>;
+using umat = boost::numeric::ublas::matrix<double>;
+
+struct DeadZone {
+  const BacklashProblem& bp;
+  LinearOde ode;
+  int n;
+  std::vector<double> w, G, bf, x, f, J, df;
+  long rhs = 0, jac = 0;
+
+  DeadZone(const BacklashProblem& p, double atol) : bp(p), ode(p.base), n(static_cast<int>(p.base.co.n)) {
+    for (double a : ode.absolute_tolerances(atol)) w.push_back(a / atol);
+    G.assign(bp.G.data(), bp.G.data() + n);
+    bf.assign(bp.b_force.data(), bp.b_force.data() + n);
+    x.resize(w.size());
+    f.resize(w.size());
+    df.resize(w.size());
+    J.resize(w.size() * w.size());
+  }
+  // Contact mode from the state, as a user writes the dead zone.
+  int mode_of(double delta) const {
+    return delta > bp.half_backlash ? BacklashLaw::kDrive : delta < -bp.half_backlash ? BacklashLaw::kBack
+                                                                                       : BacklashLaw::kApart;
+  }
+  void unscale(const uvec& y) {
+    for (std::size_t i = 0; i < w.size(); ++i) x[i] = w[i] * y[i];
+  }
+  double delta(const double* xx) const {
+    double d = 0.0;
+    for (int j = 0; j < n; ++j) d += G[static_cast<std::size_t>(j)] * xx[j];
+    return d;
+  }
+  double delta_rate(const double* xx) const {
+    double d = 0.0;
+    for (int j = 0; j < n; ++j) d += G[static_cast<std::size_t>(j)] * xx[n + j];
+    return d;
+  }
+  // F − k δ − c δ̇ in the state's own mode.
+  double excess(double d, double v) const {
+    switch (mode_of(d)) {
+      case BacklashLaw::kDrive: return -bp.k * bp.half_backlash;
+      case BacklashLaw::kBack: return bp.k * bp.half_backlash;
+      default: return -bp.k * d - (bp.damping_in_clearance ? 0.0 : bp.c * v);
+    }
+  }
+  void rhs_eval(const uvec& y, uvec& dy, double t) {
+    unscale(y);
+    ode.rhs(t, x.data(), f.data());
+    const double e = excess(delta(x.data()), delta_rate(x.data()));
+    for (int i = 0; i < n; ++i) f[static_cast<std::size_t>(n + i)] -= bf[static_cast<std::size_t>(i)] * e;
+    for (std::size_t i = 0; i < w.size(); ++i) dy[i] = f[i] / w[i];
+    ++rhs;
+  }
+  void jac_eval(const uvec& y, umat& Jy, double t, uvec& dfdt) {
+    unscale(y);
+    const std::size_t N = w.size(), nn = static_cast<std::size_t>(n);
+    ode.jacobian_colmajor(J.data());
+    if (mode_of(delta(x.data())) == BacklashLaw::kApart) {  // ∂excess/∂δ = −k, ∂/∂δ̇ = −c (or 0)
+      const double kx = -bp.k, cx = bp.damping_in_clearance ? 0.0 : -bp.c;
+      for (std::size_t j = 0; j < nn; ++j)
+        for (std::size_t i = 0; i < nn; ++i) {
+          J[j * N + nn + i] -= bf[i] * kx * G[j];
+          J[(nn + j) * N + nn + i] -= bf[i] * cx * G[j];
+        }
+    }
+    for (std::size_t i = 0; i < N; ++i)
+      for (std::size_t j = 0; j < N; ++j) Jy(i, j) = J[j * N + i] * w[j] / w[i];
+    ode.dfdt(t, df.data());
+    for (std::size_t i = 0; i < N; ++i) dfdt[i] = df[i] / w[i];
+    ++jac;
+  }
+};
+
+}  // namespace
+
+Response run_backlash_rosenbrock4(const BacklashProblem& bp, double rtol, double atol) {
+  namespace odeint = boost::numeric::odeint;
+  const Problem& p = bp.base;
+  DeadZone dz(bp, atol);
+  const std::size_t N = dz.w.size();
+  auto deriv = [&](const uvec& y, uvec& dy, double t) { dz.rhs_eval(y, dy, t); };
+  auto jacobi = [&](const uvec& y, umat& Jout, const double& t, uvec& dfdt) { dz.jac_eval(y, Jout, t, dfdt); };
+  auto sys = std::make_pair(deriv, jacobi);
+  auto stepper = odeint::make_dense_output(atol, rtol, odeint::rosenbrock4<double>());
+  Response r = make_grid_response(p, "rosenbrock4_deadzone");
+  uvec y(N), ys(N);
+  for (std::size_t i = 0; i < N; ++i) y[i] = p.x0[static_cast<Eigen::Index>(i)] / dz.w[i];
+  Eigen::VectorXd xs(static_cast<Eigen::Index>(N));
+  std::vector<int> modes(p.co.elems.size(), 0);
+  auto store = [&](const uvec& yy, Eigen::Index row) {
+    for (std::size_t i = 0; i < N; ++i) xs[static_cast<Eigen::Index>(i)] = dz.w[i] * yy[i];
+    modes[bp.mesh] = dz.mode_of(dz.delta(xs.data()));
+    store_sample(p.co, xs, row, r, p.grid[row], modes.data());
+  };
+  Eigen::Index row = 0;
+  long steps = 0, changes = 0;
+  int mode = dz.mode_of(dz.delta(p.x0.data()));
+  const double dt0 = 1e-6;
+  for (std::size_t s = 0; s + 1 < p.bounds.size(); ++s) {
+    const double ta = p.bounds[s], tb = p.bounds[s + 1];
+    const bool last = s + 2 == p.bounds.size();
+    dz.ode.set_segment(ta);
+    stepper.initialize(y, ta, dt0);  // restart: no history across the breakpoint
+    while (row < p.grid.size() && p.grid[row] <= ta) store(y, row++);
+    // Odeint's integrate_times loop for a dense-output stepper, with the step ends observed.
+    auto in_segment = [&](Eigen::Index i) { return p.grid[i] < tb || (last && p.grid[i] <= tb); };
+    const double t_eps = 1e-12 * std::max(1.0, std::abs(tb));
+    for (;;) {
+      const double tc = stepper.current_time();
+      while (row < p.grid.size() && in_segment(row) && p.grid[row] <= tc) {
+        stepper.calc_state(p.grid[row], ys);
+        store(ys, row++);
+      }
+      if (tb - tc <= t_eps) break;
+      if (tc + stepper.current_time_step() > tb) {
+        const uvec yc = stepper.current_state();
+        stepper.initialize(yc, tc, tb - tc);
+      }
+      stepper.do_step(sys);
+      ++steps;
+      const uvec& yc = stepper.current_state();
+      for (std::size_t i = 0; i < N; ++i) dz.x[i] = dz.w[i] * yc[i];
+      const int m = dz.mode_of(dz.delta(dz.x.data()));
+      if (m != mode) ++changes;
+      mode = m;
+      if (steps > 50000000) throw SolverError("rosenbrock4_deadzone: more than 5e7 steps");
+    }
+    while (row < p.grid.size() && in_segment(row)) {  // within t_eps of tb
+      stepper.calc_state(p.grid[row], ys);
+      store(ys, row++);
+    }
+    y = stepper.current_state();
+    if (s > 0) ++r.stats.restarts;
+  }
+  r.stats.steps = steps;
+  r.stats.events = changes;
+  r.stats.rhs_evals = dz.rhs;
+  r.stats.jac_evals = dz.jac;
+  return r;
+}
+
+}  // namespace geardyn::bench

@@ -1,0 +1,82 @@
+// geardyn benchmarks — the backlash problem: data/paper2022_backlash.toml, the shared definition
+// of the backlash work–precision harness (backlash_precision.cpp) and its peers.
+//
+// The model is paper2022 with a 100 µm clearance on the mesh (b = 50 µm, damper in contact only),
+// 8 s, output every 0.1 ms (80 001 samples), start at rest on the drive flank (x = +b). Before
+// 2 s the teeth stay in contact (the response is the linear one shifted by b); after the motor
+// torque drops at 2 s they separate and rattle (~750 contact events at geardyn's defaults).
+//
+// Coordinates: geardyn's scaled modal state x = [q, q̇] (coordinates.hpp) for every integrator, so
+// the mesh deflection δ = G_mesh q (elastic columns only, ~1e-5 m) never comes from absolute angles
+// (~1e4 rad). The backlash law enters as a generalised force on the linear modal equations
+// (element_loads.hpp, LawForcing):
+//     q̈ = B u − Λ q − Ĉ q̇ − b (F(δ, δ̇, mode) − k δ − c δ̇),   b = B gᵀ (rigid entries 0),
+// with F the dead zone of backlash.hpp.
+//
+// Reference: geardyn's CVODE (BDF) at rtol = kReferenceRtol and the default atol, outputs by
+// CV_NORMAL, computed once per process outside every timed loop. Its own uncertainty is estimated
+// by the run one decade looser (reported next to it).
+//
+// Errors of the mesh force F on the output grid, each window normalised by its own max |F_ref|:
+//     err_full = max_{t ≤ 8 s} |F − F_ref| / max_{t ≤ 8 s} |F_ref|
+//     err_pre  = max_{t ≤ 2 s} |F − F_ref| / max_{t ≤ 2 s} |F_ref|   (before the first separation)
+// and t_diverge: the first output time where |F − F_ref| exceeds 1 % of max |F_ref| (8 s window).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "geardyn/response.hpp"
+#include "geardyn/settings.hpp"
+#include "problem.hpp"
+
+namespace geardyn::bench {
+
+/// The reference's relative tolerance (its atol is geardyn's default, 1e-14 rad).
+inline constexpr double kReferenceRtol = 1e-12;
+/// The end of the pre-separation window, s (the first separation is at 2.0017 s).
+inline constexpr double kPreWindowEnd = 2.0;
+/// |ΔF| above this share of max |F_ref| counts as diverged (t_diverge).
+inline constexpr double kDivergeShare = 0.01;
+
+struct BacklashProblem {
+  /// model, co, x0, grid, bounds as for the linear problem; `reference` is the CVODE reference
+  /// (exact_seconds: its wall time). LinearOde (problem.hpp) works on it as on the linear problem.
+  Problem base;
+  std::size_t mesh = 0;        ///< row of co.elems of the backlash mesh
+  double k = 0.0;              ///< N/m
+  double c = 0.0;              ///< N·s/m
+  double half_backlash = 0.0;  ///< b, m
+  bool damping_in_clearance = false;
+  Eigen::VectorXd b_force;     ///< B gᵀ (rigid entries 0): q̈ per N of mesh-force excess
+  Eigen::VectorXd G;           ///< the mesh's row of co.G: δ = G q
+  double max_ref_full = 0.0, max_ref_pre = 0.0;  ///< N
+  Eigen::Index pre_rows = 0;   ///< output rows with t ≤ kPreWindowEnd
+};
+
+/// Path of data/paper2022_backlash.toml.
+std::string backlash_model_path();
+/// Built once (thread-safe static), reference included; `reference_rtol` applies to that first call.
+const BacklashProblem& backlash_problem(double reference_rtol = kReferenceRtol);
+
+struct BacklashAccuracy {
+  double err_full = 0.0;   ///< max|ΔF| / max|F_ref|, 0–8 s
+  double err_pre = 0.0;    ///< the same over 0–2 s
+  double t_diverge = -1.0; ///< s; −1: never diverged
+};
+BacklashAccuracy backlash_accuracy(const BacklashProblem& p, const Response& r);
+
+/// geardyn's CVODE (BDF) or ARKODE as a library user calls it: SolveRequest::make on the model's
+/// settings with rtol/atol replaced, make_solver(kind)->solve(); outputs on the grid only
+/// (no step recording, no extrema: CV_NORMAL / ARK_NORMAL), contact events by root finding.
+Response run_backlash_geardyn(const BacklashProblem& p, SolverKind kind, double rtol, double atol);
+
+/// Boost.Odeint rosenbrock4 (dense output) on the non-smooth right-hand side as a user writes it:
+/// the contact mode decided inside the RHS from the state (δ > b drive, δ < −b back, else apart),
+/// Jacobian in that mode, no event location; restarted at the load breakpoints like the linear
+/// driver; scaled state y = W⁻¹x (geardyn's per-state atol weights). stats.steps: accepted steps;
+/// stats.events: contact-mode changes between consecutive accepted step ends (a lower bound: a
+/// contact shorter than a step is not seen); stats.rhs_evals, stats.jac_evals.
+Response run_backlash_rosenbrock4(const BacklashProblem& p, double rtol, double atol);
+
+}  // namespace geardyn::bench
