@@ -1,6 +1,6 @@
 // geardyn benchmarks — the backlash work–precision harness (problem: backlash_problem.hpp).
 //
-//   backlash_precision [--out FILE.csv] [--families cvode_bdf,arkode,rosenbrock4_deadzone]
+//   backlash_precision [--out FILE.csv] [--families cvode_bdf,arkode,arkode_ark548,arkode_esdirk436,rosenbrock4_deadzone]
 //                      [--tols 1e-5,...] [--min-time S] [--max-repeats N] [--budget S]
 //                      [--export-peer DIR] [--events DIR]
 //
@@ -150,7 +150,7 @@ std::vector<double> parse_list(const std::string& s) {
 
 int main(int argc, char** argv) {
   std::string out = "backlash.csv", export_dir, events_dir;
-  std::vector<std::string> families{"cvode_bdf", "arkode", "rosenbrock4_deadzone"};
+  std::vector<std::string> families{"cvode_bdf", "arkode", "arkode_ark548", "rosenbrock4_deadzone"};
   std::vector<double> tols{1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11};
   double min_time = 1.0, budget = 8.0;
   int max_repeats = 5;
@@ -204,6 +204,11 @@ int main(int argc, char** argv) {
         else if (f == "arkode")
           methods.push_back({f, "geardyn", tol, [=](const BacklashProblem& p) {
                                return run_backlash_geardyn(p, SolverKind::Arkode, tol, atol);
+                             }});
+        else if (f == "arkode_esdirk436" || f == "arkode_ark548")
+          methods.push_back({f, "geardyn", tol, [=](const BacklashProblem& p) {
+                               return run_backlash_arkode(p, f == "arkode_ark548" ? ArkodeTable::Ark548L2sa : ArkodeTable::Esdirk436L2sa,
+                                                          tol, atol);
                              }});
         else if (f == "rosenbrock4_deadzone")
           methods.push_back({f, "odeint", tol, [=](const BacklashProblem& p) {

@@ -88,7 +88,8 @@ BacklashAccuracy backlash_accuracy(const BacklashProblem& p, const Response& r) 
   return a;
 }
 
-Response run_backlash_geardyn(const BacklashProblem& bp, SolverKind kind, double rtol, double atol) {
+namespace {
+SolveRequest backlash_request(const BacklashProblem& bp, double rtol, double atol) {
   const Problem& p = bp.base;
   SimulationSettings s = p.model.simulation;
   s.rtol = rtol;
@@ -96,7 +97,17 @@ Response run_backlash_geardyn(const BacklashProblem& bp, SolverKind kind, double
   SolveRequest req = SolveRequest::make(p.model, p.co, s);
   req.outputs.step_loads = false;
   req.outputs.extrema = false;
-  return make_solver(kind)->solve(p.model, p.co, req);
+  return req;
+}
+}  // namespace
+
+Response run_backlash_geardyn(const BacklashProblem& bp, SolverKind kind, double rtol, double atol) {
+  return make_solver(kind)->solve(bp.base.model, bp.base.co, backlash_request(bp, rtol, atol));
+}
+
+Response run_backlash_arkode(const BacklashProblem& bp, ArkodeTable table, double rtol, double atol) {
+  ArkodeSolver s(table);
+  return s.solve(bp.base.model, bp.base.co, backlash_request(bp, rtol, atol));
 }
 
 // ---------------------------------------------------------------------------------------------

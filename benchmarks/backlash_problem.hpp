@@ -28,6 +28,7 @@
 
 #include "geardyn/response.hpp"
 #include "geardyn/settings.hpp"
+#include "geardyn/arkode_solver.hpp"
 #include "problem.hpp"
 
 namespace geardyn::bench {
@@ -70,6 +71,8 @@ BacklashAccuracy backlash_accuracy(const BacklashProblem& p, const Response& r);
 /// settings with rtol/atol replaced, make_solver(kind)->solve(); outputs on the grid only
 /// (no step recording, no extrema: CV_NORMAL / ARK_NORMAL), contact events by root finding.
 Response run_backlash_geardyn(const BacklashProblem& p, SolverKind kind, double rtol, double atol);
+/// ARKODE with one of its implicit tables (arkode_solver.hpp), same request.
+Response run_backlash_arkode(const BacklashProblem& p, ArkodeTable table, double rtol, double atol);
 
 /// Boost.Odeint rosenbrock4 (dense output) on the non-smooth right-hand side as a user writes it:
 /// the contact mode decided inside the RHS from the state (δ > b drive, δ < −b back, else apart),

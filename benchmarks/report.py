@@ -59,7 +59,7 @@ def read_backlash(path):
     return rows
 
 
-BL_GEARDYN = ("cvode_bdf", "arkode")  # geardyn's direct integrators in the backlash sweep
+BL_GEARDYN = ("cvode_bdf", "arkode", "arkode_ark548", "arkode_esdirk436")  # geardyn's direct integrators in the backlash sweep
 
 
 def front_time(points, e):
