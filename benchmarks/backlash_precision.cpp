@@ -23,7 +23,7 @@
 #include <malloc.h>
 
 #include "backlash_problem.hpp"
-#include "geardyn/backlash.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "geardyn/cvode_solver.hpp"
 #include "geardyn/io.hpp"
 #include "geardyn/loads.hpp"
@@ -103,7 +103,7 @@ int export_peer(const BacklashProblem& bp, const std::string& dir) {
        << "}";
   }
   js << "],\n\"x0_modal\": " << json_vector(p.x0) << ",\n";
-  js << "\"initial_contact\": " << BacklashLaw::contact(ref.initial_modes.at(bp.mesh)) << ",\n";
+  js << "\"initial_contact\": " << GearMeshLaw::contact(ref.initial_modes.at(bp.mesh)) << ",\n";
   js << "\"atol_weights_modal\": " << json_vector(cvode_absolute_tolerances(co, 1.0)) << ",\n";
   js << "\"atol\": " << g17(SimulationSettings().atol) << ",\n";
   js << "\"pre_window_end\": " << g17(kPreWindowEnd) << ",\n\"pre_rows\": " << bp.pre_rows << ",\n";

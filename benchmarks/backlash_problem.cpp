@@ -10,7 +10,7 @@
 #include <limits>
 #include <vector>
 
-#include "geardyn/backlash.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
 #include "geardyn/solver.hpp"
@@ -39,7 +39,7 @@ BacklashProblem build(double reference_rtol) {
   if (p.co.mesh_rows.size() != 1) throw Error("backlash benchmark: the model must have exactly one mesh");
   bp.mesh = p.co.mesh_rows[0];
   const Element& el = p.co.elems[bp.mesh];
-  const auto* law = dynamic_cast<const BacklashLaw*>(el.law.get());
+  const auto* law = dynamic_cast<const GearMeshLaw*>(el.law.get());
   if (!law) throw Error("backlash benchmark: the mesh's law is not 'backlash'");
   bp.k = law->linear().stiffness;
   bp.c = law->linear().damping;
@@ -135,8 +135,8 @@ struct DeadZone {
   }
   // Contact mode from the state, as a user writes the dead zone.
   int mode_of(double delta) const {
-    return delta > bp.half_backlash ? BacklashLaw::kDrive : delta < -bp.half_backlash ? BacklashLaw::kBack
-                                                                                       : BacklashLaw::kApart;
+    return delta > bp.half_backlash ? GearMeshLaw::kDrive : delta < -bp.half_backlash ? GearMeshLaw::kBack
+                                                                                       : GearMeshLaw::kApart;
   }
   void unscale(const uvec& y) {
     for (std::size_t i = 0; i < w.size(); ++i) x[i] = w[i] * y[i];
@@ -154,8 +154,8 @@ struct DeadZone {
   // F − k δ − c δ̇ in the state's own mode.
   double excess(double d, double v) const {
     switch (mode_of(d)) {
-      case BacklashLaw::kDrive: return -bp.k * bp.half_backlash;
-      case BacklashLaw::kBack: return bp.k * bp.half_backlash;
+      case GearMeshLaw::kDrive: return -bp.k * bp.half_backlash;
+      case GearMeshLaw::kBack: return bp.k * bp.half_backlash;
       default: return -bp.k * d - (bp.damping_in_clearance ? 0.0 : bp.c * v);
     }
   }
@@ -171,7 +171,7 @@ struct DeadZone {
     unscale(y);
     const std::size_t N = w.size(), nn = static_cast<std::size_t>(n);
     ode.jacobian_colmajor(J.data());
-    if (mode_of(delta(x.data())) == BacklashLaw::kApart) {  // ∂excess/∂δ = −k, ∂/∂δ̇ = −c (or 0)
+    if (mode_of(delta(x.data())) == GearMeshLaw::kApart) {  // ∂excess/∂δ = −k, ∂/∂δ̇ = −c (or 0)
       const double kx = -bp.k, cx = bp.damping_in_clearance ? 0.0 : -bp.c;
       for (std::size_t j = 0; j < nn; ++j)
         for (std::size_t i = 0; i < nn; ++i) {

@@ -11,7 +11,7 @@
 // (~1e4 rad). The backlash law enters as a generalised force on the linear modal equations
 // (element_loads.hpp, LawForcing):
 //     q̈ = B u − Λ q − Ĉ q̇ − b (F(δ, δ̇, mode) − k δ − c δ̇),   b = B gᵀ (rigid entries 0),
-// with F the dead zone of backlash.hpp.
+// with F the dead zone of mesh_law.hpp.
 //
 // Reference: geardyn's CVODE (BDF) at rtol = kReferenceRtol and the default atol, outputs by
 // CV_NORMAL, computed once per process outside every timed loop. Its own uncertainty is estimated

@@ -27,6 +27,7 @@ set(GEARDYN_TESTS
   solver_test
   element_law_test
   backlash_test
+  mesh_law_test
   data_dir_test
 )
 

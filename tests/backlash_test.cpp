@@ -1,4 +1,4 @@
-// Backlash (backlash.hpp) through CVODE and ARKODE against independent oracles: the closed-form
+// Backlash (mesh_law.hpp) through CVODE and ARKODE against independent oracles: the closed-form
 // piecewise solution of an undamped gear pair, the linear exact solver (backlash 0; a preload that
 // never separates), the energy balance with either damping rule, an integration written here
 // (Boost.Odeint runge_kutta_fehlberg78 on the one relative coordinate, with its own event

@@ -57,7 +57,7 @@ struct Coordinates {
   ///   deflections:  q from the listed element deflections (simulation.initial_deflection,
   ///                 unlisted 0) and q̇ from their rates plus the initial_speed rigid motion;
   ///                 InputError if a closed loop cannot take them.
-  ///   Backlash meshes (backlash.hpp) start in contact: at rest x = +b on the drive flank; quasi-
+  ///   Backlash meshes (mesh_law.hpp) start in contact: at rest x = +b on the drive flank; quasi-
   ///   static, the static deflection plus b on the flank that carries the load at t = 0.
   Eigen::VectorXd initial_state(const Model& m, const SimulationSettings& s) const;
   /// The q (length n) whose element deflections G q are d (one per element), minimum norm (no

@@ -150,6 +150,8 @@ class ModeTracker {
  public:
   explicit ModeTracker(ModalOde& ode);
   int roots() const { return ode_.root_count; }
+  /// True when some law has modes (root guards, known switch times, or both).
+  bool active() const { return !ode_.ev_elems.empty(); }
   /// Modes at the start: each law's initial_mode of its state at (t, x), then settled.
   void start(double t, const double* x, Response& r);
   /// A root return at (t, x); `found` is the integrator's root info (±1 where a root was found).
@@ -248,7 +250,7 @@ class ModalIvp {
       load_bound.push_back(true);
     }
     integ.root_init(modes_.roots());
-    if (modes_.roots() > 0) {
+    if (modes_.active()) {
       modes_.start(0.0, x0_.data(), r_);
       integ.set_root_directions(modes_.directions.data());
     }
@@ -266,7 +268,7 @@ class ModalIvp {
       if (s > 0) {
         integ.add_stats(r_.stats);  // a restart resets the counters
         ode_.set_segment(co_, loads_, ta);
-        if (modes_.roots() > 0) {
+        if (modes_.active()) {
           const bool switched = modes_.at_time(ta, yv, r_);
           if (modes_.settle(ta, yv, r_) || switched) integ.set_root_directions(modes_.directions.data());
         }
