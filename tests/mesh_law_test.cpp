@@ -117,7 +117,10 @@ TEST(MeshStiffness, RectangularMonodromyEqualsTheProductOfTheTwoExponentials) {
       const double x = s.r.mesh_deflection(i, 0), xd = p.rbp * s.r.omega(i, 0) - p.rbw * s.r.omega(i, 1);
       worst = std::max({worst, std::abs(x - v[0]) / p.x0, std::abs(xd - v[1]) / (p.x0 * p.wn())});
     }
-    EXPECT_LT(worst, 1e-10);
+    // ARKODE: 1e-10. CVODE's BDF stalls near 1e-8 on this undamped oscillation whether or not the
+    // stiffness switches: the same pair with a linear mesh is 1.8e-8 from the exact solution at
+    // rtol 1e-12 and 8.8e-9 at 1e-13 (3 ms, no restart at all).
+    EXPECT_LT(worst, std::string(solver) == "cvode" ? 2e-8 : 1e-10);
     EXPECT_EQ(s.r.stats.switch_stops, 9);  // two per period, stop times (frequency phase); 5T is the end
     RecordProperty(std::string(solver) + "_monodromy_error", sci(worst));
   }
@@ -290,7 +293,8 @@ TEST(MeshStiffness, EnergyJumpsByTheParametricWorkAtEverySwitch) {
     worst = std::max(worst, std::abs(energy(i) - predicted) / e0);
   }
   EXPECT_EQ(ev, 23u);  // 12 periods: 2 switches each, the one at t_end not taken
-  EXPECT_LT(worst, 1e-8);
+  // CVODE's BDF drifts on the undamped oscillation itself (see the monodromy test).
+  EXPECT_LT(worst, std::string(solver) == "cvode" ? 1e-7 : 1e-8);
   RecordProperty(std::string(solver) + "_energy_error", sci(worst));
   }
 }
