@@ -67,8 +67,7 @@ int compare_with_events(const Model& m, const Coordinates& co, const Element& el
   double worst = 0.0;
   for (const Row& r : kRows) worst = std::max(worst, (e.*r.field).relative());
   const bool gate_failed = gate > 0.0 && !(worst <= gate);
-  const std::string why = el.label() + " has a " + el.law->name() +
-                          " law that switches between discrete states; exact and modal represent linear laws only";
+  const std::string why = el.label() + " has a " + el.law->name() + " law; exact and modal represent linear laws only";
   if (json) {
     nlohmann::json j;
     j["model"] = {{"name", m.name}, {"source", m.source}};
@@ -144,7 +143,10 @@ int cmd_compare(const Args& args) {
     const Matrices mats = assemble(m);
     const ModalAnalysis modes = analyze_modes(m, mats);
     const Coordinates co = Coordinates::from(m, mats, modes);
-    if (const Element* el = first_element_with_events(co)) return compare_with_events(m, co, *el, gate, vm.count("json") > 0);
+    // exact and modal represent linear laws only: a model with another law compares CVODE and ARKODE.
+    const Element* el = first_element_with_events(co);
+    if (!el) el = first_nonlinear_element(co);
+    if (el) return compare_with_events(m, co, *el, gate, vm.count("json") > 0);
 
     const SolveRequest req = SolveRequest::make(m, co, m.simulation);
     auto run_solver = [&](SolverKind k) { return make_solver(k)->solve(m, co, req); };

@@ -84,11 +84,13 @@ int cmd_frf(const Args& args) {
                     opts, pos, vm))
       return 0;
     const Model file_model = load_model(vm);
-    // A frequency response is linear: backlash meshes are linearised about drive-flank contact.
-    const bool linearised = has_backlash(file_model);
+    // A frequency response is linear: non-linear meshes are linearised about drive-flank contact
+    // at their mean stiffness, without transmission error.
+    const bool linearised = has_mesh_law(file_model);
     const Model m = with_contact_state(file_model, ContactState::Drive);
     if (linearised && !vm.count("json"))
-      std::fprintf(stderr, "geardyn frf: linearised about drive-flank contact: the backlash meshes' clearance is ignored\n");
+      std::fprintf(stderr, "geardyn frf: linearised about drive-flank contact at the mean mesh stiffness: clearance, stiffness "
+                           "variation and transmission error are ignored\n");
     const Coordinates co = Coordinates::from_model(m);
     FrfOptions o;
     o.rotor = vm.count("rotor") ? m.rotor_index(vm["rotor"].as<std::string>()) : 0;
@@ -102,7 +104,7 @@ int cmd_frf(const Args& args) {
       nlohmann::json j;
       j["model"] = {{"name", m.name}, {"source", m.source}};
       j["input_rotor"] = r.input_rotor;
-      j["linearised_about"] = linearised ? nlohmann::json("drive-flank contact (backlash ignored)") : nlohmann::json(nullptr);
+      j["linearised_about"] = linearised ? nlohmann::json("drive-flank contact at the mean stiffness (backlash, stiffness variation and transmission error ignored)") : nlohmann::json(nullptr);
       j["frequency_hz"] = std::vector<double>(r.frequency_hz.data(), r.frequency_hz.data() + r.frequency_hz.size());
       nlohmann::json outs = nlohmann::json::array();
       for (std::size_t k = 0; k < r.outputs.size(); ++k) {

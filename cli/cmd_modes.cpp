@@ -88,30 +88,52 @@ int cmd_modes(const Args& args) {
     add_model_options(opts, pos);
     opts.add_options()("json", "print one JSON object instead of the table")(
         "contact", po::value<std::string>(),
-        "backlash meshes: the modes of one contact state, drive (teeth in contact, the default) or apart");
+        "non-linear meshes: the modes of one state, drive (teeth in contact at the mean stiffness, the default), apart "
+        "(backlash), single or double (a rectangular stiffness's one- or two-pair level)");
     po::variables_map vm;
-    if (!parse_args(args, "usage: geardyn modes [MODEL.toml] [--contact drive|apart] [--json] [--set KEY=VALUE ...]", opts,
+    if (!parse_args(args, "usage: geardyn modes [MODEL.toml] [--contact drive|apart|single|double] [--json] [--set KEY=VALUE ...]", opts,
                     pos, vm))
       return 0;
     const Model file_model = load_model(vm);
     const std::string contact = vm.count("contact") ? vm["contact"].as<std::string>() : "drive";
     const ContactState state = parse_contact_state(contact);
-    if (vm.count("contact") && !has_backlash(file_model))
+    if (state == ContactState::Apart && !has_backlash(file_model))
       throw InputError("--contact " + contact + ": the model has no backlash mesh (every mesh is always in contact)");
+    if (vm.count("contact") && !has_mesh_law(file_model))
+      throw InputError("--contact " + contact + ": the model has no non-linear mesh (backlash or varying stiffness)");
     const Model m = with_contact_state(file_model, state);
     const Matrices mats = assemble(m);
     const ModalAnalysis a = analyze_modes(m, mats);
     if (!vm.count("json")) {
-      if (has_backlash(file_model))
-        std::printf("contact state of the backlash meshes: %s%s\n", contact.c_str(),
-                    state == ContactState::Drive ? " (teeth in contact; the back flank has the same modes)"
-                                                 : " (no mesh stiffness: the gears turn freely within the clearance)");
+      if (has_mesh_law(file_model)) {
+        const char* what = state == ContactState::Drive    ? " (teeth in contact at the mean stiffness; the back flank has the same modes)"
+                           : state == ContactState::Apart  ? " (no mesh stiffness: the gears turn freely within the clearance)"
+                           : state == ContactState::Single ? " (the rectangular stiffness's single-pair level)"
+                                                           : " (the rectangular stiffness's double-pair level)";
+        std::printf("state of the non-linear meshes: %s%s\n", contact.c_str(), what);
+        for (const Mesh& g : file_model.meshes)
+          if (const auto* law = dynamic_cast<const GearMeshLaw*>(g.law.get()); law && law->rectangular()) {
+            const auto lv = law->rectangular_levels();
+            std::printf("mesh '%s': contact ratio %.6g, stiffness %.6g N/m (double pair) / %.6g N/m (single pair), mean %.6g N/m\n",
+                        g.name.c_str(), law->spec().contact_ratio, lv[0], lv[1], law->spec().stiffness);
+          }
+      }
       print_table(m, mats, a);
       return 0;
     }
     nlohmann::json j;
     j["model"] = {{"name", m.name}, {"description", m.description}, {"source", m.source}};
-    if (has_backlash(file_model)) j["contact_state"] = contact;
+    if (has_mesh_law(file_model)) {
+      j["contact_state"] = contact;
+      nlohmann::json ms = nlohmann::json::array();
+      for (const Mesh& g : file_model.meshes)
+        if (const auto* law = dynamic_cast<const GearMeshLaw*>(g.law.get()); law && law->rectangular()) {
+          const auto lv = law->rectangular_levels();
+          ms.push_back({{"mesh", g.name}, {"contact_ratio", law->spec().contact_ratio}, {"stiffness_double_N_m", lv[0]},
+                        {"stiffness_single_N_m", lv[1]}, {"stiffness_mean_N_m", law->spec().stiffness}});
+        }
+      j["stiffness_variation"] = ms;
+    }
     j["dofs"] = a.dofs;
     j["rigid_tolerance"] = kRigidTolerance;
     nlohmann::json modes = nlohmann::json::array();

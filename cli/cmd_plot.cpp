@@ -67,7 +67,7 @@ int cmd_plot(const Args& args) {
         SolveRequest req = SolveRequest::make(m, co, m.simulation);
         req.outputs.extrema = false;
         // Exact for a linear model; a model with contact laws (backlash) needs CVODE's events.
-        const SolverKind k = first_element_with_events(co) ? SolverKind::Cvode : SolverKind::Exact;
+        const SolverKind k = first_nonlinear_element(co) ? SolverKind::Cvode : SolverKind::Exact;
         const Response r = make_solver(k)->solve(m, co, req);
         csv = out + ".csv";
         write_file_atomically(csv, [&](std::ostream& os) { write_csv(os, r); });

@@ -24,6 +24,7 @@ nlohmann::json stats_json(const SolverStats& s) {
           {"nonlin_conv_fails", s.nonlin_conv_fails},
           {"restarts", s.restarts},
           {"events", s.events},
+          {"switch_stops", s.switch_stops},
           {"grazes", s.grazes},
           {"root_returns", s.root_returns},
           {"root_evals", s.root_evals},
@@ -38,14 +39,15 @@ nlohmann::json contact_json(const ContactStats& c) {
           {"time_fraction_apart", number(c.time_fraction_apart)},
           {"max_impact_speed_m_s", number(c.max_impact_speed_m_s)},
           {"events", c.events},
+          {"stiffness_switches", c.stiffness_switches},
           {"grazes", c.grazes}};
 }
 
 void print_contact(const char* indent, const ContactStats& c) {
   std::printf("%scontact: %ld separations, %ld impacts (%ld on the back flank), apart %.4g %% of the time, "
-              "max impact speed %.4g m/s, %ld events, %ld grazes\n",
+              "max impact speed %.4g m/s, %ld events (%ld stiffness switches), %ld grazes\n",
               indent, c.separations, c.impacts, c.back_side_impacts, 100.0 * c.time_fraction_apart, c.max_impact_speed_m_s,
-              c.events, c.grazes);
+              c.events, c.stiffness_switches, c.grazes);
 }
 
 nlohmann::json signal_json(const SignalSummary& s, bool mesh) {

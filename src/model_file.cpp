@@ -362,8 +362,11 @@ class Reader {
         h.amplitude = quantity(item, "a", path, q);
         h.phase = quantity(item, "phase", path, Quantity::Angle);
       } catch (const InputError& ex) {
+        // "FILE: PATH = VALUE: what is wrong" → what is wrong, anchored at the array's line.
         const std::string m = ex.what();
-        fail(t, key, path, "entry " + std::to_string(i) + ": " + m.substr(m.find(": ") + 2));
+        const std::size_t eq = m.find(" = ");
+        const std::size_t at = eq == std::string::npos ? m.find(": ") : m.find(": ", eq);
+        fail(t, key, path, "entry " + std::to_string(i) + ": " + m.substr(at + 2));
       }
       out.push_back(h);
     }

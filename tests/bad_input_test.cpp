@@ -73,6 +73,8 @@ std::vector<std::string> leftovers(const std::string& dir, const std::vector<std
 #define GOOD ROTORS SHAFT
 #define MESH "[[mesh]]\nname = \"g\"\npinion = \"a\"\nwheel = \"b\"\nbase_radius_pinion = 0.01\nbase_radius_wheel = 0.02\nstiffness = 1e8\n"
 #define BACKLASH ROTORS MESH "backlash = \"100 um\"\n"
+#define FREQ ROTORS MESH "mesh_phase = \"frequency\"\nmesh_frequency = 1000\n"
+#define RECT(cr, eps) "[mesh.stiffness_variation]\nkind = \"rectangular\"\ncontact_ratio = " cr "\namplitude = " eps "\n"
 
 struct Bad {
   const char* name;
@@ -159,6 +161,30 @@ const Bad kTable[] = {
      "simulation.initial_deflection_rate.mesh.g = \"1 rad/s\"", true},
     {"initial_deflection_without_state", "simulate $MODEL", BACKLASH "[simulation]\ninitial_deflection.mesh.g = \"1 um\"\n",
      "simulation.initial_deflection = {table}: only used with initial_state = \"deflections\"", true},
+    // --- varying mesh stiffness and transmission error (issue 14) ---
+    {"stiffness_amplitude_one", "simulate $MODEL", FREQ RECT("1.5", "1.0"), "$MODEL:19: mesh.g.stiffness_variation.amplitude = 1: must be in [0, 1)", true},
+    {"stiffness_amplitude_negative", "modes $MODEL", FREQ RECT("1.5", "-0.1"), "mesh.g.stiffness_variation.amplitude = -0.1: must be in [0, 1)"},
+    {"contact_ratio_above_two", "simulate $MODEL", FREQ RECT("2.5", "0.2"), "$MODEL:18: mesh.g.stiffness_variation.contact_ratio = 2.5: must be in (1, 2]", true},
+    {"contact_ratio_one", "modes $MODEL", FREQ RECT("1", "0.2"), "mesh.g.stiffness_variation.contact_ratio = 1: must be in (1, 2]"},
+    {"fourier_negative_stiffness", "simulate $MODEL", FREQ "[mesh.stiffness_variation]\nkind = \"fourier\"\nharmonics = [[1, 1.2, 0]]\n",
+     "mesh.g.stiffness_variation.harmonics = [ [ 1, 1.2, 0 ] ]: the stiffness k_m (1 + sum a_n cos(n phi + phase_n)) reaches -0.2 k_m <= 0 at phi = ", true},
+    {"harmonics_malformed", "modes $MODEL", FREQ "[mesh.stiffness_variation]\nkind = \"fourier\"\nharmonics = [[1, 0.1]]\n",
+     "mesh.g.stiffness_variation.harmonics = [ [ 1, 0.1 ] ]: entry 0 is not an [n, amplitude, phase] triple"},
+    {"harmonics_fractional_order", "modes $MODEL", FREQ "[mesh.stiffness_variation]\nkind = \"fourier\"\nharmonics = [[1.5, 0.1, 0]]\n",
+     "entry 0: the harmonic number n must be an integer in 1..1000"},
+    {"stiffness_kind_unknown", "modes $MODEL", FREQ "[mesh.stiffness_variation]\nkind = \"sawtooth\"\n", "mesh.g.stiffness_variation.kind = \"sawtooth\": unknown kind (known: rectangular, fourier)"},
+    {"both_phase_keys", "simulate $MODEL", ROTORS MESH "mesh_phase = \"angle\"\nmesh_frequency = 1000\n" RECT("1.5", "0.2"),
+     "mesh.g.mesh_frequency = 1000: only used with mesh_phase = \"frequency\"", true},
+    {"frequency_phase_without_frequency", "simulate $MODEL", ROTORS MESH "mesh_phase = \"frequency\"\n" RECT("1.5", "0.2"),
+     "mesh.g.mesh_phase = \"frequency\": \"frequency\" needs mesh_frequency (Hz)", true},
+    {"mesh_frequency_zero", "modes $MODEL", ROTORS MESH "mesh_phase = \"frequency\"\nmesh_frequency = 0\n" RECT("1.5", "0.2"),
+     "mesh.g.mesh_frequency = 0: must be > 0"},
+    {"angle_phase_without_teeth", "simulate $MODEL", ROTORS MESH RECT("1.5", "0.2"),
+     "mesh.g.stiffness_variation = {table}: the angle mesh phase needs teeth_pinion", true},
+    {"transmission_error_wrong_unit", "simulate $MODEL", FREQ "[mesh.transmission_error]\nharmonics = [[1, \"5 rad\", 0]]\n",
+     "mesh.g.transmission_error.harmonics = [ [ 1, \"5 rad\", 0 ] ]: entry 0: unit 'rad' is rad, but a length needs m", true},
+    {"stiffness_geometry_without_teeth", "modes $MODEL", FREQ "[mesh.stiffness_variation]\nkind = \"rectangular\"\ncontact_ratio = \"geometry\"\namplitude = 0.2\n",
+     "mesh.g.stiffness_variation.contact_ratio = \"geometry\": \"geometry\" needs teeth_pinion, teeth_wheel, module and pressure_angle"},
     // --- --set ---
     {"set_no_equals", "modes --set foo", nullptr, "--set foo: expected KEY=VALUE"},
     {"set_empty_value", "compare --set simulation.t_end=", nullptr, "--set simulation.t_end=: empty value"},

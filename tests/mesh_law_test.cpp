@@ -390,5 +390,26 @@ TEST(MeshStiffness, GeometricContactRatioOfThePaperPair) {
   EXPECT_NEAR(lv[1] / law->spec().stiffness, 0.688, 1e-3);  // ISO 6336-1 single pair: 1/(0.75 ε + 0.25)
 }
 
+// The bundled run-up with backlash and a rectangular stiffness under angle phase: CVODE and
+// ARKODE before the first separation (at ~0.92 s, the mesh-mode passage), every stiffness switch a
+// located root in both.
+TEST(MeshStiffnessPaper, CvodeAndArkodeAgreeBeforeTheFirstSeparation) {
+  const Model m = load_model_file(kData + "/paper2022_mesh_stiffness.toml", {{"simulation.t_end", "0.2"}});
+  const Coordinates co = Coordinates::from_model(m);
+  const SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  const Response cv = make_solver(SolverKind::Cvode)->solve(m, co, req);
+  const Response ak = make_solver(SolverKind::Arkode)->solve(m, co, req);
+  EXPECT_EQ(cv.stats.events, ak.stats.events);
+  EXPECT_GT(cv.stats.events, 100);
+  for (const ModeEvent& e : cv.events) EXPECT_EQ(GearMeshLaw::contact(e.to), 1) << e.t;  // no separation yet
+  double diff = 0.0, peak = 0.0;
+  for (Eigen::Index i = 0; i < cv.t.size(); ++i) {
+    diff = std::max(diff, std::abs(cv.mesh_force(i, 0) - ak.mesh_force(i, 0)));
+    peak = std::max(peak, std::abs(cv.mesh_force(i, 0)));
+  }
+  EXPECT_LT(diff / peak, 1e-6);
+  RecordProperty("mesh_force_relative", sci(diff / peak));
+}
+
 }  // namespace
 }  // namespace geardyn
