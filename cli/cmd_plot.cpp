@@ -9,6 +9,7 @@
 #include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/io.hpp"
+#include "geardyn/modal.hpp"
 #include "geardyn/plot.hpp"
 #include "geardyn/solver.hpp"
 
@@ -19,13 +20,14 @@ int cmd_plot(const Args& args) {
     po::options_description opts("geardyn plot options");
     po::positional_options_description pos;
     opts.add_options()
-        ("kind", po::value<std::string>(), "modes | response | compare | contact | sweep | work-precision")
+        ("kind", po::value<std::string>(), "modes | response | compare | contact | runup | stiffness | sweep | work-precision")
         ("input", po::value<std::string>(), "modes/response/compare: MODEL.toml (default: bundled); sweep, work-precision: the CSV")
         ("out", po::value<std::string>(), "output prefix: writes PREFIX.svg and PREFIX.png (and PREFIX.csv when the plot makes its data)")
         ("csv", po::value<std::string>(), "response: a response CSV from 'geardyn simulate --out' (default: run the exact solver)")
         ("zoom", po::value<double>()->default_value(0.02), "response: half-width of the zoom windows, s")
         ("from", po::value<double>(), "contact: start of the window, s (default 0)")
         ("to", po::value<double>(), "contact: end of the window, s (default t_end)")
+        ("window", po::value<double>()->default_value(0.01), "runup: window of each peak, s")
         ("metric", po::value<std::string>(), "sweep: the metric column to map (e.g. peak_mesh_force_main_N)")
         ("x", po::value<std::string>(), "sweep: parameter on the x axis (default: the first swept)")
         ("y", po::value<std::string>(), "sweep: parameter on the y axis (default: the second swept)")
@@ -38,6 +40,8 @@ int cmd_plot(const Args& args) {
                     "       geardyn plot response [MODEL] [--csv RESPONSE.csv] [--zoom S] --out PREFIX\n"
                     "       geardyn plot compare [MODEL] --out PREFIX\n"
                     "       geardyn plot contact [MODEL] [--from T0] [--to T1] --out PREFIX   (backlash vs linear mesh)\n"
+                    "       geardyn plot runup [MODEL] [--csv RESPONSE.csv] [--window S] --out PREFIX   (peak force vs mesh frequency)\n"
+                    "       geardyn plot stiffness --csv RESPONSE.csv [MODEL] --from T0 --to T1 --out PREFIX   (mesh stiffness trace)\n"
                     "       geardyn plot sweep SWEEP.csv --metric NAME [--x KEY] [--y KEY] --out PREFIX\n"
                     "       geardyn plot work-precision BENCH.csv [--error-column NAME] --out PREFIX\n\n"
                     "Figures are rendered by gnuplot (Debian package gnuplot-nox); the CSV is always the source of truth.",
@@ -73,6 +77,42 @@ int cmd_plot(const Args& args) {
         write_file_atomically(csv, [&](std::ostream& os) { write_csv(os, r); });
       }
       plot_response(m, csv, out, vm["zoom"].as<double>());
+    } else if (kind == "runup") {
+      const Model m = model();
+      if (m.meshes.empty()) throw InputError("plot runup needs a model with a mesh");
+      const Mesh& g = m.meshes.front();
+      const auto* law = dynamic_cast<const GearMeshLaw*>(g.law.get());
+      if (!law || law->spec().teeth_pinion <= 0)
+        throw InputError("plot runup needs a mesh with an angle mesh phase (teeth_pinion): the mesh frequency follows the pinion");
+      // The mesh mode: the mode (drive contact, mean stiffness) that strains the mesh most.
+      const Model lin = with_contact_state(m, ContactState::Drive);
+      const ModalAnalysis a = analyze_modes(lin);
+      const Eigen::Index row = static_cast<Eigen::Index>(m.shafts.size());  // elements: shafts, then meshes
+      Eigen::Index best = -1;
+      for (Eigen::Index j = 0; j < a.omega_rad_s.size(); ++j)
+        if (!a.rigid[static_cast<std::size_t>(j)] && (best < 0 || a.strain_energy_share(row, j) > a.strain_energy_share(row, best))) best = j;
+      if (best < 0) throw InputError("plot runup: the model has no elastic mode");
+      std::string csv;
+      if (vm.count("csv")) {
+        csv = vm["csv"].as<std::string>();
+      } else {
+        const Coordinates co = Coordinates::from_model(m);
+        SolveRequest req = SolveRequest::make(m, co, m.simulation);
+        req.outputs.extrema = false;
+        const Response r = make_solver(SolverKind::Arkode)->solve(m, co, req);
+        csv = out + "_response.csv";
+        write_file_atomically(csv, [&](std::ostream& os) { write_csv(os, r); });
+      }
+      const double window = vm["window"].as<double>();
+      if (!(window > 0.0)) throw InputError("--window must be > 0");
+      plot_runup(csv, m.rotors[g.pinion].name, law->spec().teeth_pinion, g.name, a.frequency_hz[best], out, window);
+    } else if (kind == "stiffness") {
+      const Model m = model();
+      if (!vm.count("csv") || !vm.count("from") || !vm.count("to")) throw InputError("plot stiffness needs --csv, --from and --to");
+      if (m.meshes.empty()) throw InputError("plot stiffness needs a model with a mesh");
+      const double t0 = vm["from"].as<double>(), t1 = vm["to"].as<double>();
+      if (!(t1 > t0)) throw InputError("--from/--to: need from < to");
+      plot_stiffness(vm["csv"].as<std::string>(), m.meshes.front().name, out, t0, t1);
     } else if (kind == "contact") {
       const Model m = model();
       if (!has_backlash(m) || m.meshes.empty()) throw InputError("plot contact needs a model with a backlash mesh");
@@ -112,7 +152,7 @@ int cmd_plot(const Args& args) {
       if (!vm.count("input")) throw InputError("plot work-precision needs the benchmark CSV");
       plot_work_precision(vm["input"].as<std::string>(), out, vm["error-column"].as<std::string>());
     } else {
-      throw InputError("unknown plot '" + kind + "' (known: modes, response, compare, contact, sweep, work-precision)");
+      throw InputError("unknown plot '" + kind + "' (known: modes, response, compare, contact, runup, stiffness, sweep, work-precision)");
     }
     std::cerr << "geardyn plot: wrote " << out << ".svg and " << out << ".png\n";
     return 0;

@@ -17,6 +17,11 @@ else
   "$GEARDYN" plot response --out "$out/response"   # runs the exact solver itself
 fi
 "$GEARDYN" plot compare --out "$out/compare"
+"$GEARDYN" plot runup data/paper2022_mesh_stiffness.toml --out "$out/mesh_stiffness_runup"   # ARKODE, ~1 min
+"$GEARDYN" simulate data/paper2022_mesh_stiffness.toml --solver arkode --t-end 0.5 --dt 2e-6 --set simulation.max_samples=20000000 \
+  --out "$out/mesh_stiffness_short.csv" >/dev/null
+"$GEARDYN" plot stiffness data/paper2022_mesh_stiffness.toml --csv "$out/mesh_stiffness_short.csv" --from 0.4 --to 0.4006 \
+  --out "$out/mesh_stiffness_trace"
 "$GEARDYN" plot contact data/paper2022_backlash.toml --set simulation.t_end=2.1 --from 1.99 --to 2.08 --out "$out/backlash_contact"
 "$GEARDYN" sweep --param 'shaft.*.damping_ratio=0.005:0.007:5' --param 'mesh.main.damping_ratio=0.03:0.17:15' \
   --out "$out/sweep.csv"

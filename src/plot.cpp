@@ -15,6 +15,7 @@
 
 #include "geardyn/io.hpp"
 #include "geardyn/loads.hpp"
+#include "geardyn/units.hpp"
 
 namespace geardyn {
 namespace {
@@ -417,6 +418,67 @@ void plot_contact(const std::string& linear_csv, const std::string& backlash_csv
     << "plot " << q(backlash_csv) << " using 1:" << cb << " with steps ls 2 dt solid lw 2 title 'backlash contact'\n"
     << "unset multiplot\n";
   render(prefix, g.str(), 1200, 800);
+}
+
+void plot_runup(const std::string& response_csv, const std::string& pinion, int teeth_pinion, const std::string& mesh,
+                double mode_hz, const std::string& prefix, double window_s) {
+  const std::vector<std::string> h = read_header(response_csv);
+  const std::size_t cw = column_of(h, "omega_" + pinion + "_rad_s", response_csv) - 1;
+  const std::size_t cf = column_of(h, "mesh_force_" + mesh + "_N", response_csv) - 1;
+  const std::size_t ct = column_of(h, "t_s", response_csv) - 1;
+  std::ifstream in(response_csv);
+  std::string line;
+  std::getline(in, line);
+  // Per window: the largest |F| and the mean mesh frequency z_p ω_p / 2π.
+  std::ostringstream csv;
+  csv << "t_start_s,mesh_frequency_hz,peak_mesh_force_N\n";
+  double t0 = -1.0, peak = 0.0, sum_f = 0.0;
+  long count = 0;
+  auto flush = [&]() {
+    if (count > 0) csv << num(t0) << "," << num(sum_f / count) << "," << num(peak) << "\n";
+    peak = sum_f = 0.0;
+    count = 0;
+  };
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = split_csv_line(line);
+    if (f.size() < h.size()) continue;
+    const double t = std::stod(f[ct]), w = std::stod(f[cw]), force = std::stod(f[cf]);
+    if (t0 < 0.0 || t >= t0 + window_s) {
+      flush();
+      t0 = t;
+    }
+    peak = std::max(peak, std::abs(force));
+    sum_f += teeth_pinion * w / (2.0 * kPi);
+    ++count;
+  }
+  flush();
+  const std::string data = prefix + ".csv";
+  write_file_atomically(data, [&](std::ostream& os) { os << csv.str(); });
+  std::ostringstream g;
+  g << "set title \"mesh '" << label(mesh) << "': peak mesh force per " << fmt("%.3g", window_s * 1e3)
+    << " ms window against the mesh frequency; dotted: the mesh mode f_n and 2 f_n\" noenhanced\n"
+    << "set xlabel 'mesh frequency z_p {/Symbol w}_p / 2{/Symbol p} (Hz)'\nset ylabel 'peak |mesh force| (N)'\nset key top left\n"
+    << "set arrow from " << num(mode_hz) << ", graph 0 to " << num(mode_hz) << ", graph 1 nohead ls 20 front\n"
+    << "set arrow from " << num(2 * mode_hz) << ", graph 0 to " << num(2 * mode_hz) << ", graph 1 nohead ls 20 front\n"
+    << "set label 'f_n' at " << num(mode_hz) << ", graph 0.95 offset 0.5,0\nset label '2 f_n' at " << num(2 * mode_hz)
+    << ", graph 0.95 offset 0.5,0\n"
+    << "plot " << q(data) << " using 2:3 with points ls 1 pt 7 ps 0.5 title 'peak per window'\n";
+  render(prefix, g.str(), 1100, 650);
+}
+
+void plot_stiffness(const std::string& response_csv, const std::string& mesh, const std::string& prefix, double t0, double t1) {
+  const std::vector<std::string> h = read_header(response_csv);
+  const std::size_t ck = column_of(h, "mesh_stiffness_" + mesh + "_N_m", response_csv);
+  const std::size_t cf = column_of(h, "mesh_force_" + mesh + "_N", response_csv);
+  const std::string d = q(response_csv);
+  std::ostringstream g;
+  g << "set multiplot layout 2,1 title \"mesh '" << label(mesh) << "': stiffness and force, " << fmt("%.6g", t0) << " to "
+    << fmt("%.6g", t1) << " s\" noenhanced\n"
+    << "set xrange [" << num(t0) << ":" << num(t1) << "]\nset xlabel 't (s)'\nset format x '%.5f'\nunset key\nset lmargin 12\n"
+    << "set ylabel 'mesh stiffness (N/m)'\nplot " << d << " using 1:" << ck << " with steps ls 1 lw 2\n"
+    << "set ylabel 'mesh force (N)'\nplot " << d << " using 1:" << cf << " with linespoints ls 2 pt 7 ps 0.4\n"
+    << "unset multiplot\n";
+  render(prefix, g.str(), 1100, 700);
 }
 
 }  // namespace geardyn

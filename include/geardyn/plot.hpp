@@ -48,6 +48,15 @@ void plot_compare(const Response& exact, const std::vector<Response>& solvers, c
 
 /// Mesh force of `mesh` from a linear run and a backlash run (response CSVs on any grids), and the
 /// backlash run's contact state (mesh_contact_MESH), over [t0, t1] s: PREFIX.svg/.png.
+/// A run-up (response CSV): the peak |mesh force| of each `window_s` window against the window's
+/// mean mesh frequency z_p ω_pinion / 2π, with the mesh mode `mode_hz` and twice it marked.
+/// Writes PREFIX.csv (the windows) and PREFIX.svg/.png.
+void plot_runup(const std::string& response_csv, const std::string& pinion, int teeth_pinion, const std::string& mesh,
+                double mode_hz, const std::string& prefix, double window_s = 0.01);
+
+/// The mesh stiffness (mesh_stiffness_MESH_N_m) and force of a response CSV over [t0, t1] s.
+void plot_stiffness(const std::string& response_csv, const std::string& mesh, const std::string& prefix, double t0, double t1);
+
 void plot_contact(const std::string& linear_csv, const std::string& backlash_csv, const std::string& mesh, const std::string& prefix,
                   double t0, double t1);
 
