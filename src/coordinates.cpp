@@ -1,7 +1,5 @@
 #include "geardyn/coordinates.hpp"
 
-#include "geardyn/backlash.hpp"
-
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
 
@@ -93,15 +91,11 @@ Eigen::VectorXd Coordinates::initial_state(const Model& m, const SimulationSetti
     x.tail(nn) += from_deflections(m, v, "simulation.initial_deflection_rate");
     return x;
   }
-  // Laws with a clearance (backlash) start where their contact begins: x = +b on the drive flank
-  // at rest; quasi-static, on the flank that carries the mean load (below).
+  // Laws with a clearance (backlash) start where their contact begins (contact_deflection): on
+  // the drive side at rest; quasi-static, on the side that carries the t = 0 load (below).
   Eigen::VectorXd offset = Eigen::VectorXd::Zero(ne);
-  bool offsets = false;
-  for (Eigen::Index e = 0; e < ne; ++e)
-    if (const auto* bl = dynamic_cast<const BacklashLaw*>(elems[static_cast<std::size_t>(e)].law.get())) {
-      offset[e] = bl->half_backlash();
-      offsets = offsets || offset[e] != 0.0;
-    }
+  for (Eigen::Index e = 0; e < ne; ++e) offset[e] = elems[static_cast<std::size_t>(e)].law->contact_deflection(1.0);
+  const bool offsets = ne > 0 && offset.cwiseAbs().maxCoeff() > 0.0;
   if (settings.initial_state == InitialState::QuasiStatic) {
     const LoadSet loads(m);
     const Eigen::VectorXd u0 = loads.evaluate(0.0);
@@ -116,7 +110,7 @@ Eigen::VectorXd Coordinates::initial_state(const Model& m, const SimulationSetti
     if (offsets) {
       const Eigen::VectorXd F = quasi_static_loads(u0);  // the flank carrying a negative load is the back one
       Eigen::VectorXd d = G * x.head(nn);
-      for (Eigen::Index e = 0; e < ne; ++e) d[e] += F[e] < 0.0 ? -offset[e] : offset[e];
+      for (Eigen::Index e = 0; e < ne; ++e) d[e] += elems[static_cast<std::size_t>(e)].law->contact_deflection(F[e]);
       x.head(nn) = from_deflections(m, d, "initial_state = quasi-static");
     }
   } else if (offsets) {

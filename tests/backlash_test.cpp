@@ -49,6 +49,8 @@ struct Pair {
   std::string solver = "cvode";
 
   double b() const { return 0.5 * backlash; }
+  /// Tooth penetration x ∓ b on the flank in contact (contact +1, −1), 0 apart: the spring's stretch.
+  double penetration(double x, double contact) const { return contact > 0 ? x - b() : contact < 0 ? x + b() : 0.0; }
   double me() const { return 1.0 / (rbp * rbp / jp + rbw * rbw / jw); }
   double wn() const { return std::sqrt(k / me()); }
   double a_ext(double t) const {
@@ -196,7 +198,7 @@ TEST(BacklashCvode, UndampedReleaseFollowsTheClosedFormPiecewiseSolution) {
     double worst = 0.0;
     for (Eigen::Index i = 0; i < run.r.t.size(); ++i) {
       const double x = run.r.mesh_deflection(i, 0), contact = run.r.law_outputs(i, 0);
-      const double pen = contact > 0 ? x - p.b() : contact < 0 ? x + p.b() : 0.0;
+      const double pen = p.penetration(x, contact);
       const double ke = 0.5 * (p.jp * std::pow(run.r.omega(i, 0), 2) + p.jw * std::pow(run.r.omega(i, 1), 2));
       worst = std::max(worst, std::abs(ke + 0.5 * p.k * pen * pen - e0) / e0);
     }
@@ -318,12 +320,12 @@ TEST(BacklashCvode, EnergyBalanceWithEitherDampingRule) {
     }
     const Eigen::Index last = r.t.size() - 1;
     const double x = r.mesh_deflection(last, 0), contact = r.law_outputs(last, 0);
-    const double pen = contact > 0 ? x - p.b() : contact < 0 ? x + p.b() : 0.0;
+    const double pen = p.penetration(x, contact);
     const double ke = 0.5 * (p.jp * std::pow(r.omega(last, 0), 2) + p.jw * std::pow(r.omega(last, 1), 2));
     double e_el = 0.0;  // the largest strain energy of the run: the normaliser
     for (Eigen::Index j = 0; j < r.t.size(); ++j) {
       const double xj = r.mesh_deflection(j, 0), cj = r.law_outputs(j, 0);
-      const double pj = cj > 0 ? xj - p.b() : cj < 0 ? xj + p.b() : 0.0;
+      const double pj = p.penetration(xj, cj);
       e_el = std::max(e_el, 0.5 * p.k * pj * pj);
     }
     const double residual = work - (ke + 0.5 * p.k * pen * pen + dissipated);

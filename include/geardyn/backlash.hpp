@@ -55,6 +55,8 @@ class BacklashLaw final : public ElementLaw {
   int next_mode(int mode, int i) const override;
   double jump(int from, int to, const ElementState& s) const override;
   bool linear_in_mode() const override { return true; }
+  /// ±b: the drive flank for a load ≥ 0, the back flank for a negative one.
+  double contact_deflection(double load) const override { return load < 0.0 ? -b_ : b_; }
   double graze_tolerance() const override;
   std::string mode_label(int mode) const override { return mode_name(mode); }
 

@@ -99,6 +99,10 @@ class ElementLaw {
   virtual double guard_rate(int /*mode*/, int /*i*/, const ElementState& /*s*/) const { return 0.0; }
   /// A guard extremum within this distance of zero (in the guard's unit) is a graze.
   virtual double graze_tolerance() const { return 0.0; }
+  /// The deflection at which the element begins to carry a load of the sign of `load` (a law with
+  /// a clearance: its edge on that side; 0 for every law that carries load from zero deflection).
+  /// Initial states put such an element there (coordinates.hpp).
+  virtual double contact_deflection(double /*load*/) const { return 0.0; }
   /// Name of a mode for messages and event logs.
   virtual std::string mode_label(int mode) const { return std::to_string(mode); }
   /// The mode entered when guard i of `mode` fires.
