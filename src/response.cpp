@@ -28,7 +28,10 @@ Response make_response(const Model& m, const Coordinates& co, const std::string&
   for (const Shaft& x : m.shafts) r.shafts.push_back(x.name);
   for (const Mesh& x : m.meshes) r.meshes.push_back(x.name);
   for (const Ground& x : m.grounds) r.grounds.push_back(x.name);
-  for (const LawColumn& c : law_output_columns(co)) r.law_columns.push_back(c.name);
+  for (const LawColumn& c : law_output_columns(co)) {
+    r.law_columns.push_back(c.name);
+    r.law_column_elements.push_back(c.element);
+  }
   const Eigen::Index n = static_cast<Eigen::Index>(m.rotors.size());
   r.t.resize(samples);
   r.theta.resize(samples, n);
@@ -64,16 +67,18 @@ void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index 
   }
   for (std::size_t k = 0; k < co.ground_rows.size(); ++k)
     r.ground_torque(i, static_cast<Eigen::Index>(k)) = element_load(co, co.ground_rows[k], t, x.data(), mode(co.ground_rows[k]));
-  if (r.law_outputs.cols() > 0) {
-    double buf[16];
-    Eigen::Index col = 0;
-    for (std::size_t e = 0; e < co.elems.size(); ++e) {
-      const std::size_t nc = co.elems[e].law->output_columns().size();
-      if (nc == 0) continue;
-      if (nc > 16) throw Error(co.elems[e].label() + ": an element law may add at most 16 output columns");
-      co.elems[e].law->outputs(element_state(co, e, t, x.data(), mode(e)), buf);
-      for (std::size_t c = 0; c < nc; ++c) r.law_outputs(i, col++) = buf[c];
-    }
+  // Law columns: each element's run of columns (make_response laid them out), in one outputs() call.
+  const std::size_t nl = r.law_column_elements.size();
+  if (static_cast<std::size_t>(r.law_outputs.cols()) != nl) throw Error("store_sample: the response's law columns are not laid out");
+  double buf[16];
+  for (std::size_t c = 0; c < nl;) {
+    const std::size_t e = r.law_column_elements[c];
+    std::size_t nc = 0;
+    while (c + nc < nl && r.law_column_elements[c + nc] == e) ++nc;
+    if (nc > 16) throw Error(co.elems[e].label() + ": an element law may add at most 16 output columns");
+    co.elems[e].law->outputs(element_state(co, e, t, x.data(), mode(e)), buf);
+    for (std::size_t k = 0; k < nc; ++k) r.law_outputs(i, static_cast<Eigen::Index>(c + k)) = buf[k];
+    c += nc;
   }
 }
 

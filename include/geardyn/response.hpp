@@ -57,6 +57,7 @@ struct Response {
   Eigen::MatrixXd ground_torque;    ///< N·m, the ground's law on φ = θ_rotor (its damper sees the rigid-body speed)
   std::vector<std::string> law_columns;  ///< names of the columns element laws add (element_loads.hpp)
   Eigen::MatrixXd law_outputs;           ///< samples × law_columns
+  std::vector<std::size_t> law_column_elements;  ///< the element row (Coordinates::elems) of each law column
   /// Extra samples of the element loads between output times: the solver's own step points and
   /// located extrema (roots of the load's time derivative). One row of load_columns() values per
   /// extra_t entry (shafts then meshes), stored flat: a CVODE run appends ~5e5 of them, and one
