@@ -1,7 +1,5 @@
 #include "geardyn/coordinates.hpp"
 
-#include "geardyn/mesh_law.hpp"
-
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
 
@@ -93,17 +91,26 @@ Eigen::VectorXd Coordinates::initial_state(const Model& m, const SimulationSetti
     x.tail(nn) += from_deflections(m, v, "simulation.initial_deflection_rate");
     return x;
   }
-  // Laws with a clearance (backlash) start where their contact begins: x = +b on the drive flank
-  // at rest; quasi-static, on the flank that carries the mean load (below).
-  Eigen::VectorXd half = Eigen::VectorXd::Zero(ne), te = Eigen::VectorXd::Zero(ne);
-  bool offsets = false;
-  for (Eigen::Index e = 0; e < ne; ++e)
-    if (const auto* law = dynamic_cast<const GearMeshLaw*>(elems[static_cast<std::size_t>(e)].law.get())) {
-      // x = δ − e(φ0) = b: the teeth touch with zero force (φ0 = the phase offset at rest).
-      half[e] = law->half_backlash();
-      te[e] = law->spec().transmission_error.empty() ? 0.0 : law->transmission_error(law->spec().phase_offset);
-      offsets = offsets || half[e] != 0.0 || te[e] != 0.0;
+  // Laws with a clearance (backlash) start where their contact begins (contact_deflection): on
+  // the drive side at rest; quasi-static, on the side that carries the t = 0 load (below).
+  // A transmission error on an angle-phase mesh moves the edge with the pinion's angle, which the
+  // placement moves in turn: a fixed point, contracting by ~z·e'/r ≪ 1 per pass.
+  const auto place = [&](const Eigen::VectorXd& base, const Eigen::VectorXd& load, const char* what) {
+    Eigen::VectorXd q = x.head(nn), d = base;
+    for (int pass = 0; pass < 8; ++pass) {
+      for (Eigen::Index e = 0; e < ne; ++e) {
+        const Element& el = elems[static_cast<std::size_t>(e)];
+        d[e] = base[e] + el.law->contact_deflection(load[e], Psi.row(static_cast<Eigen::Index>(el.reference_rotor)).dot(q));
+      }
+      const Eigen::VectorXd next = from_deflections(m, d, what);
+      const bool settled = (next - q).cwiseAbs().maxCoeff() <= 1e-15 * std::max(1.0, next.cwiseAbs().maxCoeff());
+      q = next;
+      if (settled) break;
     }
+    x.head(nn) = q;
+  };
+  bool offsets = false;  // linear models keep their states bit for bit
+  for (const Element& el : elems) offsets = offsets || !el.law->is_linear();
   if (settings.initial_state == InitialState::QuasiStatic) {
     const LoadSet loads(m);
     const Eigen::VectorXd u0 = loads.evaluate(0.0);
@@ -117,12 +124,10 @@ Eigen::VectorXd Coordinates::initial_state(const Model& m, const SimulationSetti
     }
     if (offsets) {
       const Eigen::VectorXd F = quasi_static_loads(u0);  // the flank carrying a negative load is the back one
-      Eigen::VectorXd d = G * x.head(nn);
-      for (Eigen::Index e = 0; e < ne; ++e) d[e] += (F[e] < 0.0 ? -half[e] : half[e]) + te[e];
-      x.head(nn) = from_deflections(m, d, "initial_state = quasi-static");
+      place(G * x.head(nn), F, "initial_state = quasi-static");
     }
   } else if (offsets) {
-    x.head(nn) = from_deflections(m, half + te, "initial_state = rest");
+    place(Eigen::VectorXd::Zero(ne), Eigen::VectorXd::Ones(ne), "initial_state = rest");
   }
   return x;
 }

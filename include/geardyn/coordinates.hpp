@@ -57,8 +57,9 @@ struct Coordinates {
   ///   deflections:  q from the listed element deflections (simulation.initial_deflection,
   ///                 unlisted 0) and q̇ from their rates plus the initial_speed rigid motion;
   ///                 InputError if a closed loop cannot take them.
-  ///   Backlash meshes (mesh_law.hpp) start in contact: at rest x = +b on the drive flank; quasi-
-  ///   static, the static deflection plus b on the flank that carries the load at t = 0.
+  ///   Laws with a clearance or a transmission error (mesh_law.hpp) start where contact begins
+  ///   (ElementLaw::contact_deflection): at rest x = δ − e = +b on the drive flank; quasi-static,
+  ///   the static deflection plus that edge on the flank that carries the load at t = 0.
   Eigen::VectorXd initial_state(const Model& m, const SimulationSettings& s) const;
   /// The q (length n) whose element deflections G q are d (one per element), minimum norm (no
   /// rigid-body part); InputError naming `what` if d is inconsistent (a closed loop).

@@ -118,6 +118,11 @@ class ElementLaw {
   virtual void switch_times(double /*t0*/, double /*t1*/, std::vector<double>& /*out*/) const {}
   /// The mode from time t on, given the mode before t (for switch_times).
   virtual int mode_at_time(int mode, double /*t*/) const { return mode; }
+  /// The deflection at which the element begins to carry a load of the sign of `load` (a law with
+  /// a clearance: its edge on that side, shifted by a transmission error; 0 for every law that
+  /// carries load from zero deflection), with the reference rotor at `reference_angle` (rad) at
+  /// t = 0. Initial states put such an element there (coordinates.hpp).
+  virtual double contact_deflection(double /*load*/, double /*reference_angle*/) const { return 0.0; }
   /// Name of a mode for messages and event logs.
   virtual std::string mode_label(int mode) const { return std::to_string(mode); }
   /// The mode entered when guard i of `mode` fires.

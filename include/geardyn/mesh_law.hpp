@@ -129,6 +129,9 @@ class GearMeshLaw final : public ElementLaw {
   int next_mode(int mode, int i) const override;
   double jump(int from, int to, const ElementState& s) const override;
   double graze_tolerance(int mode, int i) const override;
+  /// ±b (the drive flank for a load ≥ 0, the back flank for a negative one) plus e(φ0), φ0 the
+  /// phase at t = 0 with the pinion at `reference_angle`: x = δ − e = ±b, contact at zero force.
+  double contact_deflection(double load, double reference_angle) const override;
   std::string mode_label(int mode) const override;
   void switch_times(double t0, double t1, std::vector<double>& out) const override;
   int mode_at_time(int mode, double t) const override;
