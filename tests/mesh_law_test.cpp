@@ -21,7 +21,9 @@
 #include <boost/numeric/odeint.hpp>
 
 #include "geardyn/coordinates.hpp"
+#include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
+#include "geardyn/loads.hpp"
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/model_file.hpp"
 #include "geardyn/response.hpp"
@@ -325,6 +327,36 @@ TEST(TransmissionError, AStiffMeshMakesTheWheelFollowTheImposedError) {
   }
   EXPECT_LT(worst, 1e-3);
   RecordProperty("delta_minus_e_relative", sci(worst));
+}
+
+// Rest and quasi-static placement under angle phase with a transmission error and backlash: the
+// edge x = δ − e(z θ_p) = ±b moves with the pinion angle the placement sets, so the placement is a
+// fixed point. At rest the teeth touch with zero force; quasi-static, the mesh force is the static
+// load Coordinates::quasi_static_loads gives (its rigid-body acceleration share).
+TEST(TransmissionError, PlacementPutsTheTeethOnTheErrorShiftedFlank) {
+  for (const char* state : {"rest", "quasi-static"}) {
+    SCOPED_TRACE(state);
+    Pair p;
+    p.extra_mesh = "teeth_pinion = 20\nteeth_wheel = 40\nmodule = \"3 mm\"\nbacklash = \"0.1 mm\"\n";
+    p.mesh_tables = "[mesh.transmission_error]\nharmonics = [[1, \"20 um\", 0.4], [2, \"5 um\", 1.0]]\n";
+    p.tp = 30.0;
+    std::string toml = p.toml();
+    const std::string key = "initial_state = \"deflections\"";
+    toml.replace(toml.find(key), std::string::npos, std::string("initial_state = \"") + state + "\"\n");
+    const Model m = load_model_string(toml, "pair.toml");
+    const Coordinates co = Coordinates::from_model(m);
+    const Eigen::VectorXd x0 = co.initial_state(m, m.simulation);
+    const auto& law = dynamic_cast<const GearMeshLaw&>(*co.elems[0].law);
+    const ElementState s = element_state(co, 0, 0.0, x0.data(), law.initial_mode(element_state(co, 0, 0.0, x0.data())));
+    const double theta_p = co.Psi.row(0).dot(x0.head(static_cast<Eigen::Index>(co.n)));
+    const double phi = 20.0 * theta_p;
+    const double e = 20e-6 * std::cos(phi + 0.4) + 5e-6 * std::cos(2.0 * phi + 1.0);
+    const double x = s.deflection - e;  // the law's own x, written out here
+    const double F = std::string(state) == "rest" ? 0.0 : co.quasi_static_loads(LoadSet(m).evaluate(0.0))[0];
+    EXPECT_NE(theta_p, 0.0);  // the placement turned the pinion: the fixed point matters
+    EXPECT_NEAR(x - 0.5e-4, F / p.k, 1e-12 * 0.5e-4);
+    EXPECT_NEAR(law.load(s), F, 1e-9 * std::max(1.0, std::abs(F)));
+  }
 }
 
 // The law's tangent against central differences of its load, for every dependence a Jacobian
