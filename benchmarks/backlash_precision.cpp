@@ -1,6 +1,7 @@
-// geardyn benchmarks — the backlash work–precision harness (problem: backlash_problem.hpp).
+// geardyn benchmarks — the event work–precision harness (problems: backlash_problem.hpp).
 //
-//   backlash_precision [--out FILE.csv] [--families cvode_bdf,arkode,arkode_ark548,arkode_esdirk436,rosenbrock4_deadzone]
+//   backlash_precision [--problem backlash|mesh_stiffness] [--t-end S] [--reference-rtol R]
+//                      [--out FILE.csv] [--families cvode_bdf,arkode,arkode_ark548,arkode_esdirk436,rosenbrock4_deadzone]
 //                      [--tols 1e-5,...] [--min-time S] [--max-repeats N] [--budget S]
 //                      [--export-peer DIR] [--events DIR]
 //
@@ -8,11 +9,14 @@
 // one untimed run gives the errors against the CVODE reference and the statistics; then timed
 // repeats (at least 3, until --min-time seconds are spent or --max-repeats runs) give the median
 // wall time. A family whose run takes longer than --budget seconds skips its tighter tolerances.
-// The reference itself is one row (family cvode_bdf_reference, timed once, as built).
+// The reference itself is one row (family cvode_bdf_reference, timed once, as built). Per run the
+// CSV also gives the stiffness switches, the phase boundaries the pinion's angle crossed (an
+// independent count; backlash_problem.hpp) and the events per second of simulated time.
 // --export-peer writes what the scipy peer needs (problem.json, reference.bin) and exits.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -71,6 +75,16 @@ long events_before(const Response& r, double t) {
 
 double first_event_time(const Response& r) { return r.events.empty() ? -1.0 : r.events.front().t; }
 
+// Events that changed the mesh's stiffness state (rectangular stiffness; 0 otherwise).
+long switches(const BacklashProblem& bp, const Response& r) {
+  if (!bp.rectangular) return 0;
+  const auto& law = dynamic_cast<const GearMeshLaw&>(*bp.base.co.elems[bp.mesh].law);
+  long k = 0;
+  for (const ModeEvent& e : r.events)
+    if (!e.graze && law.stiffness_state(e.from) != law.stiffness_state(e.to)) ++k;
+  return k;
+}
+
 // problem.json: the modal system of backlash_problem.hpp (Λ, Ĉ, B, the mesh row G, b = B gᵀ, the
 // law's k, c, b), loads per segment, initial state and contact, atol weights, the reference's
 // statistics; reference.bin: float64 rows [t, F_ref].
@@ -87,7 +101,13 @@ int export_peer(const BacklashProblem& bp, const std::string& dir) {
   for (Eigen::Index j = 0; j < n; ++j)
     if (co.rigid[static_cast<std::size_t>(j)]) lam[j] = 0.0;
   const Response& ref = p.reference;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
   std::ofstream js(dir + "/problem.json");
+  if (!js) {
+    std::cerr << "export-peer: cannot write " << dir << "/problem.json\n";
+    return 1;
+  }
   js << "{\n\"model\": \"" << p.model.name << "\",\n\"n\": " << n << ",\n\"t_end\": " << g17(p.model.simulation.t_end)
      << ",\n\"dt\": " << g17(p.model.simulation.dt) << ",\n\"samples\": " << p.grid.size() << ",\n";
   js << "\"Lambda\": " << json_vector(lam) << ",\n\"Chat\": " << json_matrix(co.Chat) << ",\n\"B\": " << json_matrix(co.B)
@@ -103,21 +123,36 @@ int export_peer(const BacklashProblem& bp, const std::string& dir) {
        << "}";
   }
   js << "],\n\"x0_modal\": " << json_vector(p.x0) << ",\n";
-  js << "\"initial_contact\": " << GearMeshLaw::contact(ref.initial_modes.at(bp.mesh)) << ",\n";
+  const int mode0 = ref.initial_modes.at(bp.mesh);
+  js << "\"initial_contact\": " << GearMeshLaw::contact(mode0) << ",\n";
+  if (bp.rectangular) {
+    const auto& law = dynamic_cast<const GearMeshLaw&>(*co.elems[bp.mesh].law);
+    js << "\"stiffness\": {\"k_double\": " << g17(bp.k_double) << ", \"k_single\": " << g17(bp.k_single)
+       << ", \"split\": " << g17(bp.split) << ", \"teeth\": " << g17(bp.teeth) << ", \"phase_offset\": "
+       << g17(bp.phase_offset) << ", \"phase_row\": " << json_vector(bp.phase_row)
+       << ", \"initial_state\": " << law.stiffness_state(mode0) << ", \"initial_cycle\": " << law.cycle(mode0)
+       << ", \"double\": " << GearMeshLaw::kDouble << ", \"single\": " << GearMeshLaw::kSingle << "},\n";
+  } else {
+    js << "\"stiffness\": null,\n";
+  }
   js << "\"atol_weights_modal\": " << json_vector(cvode_absolute_tolerances(co, 1.0)) << ",\n";
   js << "\"atol\": " << g17(SimulationSettings().atol) << ",\n";
-  js << "\"pre_window_end\": " << g17(kPreWindowEnd) << ",\n\"pre_rows\": " << bp.pre_rows << ",\n";
+  js << "\"pre_window_end\": " << g17(bp.pre_window_end) << ",\n\"pre_rows\": " << bp.pre_rows << ",\n";
   js << "\"diverge_share\": " << g17(kDivergeShare) << ",\n";
   js << "\"max_ref_full\": " << g17(bp.max_ref_full) << ",\n\"max_ref_pre\": " << g17(bp.max_ref_pre) << ",\n";
-  js << "\"reference\": {\"solver\": \"cvode\", \"rtol\": " << g17(kReferenceRtol) << ", \"events\": " << ref.stats.events
+  js << "\"reference\": {\"solver\": \"cvode\", \"rtol\": " << g17(bp.reference_rtol) << ", \"events\": " << ref.stats.events
      << ", \"first_event_t\": " << g17(first_event_time(ref)) << ", \"seconds\": " << g17(p.exact_seconds) << "}\n}\n";
   std::ofstream bin(dir + "/reference.bin", std::ios::binary);
   for (Eigen::Index i = 0; i < ref.t.size(); ++i) {
     const double row[2] = {ref.t[i], ref.mesh_force(i, 0)};
     bin.write(reinterpret_cast<const char*>(row), sizeof row);
   }
+  if (!js || !bin) {
+    std::cerr << "export-peer: writing " << dir << " failed\n";
+    return 1;
+  }
   std::cout << "export-peer: wrote " << dir << "/problem.json and reference.bin (" << ref.t.size() << " samples)\n";
-  return js && bin ? 0 : 1;
+  return 0;
 }
 
 void write_events(const std::string& dir, const std::string& label, const Coordinates& co, const Response& r) {
@@ -150,6 +185,7 @@ std::vector<double> parse_list(const std::string& s) {
 
 int main(int argc, char** argv) {
   std::string out = "backlash.csv", export_dir, events_dir;
+  EventProblemOptions popt;
   std::vector<std::string> families{"cvode_bdf", "arkode", "arkode_ark548", "rosenbrock4_deadzone"};
   std::vector<double> tols{1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11};
   double min_time = 1.0, budget = 8.0;
@@ -164,6 +200,16 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--out") out = next();
+    else if (a == "--problem") {
+      const std::string v = next();
+      if (v == "backlash") popt.model = EventModel::Backlash;
+      else if (v == "mesh_stiffness") popt.model = EventModel::MeshStiffness;
+      else {
+        std::cerr << "backlash_precision: --problem = " << v << ": backlash or mesh_stiffness\n";
+        return 2;
+      }
+    } else if (a == "--t-end") popt.t_end = std::stod(next());
+    else if (a == "--reference-rtol") popt.reference_rtol = std::stod(next());
     else if (a == "--families") {
       families = split_csv_line(next());
       families.erase(std::remove(families.begin(), families.end(), std::string()), families.end());
@@ -174,8 +220,10 @@ int main(int argc, char** argv) {
     else if (a == "--export-peer") export_dir = next();
     else if (a == "--events") events_dir = next();
     else if (a == "--help" || a == "-h") {
-      std::cout << "usage: backlash_precision [--out FILE.csv] [--families a,b,...] [--tols 1e-5,...] [--min-time S]\n"
+      std::cout << "usage: backlash_precision [--problem backlash|mesh_stiffness] [--t-end S] [--reference-rtol R]\n"
+                   "                          [--out FILE.csv] [--families a,b,...] [--tols 1e-5,...] [--min-time S]\n"
                    "                          [--max-repeats N] [--budget S] [--export-peer DIR] [--events DIR]\n"
+                   "--t-end S: the model's run shortened to S seconds (the reference too)\n"
                    "--events DIR: the event log of every geardyn run (and the reference) as DIR/<family>_<rtol>.csv\n";
       return 0;
     } else {
@@ -187,11 +235,12 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 512 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024);
   try {
-    const BacklashProblem& bp = backlash_problem();
+    const BacklashProblem bp = event_problem(popt);
     const Response& ref = bp.base.reference;
-    std::fprintf(stderr, "reference: cvode rtol %.0e atol %.0e, %.2f s, %ld steps, %ld events, first at %.6f s\n",
-                 kReferenceRtol, SimulationSettings().atol, bp.base.exact_seconds, ref.stats.steps, ref.stats.events,
-                 first_event_time(ref));
+    std::fprintf(stderr, "%s, %g s: reference cvode rtol %.0e atol %.0e, %.2f s, %ld steps, %ld events, first at %.6f s, "
+                 "pre-separation window to %.4f s\n",
+                 bp.model_file.c_str(), bp.base.model.simulation.t_end, bp.reference_rtol, SimulationSettings().atol,
+                 bp.base.exact_seconds, ref.stats.steps, ref.stats.events, first_event_time(ref), bp.pre_window_end);
     if (!export_dir.empty()) return export_peer(bp, export_dir);
     const double atol = SimulationSettings().atol;
     std::vector<Method> methods;
@@ -210,20 +259,23 @@ int main(int argc, char** argv) {
                                return run_backlash_arkode(p, f == "arkode_ark548" ? ArkodeTable::Ark548L2sa : ArkodeTable::Esdirk436L2sa,
                                                           tol, atol);
                              }});
-        else if (f == "rosenbrock4_deadzone")
+        else if (f == "rosenbrock4_deadzone" && !bp.rectangular)
           methods.push_back({f, "odeint", tol, [=](const BacklashProblem& p) {
                                return run_backlash_rosenbrock4(p, tol, atol);
                              }});
         else {
-          std::cerr << "backlash_precision: unknown family " << f << "\n";
+          std::cerr << "backlash_precision: unknown family " << f << (bp.rectangular ? " (for this problem)" : "") << "\n";
           return 2;
         }
       }
     }
+    const double t_end = bp.base.model.simulation.t_end;
+    const std::string problem = popt.model == EventModel::Backlash ? "backlash" : "mesh_stiffness";
     std::ofstream fcsv(out);
     fcsv << "method,family,owner,rtol,atol,median_s,min_s,repeats,err_F_full,err_F_pre,t_diverge_s,events,grazes,"
             "root_returns,root_evals,steps,rhs_evals,jac_evals,lin_setups,err_test_fails,first_event_s,"
-            "us_per_event,us_per_step,status,events_pre,rejected_events\n";
+            "us_per_event,us_per_step,status,events_pre,rejected_events,stiffness_switches,phase_boundaries,events_per_sim_s,"
+            "t_end_s,problem\n";
     auto row = [&](const std::string& label, const std::string& family, const std::string& owner, double rtol,
                    const std::string& status, double med, double mn, std::size_t reps, const BacklashAccuracy& acc,
                    const Response* r) {
@@ -236,13 +288,15 @@ int main(int argc, char** argv) {
            << s.err_test_fails << "," << (r ? g17(first_event_time(*r)) : "") << ","
            << (reps && s.events > 0 ? g17(med / static_cast<double>(s.events) * 1e6) : "") << ","
            << (reps && s.steps > 0 ? g17(med / static_cast<double>(s.steps) * 1e6) : "") << "," << status << ","
-           << (r ? std::to_string(events_before(*r, kPreWindowEnd)) : "") << ",\n";
+           << (r ? std::to_string(events_before(*r, bp.pre_window_end)) : "") << ",," << (r ? std::to_string(switches(bp, *r)) : "")
+           << "," << (r ? std::to_string(phase_boundaries_crossed(bp, *r)) : "") << ","
+           << (r ? g17(static_cast<double>(s.events) / t_end) : "") << "," << g17(t_end) << "," << problem << "\n";
       fcsv.flush();
     };
     {
       char lab[48];
-      std::snprintf(lab, sizeof lab, "cvode_bdf_reference/rtol=%.0e", kReferenceRtol);
-      row(lab, "cvode_bdf_reference", "geardyn", kReferenceRtol, "ok", bp.base.exact_seconds, bp.base.exact_seconds, 1,
+      std::snprintf(lab, sizeof lab, "cvode_bdf_reference/rtol=%.0e", bp.reference_rtol);
+      row(lab, "cvode_bdf_reference", "geardyn", bp.reference_rtol, "ok", bp.base.exact_seconds, bp.base.exact_seconds, 1,
           BacklashAccuracy{}, &ref);
       write_events(events_dir, lab, bp.base.co, ref);
     }
@@ -283,7 +337,7 @@ int main(int argc, char** argv) {
       }
       const double med = median(times);
       std::fprintf(stderr,
-                   "%-34s %9.1f ms  err F 0-8 s %.2e  0-2 s %.2e  diverge %.4f s  events %5ld  roots %5ld  steps %8ld  "
+                   "%-34s %9.1f ms  err F full %.2e  pre %.2e  diverge %.4f s  events %5ld  roots %5ld  steps %8ld  "
                    "(%zu runs)\n",
                    m.label().c_str(), med * 1e3, acc.err_full, acc.err_pre, acc.t_diverge, r.stats.events,
                    r.stats.root_returns, r.stats.steps, times.size());

@@ -21,14 +21,52 @@
 
 namespace geardyn::bench {
 
-std::string backlash_model_path() { return std::string(GEARDYN_BENCH_DATA_DIR) + "/paper2022_backlash.toml"; }
+std::string event_model_path(EventModel m) {
+  return std::string(GEARDYN_BENCH_DATA_DIR) +
+         (m == EventModel::Backlash ? "/paper2022_backlash.toml" : "/paper2022_mesh_stiffness.toml");
+}
 
 namespace {
 
-BacklashProblem build(double reference_rtol) {
+// The law's data the peers and the dead-zone integrator need.
+void take_law(BacklashProblem& bp, const GearMeshLaw& law, const Coordinates& co, std::size_t reference_rotor) {
+  bp.k = law.linear().stiffness;
+  bp.c = law.linear().damping;
+  bp.half_backlash = law.half_backlash();
+  bp.damping_in_clearance = law.damping_in_clearance();
+  const MeshLawSpec& sp = law.spec();
+  if (!sp.transmission_error.empty()) throw Error("event benchmark: transmission errors are not part of the problem");
+  bp.rectangular = law.rectangular();
+  if (!bp.rectangular) {
+    if (sp.variation != MeshLawSpec::Stiffness::Constant) throw Error("event benchmark: only rectangular stiffness variation");
+    return;
+  }
+  if (sp.phase != MeshLawSpec::Phase::Angle) throw Error("event benchmark: the rectangular stiffness must be under angle phase");
+  const auto levels = law.rectangular_levels();
+  bp.k_double = levels[0];
+  bp.k_single = levels[1];
+  bp.split = 2.0 * 3.14159265358979323846 * (sp.contact_ratio - 1.0);
+  bp.teeth = sp.teeth_pinion;
+  bp.phase_offset = sp.phase_offset;
+  bp.phase_row = co.Psi.row(static_cast<Eigen::Index>(reference_rotor)).transpose();
+}
+
+double first_separation(const Response& r) {
+  for (const ModeEvent& e : r.events)
+    if (!e.graze && GearMeshLaw::contact(e.from) != 0 && GearMeshLaw::contact(e.to) == 0) return e.t;
+  return -1.0;
+}
+
+}  // namespace
+
+BacklashProblem event_problem(const EventProblemOptions& o) {
   BacklashProblem bp;
   Problem& p = bp.base;
-  p.model = load_model_file(backlash_model_path());
+  const std::string path = event_model_path(o.model);
+  bp.model_file = path.substr(path.rfind('/') + 1);
+  std::vector<Override> overrides;
+  if (o.t_end > 0.0) overrides.push_back({"simulation.t_end", std::to_string(o.t_end)});
+  p.model = load_model_file(path, overrides);
   p.co = Coordinates::from_model(p.model);
   p.x0 = p.co.initial_state(p.model);
   const SimulationSettings& s = p.model.simulation;
@@ -36,36 +74,52 @@ BacklashProblem build(double reference_rtol) {
   p.bounds.push_back(0.0);
   for (double t : LoadSet(p.model).breakpoints(s.t_end)) p.bounds.push_back(t);
   p.bounds.push_back(s.t_end);
-  if (p.co.mesh_rows.size() != 1) throw Error("backlash benchmark: the model must have exactly one mesh");
+  if (p.co.mesh_rows.size() != 1) throw Error("event benchmark: the model must have exactly one mesh");
   bp.mesh = p.co.mesh_rows[0];
   const Element& el = p.co.elems[bp.mesh];
   const auto* law = dynamic_cast<const GearMeshLaw*>(el.law.get());
-  if (!law) throw Error("backlash benchmark: the mesh's law is not 'backlash'");
-  bp.k = law->linear().stiffness;
-  bp.c = law->linear().damping;
-  bp.half_backlash = law->half_backlash();
-  bp.damping_in_clearance = law->damping_in_clearance();
+  if (!law) throw Error("event benchmark: the mesh's law is not a gear mesh law");
+  take_law(bp, *law, p.co, el.reference_rotor);
   const auto n = static_cast<Eigen::Index>(p.co.n);
   bp.G = p.co.G.row(static_cast<Eigen::Index>(bp.mesh)).transpose();
   bp.b_force = p.co.B * el.g;
   for (Eigen::Index j = 0; j < n; ++j)
     if (p.co.rigid[static_cast<std::size_t>(j)]) bp.b_force[j] = 0.0;  // as LawForcing does
   const SimulationSettings defaults;
+  bp.reference_rtol = o.reference_rtol;
   const auto t0 = std::chrono::steady_clock::now();
-  p.reference = run_backlash_geardyn(bp, SolverKind::Cvode, reference_rtol, defaults.atol);
+  p.reference = run_backlash_geardyn(bp, SolverKind::Cvode, o.reference_rtol, defaults.atol);
   p.exact_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (o.model == EventModel::Backlash) {
+    bp.pre_window_end = kPreWindowEnd;
+  } else {
+    const double sep = first_separation(p.reference);
+    bp.pre_window_end = sep > 0.0 ? sep : s.t_end;
+  }
   const Eigen::VectorXd F = p.reference.mesh_force.col(0);
-  while (bp.pre_rows < p.grid.size() && p.grid[bp.pre_rows] <= kPreWindowEnd + 1e-12) ++bp.pre_rows;
+  while (bp.pre_rows < p.grid.size() && p.grid[bp.pre_rows] <= bp.pre_window_end + 1e-12) ++bp.pre_rows;
   bp.max_ref_full = F.cwiseAbs().maxCoeff();
   bp.max_ref_pre = F.head(bp.pre_rows).cwiseAbs().maxCoeff();
   return bp;
 }
 
-}  // namespace
-
 const BacklashProblem& backlash_problem(double reference_rtol) {
-  static const BacklashProblem p = build(reference_rtol);
+  static const BacklashProblem p = event_problem({EventModel::Backlash, 0.0, reference_rtol});
   return p;
+}
+
+long phase_boundaries_crossed(const BacklashProblem& p, const Response& r) {
+  if (!p.rectangular || r.t.size() == 0) return 0;
+  const auto pin = static_cast<Eigen::Index>(p.base.co.elems[p.mesh].reference_rotor);
+  const double two_pi = 2.0 * 3.14159265358979323846;
+  // φ from the absolute angle θ_pinion (rad) of the output, as the model file defines it.
+  const double a = p.teeth * r.theta(0, pin) + p.phase_offset, b = p.teeth * r.theta(r.t.size() - 1, pin) + p.phase_offset;
+  const double lo = std::min(a, b), hi = std::max(a, b);
+  long count = 0;
+  for (long k = static_cast<long>(std::floor(lo / two_pi)); two_pi * static_cast<double>(k) <= hi; ++k)
+    for (const double edge : {two_pi * static_cast<double>(k), two_pi * static_cast<double>(k) + p.split})
+      if (edge > lo && edge < hi) ++count;
+  return count;
 }
 
 BacklashAccuracy backlash_accuracy(const BacklashProblem& p, const Response& r) {
@@ -192,6 +246,7 @@ struct DeadZone {
 Response run_backlash_rosenbrock4(const BacklashProblem& bp, double rtol, double atol) {
   namespace odeint = boost::numeric::odeint;
   const Problem& p = bp.base;
+  if (bp.rectangular) throw Error("rosenbrock4_deadzone: the dead-zone integrator has no stiffness variation");
   DeadZone dz(bp, atol);
   const std::size_t N = dz.w.size();
   auto deriv = [&](const uvec& y, uvec& dy, double t) { dz.rhs_eval(y, dy, t); };

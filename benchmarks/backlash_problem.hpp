@@ -1,26 +1,34 @@
-// geardyn benchmarks — the backlash problem: data/paper2022_backlash.toml, the shared definition
-// of the backlash work–precision harness (backlash_precision.cpp) and its peers.
+// geardyn benchmarks — the event problems: data/paper2022_backlash.toml and
+// data/paper2022_mesh_stiffness.toml, the shared definition of the event work–precision harness
+// (backlash_precision.cpp) and its peers (peers/scipy_backlash.py).
 //
-// The model is paper2022 with a 100 µm clearance on the mesh (b = 50 µm, damper in contact only),
+// backlash: paper2022 with a 100 µm clearance on the mesh (b = 50 µm, damper in contact only),
 // 8 s, output every 0.1 ms (80 001 samples), start at rest on the drive flank (x = +b). Before
 // 2 s the teeth stay in contact (the response is the linear one shifted by b); after the motor
 // torque drops at 2 s they separate and rattle (~750 contact events at geardyn's defaults).
 //
+// mesh_stiffness: the same with a rectangular mesh stiffness under angle phase (φ = 18 θ_pinion,
+// c_r = 1.6052, ε = 0.516): two stiffness switches per mesh cycle, ~1.9·10³ in the first 0.5 s and
+// ~2·10⁵ over 8 s (plus the contact events after the torque drop). The harness runs it on a
+// shortened window (--t-end, the scipy peer's 0.5 s) and on the full 8 s.
+//
 // Coordinates: geardyn's scaled modal state x = [q, q̇] (coordinates.hpp) for every integrator, so
 // the mesh deflection δ = G_mesh q (elastic columns only, ~1e-5 m) never comes from absolute angles
-// (~1e4 rad). The backlash law enters as a generalised force on the linear modal equations
+// (~1e4 rad). The mesh law enters as a generalised force on the linear modal equations
 // (element_loads.hpp, LawForcing):
-//     q̈ = B u − Λ q − Ĉ q̇ − b (F(δ, δ̇, mode) − k δ − c δ̇),   b = B gᵀ (rigid entries 0),
-// with F the dead zone of mesh_law.hpp.
+//     q̈ = B u − Λ q − Ĉ q̇ − b (F(δ, δ̇, φ, mode) − k δ − c δ̇),   b = B gᵀ (rigid entries 0),
+// with F the law of mesh_law.hpp (dead zone; stiffness level of the mode). Under angle phase
+// φ = z Ψ_pinion q + φ0 is linear in q as well, so every mode is an affine system.
 //
-// Reference: geardyn's CVODE (BDF) at rtol = kReferenceRtol and the default atol, outputs by
-// CV_NORMAL, computed once per process outside every timed loop. Its own uncertainty is estimated
-// by the run one decade looser (reported next to it).
+// Reference: geardyn's CVODE (BDF) at rtol = the problem's reference_rtol and the default atol,
+// outputs by CV_NORMAL, computed once per process outside every timed loop.
 //
 // Errors of the mesh force F on the output grid, each window normalised by its own max |F_ref|:
-//     err_full = max_{t ≤ 8 s} |F − F_ref| / max_{t ≤ 8 s} |F_ref|
-//     err_pre  = max_{t ≤ 2 s} |F − F_ref| / max_{t ≤ 2 s} |F_ref|   (before the first separation)
-// and t_diverge: the first output time where |F − F_ref| exceeds 1 % of max |F_ref| (8 s window).
+//     err_full = max_{t ≤ t_end} |F − F_ref| / max_{t ≤ t_end} |F_ref|
+//     err_pre  = max_{t ≤ t_pre} |F − F_ref| / max_{t ≤ t_pre} |F_ref|   (before the first separation)
+// with t_pre = 2 s (backlash; the first separation is at 2.0017 s) or the reference's first
+// separation (mesh_stiffness; t_end if none), and t_diverge: the first output time where
+// |F − F_ref| exceeds 1 % of max |F_ref|.
 #pragma once
 
 #include <memory>
@@ -35,8 +43,15 @@ namespace geardyn::bench {
 
 /// The reference's relative tolerance (its atol is geardyn's default, 1e-14 rad).
 inline constexpr double kReferenceRtol = 1e-12;
-/// The end of the pre-separation window, s (the first separation is at 2.0017 s).
+/// The end of the backlash problem's pre-separation window, s (the first separation is at 2.0017 s).
 inline constexpr double kPreWindowEnd = 2.0;
+
+enum class EventModel { Backlash, MeshStiffness };
+struct EventProblemOptions {
+  EventModel model = EventModel::Backlash;
+  double t_end = 0.0;                     ///< s; 0: the model file's
+  double reference_rtol = kReferenceRtol;
+};
 /// |ΔF| above this share of max |F_ref| counts as diverged (t_diverge).
 inline constexpr double kDivergeShare = 0.01;
 
@@ -52,13 +67,28 @@ struct BacklashProblem {
   Eigen::VectorXd b_force;     ///< B gᵀ (rigid entries 0): q̈ per N of mesh-force excess
   Eigen::VectorXd G;           ///< the mesh's row of co.G: δ = G q
   double max_ref_full = 0.0, max_ref_pre = 0.0;  ///< N
-  Eigen::Index pre_rows = 0;   ///< output rows with t ≤ kPreWindowEnd
+  double pre_window_end = 0.0; ///< t_pre, s
+  Eigen::Index pre_rows = 0;   ///< output rows with t ≤ t_pre
+  double reference_rtol = kReferenceRtol;
+  std::string model_file;      ///< data/… name, for reports
+  /// Rectangular stiffness (mesh_stiffness): the levels {double pair, single pair} (N/m), the
+  /// double-pair share of a cycle 2π(c_r − 1) (rad), teeth z and offset φ0 of φ = z Ψ_pinion q + φ0.
+  bool rectangular = false;
+  double k_double = 0.0, k_single = 0.0, split = 0.0, teeth = 0.0, phase_offset = 0.0;
+  Eigen::VectorXd phase_row;   ///< Ψ's row of the pinion (the phase's reference rotor)
 };
 
-/// Path of data/paper2022_backlash.toml.
-std::string backlash_model_path();
-/// Built once (thread-safe static), reference included; `reference_rtol` applies to that first call.
+/// Path of a bundled event model.
+std::string event_model_path(EventModel m);
+/// Built with its reference (solved here; base.exact_seconds is its wall time).
+BacklashProblem event_problem(const EventProblemOptions& o);
+/// The backlash problem, built once (thread-safe static); `reference_rtol` applies to that first call.
 const BacklashProblem& backlash_problem(double reference_rtol = kReferenceRtol);
+
+/// Phase boundaries (2πk and 2πk + split) strictly between the run's first and last mesh phase,
+/// from the pinion's absolute angle: the stiffness switches a run whose pinion never turns back
+/// must make (an independent count: no solver state).
+long phase_boundaries_crossed(const BacklashProblem& p, const Response& r);
 
 struct BacklashAccuracy {
   double err_full = 0.0;   ///< max|ΔF| / max|F_ref|, 0–8 s
@@ -74,7 +104,8 @@ Response run_backlash_geardyn(const BacklashProblem& p, SolverKind kind, double 
 /// ARKODE with one of its implicit tables (arkode_solver.hpp), same request.
 Response run_backlash_arkode(const BacklashProblem& p, ArkodeTable table, double rtol, double atol);
 
-/// Boost.Odeint rosenbrock4 (dense output) on the non-smooth right-hand side as a user writes it:
+/// Boost.Odeint rosenbrock4 (dense output) on the non-smooth right-hand side as a user writes it
+/// (the backlash problem only: Error on a rectangular stiffness):
 /// the contact mode decided inside the RHS from the state (δ > b drive, δ < −b back, else apart),
 /// Jacobian in that mode, no event location; restarted at the load breakpoints like the linear
 /// driver; scaled state y = W⁻¹x (geardyn's per-state atol weights). stats.steps: accepted steps;

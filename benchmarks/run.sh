@@ -109,6 +109,32 @@ else
   backlash_scipy_status="python3-scipy is not installed: the scipy backlash peer was skipped"
 fi
 
+# --- 5c. mesh stiffness (data/paper2022_mesh_stiffness.toml, ~2e5 stiffness switches over 8 s):
+# geardyn CVODE/ARKODE and scipy Radau/LSODA with events on the first 0.5 s, geardyn over 8 s -----
+log "mesh stiffness harness"
+if [ "$quick" = 1 ]; then
+  mwargs=(--tols 1e-6 --min-time 0 --max-repeats 3 --budget 4)
+  msargs=(--tols 1e-5 --methods LSODA --budget 60 --total-budget 60)
+  mfargs=(--t-end 0.6 --reference-rtol 1e-9 --tols 1e-6 --min-time 0 --max-repeats 1 --budget 1)
+else
+  mwargs=(--tols 1e-5,1e-6,1e-7,1e-8,1e-9,1e-10 --min-time 1 --max-repeats 5 --budget 10)
+  msargs=(--tols 1e-5,1e-6,1e-7,1e-8 --budget 150 --total-budget 480)
+  mfargs=(--reference-rtol 1e-11 --tols 1e-6,1e-7,1e-8,1e-9 --min-time 0 --max-repeats 1 --budget 1)
+fi
+"$bin/backlash_precision" --problem mesh_stiffness --t-end 0.5 --families cvode_bdf,arkode "${mwargs[@]}" \
+  --out "$raw/mesh_stiffness_window.csv" 2>&1 | tee "$work/mesh_stiffness_window.log" >&2
+ms_scipy_status=""
+if [ "$pyscipy" != none ]; then
+  "$bin/backlash_precision" --problem mesh_stiffness --t-end 0.5 --export-peer "$work/mesh_stiffness_peer" >&2
+  "$py" "$here/peers/scipy_backlash.py" --problem "$work/mesh_stiffness_peer" --name mesh_stiffness \
+    --out "$raw/mesh_stiffness_scipy.csv" "${msargs[@]}" 2>&1 | tee "$work/mesh_stiffness_scipy.log" >&2
+  ms_scipy_status="$pyscipy; per-run budget ${msargs[-3]} s, total ${msargs[-1]} s"
+else
+  ms_scipy_status="python3-scipy is not installed: the scipy mesh-stiffness peer was skipped"
+fi
+"$bin/backlash_precision" --problem mesh_stiffness --families cvode_bdf,arkode "${mfargs[@]}" \
+  --out "$raw/mesh_stiffness_full.csv" 2>&1 | tee "$work/mesh_stiffness_full.log" >&2
+
 # --- 6. Google Benchmark cross-check (same methods, other timing machinery) --------------------
 if [ "$quick" = 1 ]; then gbt=0.05; else gbt=0.3; fi
 log "Google Benchmark executables"
@@ -125,6 +151,9 @@ echo "Wall time of this run: $(( $(date +%s) - t_start )) s" >>"$raw/machine.txt
   --backlash "$raw/backlash.csv" $( [ -f "$raw/backlash_scipy.csv" ] && echo --backlash-scipy "$raw/backlash_scipy.csv" ) \
   --backlash-scipy-status "$backlash_scipy_status" \
   --machine "$raw/machine.txt" --out "$results/$date.md" --plot-dir "$work" --benchmarks-md "$root/BENCHMARKS.md"
+"$py" "$here/mesh_stiffness_report.py" --window "$raw/mesh_stiffness_window.csv" \
+  $( [ -f "$raw/mesh_stiffness_scipy.csv" ] && echo --scipy "$raw/mesh_stiffness_scipy.csv" ) \
+  --scipy-status "$ms_scipy_status" --full "$raw/mesh_stiffness_full.csv" >>"$results/$date.md"
 { echo; echo '## Google Benchmark cross-check'; echo; echo '```text'; cat "$work/bench_solvers.txt" "$work/bench_sweep.txt" | grep -v '^\*\*\*'; echo '```'; } >>"$results/$date.md"
 # The same work-precision data as a PNG through geardyn's own plotting (gnuplot pngcairo), one
 # series per method family, scipy included.

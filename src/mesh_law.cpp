@@ -274,8 +274,6 @@ double GearMeshLaw::jump(int from, int to, const ElementState& s) const {
   return load(b) - load(a);
 }
 
-// Contact guards: 1e-6 of the half clearance, at least 1 fm. Phase guards: 1e-9 rad (ulp of a
-// phase of 1e5 rad is 1.5e-11).
 double GearMeshLaw::contact_deflection(double load, double reference_angle) const {
   const double edge = load < 0.0 ? -b_ : b_;
   if (spec_.transmission_error.empty()) return edge;
@@ -284,6 +282,8 @@ double GearMeshLaw::contact_deflection(double load, double reference_angle) cons
   return edge + transmission_error(phase(s));
 }
 
+// Contact guards: 1e-6 of the half clearance, at least 1 fm. Phase guards: 1e-9 rad (ulp of a
+// phase of 1e5 rad is 1.5e-11).
 double GearMeshLaw::graze_tolerance(int mode, int i) const {
   if (i < contact_guards(mode) || !rectangular()) return std::max(1e-6 * b_, 1e-15);
   return 1e-9;
