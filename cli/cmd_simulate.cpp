@@ -79,7 +79,7 @@ void print_summary(const Model& m, const Response& r, const Summary& sum, const 
                 s.steps, 1e6 * r.solve_seconds / static_cast<double>(s.steps), s.rhs_evals, s.jac_evals, s.lin_setups, s.err_test_fails,
                 s.nonlin_iters, s.nonlin_conv_fails, s.restarts);
   if (s.events > 0 || s.root_returns > 0)
-    std::printf("events: %ld contact events (each a restart), %ld grazes, %ld root returns, %ld guard evaluations\n", s.events,
+    std::printf("events: %ld mode events (contact changes and stiffness switches, each a restart), %ld grazes, %ld root returns, %ld guard evaluations\n", s.events,
                 s.grazes, s.root_returns, s.root_evals);
   if (!s.stop_times.empty()) {
     std::printf("stopped exactly at breakpoints:");

@@ -554,7 +554,7 @@ TEST(CliBacklash, SimulateWritesContactColumnEventLogAndContactSummary) {
   ASSERT_EQ(t.status, 0) << t.err;
   EXPECT_NE(t.out.find("separations"), std::string::npos) << t.out;
   EXPECT_EQ(t.out.find("contact loss"), std::string::npos) << t.out;
-  EXPECT_NE(t.out.find("contact events (each a restart)"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("mode events (contact changes and stiffness switches, each a restart)"), std::string::npos) << t.out;
 }
 
 TEST(CliBacklash, CompareRunsCvodeAgainstArkodeAndSaysWhy) {

@@ -256,48 +256,69 @@ TEST(MeshStiffness, AnglePhaseSwitchesLandOnTheirBoundariesAndAreAllCounted) {
 }
 
 // Undamped, unloaded, frequency phase: kinetic + strain energy is constant between switches and
-// jumps by ½ (k_after − k_before) x² at each one (the parametric work of the stiffness change).
+// jumps by ½ (k_after − k_before)(x ∓ b)² at each one (the parametric work of the stiffness change;
+// 0 while the teeth are apart). Without backlash (b = 0) and with a clearance the pair crosses
+// (elastic impacts: no damper, so contact changes conserve the energy).
 TEST(MeshStiffness, EnergyJumpsByTheParametricWorkAtEverySwitch) {
+  for (const double backlash : {0.0, 3e-6})
   for (const char* solver : {"cvode", "arkode"}) {
-  SCOPED_TRACE(solver);
+  SCOPED_TRACE(std::string(solver) + (backlash > 0 ? " with backlash" : ""));
   Pair p;
   p.solver = solver;
-  const double f = 0.37 * p.wn() / (2.0 * kPi), cr = 1.55, eps = 0.4;
+  const double f = 0.37 * p.wn() / (2.0 * kPi), cr = 1.55, eps = 0.4, b = 0.5 * backlash;
   std::ostringstream mt;
   mt.precision(17);
+  if (backlash > 0) mt << "backlash = " << backlash << "\n";
   mt << "mesh_phase = \"frequency\"\nmesh_frequency = " << f << "\n[mesh.stiffness_variation]\nkind = \"rectangular\"\ncontact_ratio = " << cr
      << "\namplitude = " << eps << "\n";
   p.mesh_tables = mt.str();
-  p.x0 = 2e-6;
+  p.x0 = b + 2e-6;
   p.t_end = 12.0 / f;
   p.dt = 0.01 / f;
   p.rtol = 1e-13;
   const Solved s = solve_pair(p);
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(s.r.law_columns.begin(), s.r.law_columns.end(), name);
+    EXPECT_NE(it, s.r.law_columns.end()) << name;
+    return static_cast<Eigen::Index>(it - s.r.law_columns.begin());
+  };
+  const Eigen::Index kcol = column("mesh_stiffness_main_N_m"), ccol = backlash > 0 ? column("mesh_contact_main") : -1;
+  // The spring's stretch x ∓ b on the flank in contact (+1 drive, −1 back), 0 apart.
+  const auto stretch = [&](double x, int contact) { return contact > 0 ? x - b : contact < 0 ? x + b : 0.0; };
   const double kd = p.k * (1 + eps * (2 - cr)), ks = p.k * (1 - eps * (cr - 1));
   auto energy = [&](Eigen::Index i) {
-    const double x = s.r.mesh_deflection(i, 0), k = s.r.law_outputs(i, 0);
-    return 0.5 * (p.jp * std::pow(s.r.omega(i, 0), 2) + p.jw * std::pow(s.r.omega(i, 1), 2)) + 0.5 * k * x * x;
+    const int c = ccol < 0 ? 1 : static_cast<int>(s.r.law_outputs(i, ccol));
+    const double u = stretch(s.r.mesh_deflection(i, 0), c), k = s.r.law_outputs(i, kcol);
+    return 0.5 * (p.jp * std::pow(s.r.omega(i, 0), 2) + p.jw * std::pow(s.r.omega(i, 1), 2)) + 0.5 * k * u * u;
   };
-  // The switches as the event log has them: time, deflection, levels before and after.
-  double predicted = 0.5 * kd * p.x0 * p.x0, worst = 0.0;
-  std::size_t ev = 0;
+  // The switches as the event log has them: time, deflection, modes before and after.
+  double predicted = 0.5 * kd * 4e-12, worst = 0.0;
+  std::size_t ev = 0, switches = 0, contact_changes = 0;
   const double e0 = predicted;
   for (Eigen::Index i = 0; i < s.r.t.size(); ++i) {
     while (ev < s.r.events.size() && s.r.events[ev].t <= s.r.t[i]) {
       const ModeEvent& e = s.r.events[ev++];
+      if (e.graze) continue;
       const auto* law = dynamic_cast<const GearMeshLaw*>(s.co.elems[e.element].law.get());
+      if (GearMeshLaw::contact(e.from) != GearMeshLaw::contact(e.to)) {
+        ++contact_changes;  // no damper: an impact or a separation does no work
+        continue;
+      }
+      ++switches;
       const double kf = law->stiffness(e.from, 0.0), kt = law->stiffness(e.to, 0.0);
       EXPECT_TRUE((kf == kd && kt == ks) || (kf == ks && kt == kd));
-      predicted += 0.5 * (kt - kf) * e.deflection * e.deflection;
+      const double u = stretch(e.deflection, GearMeshLaw::contact(e.from));
+      predicted += 0.5 * (kt - kf) * u * u;
     }
     // A sample exactly at a switch time carries the stiffness before it: skip those.
     if (ev > 0 && s.r.events[ev - 1].t == s.r.t[i]) continue;
     worst = std::max(worst, std::abs(energy(i) - predicted) / e0);
   }
-  EXPECT_EQ(ev, 23u);  // 12 periods: 2 switches each, the one at t_end not taken
+  EXPECT_EQ(switches, 23u);  // 12 periods: 2 switches each, the one at t_end not taken
+  if (backlash > 0) EXPECT_GT(contact_changes, 4u);  // the teeth part and meet again
   // CVODE's BDF drifts on the undamped oscillation itself (see the monodromy test).
   EXPECT_LT(worst, std::string(solver) == "cvode" ? 1e-7 : 1e-8);
-  RecordProperty(std::string(solver) + "_energy_error", sci(worst));
+  RecordProperty(std::string(solver) + (backlash > 0 ? "_backlash" : "") + "_energy_error", sci(worst));
   }
 }
 
