@@ -105,6 +105,12 @@ struct MetricLayout {
   std::vector<SolverKind> solvers;  ///< column order
 };
 
+// A mesh with a rectangular stiffness: its sweep rows count the stiffness switches.
+bool has_switches(const Mesh& g) {
+  const auto* law = dynamic_cast<const GearMeshLaw*>(g.law.get());
+  return law && law->rectangular();
+}
+
 MetricLayout layout_for(const Model& m, const ModalAnalysis& a, const SweepOptions& o) {
   MetricLayout l;
   l.solvers = column_order(o);
@@ -121,6 +127,7 @@ MetricLayout layout_for(const Model& m, const ModalAnalysis& a, const SweepOptio
       l.names.push_back("impacts_" + g.name);
       l.names.push_back("time_fraction_apart_" + g.name);
       l.names.push_back("max_impact_speed_" + g.name + "_m_s");
+      if (has_switches(g)) l.names.push_back("stiffness_switches_" + g.name);
     }
   if (exact && o.runs(SolverKind::Modal)) {
     l.names.push_back("modal_error_mesh_force");
@@ -182,6 +189,7 @@ void load_metrics(const Model& m, const Response& ref, const Summary& sum, std::
       out.push_back(static_cast<double>(c.impacts));
       out.push_back(c.time_fraction_apart);
       out.push_back(c.max_impact_speed_m_s);
+      if (has_switches(m.meshes[g])) out.push_back(static_cast<double>(c.stiffness_switches));
     }
 }
 

@@ -600,4 +600,97 @@ TEST(CliBacklash, SweepDefaultsToCvodeWithContactColumns) {
   EXPECT_EQ(header.find("modal_error"), std::string::npos) << header;
 }
 
+// --- time-varying mesh stiffness and transmission error (issue 14) ---------------------------
+const std::string kMeshStiffness = kData + "/paper2022_mesh_stiffness.toml";
+
+// The values of one CSV column (by header name).
+std::vector<double> csv_column(const std::string& path, const std::string& name) {
+  std::istringstream in(slurp(path));
+  std::string line, cell;
+  std::getline(in, line);
+  std::istringstream header(line);
+  int col = -1;
+  for (int i = 0; std::getline(header, cell, ','); ++i)
+    if (cell == name) col = i;
+  std::vector<double> v;
+  if (col < 0) return v;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    for (int i = 0; std::getline(row, cell, ','); ++i)
+      if (i == col) v.push_back(std::stod(cell));
+  }
+  return v;
+}
+
+TEST(CliMeshStiffness, SimulateWritesTheStiffnessColumnAndCountsTheSwitches) {
+  const std::string csv = temp_dir() + "/ms.csv";
+  const CliRun r = run_cli("simulate '" + kMeshStiffness + "' --t-end 20ms --json --out '" + csv + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& c = j["summary"]["meshes"][0]["contact"];
+  EXPECT_GT(c["stiffness_switches"].get<long>(), 0);
+  EXPECT_EQ(c["separations"].get<long>(), 0);  // still in contact: every event is a switch
+  EXPECT_EQ(c["stiffness_switches"].get<long>(), j["statistics"]["events"].get<long>());
+  // Two levels, k_m (1 + ε(2 − c_r)) and k_m (1 − ε(c_r − 1)): their ratio from ε = 0.516 and the
+  // contact ratio geardyn prints (c_r itself: MeshStiffness.GeometricContactRatioOfThePaperPair).
+  std::vector<double> k = csv_column(csv, "mesh_stiffness_main_N_m");
+  ASSERT_FALSE(k.empty());
+  std::sort(k.begin(), k.end());
+  k.erase(std::unique(k.begin(), k.end()), k.end());
+  ASSERT_EQ(k.size(), 2u);
+  const CliRun m = run_cli("modes '" + kMeshStiffness + "' --contact single");
+  ASSERT_EQ(m.status, 0) << m.err;
+  const std::size_t at = m.out.find("contact ratio ");
+  ASSERT_NE(at, std::string::npos) << m.out;
+  const double cr = std::stod(m.out.substr(at + 14)), eps = 0.516;
+  EXPECT_NEAR(k[1] / k[0], (1 + eps * (2 - cr)) / (1 - eps * (cr - 1)), 1e-5);
+  // Overridable by dotted path: no amplitude, one level.
+  const CliRun flat = run_cli("simulate '" + kMeshStiffness + "' --t-end 5ms --set mesh.main.stiffness_variation.amplitude=0 --out '" +
+                              csv + "'");
+  ASSERT_EQ(flat.status, 0) << flat.err;
+  k = csv_column(csv, "mesh_stiffness_main_N_m");
+  ASSERT_FALSE(k.empty());
+  EXPECT_EQ(*std::min_element(k.begin(), k.end()), *std::max_element(k.begin(), k.end()));
+}
+
+TEST(CliMeshStiffness, ExactAndModalRefuseWithOneLineAndNoFile) {
+  for (const char* solver : {"exact", "modal"}) {
+    const std::string csv = temp_dir() + "/refused_" + solver + ".csv";
+    const CliRun r = run_cli("simulate '" + kMeshStiffness + "' --solver " + solver + " --t-end 1ms --out '" + csv + "'");
+    EXPECT_EQ(r.status, 2) << solver;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("locates no events"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::ifstream(csv).good()) << csv;
+  }
+}
+
+TEST(CliMeshStiffness, ModesAtEitherLevelAndSweepOverTheAmplitude) {
+  double top[2] = {0, 0};
+  int i = 0;
+  for (const char* state : {"single", "double"}) {
+    const CliRun r = run_cli("modes '" + kMeshStiffness + "' --contact " + state + " --json");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["contact_state"], state);
+    top[i++] = j["modes"].back()["frequency_hz"].get<double>();
+  }
+  EXPECT_LT(top[0], top[1]);  // the mesh mode is lower on the single-pair level
+  const CliRun s = run_cli("sweep '" + kMeshStiffness + "' --set simulation.t_end=5ms --param 'mesh.main.stiffness_variation.amplitude=0,0.5'");
+  ASSERT_EQ(s.status, 0) << s.err;
+  const std::string header = s.out.substr(0, s.out.find('\n'));
+  EXPECT_NE(header.find("stiffness_switches_main"), std::string::npos) << header;
+}
+
+TEST(CliMeshStiffness, TransmissionErrorColumnFollowsItsHarmonic) {
+  // The bundled model plus a first-harmonic error (a sub-table of the last [[mesh]]).
+  const std::string model = write_model("te.toml", slurp(kMeshStiffness) + "\n[mesh.transmission_error]\nharmonics = [[1, \"2 um\", 0.5]]\n");
+  const std::string csv = temp_dir() + "/te.csv";
+  const CliRun r = run_cli("simulate '" + model + "' --t-end 5ms --out '" + csv + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<double> e = csv_column(csv, "transmission_error_main_m"), th = csv_column(csv, "theta_pinion_rad");
+  ASSERT_EQ(e.size(), th.size());
+  ASSERT_GT(e.size(), 10u);
+  for (std::size_t i = 0; i < e.size(); ++i) EXPECT_NEAR(e[i], 2e-6 * std::cos(18.0 * th[i] + 0.5), 1e-12) << i;
+}
+
 }  // namespace
