@@ -8,7 +8,8 @@
 // Every method at every rtol (atol = geardyn's default, 1e-14 rad, on every modal coordinate):
 // one untimed run gives the errors against the CVODE reference and the statistics; then timed
 // repeats (at least 3, until --min-time seconds are spent or --max-repeats runs) give the median
-// wall time. A family whose run takes longer than --budget seconds skips its tighter tolerances.
+// wall time; a run slower than --repeat-below seconds (default: the budget) is timed once. A family
+// whose run takes longer than --budget seconds skips its tighter tolerances.
 // The reference itself is one row (family cvode_bdf_reference, timed once, as built). Per run the
 // CSV also gives the stiffness switches, the phase boundaries the pinion's angle crossed (an
 // independent count; backlash_problem.hpp) and the events per second of simulated time.
@@ -188,7 +189,7 @@ int main(int argc, char** argv) {
   EventProblemOptions popt;
   std::vector<std::string> families{"cvode_bdf", "arkode", "arkode_ark548", "rosenbrock4_deadzone"};
   std::vector<double> tols{1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11};
-  double min_time = 1.0, budget = 8.0;
+  double min_time = 1.0, budget = 8.0, repeat_below = -1.0;
   int max_repeats = 5;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -217,12 +218,15 @@ int main(int argc, char** argv) {
     else if (a == "--min-time") min_time = std::stod(next());
     else if (a == "--max-repeats") max_repeats = std::max(3, std::stoi(next()));
     else if (a == "--budget") budget = std::stod(next());
+    else if (a == "--repeat-below") repeat_below = std::stod(next());
     else if (a == "--export-peer") export_dir = next();
     else if (a == "--events") events_dir = next();
     else if (a == "--help" || a == "-h") {
       std::cout << "usage: backlash_precision [--problem backlash|mesh_stiffness] [--t-end S] [--reference-rtol R]\n"
                    "                          [--out FILE.csv] [--families a,b,...] [--tols 1e-5,...] [--min-time S]\n"
-                   "                          [--max-repeats N] [--budget S] [--export-peer DIR] [--events DIR]\n"
+                   "                          [--max-repeats N] [--budget S] [--repeat-below S] [--export-peer DIR] [--events DIR]\n"
+                   "--budget S: a family whose run takes longer skips its tighter tolerances\n"
+                   "--repeat-below S: runs slower than this are timed once (default: the budget)\n"
                    "--t-end S: the model's run shortened to S seconds (the reference too)\n"
                    "--events DIR: the event log of every geardyn run (and the reference) as DIR/<family>_<rtol>.csv\n";
       return 0;
@@ -320,7 +324,7 @@ int main(int argc, char** argv) {
       write_events(events_dir, m.label(), bp.base.co, r);
       const BacklashAccuracy acc = backlash_accuracy(bp, r);
       std::vector<double> times;
-      if (first > budget) {
+      if (first > (repeat_below >= 0.0 ? repeat_below : budget)) {
         times.push_back(first);  // too slow to repeat: the first run is the timing
       } else {
         const double start = now();

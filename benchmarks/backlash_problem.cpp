@@ -112,13 +112,20 @@ long phase_boundaries_crossed(const BacklashProblem& p, const Response& r) {
   if (!p.rectangular || r.t.size() == 0) return 0;
   const auto pin = static_cast<Eigen::Index>(p.base.co.elems[p.mesh].reference_rotor);
   const double two_pi = 2.0 * 3.14159265358979323846;
-  // φ from the absolute angle θ_pinion (rad) of the output, as the model file defines it.
-  const double a = p.teeth * r.theta(0, pin) + p.phase_offset, b = p.teeth * r.theta(r.t.size() - 1, pin) + p.phase_offset;
-  const double lo = std::min(a, b), hi = std::max(a, b);
+  // Boundaries 2πk and 2πk + split in (lo, hi]: floor counts of each lattice.
+  const auto below = [&](double phi) {  // boundaries ≤ phi
+    return std::floor(phi / two_pi) + std::floor((phi - p.split) / two_pi);
+  };
+  // φ from the absolute angle θ_pinion (rad) of the output, as the model file defines it; each
+  // sample interval counts the boundaries between its ends, in either direction (a reversal
+  // inside one 0.1 ms interval is not seen).
   long count = 0;
-  for (long k = static_cast<long>(std::floor(lo / two_pi)); two_pi * static_cast<double>(k) <= hi; ++k)
-    for (const double edge : {two_pi * static_cast<double>(k), two_pi * static_cast<double>(k) + p.split})
-      if (edge > lo && edge < hi) ++count;
+  double prev = p.teeth * r.theta(0, pin) + p.phase_offset;
+  for (Eigen::Index i = 1; i < r.t.size(); ++i) {
+    const double phi = p.teeth * r.theta(i, pin) + p.phase_offset;
+    count += static_cast<long>(std::abs(below(phi) - below(prev)));
+    prev = phi;
+  }
   return count;
 }
 

@@ -85,9 +85,10 @@ BacklashProblem event_problem(const EventProblemOptions& o);
 /// The backlash problem, built once (thread-safe static); `reference_rtol` applies to that first call.
 const BacklashProblem& backlash_problem(double reference_rtol = kReferenceRtol);
 
-/// Phase boundaries (2πk and 2πk + split) strictly between the run's first and last mesh phase,
-/// from the pinion's absolute angle: the stiffness switches a run whose pinion never turns back
-/// must make (an independent count: no solver state).
+/// Phase boundaries (2πk and 2πk + split) the mesh phase crossed, from the pinion's absolute angle
+/// on the output grid: the boundaries between consecutive samples, in either direction. The
+/// stiffness switches a run must make, unless its pinion turns back within one output interval
+/// (an independent count: no solver state).
 long phase_boundaries_crossed(const BacklashProblem& p, const Response& r);
 
 struct BacklashAccuracy {

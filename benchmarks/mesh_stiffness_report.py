@@ -45,10 +45,14 @@ def counts(r):
     return f"{s} = {b}" if s == b else f"{s} ≠ {b}"
 
 
-def window_table(rows):
+def window_table(rows, ref):
     L = ["| method | rtol | median time (s) | runs | err F | events | switches = boundaries crossed | µs per event | steps |",
          "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
+        if is_reference_rerun(r, ref):
+            L.append(f"| {r['family']} | {num(r, 'rtol'):.0e} | {fmt_t(num(r, 'median_s'))} | {r['repeats']} | (the reference) | "
+                     f"{r['events']} | {counts(r)} | {num(r, 'us_per_event'):.0f} | {r['steps']} |")
+            continue
         if not ok(r):
             L.append(f"| {r['family']} | {num(r, 'rtol'):.0e} | {r['status']} | | | | | | |")
             continue
@@ -58,12 +62,30 @@ def window_table(rows):
     return L
 
 
-def equal_accuracy(geardyn, scipy):
-    """For each scipy run: the fastest geardyn run at an error no larger; the time ratio."""
+def is_reference_rerun(r, ref):
+    """The CVODE run at the reference's own rtol: the reference itself (error 0 by construction)."""
+    return ref is not None and r["family"] == "cvode_bdf" and num(r, "rtol") == num(ref, "rtol")
+
+
+def resolution(rows, ref):
+    """The reference's own uncertainty: ARKODE's error at the reference's rtol (NaN if not run)."""
+    for r in rows:
+        if ok(r) and r["family"] == "arkode" and ref is not None and num(r, "rtol") == num(ref, "rtol"):
+            return num(r, "err_F_full")
+    return math.nan
+
+
+def equal_accuracy(geardyn, scipy, ref, floor):
+    """For each scipy run: the fastest geardyn run at an error no larger; the time ratio. Errors
+    below the reference's resolution are not compared."""
     L = []
-    g = [r for r in geardyn if ok(r) and r["family"] != "cvode_bdf_reference"]
+    g = [r for r in geardyn if ok(r) and r["family"] != "cvode_bdf_reference" and not is_reference_rerun(r, ref)]
     for s in (r for r in scipy if ok(r)):
         e = num(s, "err_F_full")
+        if math.isfinite(floor) and e < 1.5 * floor:
+            L.append(f"- {s['method']} (err {fmt_e(e)}, {fmt_t(num(s, 'median_s'))} s): at the reference's resolution "
+                     f"(≈ {fmt_e(floor)}), not compared")
+            continue
         cand = [r for r in g if num(r, "err_F_full") <= e]
         if not cand:
             L.append(f"- {s['method']} (err {fmt_e(e)}, {fmt_t(num(s, 'median_s'))} s): no geardyn run as accurate")
@@ -113,9 +135,13 @@ def main():
               f"Reference: geardyn CVODE at rtol {num(ref_w, 'rtol'):.0e} ({fmt_t(num(ref_w, 'median_s'))} s, "
               f"{ref_w['events']} events). No separation in this window: every event is a stiffness switch. "
               f"scipy: {a.scipy_status or 'not run'}.", ""]
-        L += window_table([r for r in win if r["family"] != "cvode_bdf_reference"] + sp)
+        floor = resolution(win, ref_w)
+        L += window_table([r for r in win if r["family"] != "cvode_bdf_reference"] + sp, ref_w)
+        if math.isfinite(floor):
+            L += ["", f"The reference's resolution: ARKODE at the reference's rtol differs from it by {fmt_e(floor)}; "
+                  "errors near that level measure the reference as much as the run."]
         L += ["", "At equal or better mesh-force error (fastest geardyn run no less accurate than each scipy run):", ""]
-        L += equal_accuracy(win, sp) or ["- no scipy runs"]
+        L += equal_accuracy(win, sp, ref_w, floor) or ["- no scipy runs"]
     if ref_f:
         L += ["", f"### The full {t_full:g} s run-up: CVODE and ARKODE", "",
               f"Reference: geardyn CVODE at rtol {num(ref_f, 'rtol'):.0e} ({fmt_t(num(ref_f, 'median_s'))} s, "

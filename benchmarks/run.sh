@@ -115,11 +115,11 @@ log "mesh stiffness harness"
 if [ "$quick" = 1 ]; then
   mwargs=(--tols 1e-6 --min-time 0 --max-repeats 3 --budget 4)
   msargs=(--tols 1e-5 --methods LSODA --budget 60 --total-budget 60)
-  mfargs=(--t-end 0.6 --reference-rtol 1e-9 --tols 1e-6 --min-time 0 --max-repeats 1 --budget 1)
+  mfargs=(--t-end 0.6 --reference-rtol 1e-9 --tols 1e-6 --min-time 0 --budget 60 --repeat-below 0)
 else
-  mwargs=(--tols 1e-5,1e-6,1e-7,1e-8,1e-9,1e-10 --min-time 1 --max-repeats 5 --budget 10)
+  mwargs=(--tols 1e-5,1e-6,1e-7,1e-8,1e-9,1e-10,1e-11,1e-12 --min-time 1 --max-repeats 5 --budget 10)
   msargs=(--tols 1e-5,1e-6,1e-7,1e-8 --budget 150 --total-budget 480)
-  mfargs=(--reference-rtol 1e-11 --tols 1e-6,1e-7,1e-8,1e-9 --min-time 0 --max-repeats 1 --budget 1)
+  mfargs=(--reference-rtol 1e-11 --tols 1e-6,1e-7,1e-8,1e-9 --min-time 0 --budget 240 --repeat-below 0)
 fi
 "$bin/backlash_precision" --problem mesh_stiffness --t-end 0.5 --families cvode_bdf,arkode "${mwargs[@]}" \
   --out "$raw/mesh_stiffness_window.csv" 2>&1 | tee "$work/mesh_stiffness_window.log" >&2
