@@ -319,7 +319,12 @@ void write_csv(std::ostream& os, const Response& r) {
 }
 
 void write_events_csv(std::ostream& os, const Coordinates& co, const Response& r) {
-  os << "t_s,element,from,to,x_m,xdot_m_s,graze\n";
+  // from/to: contact values (+1 drive, 0 apart, −1 back). A model with a rectangular stiffness adds
+  // the whole states (e.g. drive/double): its switches keep the contact value.
+  bool states = false;
+  for (const Element& el : co.elems)
+    if (const auto* law = dynamic_cast<const GearMeshLaw*>(el.law.get())) states = states || law->rectangular();
+  os << "t_s,element,from,to,x_m,xdot_m_s,graze" << (states ? ",from_state,to_state" : "") << "\n";
   char buf[32];
   auto num = [&](double v) {
     const auto res = std::to_chars(buf, buf + sizeof buf, v);
@@ -330,7 +335,9 @@ void write_events_csv(std::ostream& os, const Coordinates& co, const Response& r
     const bool bl = dynamic_cast<const GearMeshLaw*>(el.law.get()) != nullptr;
     const int from = bl ? GearMeshLaw::contact(e.from) : e.from, to = bl ? GearMeshLaw::contact(e.to) : e.to;
     os << num(e.t) << ',' << el.kind_name() << '_' << el.name << ',' << from << ',' << to << ',' << num(e.deflection) << ','
-       << num(e.rate) << ',' << (e.graze ? 1 : 0) << '\n';
+       << num(e.rate) << ',' << (e.graze ? 1 : 0);
+    if (states) os << ',' << el.law->mode_label(e.from) << ',' << el.law->mode_label(e.to);
+    os << '\n';
   }
 }
 

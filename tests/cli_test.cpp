@@ -623,9 +623,17 @@ std::vector<double> csv_column(const std::string& path, const std::string& name)
 }
 
 TEST(CliMeshStiffness, SimulateWritesTheStiffnessColumnAndCountsTheSwitches) {
-  const std::string csv = temp_dir() + "/ms.csv";
-  const CliRun r = run_cli("simulate '" + kMeshStiffness + "' --t-end 20ms --json --out '" + csv + "'");
+  const std::string csv = temp_dir() + "/ms.csv", ev = temp_dir() + "/ms_events.csv";
+  const CliRun r = run_cli("simulate '" + kMeshStiffness + "' --t-end 20ms --json --out '" + csv + "' --events '" + ev + "'");
   ASSERT_EQ(r.status, 0) << r.err;
+  // The event log names the whole states: a switch keeps the contact value.
+  std::istringstream log(slurp(ev));
+  std::string line;
+  std::getline(log, line);
+  EXPECT_EQ(line, "t_s,element,from,to,x_m,xdot_m_s,graze,from_state,to_state");
+  std::getline(log, line);
+  EXPECT_NE(line.find(",1,1,"), std::string::npos) << line;
+  EXPECT_NE(line.find(",drive/double,drive/single"), std::string::npos) << line;
   const auto j = nlohmann::json::parse(r.out);
   const auto& c = j["summary"]["meshes"][0]["contact"];
   EXPECT_GT(c["stiffness_switches"].get<long>(), 0);

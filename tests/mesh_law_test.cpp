@@ -255,6 +255,43 @@ TEST(MeshStiffness, AnglePhaseSwitchesLandOnTheirBoundariesAndAreAllCounted) {
   }
 }
 
+// Late and fast: a spin-up at t = 100 s with φ ≈ 5.4e5 rad and φ̇ up to 2e5 rad/s. An event time is
+// known only to an ulp of t (1.4e-14 s here), in which φ moves 2.8e-9 rad: more than a fixed phase
+// tolerance. The boundary just crossed must not fire back (a switch there and back at one instant);
+// every switch is a boundary crossed, once.
+TEST(MeshStiffness, LateFastSwitchesNeverFireBack) {
+  for (const char* solver : {"cvode", "arkode"}) {
+    SCOPED_TRACE(solver);
+    Pair p;
+    p.solver = solver;
+    p.c = 2.0 * 0.05 * std::sqrt(p.k * p.me());
+    p.extra_mesh = "teeth_pinion = 20\nteeth_wheel = 40\nmodule = \"3 mm\"\npressure_angle = \"20 deg\"\nphase_offset = 540000.3\n";
+    p.mesh_tables = "[mesh.stiffness_variation]\nkind = \"rectangular\"\ncontact_ratio = 1.6\namplitude = 0.3\n";
+    p.rtol = 1e-9;
+    p.t_end = 100.03;
+    p.dt = 1e-3;
+    // At rest until 100 s, then 3.4 kN·m on the pinion: ω_pinion ≈ 6e3 rad/s at the end.
+    const std::string toml = p.toml() + "[[torque]]\nrotor = \"pinion\"\nschedule = [[0.0, 0.0], [100.0, 3400.0]]\n";
+    Solved s{load_model_string(toml, "late.toml"), {}, {}};
+    s.co = Coordinates::from_model(s.m);
+    s.r = make_solver(s.m.simulation.solver)->solve(s.m, s.co, SolveRequest::make(s.m, s.co, s.m.simulation));
+    const Eigen::Index last = s.r.t.size() - 1;
+    ASSERT_GT(s.r.omega(last, 0), 3e3);
+    const double phi0 = 540000.3, phi1 = 20.0 * s.r.theta(last, 0) + phi0, split = 2.0 * kPi * 0.6;
+    const auto below = [&](double phi) { return std::floor(phi / (2.0 * kPi)) + std::floor((phi - split) / (2.0 * kPi)); };
+    const long boundaries = static_cast<long>(below(phi1) - below(phi0));
+    ASSERT_GT(boundaries, 500);
+    long switches = 0, instant = 0;
+    for (std::size_t i = 0; i < s.r.events.size(); ++i) {
+      if (s.r.events[i].graze) continue;
+      ++switches;
+      if (i > 0 && s.r.events[i].t - s.r.events[i - 1].t < 1e-9) ++instant;  // a switch back at once
+    }
+    EXPECT_EQ(instant, 0);
+    EXPECT_EQ(switches, boundaries);
+  }
+}
+
 // Undamped, unloaded, frequency phase: kinetic + strain energy is constant between switches and
 // jumps by ½ (k_after − k_before)(x ∓ b)² at each one (the parametric work of the stiffness change;
 // 0 while the teeth are apart). Without backlash (b = 0) and with a clearance the pair crosses

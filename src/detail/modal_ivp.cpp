@@ -2,6 +2,9 @@
 
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <cmath>
+#include <cstdio>
+
 namespace geardyn::detail {
 
 void DenseHandles::create(SUNContext ctx, sunindextype size) {
@@ -185,6 +188,8 @@ void ModeTracker::start(double t, const double* x, Response& r) {
 // A chain of instant switches at one state is short (backlash 0: drive → apart → back); more hops
 // than this would be a law whose guards contradict each other.
 constexpr int kMaxHops = 8;
+// How many ulp of t an event time may be off (settle(): a guard within its motion over that is at zero).
+constexpr double kTimeUlps = 16.0;
 
 bool ModeTracker::settle(double t, const double* x, Response& r) {
   const Coordinates& co = *ode_.coords;
@@ -200,9 +205,14 @@ bool ModeTracker::settle(double t, const double* x, Response& r) {
         if (dir == Crossing::Either) continue;
         const double sign = dir == Crossing::Rising ? 1.0 : -1.0;
         // Within the graze tolerance the guard counts as zero (a state on a contact surface holds
-        // it only to rounding): then where it is heading decides.
+        // it only to rounding): then where it is heading decides. So it does within what the guard
+        // moves in kTimeUlps ulp of t: an event time is located only to that (root polishing on
+        // the dense output), and a fast guard (a mesh phase at 1e5 rad/s, late in a run) moves
+        // more than its graze tolerance in one ulp of t.
         double g = law.guard(m, i, s);
-        if (std::abs(g) <= law.graze_tolerance(m, i)) g = law.guard_rate(m, i, s);
+        const double rate = law.guard_rate(m, i, s);
+        const double ulp_t = std::nextafter(std::abs(t), HUGE_VAL) - std::abs(t);
+        if (std::abs(g) <= law.graze_tolerance(m, i) + kTimeUlps * ulp_t * std::abs(rate)) g = rate;
         if (g == 0.0) {
           // Touching zero at rest: the guard's acceleration decides (guards affine in the
           // deflection: guard_rate of a state whose rate is the deflection's acceleration).
