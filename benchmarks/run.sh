@@ -3,7 +3,7 @@
 # its own build directory, runs every harness and writes benchmarks/results/<date>.md, its plot, and
 # the results block of BENCHMARKS.md.
 #
-#   bash benchmarks/run.sh            # everything (about 20 minutes on 2 cores)
+#   bash benchmarks/run.sh            # everything (about 35 minutes on 2 cores)
 #   GEARDYN_BENCH_QUICK=1 bash benchmarks/run.sh   # smoke test: few tolerances, short budgets
 #
 # Environment: GEARDYN_BENCH_BUILD (build dir, default <repo>/build-bench), GEARDYN_BENCH_JOBS (make
