@@ -14,6 +14,25 @@
 #include "geardyn/solver.hpp"
 
 namespace geardyn::cli {
+namespace {
+
+// Solves m with solver k (grid outputs, no extrema) and writes the response CSV to path, atomically.
+void solve_to_csv(const Model& m, SolverKind k, const std::string& path) {
+  const Coordinates co = Coordinates::from_model(m);
+  SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  req.outputs.extrema = false;
+  const Response r = make_solver(k)->solve(m, co, req);
+  write_file_atomically(path, [&](std::ostream& os) { write_csv(os, r); });
+}
+
+// The response CSV a plot reads: --csv if given, else m solved by k into `path`.
+std::string csv_or_solve(const po::variables_map& vm, const Model& m, SolverKind k, const std::string& path) {
+  if (vm.count("csv")) return vm["csv"].as<std::string>();
+  solve_to_csv(m, k, path);
+  return path;
+}
+
+}  // namespace
 
 int cmd_plot(const Args& args) {
   return run("plot", [&] {
@@ -63,20 +82,9 @@ int cmd_plot(const Args& args) {
       plot_modes(m, analyze_modes(m), out);
     } else if (kind == "response") {
       const Model m = model();
-      std::string csv;
-      if (vm.count("csv")) {
-        csv = vm["csv"].as<std::string>();
-      } else {
-        const Coordinates co = Coordinates::from_model(m);
-        SolveRequest req = SolveRequest::make(m, co, m.simulation);
-        req.outputs.extrema = false;
-        // Exact for a linear model; a model with contact laws (backlash) needs CVODE's events.
-        const SolverKind k = first_nonlinear_element(co) ? SolverKind::Cvode : SolverKind::Exact;
-        const Response r = make_solver(k)->solve(m, co, req);
-        csv = out + ".csv";
-        write_file_atomically(csv, [&](std::ostream& os) { write_csv(os, r); });
-      }
-      plot_response(m, csv, out, vm["zoom"].as<double>());
+      // Exact for a linear model; a model with contact laws (backlash) needs CVODE's events.
+      const SolverKind k = first_nonlinear_element(Coordinates::from_model(m)) ? SolverKind::Cvode : SolverKind::Exact;
+      plot_response(m, csv_or_solve(vm, m, k, out + ".csv"), out, vm["zoom"].as<double>());
     } else if (kind == "runup") {
       const Model m = model();
       if (m.meshes.empty()) throw InputError("plot runup needs a model with a mesh");
@@ -92,19 +100,9 @@ int cmd_plot(const Args& args) {
       for (Eigen::Index j = 0; j < a.omega_rad_s.size(); ++j)
         if (!a.rigid[static_cast<std::size_t>(j)] && (best < 0 || a.strain_energy_share(row, j) > a.strain_energy_share(row, best))) best = j;
       if (best < 0) throw InputError("plot runup: the model has no elastic mode");
-      std::string csv;
-      if (vm.count("csv")) {
-        csv = vm["csv"].as<std::string>();
-      } else {
-        const Coordinates co = Coordinates::from_model(m);
-        SolveRequest req = SolveRequest::make(m, co, m.simulation);
-        req.outputs.extrema = false;
-        const Response r = make_solver(SolverKind::Arkode)->solve(m, co, req);
-        csv = out + "_response.csv";
-        write_file_atomically(csv, [&](std::ostream& os) { write_csv(os, r); });
-      }
       const double window = vm["window"].as<double>();
       if (!(window > 0.0)) throw InputError("--window must be > 0");
+      const std::string csv = csv_or_solve(vm, m, SolverKind::Arkode, out + "_response.csv");
       plot_runup(csv, m.rotors[g.pinion].name, law->spec().teeth_pinion, g.name, a.frequency_hz[best], out, window);
     } else if (kind == "stiffness") {
       const Model m = model();
@@ -124,15 +122,8 @@ int cmd_plot(const Args& args) {
       std::string mesh;
       for (const Mesh& g : m.meshes)
         if (mesh.empty() && dynamic_cast<const GearMeshLaw*>(g.law.get())) mesh = g.name;
-      auto run_to_csv = [&](const Model& mm, SolverKind k, const std::string& path) {
-        const Coordinates co = Coordinates::from_model(mm);
-        SolveRequest req = SolveRequest::make(mm, co, mm.simulation);
-        req.outputs.extrema = false;
-        const Response r = make_solver(k)->solve(mm, co, req);
-        write_file_atomically(path, [&](std::ostream& os) { write_csv(os, r); });
-      };
-      run_to_csv(lin, SolverKind::Exact, out + "_linear.csv");
-      run_to_csv(m, SolverKind::Cvode, out + "_backlash.csv");
+      solve_to_csv(lin, SolverKind::Exact, out + "_linear.csv");
+      solve_to_csv(m, SolverKind::Cvode, out + "_backlash.csv");
       plot_contact(out + "_linear.csv", out + "_backlash.csv", mesh, out, t0, t1);
     } else if (kind == "compare") {
       const Model m = model();

@@ -90,6 +90,17 @@ std::array<double, 2> mat_vec(const std::array<double, 4>& a, const std::array<d
   return {a[0] * v[0] + a[1] * v[1], a[2] * v[0] + a[3] * v[1]};
 }
 
+// The pair under angle phase φ = 20 θ_pinion (+ the offset in `extra`), rectangular stiffness
+// c_r = 1.6, ε = 0.3, 5 % mesh damping.
+Pair angle_phase_pair(const char* solver, const std::string& extra) {
+  Pair p;
+  p.solver = solver;
+  p.c = 2.0 * 0.05 * std::sqrt(p.k * p.me());
+  p.extra_mesh = "teeth_pinion = 20\nteeth_wheel = 40\nmodule = \"3 mm\"\npressure_angle = \"20 deg\"\n" + extra;
+  p.mesh_tables = "[mesh.stiffness_variation]\nkind = \"rectangular\"\ncontact_ratio = 1.6\namplitude = 0.3\n";
+  return p;
+}
+
 // Frequency phase, rectangular stiffness, no backlash, no load: over each mesh period the relative
 // coordinate is multiplied by e^{A_single t_s} e^{A_double t_d} (double pair first, from φ0 = 0).
 TEST(MeshStiffness, RectangularMonodromyEqualsTheProductOfTheTwoExponentials) {
@@ -221,11 +232,7 @@ TEST(MeshStiffness, FourierStiffnessAgreesWithAnIndependentRkf78Integration) {
 TEST(MeshStiffness, AnglePhaseSwitchesLandOnTheirBoundariesAndAreAllCounted) {
   for (const char* solver : {"cvode", "arkode"}) {
     SCOPED_TRACE(solver);
-    Pair p;
-    p.solver = solver;
-    p.c = 2.0 * 0.05 * std::sqrt(p.k * p.me());
-    p.extra_mesh = "teeth_pinion = 20\nteeth_wheel = 40\nmodule = \"3 mm\"\npressure_angle = \"20 deg\"\n";
-    p.mesh_tables = "[mesh.stiffness_variation]\nkind = \"rectangular\"\ncontact_ratio = 1.6\namplitude = 0.3\n";
+    Pair p = angle_phase_pair(solver, "");
     p.tp = 12.0;
     p.rtol = 1e-10;
     p.t_end = 0.05;
@@ -262,11 +269,7 @@ TEST(MeshStiffness, AnglePhaseSwitchesLandOnTheirBoundariesAndAreAllCounted) {
 TEST(MeshStiffness, LateFastSwitchesNeverFireBack) {
   for (const char* solver : {"cvode", "arkode"}) {
     SCOPED_TRACE(solver);
-    Pair p;
-    p.solver = solver;
-    p.c = 2.0 * 0.05 * std::sqrt(p.k * p.me());
-    p.extra_mesh = "teeth_pinion = 20\nteeth_wheel = 40\nmodule = \"3 mm\"\npressure_angle = \"20 deg\"\nphase_offset = 540000.3\n";
-    p.mesh_tables = "[mesh.stiffness_variation]\nkind = \"rectangular\"\ncontact_ratio = 1.6\namplitude = 0.3\n";
+    Pair p = angle_phase_pair(solver, "phase_offset = 540000.3\n");
     p.rtol = 1e-9;
     p.t_end = 100.03;
     p.dt = 1e-3;
