@@ -98,7 +98,7 @@ def equal_accuracy(geardyn, scipy, ref, floor):
 
 
 def full_table(rows):
-    L = ["| method | rtol | wall (s) | err F 0–8 s | err F before the first separation | t_diverge (s) | events | "
+    L = ["| method | rtol | wall (s) | err F over the run | err F before the first separation | t_diverge (s) | events | "
          "switches = boundaries crossed | events per simulated s | µs per event | steps |",
          "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
