@@ -61,6 +61,7 @@ add_library(geardyn
   src/detail/exact_expm.cpp
   src/detail/exact_peaks.cpp
   src/detail/exact_propagate.cpp
+  src/detail/exact_events.cpp
   src/modal_solver.cpp
   src/frf.cpp
   src/golden.cpp

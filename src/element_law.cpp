@@ -59,4 +59,18 @@ LawPtr make_element_law(const std::string& name, const LawArgs& args) {
   return law;
 }
 
+std::string piecewise_affine_reason(const ElementLaw& law) {
+  for (int mode = 0; mode < law.mode_count(); ++mode) {
+    ModeAffine a;
+    if (!law.mode_affine(mode, a))
+      return "is not piecewise affine (a Fourier stiffness, or a transmission error under angle phase)";
+    for (int i = 0; i < law.guard_count(mode); ++i) {
+      GuardAffine g;
+      if (!law.guard_affine(mode, i, g)) return "has a guard that is not affine";
+      if (law.guard_direction(mode, i) == Crossing::Either) return "has a guard without a crossing direction";
+    }
+  }
+  return "";
+}
+
 }  // namespace geardyn

@@ -79,18 +79,22 @@ std::vector<LawColumn> law_output_columns(const Coordinates& co) {
   return out;
 }
 
+Eigen::VectorXd law_force_map(const Coordinates& co, std::size_t e) {
+  const Element& el = co.elems[e];
+  Eigen::VectorXd b = co.B * el.g;  // B gᵀ: rotor torques of a unit element load → q̈
+  // A rigid-body mode does no work on an element joining two rotors (g·φ_r = 0 exactly); what
+  // the product leaves there is round-off and must not accelerate the free rotation.
+  for (Index j = 0; j < ix(co.n); ++j)
+    if (el.internal() && co.rigid[static_cast<std::size_t>(j)]) b[j] = 0.0;
+  return b;
+}
+
 LawForcing::LawForcing(const Coordinates& co) {
-  const Index n = ix(co.n);
   for (std::size_t e = 0; e < co.elems.size(); ++e) {
-    const Element& el = co.elems[e];
-    if (el.law->is_linear()) continue;
+    if (co.elems[e].law->is_linear()) continue;
     rows_.push_back(e);
-    Eigen::VectorXd b = co.B * el.g;  // B gᵀ: rotor torques of a unit element load → q̈
-    // A rigid-body mode does no work on an element joining two rotors (g·φ_r = 0 exactly); what
-    // the product leaves there is round-off and must not accelerate the free rotation.
-    for (Index j = 0; j < n; ++j)
-      if (el.internal() && co.rigid[static_cast<std::size_t>(j)]) b[j] = 0.0;
-    b_.insert(b_.end(), b.data(), b.data() + n);
+    const Eigen::VectorXd b = law_force_map(co, e);
+    b_.insert(b_.end(), b.data(), b.data() + b.size());
   }
 }
 

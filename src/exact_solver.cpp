@@ -7,6 +7,7 @@
 
 #include <chrono>
 
+#include "detail/exact_events.hpp"
 #include "detail/exact_propagate.hpp"
 #include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
@@ -59,6 +60,14 @@ Response exact_response(const Model& m, const Coordinates& co, const SolveReques
   Response r = make_response(m, co, "exact", grid.size());
   const auto start = std::chrono::steady_clock::now();
   r.t = grid;
+  if (first_nonlinear_element(co)) {  // piecewise affine (check_supports): one system per linear state
+    dispatch(opt.precision, [&](auto s) {
+      using S = decltype(s);
+      detail::EventPropagator<S>(m, co, opt, grid, req.x0, r).run();
+    });
+    r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+  }
   const Index n = static_cast<Index>(co.n);
   const Index nm = static_cast<Index>(co.mesh_rows.size()), ns = static_cast<Index>(co.shaft_rows.size()),
               ng = static_cast<Index>(co.ground_rows.size());

@@ -282,6 +282,54 @@ double GearMeshLaw::contact_deflection(double load, double reference_angle) cons
   return edge + transmission_error(phase(s));
 }
 
+namespace {
+// −a·e(t) − d·ė(t) of a frequency-phase transmission error as harmonics of n·Ω (Ω = 2πf, φ0 the
+// offset): e_n cos(nΩt + θ_n), θ_n = nφ0 + ψ_n, split into cos(nΩt) and sin(nΩt) parts.
+void te_harmonics(const MeshLawSpec& sp, double Omega, double a, double d, std::vector<ModeAffine::Harmonic>& out) {
+  for (const MeshHarmonic& h : sp.transmission_error) {
+    const double th = h.n * sp.phase_offset + h.phase, w = h.n * Omega, ct = std::cos(th), st = std::sin(th);
+    ModeAffine::Harmonic m;
+    m.omega = w;
+    m.cos = -a * h.amplitude * ct + d * h.amplitude * w * st;
+    m.sin = a * h.amplitude * st + d * h.amplitude * w * ct;
+    out.push_back(m);
+  }
+}
+}  // namespace
+
+bool GearMeshLaw::mode_affine(int mode, ModeAffine& out) const {
+  if (!linear_in_mode()) return false;
+  const int c = contact_state(mode);
+  const bool touching = c != kApart, damper = touching || spec_.damping_in_clearance;
+  const double k = touching ? stiffness(mode, 0.0) : 0.0;
+  out = ModeAffine{};
+  out.stiffness = k;
+  out.damping = damper ? spec_.damping : 0.0;
+  out.constant = touching ? (c == kDrive ? -k * b_ : k * b_) : 0.0;
+  te_harmonics(spec_, two_pi_f_, out.stiffness, out.damping, out.harmonics);
+  return true;
+}
+
+bool GearMeshLaw::guard_affine(int mode, int i, GuardAffine& out) const {
+  if (!linear_in_mode()) return false;
+  out = GuardAffine{};
+  const int nc = contact_guards(mode);
+  if (i < nc) {
+    const int c = contact_state(mode);
+    const bool upper = c == kDrive || (c == kApart && i == 0);
+    out.deflection = 1.0;
+    out.constant = upper ? -b_ : b_;
+    te_harmonics(spec_, two_pi_f_, 1.0, 0.0, out.harmonics);  // x = δ − e(t)
+    return true;
+  }
+  const double k0 = kTwoPi * cycle(mode), split = kTwoPi * (spec_.contact_ratio - 1.0);
+  const bool dbl = stiffness_state(mode) == kDouble;
+  const double bound = i == nc ? (dbl ? k0 + split : k0 + kTwoPi) : (dbl ? k0 : k0 + split);
+  out.phase = spec_.teeth_pinion;
+  out.constant = spec_.phase_offset - bound;
+  return true;
+}
+
 // Contact guards: 1e-6 of the half clearance, at least 1 fm. Phase guards: 1e-9 rad (ulp of a
 // phase of 1e5 rad is 1.5e-11).
 double GearMeshLaw::graze_tolerance(int mode, int i) const {

@@ -36,9 +36,15 @@ void check_solver_supports(SolverKind kind, const Coordinates& co, const SolveRe
     if (const Element* e = first_element_with_events(co))
       refuse(*e, "switches between discrete states (contact or stiffness: events), and the " + std::string(info.name) +
                      " solver locates no events");
-  if (!c.nonlinear_laws)
+  if (!c.nonlinear_laws && c.piecewise_affine) {
+    for (const Element& e : co.elems)
+      if (!e.law->is_linear())
+        if (const std::string why = piecewise_affine_reason(*e.law); !why.empty())
+          refuse(e, why + ", and the " + std::string(info.name) + " solver propagates affine modes only");
+  } else if (!c.nonlinear_laws) {
     if (const Element* e = first_nonlinear_element(co))
       refuse(*e, "is not linear, and the " + std::string(info.name) + " solver represents linear laws only");
+  }
   if (req.explicit_initial_state && !c.explicit_initial_state)
     throw InputError(std::string(info.name) + " cannot start from an explicit initial state");
 }

@@ -72,6 +72,28 @@ struct Tangent {
 /// Direction in which a guard function must cross zero to switch modes.
 enum class Crossing { Either = 0, Rising = 1, Falling = -1 };
 
+/// A law's load in one mode as an affine map, for solvers that propagate each mode exactly:
+///   F = stiffness·deflection + damping·rate + constant + Σ_h (c_h cos(ω_h t) + s_h sin(ω_h t)).
+struct ModeAffine {
+  struct Harmonic {
+    double omega = 0.0;  ///< rad/s
+    double cos = 0.0, sin = 0.0;  ///< N or N·m
+  };
+  double stiffness = 0.0;  ///< N/m or N·m/rad
+  double damping = 0.0;    ///< N·s/m or N·m·s/rad
+  double constant = 0.0;   ///< N or N·m
+  std::vector<Harmonic> harmonics;
+};
+
+/// A guard as an affine map: g = deflection·δ + phase·θ_ref + constant (θ_ref: the reference
+/// rotor's absolute angle, ElementState::phase).
+struct GuardAffine {
+  double deflection = 0.0;
+  double phase = 0.0;
+  double constant = 0.0;
+  std::vector<ModeAffine::Harmonic> harmonics;  ///< time harmonics, in the guard's unit
+};
+
 class ElementLaw {
  public:
   virtual ~ElementLaw() = default;
@@ -147,6 +169,14 @@ class ElementLaw {
   /// not depend on the state or time (a piecewise-linear law such as backlash): an integrator may
   /// then treat the system as linear between events (ARKODE's linear-system shortcuts).
   virtual bool linear_in_mode() const { return is_linear(); }
+
+  // ---- piecewise-affine laws (the exact event-driven solver) ----
+  /// The load of `mode` as an affine map of the deflection, its rate and time harmonics; false
+  /// when the law is not piecewise affine (a Fourier stiffness, a transmission error that moves
+  /// with a rotor angle): exact propagation cannot represent it.
+  virtual bool mode_affine(int /*mode*/, ModeAffine& /*out*/) const { return false; }
+  /// Guard i of `mode` as an affine map; false when it is not affine.
+  virtual bool guard_affine(int /*mode*/, int /*i*/, GuardAffine& /*out*/) const { return false; }
 };
 
 /// The linear elastic + viscous law F = k·deflection + c·rate.
@@ -169,6 +199,10 @@ class LinearLaw final : public ElementLaw {
 };
 
 using LawPtr = std::shared_ptr<const ElementLaw>;
+
+/// Why the exact event-driven solver cannot represent `law` ("" when it can): every mode affine
+/// (mode_affine), every guard affine (guard_affine) with a direction.
+std::string piecewise_affine_reason(const ElementLaw& law);
 
 /// Parameters a law reader gets: the element's own linear data from the file, plus the numbers of
 /// its `law_parameters` table (SI, by key).

@@ -49,6 +49,10 @@ struct LawColumn {
 };
 std::vector<LawColumn> law_output_columns(const Coordinates& co);
 
+/// b = B gᵀ of element e: the modal accelerations q̈ per unit element load (N or N·m), with the
+/// rigid-body entries of an internal element exactly 0 (it does no work on a free rotation).
+Eigen::VectorXd law_force_map(const Coordinates& co, std::size_t e);
+
 /// The generalised force that non-linear laws add to the linear modal equations,
 ///   q̈ = B u − Λ q − Ĉ q̇ − Σ_e b_e (F_e(x, t) − k_e δ_e − c_e δ̇_e),   b_e = B g_eᵀ,
 /// and its Jacobian. Empty (no work at all) when every law is linear.

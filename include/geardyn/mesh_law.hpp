@@ -132,6 +132,13 @@ class GearMeshLaw final : public ElementLaw {
   /// ±b (the drive flank for a load ≥ 0, the back flank for a negative one) plus e(φ0), φ0 the
   /// phase at t = 0 with the pinion at `reference_angle`: x = δ − e = ±b, contact at zero force.
   double contact_deflection(double load, double reference_angle) const override;
+  /// Within a mode (no Fourier stiffness; a transmission error only under frequency phase): the
+  /// stiffness level and damper of the contact state, ∓k b on a flank, and −k e(t) − c ė(t) as
+  /// harmonics of n·2πf.
+  bool mode_affine(int mode, ModeAffine& out) const override;
+  /// Contact guards x ∓ b (with a frequency-phase transmission error: −e(t) as harmonics); phase
+  /// guards z θ_pinion + φ0 − boundary.
+  bool guard_affine(int mode, int i, GuardAffine& out) const override;
   std::string mode_label(int mode) const override;
   void switch_times(double t0, double t1, std::vector<double>& out) const override;
   int mode_at_time(int mode, double t) const override;

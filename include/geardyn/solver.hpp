@@ -71,6 +71,8 @@ struct SolverCapabilities {
   bool events = false;                  ///< laws with discrete modes (guards, crossings, jumps)
   bool explicit_initial_state = false;  ///< any initial state, not only the settings'
   bool adaptive = false;                ///< an integrator: rtol/atol apply, step statistics
+  /// Non-linear laws only when piecewise affine (piecewise_affine_reason(): exact propagation per mode).
+  bool piecewise_affine = false;
 };
 
 class Solver {

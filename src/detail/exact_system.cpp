@@ -19,6 +19,20 @@ AugmentedSystem<S>::AugmentedSystem(const Model& m, const Coordinates& co, const
 }
 
 template <class S>
+AugmentedSystem<S>::AugmentedSystem(const Model& m, const Coordinates& co, const LoadSet& loads,
+                                    const Eigen::MatrixXd& Cy, double dt, const LawTerms& law)
+    : law_(&law) {
+  n_ = static_cast<Index>(co.n);
+  nx_ = 2 * n_;
+  layout(m, loads);
+  scale(co, dt);
+  assemble(co);
+  assemble_law(co);
+  output_maps(co, Cy);
+  law_ = nullptr;
+}
+
+template <class S>
 void AugmentedSystem<S>::layout(const Model& m, const LoadSet& loads) {
   std::vector<bool> poly(static_cast<std::size_t>(n_), false), ramp(static_cast<std::size_t>(n_), false);
   for (const TorqueLoad& l : m.torques) {
@@ -36,6 +50,12 @@ void AugmentedSystem<S>::layout(const Model& m, const LoadSet& loads) {
   w_.p_off = nx_;
   w_.s_off = nx_ + np;
   w_.h_off = nx_ + np + ns;
+  if (law_) {
+    w_.u_off = nz_++;
+    w_.law_omega = law_->omegas;
+    w_.l_off = nz_;
+    nz_ += 2 * static_cast<Index>(w_.law_omega.size());
+  }
 }
 
 template <class S>
@@ -45,6 +65,7 @@ void AugmentedSystem<S>::scale(const Coordinates& co, double dt) {
   for (Index j = 0; j < n_; ++j) wmax = std::max(wmax, co.omega[j]);
   double weff = wmax;
   for (const Harmonic& h : w_.harm) weff = std::max(weff, std::abs(h.omega));
+  for (const double w : w_.law_omega) weff = std::max(weff, std::abs(w));
   wref_ = static_cast<S>(wmax > 0.0 ? wmax : (weff > 0.0 ? weff : 1.0 / dt));
   weff_ = std::max(weff, static_cast<double>(wref_));
   const double bmax = co.B.cwiseAbs().maxCoeff();
@@ -81,6 +102,72 @@ void AugmentedSystem<S>::assemble(const Coordinates& co) {
   }
 }
 
+// The listed elements' mode loads replace their linear parts: q̈ −= b (F_mode − k δ − c δ̇),
+// F_mode = k_m δ + c_m δ̇ + f0 + Σ (c_h cos ω_h t + s_h sin ω_h t), in the scaled state
+// (δ = G q, δ̇ = ω_ref G ṽ; the unit state carries f0, the law pairs the harmonics).
+template <class S>
+void AugmentedSystem<S>::assemble_law(const Coordinates& co) {
+  const S w2 = wref_ * wref_;
+  for (std::size_t k = 0; k < law_->elems.size(); ++k) {
+    const std::size_t e = law_->elems[k];
+    const ModeAffine& a = law_->affine[k];
+    const LinearPart lin = co.elems[e].law->linear();
+    const Eigen::VectorXd b = law_force_map(co, e);
+    const S dk = static_cast<S>(a.stiffness - lin.stiffness), dc = static_cast<S>(a.damping - lin.damping);
+    for (Index j = 0; j < n_; ++j) {
+      const S bj = static_cast<S>(b[j]);
+      if (bj == S(0)) continue;
+      for (Index i = 0; i < n_; ++i) {
+        const S g = static_cast<S>(co.G(static_cast<Index>(e), i));
+        A_(n_ + j, i) -= bj * dk * g / w2;
+        A_(n_ + j, n_ + i) -= bj * dc * g / wref_;
+      }
+      A_(n_ + j, w_.u_off) -= bj * static_cast<S>(a.constant) / w2;
+      for (const ModeAffine::Harmonic& h : a.harmonics) {
+        const Index p = w_.l_off + 2 * static_cast<Index>(std::find(w_.law_omega.begin(), w_.law_omega.end(), h.omega) -
+                                                          w_.law_omega.begin());
+        A_(n_ + j, p) -= bj * static_cast<S>(h.sin) / w2;
+        A_(n_ + j, p + 1) -= bj * static_cast<S>(h.cos) / w2;
+      }
+    }
+  }
+  for (std::size_t l = 0; l < w_.law_omega.size(); ++l) {
+    const S om = static_cast<S>(w_.law_omega[l]) / wref_;
+    const Index p = w_.l_off + 2 * static_cast<Index>(l);
+    A_(p, p + 1) = om;
+    A_(p + 1, p) = -om;
+  }
+}
+
+template <class S>
+void AugmentedSystem<S>::load_row(const Coordinates& co, std::size_t row, Index e) {
+  const ModeAffine* a = nullptr;
+  if (law_)
+    for (std::size_t k = 0; k < law_->elems.size(); ++k)
+      if (law_->elems[k] == row) a = &law_->affine[k];
+  if (!a) {
+    std::vector<double> lr(static_cast<std::size_t>(2 * n_));
+    linear_load_row(co, row, lr.data());  // the law's linear map
+    for (Index j = 0; j < n_; ++j) {
+      R_(e, j) = static_cast<S>(lr[static_cast<std::size_t>(j)]);
+      R_(e, n_ + j) = static_cast<S>(lr[static_cast<std::size_t>(n_ + j)]) * wref_;
+    }
+    return;
+  }
+  for (Index j = 0; j < n_; ++j) {
+    const S g = static_cast<S>(co.G(static_cast<Index>(row), j));
+    R_(e, j) = static_cast<S>(a->stiffness) * g;
+    R_(e, n_ + j) = static_cast<S>(a->damping) * g * wref_;
+  }
+  R_(e, w_.u_off) = static_cast<S>(a->constant);
+  for (const ModeAffine::Harmonic& h : a->harmonics) {
+    const Index p = w_.l_off + 2 * static_cast<Index>(std::find(w_.law_omega.begin(), w_.law_omega.end(), h.omega) -
+                                                      w_.law_omega.begin());
+    R_(e, p) += static_cast<S>(h.sin);
+    R_(e, p + 1) += static_cast<S>(h.cos);
+  }
+}
+
 template <class S>
 void AugmentedSystem<S>::output_maps(const Coordinates& co, const Eigen::MatrixXd& Cy) {
   // Output map in scaled state: x = [q, ω_ref·ṽ].
@@ -97,14 +184,7 @@ void AugmentedSystem<S>::output_maps(const Coordinates& co, const Eigen::MatrixX
   rows.insert(rows.end(), co.mesh_rows.begin(), co.mesh_rows.end());
   nl_ = static_cast<Index>(rows.size());
   R_ = Mat<S>::Zero(nl_, nz_);
-  std::vector<double> load_row(static_cast<std::size_t>(2 * n_));
-  for (Index e = 0; e < nl_; ++e) {
-    linear_load_row(co, rows[static_cast<std::size_t>(e)], load_row.data());  // the law's linear map
-    for (Index j = 0; j < n_; ++j) {
-      R_(e, j) = static_cast<S>(load_row[static_cast<std::size_t>(j)]);
-      R_(e, n_ + j) = static_cast<S>(load_row[static_cast<std::size_t>(n_ + j)]) * wref_;
-    }
-  }
+  for (Index e = 0; e < nl_; ++e) load_row(co, rows[static_cast<std::size_t>(e)], e);
   Rd_ = R_ * A_;
 }
 
@@ -134,6 +214,14 @@ void AugmentedSystem<S>::exo(const SegmentLoad& sl, S t, S* z) const {
     const S ph = static_cast<S>(hm.omega) * t + static_cast<S>(hm.phase);
     z[w_.h_off + 2 * static_cast<Index>(h)] = static_cast<S>(hm.amplitude) * sin(ph) / U_;
     z[w_.h_off + 2 * static_cast<Index>(h) + 1] = static_cast<S>(hm.amplitude) * cos(ph) / U_;
+  }
+  if (w_.u_off >= 0) z[w_.u_off] = S(1);
+  for (std::size_t l = 0; l < w_.law_omega.size(); ++l) {
+    using std::cos;
+    using std::sin;
+    const S ph = static_cast<S>(w_.law_omega[l]) * t;
+    z[w_.l_off + 2 * static_cast<Index>(l)] = sin(ph);
+    z[w_.l_off + 2 * static_cast<Index>(l) + 1] = cos(ph);
   }
 }
 

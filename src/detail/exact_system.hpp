@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "geardyn/coordinates.hpp"
+#include "geardyn/element_law.hpp"
 #include "geardyn/loads.hpp"
 #include "geardyn/model.hpp"
 
@@ -33,13 +34,25 @@ struct SegmentLoad {
   Eigen::VectorXd p0, s;  ///< per rotor
 };
 
-/// Exosystem layout, w = [p_r…, s_r…, (a sin, a cos)_h…]: ṗ = s, ṡ = 0, harmonic pairs rotate.
-/// Only rotors that carry a polynomial load get p states, only rotors with a ramp get s states.
+/// Exosystem layout, w = [p_r…, s_r…, (a sin, a cos)_h…, 1, (sin, cos)_l…]: ṗ = s, ṡ = 0,
+/// harmonic pairs rotate. Only rotors that carry a polynomial load get p states, only rotors with
+/// a ramp get s states. The unit state and the law pairs exist only for piecewise-affine laws
+/// (LawTerms): the constants of their modes and their time harmonics (a transmission error).
 struct Exosystem {
   std::vector<Index> prot;     ///< rotors with a p state, ascending
   std::vector<Index> srot;     ///< rotors with an s state, ascending
   std::vector<Harmonic> harm;  ///< one (sin, cos) pair each
+  std::vector<double> law_omega;  ///< one (sin ωt, cos ωt) pair each, rad/s
   Index p_off = 0, s_off = 0, h_off = 0;  ///< offsets in z of the three groups
+  Index u_off = -1, l_off = 0;  ///< the unit state (−1: none) and the law pairs
+};
+
+/// The piecewise-affine elements of a model in one linear state (the exact event-driven solver):
+/// each listed element's load is its mode's affine map instead of its linear part.
+struct LawTerms {
+  std::vector<std::size_t> elems;   ///< rows of co.elems
+  std::vector<ModeAffine> affine;   ///< per entry of elems: the load in this state's mode
+  std::vector<double> omegas;       ///< the distinct frequencies of every mode's harmonics, rad/s
 };
 
 template <class S>
@@ -48,6 +61,11 @@ class AugmentedSystem {
   /// `Cy` is the output map on x = [q, q̇]; `dt` (s) sets the time scale when nothing oscillates.
   AugmentedSystem(const Model& m, const Coordinates& co, const LoadSet& loads, const Eigen::MatrixXd& Cy,
                   double dt);
+  /// The same in one linear state of a piecewise-affine model: `law` replaces the listed
+  /// elements' linear parts (R then holds their mode's loads). Every state of a model has the
+  /// same z layout and scaling.
+  AugmentedSystem(const Model& m, const Coordinates& co, const LoadSet& loads, const Eigen::MatrixXd& Cy,
+                  double dt, const LawTerms& law);
 
   Index n() const { return n_; }    ///< modes
   Index nx() const { return nx_; }  ///< 2n: x = [q, q̇/ω_ref]
@@ -60,6 +78,7 @@ class AugmentedSystem {
   const Mat<S>& Cy() const { return Cy_; }
   const Mat<S>& R() const { return R_; }
   const Mat<S>& Rd() const { return Rd_; }  ///< dR·z/dτ = R·A_aug·z
+  const Exosystem& exosystem() const { return w_; }
 
   /// x in the internal scaling from a modal state x0 = [q, q̇] (rad, rad/s).
   Vec<S> scaled_state(const Eigen::VectorXd& x0) const;
@@ -72,8 +91,12 @@ class AugmentedSystem {
   void layout(const Model& m, const LoadSet& loads);
   void scale(const Coordinates& co, double dt);
   void assemble(const Coordinates& co);
+  void assemble_law(const Coordinates& co);
   void output_maps(const Coordinates& co, const Eigen::MatrixXd& Cy);
+  /// Row e of R (element load) of element `row` of co.elems.
+  void load_row(const Coordinates& co, std::size_t row, Index e);
 
+  const LawTerms* law_ = nullptr;  ///< during construction only
   Index n_ = 0, nx_ = 0, nz_ = 0, ny_ = 0, nl_ = 0;
   Exosystem w_;
   S wref_ = 1, U_ = 1;

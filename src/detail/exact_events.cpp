@@ -1,0 +1,489 @@
+#include "exact_events.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "geardyn/element_loads.hpp"
+#include "geardyn/error.hpp"
+
+namespace geardyn::detail {
+namespace {
+
+// Guards of one mode within its motion over this many ulp of t count as at zero (as ModeTracker).
+constexpr double kTimeUlps = 16.0;
+// A chain of instant switches at one state is short (backlash 0: drive → apart → back).
+constexpr int kMaxHops = 8;
+// Points per sub-step at which a suspicious guard's series is evaluated before refining.
+constexpr int kProbe = 8;
+
+template <class S>
+S ulp(S t) {
+  using std::abs;
+  using std::nextafter;
+  return nextafter(abs(t), std::numeric_limits<S>::infinity()) - abs(t);
+}
+
+void add_omegas(const std::vector<ModeAffine::Harmonic>& h, std::vector<double>& out) {
+  for (const ModeAffine::Harmonic& x : h)
+    if (std::find(out.begin(), out.end(), x.omega) == out.end()) out.push_back(x.omega);
+}
+
+// A law's first mode_count() mode numbers represent its modes (a cycle index beyond them changes
+// guard constants only).
+[[noreturn]] void refuse(const Element& el, const std::string& why) {
+  throw InputError("exact cannot solve " + el.label() + ": its element law '" + el.law->name() + "' " + why);
+}
+
+}  // namespace
+
+EventLayout::EventLayout(const Model& /*m*/, const Coordinates& co) {
+  for (std::size_t e = 0; e < co.elems.size(); ++e) {
+    const Element& el = co.elems[e];
+    if (el.law->is_linear()) continue;
+    if (const std::string why = piecewise_affine_reason(*el.law); !why.empty()) refuse(el, why);
+    for (int mode = 0; mode < el.law->mode_count(); ++mode) {
+      ModeAffine a;
+      el.law->mode_affine(mode, a);
+      add_omegas(a.harmonics, omegas);
+      for (int i = 0; i < el.law->guard_count(mode); ++i) {
+        GuardAffine g;
+        el.law->guard_affine(mode, i, g);
+        add_omegas(g.harmonics, omegas);
+      }
+    }
+    elems.push_back(e);
+  }
+}
+
+bool exact_needs_events(const Model& m, const Coordinates& co) {
+  return !EventLayout(m, co).elems.empty();
+}
+
+template <class S>
+LinearState<S>::LinearState(const Model& m, const Coordinates& co, const LoadSet& loads, double dt, const LawTerms& terms)
+    : sys(m, co, loads, Eigen::MatrixXd(0, static_cast<Index>(2 * co.n)), dt, terms), pattern(sys.A()) {
+  const Index nz = sys.nz();
+  taylor.resize(kTaylor + 1);
+  taylor[0] = Mat<S>::Identity(nz, nz);
+  for (int k = 1; k <= kTaylor; ++k) taylor[static_cast<std::size_t>(k)] = taylor[static_cast<std::size_t>(k - 1)] * sys.A() / static_cast<S>(k);
+  const Eigen::MatrixXd Ad = sys.A().template cast<double>();
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(Ad, false);
+  double rho = 0.0;
+  for (Index i = 0; i < es.eigenvalues().size(); ++i) rho = std::max(rho, std::abs(es.eigenvalues()[i]));
+  weff = std::max(rho, 1e-12) * static_cast<double>(sys.wref());
+}
+
+template <class S>
+Mat<S> LinearState<S>::expm(S h) const {
+  Mat<S> E = (sys.A() * (h * sys.wref())).exp();
+  pattern.apply(E);
+  return E;
+}
+
+template <class S>
+EventPropagator<S>::EventPropagator(const Model& m, const Coordinates& co, const ExactOptions& opt,
+                                    const Eigen::VectorXd& grid, const Eigen::VectorXd& x0, Response& r)
+    : m_(m), co_(co), r_(r), loads_(m), layout_(m, co), grid_(grid, opt.dt), dt_(opt.dt), x0_(x0), modes_(co.elems.size(), 0) {}
+
+template <class S>
+SegmentLoad EventPropagator<S>::segment_load(double t0) const {
+  SegmentLoad s;
+  s.t0 = t0;
+  s.p0.resize(static_cast<Index>(co_.n));
+  s.s.resize(static_cast<Index>(co_.n));
+  loads_.polynomial(t0, s.p0.data(), s.s.data());
+  return s;
+}
+
+// The linear state of the current modes: each event element's mode load, built on first use.
+template <class S>
+LinearState<S>& EventPropagator<S>::state() {
+  LawTerms terms;
+  terms.elems = layout_.elems;
+  terms.omegas = layout_.omegas;
+  std::vector<double> key;
+  for (const std::size_t e : layout_.elems) {
+    ModeAffine a;
+    co_.elems[e].law->mode_affine(modes_[e], a);
+    key.insert(key.end(), {a.stiffness, a.damping, a.constant});
+    for (const ModeAffine::Harmonic& h : a.harmonics) key.insert(key.end(), {h.omega, h.cos, h.sin});
+    terms.affine.push_back(a);
+  }
+  auto it = states_.find(key);
+  if (it == states_.end()) it = states_.emplace(key, std::make_unique<LinearState<S>>(m_, co_, loads_, dt_, terms)).first;
+  return *it->second;
+}
+
+// The guards of the current modes as rows on z (affine guards are linear in z: the unit state
+// carries their constants), with their τ-derivatives.
+template <class S>
+void EventPropagator<S>::build_guards() {
+  guards_.clear();
+  const AugmentedSystem<S>& sys = cur_->sys;
+  const Exosystem& w = sys.exosystem();
+  const Index n = static_cast<Index>(co_.n);
+  for (std::size_t k = 0; k < layout_.elems.size(); ++k) {
+    const std::size_t e = layout_.elems[k];
+    const Element& el = co_.elems[e];
+    const int mode = modes_[e];
+    for (int i = 0; i < el.law->guard_count(mode); ++i) {
+      GuardAffine ga;
+      el.law->guard_affine(mode, i, ga);
+      Guard g;
+      g.k = k;
+      g.i = i;
+      g.c = Vec<S>::Zero(sys.nz());
+      for (Index j = 0; j < n; ++j)
+        g.c[j] = static_cast<S>(ga.deflection * co_.G(static_cast<Index>(e), j)) +
+                 static_cast<S>(ga.phase) * static_cast<S>(co_.Psi(static_cast<Index>(el.reference_rotor), j));
+      g.c[w.u_off] = static_cast<S>(ga.constant);
+      for (const ModeAffine::Harmonic& h : ga.harmonics) {
+        const Index p = w.l_off + 2 * static_cast<Index>(std::find(w.law_omega.begin(), w.law_omega.end(), h.omega) -
+                                                          w.law_omega.begin());
+        g.c[p] += static_cast<S>(h.sin);
+        g.c[p + 1] += static_cast<S>(h.cos);
+      }
+      g.cA = (g.c.transpose() * sys.A()).transpose();
+      g.cA2 = (g.cA.transpose() * sys.A()).transpose();
+      g.sigma = el.law->guard_direction(mode, i) == geardyn::Crossing::Rising ? S(1) : S(-1);
+      g.tol = el.law->graze_tolerance(mode, i);
+      guards_.push_back(std::move(g));
+    }
+  }
+}
+
+template <class S>
+Eigen::VectorXd EventPropagator<S>::modal(const Vec<S>& z) const {
+  const Index n = static_cast<Index>(co_.n);
+  Eigen::VectorXd x(2 * n);
+  for (Index i = 0; i < n; ++i) {
+    x[i] = static_cast<double>(z[i]);
+    x[n + i] = static_cast<double>(z[n + i] * cur_->sys.wref());
+  }
+  return x;
+}
+
+template <class S>
+void EventPropagator<S>::record(S t, std::size_t k, int from, int to, bool graze, int guard) {
+  const std::size_t e = layout_.elems[k];
+  const Eigen::VectorXd x = modal(za_);
+  const ElementState s = element_state(co_, e, static_cast<double>(t), x.data(), to);
+  ModeEvent ev{static_cast<double>(t), e, from, to, s.deflection, s.rate, graze};
+  if (guard >= 0) {
+    ElementState sf = s;
+    sf.mode = from;
+    ev.guard = co_.elems[e].law->guard(from, guard, sf);
+  }
+  r_.events.push_back(ev);
+  if (graze) ++r_.stats.grazes;
+  else ++r_.stats.events;
+}
+
+// The element loads at the anchor, in the current modes: an extra sample for the summary's peaks
+// (an event is where a load jumps).
+template <class S>
+void EventPropagator<S>::extra() {
+  const Eigen::VectorXd x = modal(za_);
+  std::vector<double> loads;
+  const double t = static_cast<double>(ta_);
+  for (const std::size_t e : co_.shaft_rows) loads.push_back(element_load(co_, e, t, x.data(), modes_[e]));
+  for (const std::size_t e : co_.mesh_rows) loads.push_back(element_load(co_, e, t, x.data(), modes_[e]));
+  r_.add_extra(t, loads.data());
+}
+
+template <class S>
+void EventPropagator<S>::store(Index k) {
+  store_sample(co_, modal(za_), k, r_, static_cast<double>(grid_.tnom(k)), modes_.data());
+}
+
+// Guards of the current modes past zero at the anchor fire at once, or at zero and moving past it
+// (rate, else its second derivative); repeats until none fires. True if a mode switched.
+template <class S>
+bool EventPropagator<S>::settle(const SegmentLoad& sl, S t) {
+  bool any = false;
+  for (int hop = 0; hop < kMaxHops * static_cast<int>(std::max<std::size_t>(1, layout_.elems.size())); ++hop) {
+    const Guard* fire = nullptr;
+    for (const Guard& g : guards_) {
+      using std::abs;
+      const S h0 = g.sigma * g.c.dot(za_), h1 = g.sigma * g.cA.dot(za_), h2 = g.sigma * g.cA2.dot(za_);
+      const S tolx = static_cast<S>(g.tol) + static_cast<S>(kTimeUlps) * ulp(t) * abs(h1) * cur_->sys.wref();
+      if (h0 > tolx || (abs(h0) <= tolx && (h1 > 0 || (h1 == 0 && h2 > 0)))) {
+        fire = &g;
+        break;
+      }
+    }
+    if (!fire) break;
+    const std::size_t e = layout_.elems[fire->k];
+    const int from = modes_[e], to = co_.elems[e].law->next_mode(from, fire->i);
+    const std::size_t k = fire->k;
+    const int gi = fire->i;
+    modes_[e] = to;
+    record(t, k, from, to, false, gi);
+    cur_ = &state();
+    build_guards();
+    za_ = cur_->sys.augment(za_.head(cur_->sys.nx()), sl, t);
+    any = true;
+  }
+  return any;
+}
+
+// The first crossing (σ·g turning positive) or graze of guard g on the sub-step whose Taylor
+// vectors are y (z(s) = Σ y_k s^k, s in scaled time, 0 ≤ s ≤ htau); t0 the sub-step's start (s).
+template <class S>
+typename EventPropagator<S>::Crossing EventPropagator<S>::first_crossing(const Guard& g, const std::vector<Vec<S>>& y,
+                                                                         S htau, S t0) const {
+  using std::abs;
+  std::vector<S> a(y.size());
+  for (std::size_t k = 0; k < y.size(); ++k) a[k] = g.sigma * g.c.dot(y[k]);
+  auto p = [&](S s, S& d, S& dd) {
+    S v = 0;
+    d = 0;
+    dd = 0;
+    for (std::size_t k = a.size(); k-- > 0;) {
+      dd = dd * s + d * S(2);
+      d = d * s + v;
+      v = v * s + a[k];
+    }
+    return v;
+  };
+  const S res = ulp(t0) * cur_->sys.wref();  // the time resolution, in scaled time
+  // Refines a root of f (value(s)) between lo (f ≤ 0) and hi (f > 0): bisection with Newton steps.
+  auto refine = [&](S lo, S hi, bool on_rate) {
+    for (int it = 0; it < 200 && hi - lo > res; ++it) {
+      S d, dd;
+      const S v = p(hi, d, dd);
+      const S f = on_rate ? -d : v, df = on_rate ? -dd : d;
+      S next = df != 0 ? hi - f / df : (lo + hi) / 2;
+      if (!(next > lo && next < hi)) next = lo + (hi - lo) / 2;
+      if (next <= lo || next >= hi) break;  // no representable point between them
+      S d2, dd2;
+      const S v2 = p(next, d2, dd2);
+      const S fn = on_rate ? -d2 : v2;
+      (fn > 0 ? hi : lo) = next;
+    }
+    return hi;
+  };
+  S prev_s = 0, prev_d = 0, dd = 0;
+  S prev_v = std::min(p(S(0), prev_d, dd), S(0));  // the start counts as inside (settle decided it)
+  for (int j = 1; j <= kProbe; ++j) {
+    const S s = htau * static_cast<S>(j) / static_cast<S>(kProbe);
+    S d;
+    const S v = p(s, d, dd);
+    if (v > 0) return {1, refine(prev_s, s, false), 0, {}};
+    if (prev_d > 0 && d < 0) {  // a maximum inside: where σ·g turns back
+      // on_rate: the root of −σ·ġ between prev_s (−σ·ġ < 0) and s (−σ·ġ > 0).
+      const S sm = refine(prev_s, s, true);
+      S dm;
+      const S vm = p(sm, dm, dd);
+      if (vm > 0) return {1, refine(prev_s, sm, false), 0, {}};
+      if (vm > -static_cast<S>(g.tol)) return {2, sm, 0, {}};
+    }
+    prev_s = s;
+    prev_v = v;
+    prev_d = d;
+  }
+  (void)prev_v;
+  return {};
+}
+
+// The earliest crossing (else graze) of any guard on the sub-step [t0, t0 + htau/ω_ref] from z to
+// zn. The screen: a guard that ends past zero, or whose σ·ġ turns from rising to falling (a
+// maximum inside), is looked at on the sub-step's Taylor series; every other guard stays inside.
+template <class S>
+typename EventPropagator<S>::Crossing EventPropagator<S>::scan(const Vec<S>& z, const Vec<S>& zn, S htau, S t0) const {
+  Crossing best;
+  std::vector<Vec<S>> y;
+  for (std::size_t gi = 0; gi < guards_.size(); ++gi) {
+    const Guard& g = guards_[gi];
+    const S h1 = g.sigma * g.c.dot(zn), d0 = g.sigma * g.cA.dot(z), d1 = g.sigma * g.cA.dot(zn);
+    if (!(h1 > 0 || (d0 > 0 && d1 < 0))) continue;
+    if (y.empty()) {
+      y.resize(cur_->taylor.size());
+      for (std::size_t k = 0; k < y.size(); ++k) y[k].noalias() = cur_->taylor[k] * z;
+    }
+    Crossing c = first_crossing(g, y, htau, t0);
+    c.guard = gi;
+    if (c.kind == 1 && (best.kind != 1 || c.s < best.s)) best = c;
+    else if (c.kind == 2 && best.kind == 0) best = c;
+  }
+  if (best.kind != 0) {
+    // The state at the crossing, from the same series.
+    best.z = Vec<S>::Zero(z.size());
+    for (std::size_t k = y.size(); k-- > 0;) best.z = best.z * best.s + y[k];
+  }
+  return best;
+}
+
+// From the anchor to tb (s): true if an event stopped it there (the anchor is then the event).
+template <class S>
+bool EventPropagator<S>::advance(const SegmentLoad& sl, S tb, bool regular) {
+  LinearState<S>& st = *cur_;
+  const S H = tb - ta_;
+  if (!(H > 0)) return false;
+  int mm = 1;
+  const Mat<S>* Esub = nullptr;
+  const Mat<S>* E = nullptr;
+  Mat<S> Es_own, E_own;
+  if (regular) {
+    if (!st.has_regular) {
+      st.reg_m = std::max(1, static_cast<int>(std::ceil(st.weff * static_cast<double>(H) / kScanPhase)));
+      st.reg_E = st.expm(H);
+      st.reg_sub = st.reg_m == 1 ? st.reg_E : st.expm(H / static_cast<S>(st.reg_m));
+      st.has_regular = true;
+      exponentials_ += st.reg_m == 1 ? 1 : 2;
+    }
+    mm = st.reg_m;
+    Esub = &st.reg_sub;
+    E = &st.reg_E;
+  } else {
+    mm = std::max(1, static_cast<int>(std::ceil(st.weff * static_cast<double>(H) / kScanPhase)));
+    E_own = st.expm(H);
+    Es_own = mm == 1 ? E_own : st.expm(H / static_cast<S>(mm));
+    exponentials_ += mm == 1 ? 1 : 2;
+    Esub = &Es_own;
+    E = &E_own;
+  }
+  ++steps_;
+  const S hs = H / static_cast<S>(mm), htau = hs * st.sys.wref();
+  Vec<S> z = za_, zn;
+  for (int i = 0; i < mm; ++i) {
+    zn.noalias() = (i + 1 == mm ? *E : *Esub) * (i + 1 == mm ? za_ : z);  // the last from the anchor
+    const S t0 = ta_ + hs * static_cast<S>(i);
+    const Crossing c = scan(z, zn, htau, t0);
+    const S tc = t0 + c.s / st.sys.wref();
+    if (c.kind == 1) {
+      switch_at(sl, tc, c);
+      return true;
+    }
+    if (c.kind == 2) {
+      const Guard& g = guards_[c.guard];
+      const std::size_t e = layout_.elems[g.k];
+      const Vec<S> keep = za_;
+      const S tkeep = ta_;
+      za_ = cur_->sys.augment(c.z.head(cur_->sys.nx()), sl, tc);
+      ta_ = tc;
+      record(tc, g.k, modes_[e], modes_[e], true, -1);
+      za_ = keep;
+      ta_ = tkeep;
+    }
+    z = zn;
+  }
+  za_ = st.sys.augment(zn.head(st.sys.nx()), sl, tb);
+  ta_ = tb;
+  return false;
+}
+
+// A guard crossed at t (state c.z): the law switches, the new mode settles, the run goes on from there.
+template <class S>
+void EventPropagator<S>::switch_at(const SegmentLoad& sl, S t, const Crossing& c) {
+  const Guard& g = guards_[c.guard];
+  const std::size_t k = g.k, e = layout_.elems[k];
+  const int gi = g.i, from = modes_[e], to = co_.elems[e].law->next_mode(from, gi);
+  za_ = cur_->sys.augment(c.z.head(cur_->sys.nx()), sl, t);
+  ta_ = t;
+  extra();  // the loads just before the switch
+  modes_[e] = to;
+  record(t, k, from, to, false, gi);
+  cur_ = &state();
+  build_guards();
+  settle(sl, t);
+  extra();  // and just after
+}
+
+// A known switch time (frequency-phase stiffness): each law's mode from t on.
+template <class S>
+void EventPropagator<S>::at_switch_time(const SegmentLoad& sl, S t) {
+  bool any = false;
+  for (std::size_t k = 0; k < layout_.elems.size(); ++k) {
+    const std::size_t e = layout_.elems[k];
+    const int from = modes_[e], to = co_.elems[e].law->mode_at_time(from, static_cast<double>(t));
+    if (to == from) continue;
+    if (!any) extra();
+    modes_[e] = to;
+    record(t, k, from, to, false, -1);
+    any = true;
+  }
+  if (!any) return;
+  ++r_.stats.switch_stops;
+  cur_ = &state();
+  build_guards();
+  settle(sl, t);
+  extra();
+}
+
+// Every stop of one load segment ending at t1 (s): samples, known switch times and events.
+template <class S>
+void EventPropagator<S>::segment(const SegmentLoad& sl, S t1, bool last, Index& k, std::size_t& sw, bool& at_sample) {
+  const Index K = grid_.size();
+  const S inf = std::numeric_limits<S>::infinity();
+  for (;;) {
+    const S tk = k + 1 < K ? grid_.tnom(k + 1) : inf;
+    const S ts = sw < switch_times_.size() ? static_cast<S>(switch_times_[sw]) : inf;
+    S target = std::min({tk, ts, t1});
+    const bool to_sample = tk <= target + grid_.tol(tk) && (last || tk < t1 - grid_.tol(t1) || tk <= t1);
+    if (to_sample) target = tk;
+    const bool regular = to_sample && at_sample && grid_.lattice(k) && grid_.lattice(k + 1) && ts > tk + grid_.tol(tk);
+    if (advance(sl, target, regular)) {
+      at_sample = false;
+      continue;
+    }
+    ta_ = target;
+    at_sample = false;
+    if (to_sample) {
+      ++k;
+      store(k);
+      at_sample = true;
+    }
+    while (sw < switch_times_.size() && static_cast<S>(switch_times_[sw]) <= ta_ + grid_.tol(ta_)) {
+      at_switch_time(sl, ta_);
+      ++sw;
+      at_sample = false;
+    }
+    if (ta_ >= t1 - grid_.tol(t1) || (last && k + 1 >= K)) return;
+  }
+}
+
+template <class S>
+void EventPropagator<S>::run() {
+  const double t_end = grid_.back();
+  const std::vector<double> bps = loads_.breakpoints(t_end);
+  for (const std::size_t e : layout_.elems) co_.elems[e].law->switch_times(0.0, t_end, switch_times_);
+  std::sort(switch_times_.begin(), switch_times_.end());
+  // Initial modes from the state, then settled.
+  const Eigen::VectorXd& x0 = x0_;
+  for (const std::size_t e : layout_.elems) modes_[e] = co_.elems[e].law->initial_mode(element_state(co_, e, 0.0, x0.data(), 0));
+  r_.initial_modes = modes_;
+  cur_ = &state();
+  build_guards();
+  SegmentLoad sl = segment_load(0.0);
+  za_ = cur_->sys.augment(cur_->sys.scaled_state(x0), sl, S(0));
+  ta_ = 0;
+  settle(sl, S(0));
+  store(0);
+  Index k = 0;
+  std::size_t sw = 0;
+  bool at_sample = true;
+  for (std::size_t seg = 0; seg <= bps.size(); ++seg) {
+    const bool last = seg == bps.size();
+    const S t1 = last ? static_cast<S>(t_end) : static_cast<S>(bps[seg]);
+    if (seg > 0) {
+      sl = segment_load(bps[seg - 1]);
+      za_ = cur_->sys.augment(za_.head(cur_->sys.nx()), sl, ta_);  // the new segment's loads
+      r_.stats.stop_times.push_back(bps[seg - 1]);
+      ++r_.stats.restarts;
+      settle(sl, ta_);
+    }
+    segment(sl, t1, last, k, sw, at_sample);
+  }
+  r_.stats.steps = steps_;
+  r_.stats.matrix_exponentials = exponentials_;
+}
+
+template struct LinearState<double>;
+template struct LinearState<long double>;
+template class EventPropagator<double>;
+template class EventPropagator<long double>;
+
+}  // namespace geardyn::detail

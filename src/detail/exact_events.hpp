@@ -1,0 +1,131 @@
+// Private: the exact solver for piecewise-affine models (backlash, rectangular mesh stiffness, a
+// frequency-phase transmission error; element_law.hpp: mode_affine, guard_affine).
+//
+// Between events every *linear state* — the combination of each event element's mode load — is
+// LTI in the augmented state z = [x; w] (exact_system.hpp, with the unit state and the law's
+// harmonic pairs), so its flow is z(t_a + h) = exp(A h) z(t_a). Each linear state gets its own
+// AugmentedSystem, built on first use; every state shares the z layout and scaling.
+//
+// Event location on that exact flow, from the anchor (the last sample, event or stop):
+//   1. screen: every guard g = c·z (affine, so linear in z) and its rate c·A·z at sub-steps of at
+//      most π/4 of the state's highest frequency (the state's exp(A h_sub), from the anchor);
+//   2. a sub-step where a guard ends past zero, or reaches a maximum towards zero (its rate turns),
+//      is expanded in the Taylor series of its propagator, z(s) = Σ_k (A^k/k!) z_i s^k to degree
+//      kTaylor (‖A s‖ ≤ ~π/4: truncation below 1e-30), and its first crossing is found on that
+//      series by bisection with Newton steps to an ulp of t; a maximum that only touches zero
+//      (within the law's graze tolerance) is a graze;
+//   3. the state at the event is the same series at the root; the law switches there (next_mode),
+//      and guards of the new mode already past zero fire at once (settle, as ModeTracker does).
+// Known switch times (frequency-phase stiffness) and load breakpoints are stops.
+//
+// Outputs through store_sample (the integrators' own output path): same columns and modes.
+//
+// Not installed. Instantiated for double and long double in exact_events.cpp.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "exact_expm.hpp"
+#include "exact_grid.hpp"
+#include "exact_system.hpp"
+#include "geardyn/exact_solver.hpp"
+#include "geardyn/loads.hpp"
+#include "geardyn/response.hpp"
+
+namespace geardyn::detail {
+
+/// Degree of the Taylor series used to locate events inside a sub-step.
+constexpr int kTaylor = 30;
+
+/// The piecewise-affine elements of a model: what the exact event-driven solver needs of them.
+/// Throws InputError naming the first element it cannot represent.
+struct EventLayout {
+  EventLayout(const Model& m, const Coordinates& co);
+  std::vector<std::size_t> elems;  ///< rows of co.elems whose laws have events
+  std::vector<double> omegas;      ///< the distinct harmonic frequencies of their modes, rad/s
+};
+
+/// True when the model has laws with events, all of them piecewise affine (the exact solver's
+/// event-driven path); throws InputError for a law with events that is not.
+bool exact_needs_events(const Model& m, const Coordinates& co);
+
+template <class S>
+struct LinearState {
+  LinearState(const Model& m, const Coordinates& co, const LoadSet& loads, double dt, const LawTerms& terms);
+  /// exp(A·h) for h in s, with the structural zeros and ones restored.
+  Mat<S> expm(S h) const;
+
+  AugmentedSystem<S> sys;
+  StructuralPattern<S> pattern;
+  std::vector<Mat<S>> taylor;  ///< A^k / k!, k = 0 … kTaylor (A in scaled time)
+  double weff = 0.0;           ///< largest |eigenvalue| of A, rad/s
+  // The regular step (length dt) and its sub-step, built on first use.
+  bool has_regular = false;
+  int reg_m = 1;
+  Mat<S> reg_E, reg_sub;
+};
+
+template <class S>
+class EventPropagator {
+ public:
+  /// Fills r (make_response for the grid) from the modal state x0 = [q, q̇].
+  EventPropagator(const Model& m, const Coordinates& co, const ExactOptions& opt, const Eigen::VectorXd& grid,
+                  const Eigen::VectorXd& x0, Response& r);
+  void run();
+
+ private:
+  struct Guard {
+    std::size_t k = 0;  ///< index into layout_.elems
+    int i = 0;          ///< the law's guard number
+    Vec<S> c, cA, cA2;  ///< g = c·z and its τ-derivatives
+    S sigma = 1;        ///< +1 rising, −1 falling: it fires when σ·g turns positive
+    double tol = 0.0;   ///< the law's graze tolerance (guard units)
+  };
+  struct Crossing {
+    int kind = 0;  ///< 0 none, 1 crossing, 2 graze
+    S s = 0;       ///< scaled time after the sub-step start
+    std::size_t guard = 0;
+    Vec<S> z;      ///< the state there
+  };
+
+  LinearState<S>& state();
+  void build_guards();
+  void segment(const SegmentLoad& sl, S t1, bool last, Index& k, std::size_t& sw, bool& at_sample);
+  bool advance(const SegmentLoad& sl, S tb, bool regular);
+  Crossing scan(const Vec<S>& z, const Vec<S>& zn, S htau, S t0) const;
+  Crossing first_crossing(const Guard& g, const std::vector<Vec<S>>& y, S htau, S t0) const;
+  void switch_at(const SegmentLoad& sl, S t, const Crossing& c);
+  bool settle(const SegmentLoad& sl, S t);
+  void at_switch_time(const SegmentLoad& sl, S t);
+  void record(S t, std::size_t k, int from, int to, bool graze, int guard);
+  void store(Index k);
+  void extra();
+  Eigen::VectorXd modal(const Vec<S>& z) const;
+  SegmentLoad segment_load(double t0) const;
+
+  const Model& m_;
+  const Coordinates& co_;
+  Response& r_;
+  LoadSet loads_;
+  EventLayout layout_;
+  SampleGrid<S> grid_;
+  double dt_;
+  Eigen::VectorXd x0_;
+  std::vector<double> switch_times_;  ///< the laws' known switch times, s, ascending
+  std::vector<int> modes_;  ///< per row of co.elems
+  std::map<std::vector<double>, std::unique_ptr<LinearState<S>>> states_;
+  LinearState<S>* cur_ = nullptr;
+  std::vector<Guard> guards_;
+  Vec<S> za_;  ///< anchor state (augmented)
+  S ta_ = 0;   ///< anchor time, s
+  long steps_ = 0, exponentials_ = 0;
+};
+
+extern template struct LinearState<double>;
+extern template struct LinearState<long double>;
+extern template class EventPropagator<double>;
+extern template class EventPropagator<long double>;
+
+}  // namespace geardyn::detail
