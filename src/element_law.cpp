@@ -63,7 +63,7 @@ std::string piecewise_affine_reason(const ElementLaw& law) {
   for (int mode = 0; mode < law.mode_count(); ++mode) {
     ModeAffine a;
     if (!law.mode_affine(mode, a))
-      return "is not piecewise affine (a Fourier stiffness, or a transmission error under angle phase)";
+      return "is not piecewise affine (its load is not affine within a mode: e.g. a Fourier stiffness, or a transmission error under angle phase)";
     for (int i = 0; i < law.guard_count(mode); ++i) {
       GuardAffine g;
       if (!law.guard_affine(mode, i, g)) return "has a guard that is not affine";

@@ -74,6 +74,7 @@ std::vector<std::string> leftovers(const std::string& dir, const std::vector<std
 #define MESH "[[mesh]]\nname = \"g\"\npinion = \"a\"\nwheel = \"b\"\nbase_radius_pinion = 0.01\nbase_radius_wheel = 0.02\nstiffness = 1e8\n"
 #define BACKLASH ROTORS MESH "backlash = \"100 um\"\n"
 #define FREQ ROTORS MESH "mesh_phase = \"frequency\"\nmesh_frequency = 1000\n"
+#define FOURIER FREQ "[mesh.stiffness_variation]\nkind = \"fourier\"\nharmonics = [[1, 0.2, 0]]\n"
 #define RECT(cr, eps) "[mesh.stiffness_variation]\nkind = \"rectangular\"\ncontact_ratio = " cr "\namplitude = " eps "\n"
 
 struct Bad {
@@ -148,9 +149,9 @@ const Bad kTable[] = {
     {"damping_in_clearance_not_bool", "modes $MODEL", BACKLASH "damping_in_clearance = 3\n", "$MODEL:15: mesh.g.damping_in_clearance = 3: expected true or false"},
     {"damping_in_clearance_without_backlash", "simulate $MODEL", ROTORS MESH "damping_in_clearance = true\n", "mesh.g.damping_in_clearance = true: only used with backlash", true},
     {"backlash_with_law", "modes $MODEL", ROTORS MESH "law = \"linear\"\nbacklash = 0\n", "mesh.g.backlash = 0: give either law or the mesh keys backlash/stiffness_variation/transmission_error, not both"},
-    {"backlash_exact", "simulate $MODEL", BACKLASH "[simulation]\nsolver = \"exact\"\nt_end = 0.05\n", "exact cannot solve mesh 'g': its element law 'backlash' switches between discrete states", true},
+    {"fourier_exact", "simulate $MODEL", FOURIER "[simulation]\nsolver = \"exact\"\nt_end = 0.05\n", "exact cannot solve mesh 'g': its element law 'varying stiffness' is not piecewise affine", true},
     {"backlash_modal", "simulate $MODEL", BACKLASH "[simulation]\nsolver = \"modal\"\nt_end = 0.05\n", "modal cannot solve mesh 'g': its element law 'backlash' switches between discrete states", true},
-    {"backlash_sweep_exact", "sweep $MODEL --solver exact --param mesh.g.stiffness=1e8,2e8" SHORT, BACKLASH, "exact cannot solve mesh 'g'", true},
+    {"fourier_sweep_exact", "sweep $MODEL --solver exact --param mesh.g.stiffness=1e8,2e8" SHORT, FOURIER, "exact cannot solve mesh 'g'", true},
     {"initial_deflection_unknown", "simulate $MODEL", BACKLASH "[simulation]\ninitial_state = \"deflections\"\ninitial_deflection.mesh.h = \"1 um\"\n",
      "$MODEL:17: simulation.initial_deflection.mesh.h = \"1 um\": no mesh named 'h'", true},
     {"initial_deflection_wrong_unit", "simulate $MODEL", BACKLASH "[simulation]\ninitial_state = \"deflections\"\ninitial_deflection.mesh.g = \"1 rad\"\n",

@@ -661,13 +661,20 @@ TEST(CliMeshStiffness, SimulateWritesTheStiffnessColumnAndCountsTheSwitches) {
   EXPECT_EQ(*std::min_element(k.begin(), k.end()), *std::max_element(k.begin(), k.end()));
 }
 
-TEST(CliMeshStiffness, ExactAndModalRefuseWithOneLineAndNoFile) {
-  for (const char* solver : {"exact", "modal"}) {
+TEST(CliMeshStiffness, ModalAndExactOnFourierRefuseWithOneLineAndNoFile) {
+  // modal locates no events; exact propagates piecewise-affine laws only, not a Fourier stiffness.
+  const std::string fourier = write_model(
+      "fourier.toml",
+      "[[rotor]]\nname = \"a\"\ninertia = 1\n[[rotor]]\nname = \"b\"\ninertia = 1\n[[mesh]]\nname = \"g\"\npinion = \"a\"\n"
+      "wheel = \"b\"\nbase_radius_pinion = 0.01\nbase_radius_wheel = 0.02\nstiffness = 1e8\nmesh_phase = \"frequency\"\n"
+      "mesh_frequency = 1000\n[mesh.stiffness_variation]\nkind = \"fourier\"\nharmonics = [[1, 0.2, 0]]\n");
+  for (const char* solver : {"modal", "exact"}) {
+    const bool exact = std::string(solver) == "exact";
     const std::string csv = temp_dir() + "/refused_" + solver + ".csv";
-    const CliRun r = run_cli("simulate '" + kMeshStiffness + "' --solver " + solver + " --t-end 1ms --out '" + csv + "'");
-    EXPECT_EQ(r.status, 2) << solver;
+    const CliRun r = run_cli("simulate '" + (exact ? fourier : kMeshStiffness) + "' --solver " + solver + " --t-end 1ms --out '" + csv + "'");
+    EXPECT_EQ(r.status, 2) << solver << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_NE(r.err.find("locates no events"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(exact ? "is not piecewise affine" : "locates no events"), std::string::npos) << r.err;
     EXPECT_FALSE(std::ifstream(csv).good()) << csv;
   }
 }

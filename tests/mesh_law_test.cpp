@@ -355,7 +355,9 @@ TEST(MeshStiffness, EnergyJumpsByTheParametricWorkAtEverySwitch) {
     worst = std::max(worst, std::abs(energy(i) - predicted) / e0);
   }
   EXPECT_EQ(switches, 23u);  // 12 periods: 2 switches each, the one at t_end not taken
-  if (backlash > 0) EXPECT_GT(contact_changes, 4u);  // the teeth part and meet again
+  if (backlash > 0) {
+    EXPECT_GT(contact_changes, 4u);  // the teeth part and meet again
+  }
   // CVODE's BDF drifts on the undamped oscillation itself (see the monodromy test).
   EXPECT_LT(worst, std::string(solver) == "cvode" ? 1e-7 : 1e-8);
   RecordProperty(std::string(solver) + (backlash > 0 ? "_backlash" : "") + "_energy_error", sci(worst));

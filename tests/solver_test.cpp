@@ -78,7 +78,9 @@ TEST(SolverRegistry, NamesEverySolverOnceInOrder) {
   EXPECT_FALSE(solver_info(SolverKind::Modal).capabilities.nonlinear_laws);
   EXPECT_TRUE(solver_info(SolverKind::Cvode).capabilities.events);
   EXPECT_TRUE(solver_info(SolverKind::Arkode).capabilities.events);
-  EXPECT_FALSE(solver_info(SolverKind::Exact).capabilities.events);
+  EXPECT_TRUE(solver_info(SolverKind::Exact).capabilities.events);  // piecewise-affine laws only
+  EXPECT_TRUE(solver_info(SolverKind::Exact).capabilities.piecewise_affine);
+  EXPECT_FALSE(solver_info(SolverKind::Modal).capabilities.piecewise_affine);
   EXPECT_FALSE(solver_info(SolverKind::Modal).capabilities.events);
 }
 
@@ -108,8 +110,13 @@ TEST(SolverCapabilities, LinearOnlySolversRefuseANonLinearLawNamingSolverAndElem
       make_solver(k)->solve(m, co, req);
       FAIL() << name << " answered a non-linear model";
     } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()), name + " cannot solve mesh 'main': its element law 'test_doubled_stiffness' is not "
-                                                "linear, and the " + name + " solver represents linear laws only");
+      // exact takes piecewise-affine laws (mode_affine); this test law is not one.
+      EXPECT_EQ(std::string(e.what()),
+                k == SolverKind::Exact
+                    ? "exact cannot solve mesh 'main': its element law 'test_doubled_stiffness' " + piecewise_affine_reason(*m.meshes[0].law) +
+                          ", and the exact solver propagates affine modes only"
+                    : name + " cannot solve mesh 'main': its element law 'test_doubled_stiffness' is not linear, and the " + name +
+                          " solver represents linear laws only");
     }
   }
   // The direct entry points and the FRF refuse too.
@@ -133,7 +140,9 @@ TEST(SolverCapabilities, ClosedFormSolversRefuseALawWithContactModes) {
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(std::string(solver_info(k).name) + " cannot solve mesh 'main'"), std::string::npos)
           << e.what();
-      EXPECT_NE(std::string(e.what()).find("switches between discrete states"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(k == SolverKind::Exact ? "is not piecewise affine" : "switches between discrete states"),
+                std::string::npos)
+          << e.what();
     }
   }
 }
