@@ -28,6 +28,7 @@ set(GEARDYN_TESTS
   element_law_test
   backlash_test
   mesh_law_test
+  exact_events_test
   data_dir_test
 )
 

@@ -23,6 +23,7 @@
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/error.hpp"
+#include "geardyn/exact_solver.hpp"
 #include "geardyn/loads.hpp"
 #include "geardyn/model_file.hpp"
 #include "geardyn/response.hpp"
@@ -204,6 +205,47 @@ TEST(BacklashCvode, UndampedReleaseFollowsTheClosedFormPiecewiseSolution) {
     }
     EXPECT_LT(worst, 1e-9);
     RecordProperty(std::string(solver) + "_energy_error", sci(worst));
+  }
+}
+
+// The same release through the exact event-driven solver: events on the exact flow, so the event
+// times match the closed form to the time resolution (here ~1e-16 s; the bound 1e-12 s), in
+// double and in long double, and the energy is kept through every impact.
+TEST(BacklashExact, UndampedReleaseEventTimesMatchTheClosedForm) {
+  for (const ExactPrecision prec : {ExactPrecision::Double, ExactPrecision::LongDouble}) {
+    Pair p;
+    const double A = 3.0;
+    p.initial = "deflections";
+    p.x0 = A * p.b();
+    const Model m = load_model_string(p.toml(), "pair.toml");
+    const Coordinates co = Coordinates::from_model(m);
+    ExactTuning tuning;
+    tuning.precision = prec;
+    const Response r = ExactSolver(tuning).solve(m, co, SolveRequest::make(m, co, m.simulation));
+    const double w = p.wn(), quarter = kPi / (2.0 * w), flight = 2.0 / ((A - 1.0) * w);
+    const double T = (2.0 * kPi + 4.0 / (A - 1.0)) / w;
+    const std::vector<ModeEvent> ev = switches(r);
+    ASSERT_GE(ev.size(), 9u);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < ev.size(); ++i) {
+      // Period n, phase within it: quarter | flight | half | flight | quarter, repeating.
+      const std::size_t n = i / 4, ph = i % 4;
+      const double base = static_cast<double>(n) * T;
+      const double within[] = {quarter, quarter + flight, 3 * quarter + flight, 3 * quarter + 2 * flight};
+      const int to[] = {GearMeshLaw::kApart, GearMeshLaw::kBack, GearMeshLaw::kApart, GearMeshLaw::kDrive};
+      EXPECT_EQ(ev[i].to, to[ph]) << i;
+      worst = std::max(worst, std::abs(ev[i].t - (base + within[ph])));
+    }
+    EXPECT_LT(worst, 1e-12);
+    const double e0 = 0.5 * p.k * std::pow((A - 1.0) * p.b(), 2);
+    double drift = 0.0;
+    for (Eigen::Index i = 0; i < r.t.size(); ++i) {
+      const double pen = p.penetration(r.mesh_deflection(i, 0), r.law_outputs(i, 0));
+      const double ke = 0.5 * (p.jp * std::pow(r.omega(i, 0), 2) + p.jw * std::pow(r.omega(i, 1), 2));
+      drift = std::max(drift, std::abs(ke + 0.5 * p.k * pen * pen - e0) / e0);
+    }
+    EXPECT_LT(drift, 1e-12);
+    RecordProperty(prec == ExactPrecision::Double ? "double_event_time_error_s" : "long_double_event_time_error_s", sci(worst));
   }
 }
 

@@ -104,7 +104,7 @@ Pair angle_phase_pair(const char* solver, const std::string& extra) {
 // Frequency phase, rectangular stiffness, no backlash, no load: over each mesh period the relative
 // coordinate is multiplied by e^{A_single t_s} e^{A_double t_d} (double pair first, from φ0 = 0).
 TEST(MeshStiffness, RectangularMonodromyEqualsTheProductOfTheTwoExponentials) {
-  for (const char* solver : {"cvode", "arkode"}) {
+  for (const char* solver : {"cvode", "arkode", "exact"}) {
     SCOPED_TRACE(solver);
     Pair p;
     p.solver = solver;
@@ -133,7 +133,7 @@ TEST(MeshStiffness, RectangularMonodromyEqualsTheProductOfTheTwoExponentials) {
     // ARKODE: 1e-10. CVODE's BDF stalls near 1e-8 on this undamped oscillation whether or not the
     // stiffness switches: the same pair with a linear mesh is 1.8e-8 from the exact solution at
     // rtol 1e-12 and 8.8e-9 at 1e-13 (3 ms, no restart at all).
-    EXPECT_LT(worst, std::string(solver) == "cvode" ? 2e-8 : 1e-10);
+    EXPECT_LT(worst, std::string(solver) == "cvode" ? 2e-8 : std::string(solver) == "exact" ? 1e-12 : 1e-10);
     EXPECT_EQ(s.r.stats.switch_stops, 9);  // two per period, stop times (frequency phase); 5T is the end
     RecordProperty(std::string(solver) + "_monodromy_error", sci(worst));
   }

@@ -421,8 +421,9 @@ void EventPropagator<S>::segment(const SegmentLoad& sl, S t1, bool last, Index& 
   for (;;) {
     const S tk = k + 1 < K ? grid_.tnom(k + 1) : inf;
     const S ts = sw < switch_times_.size() ? static_cast<S>(switch_times_[sw]) : inf;
+    if (tk == inf && (last || ta_ >= t1)) return;  // every sample written
     S target = std::min({tk, ts, t1});
-    const bool to_sample = tk <= target + grid_.tol(tk) && (last || tk < t1 - grid_.tol(t1) || tk <= t1);
+    const bool to_sample = tk <= target + grid_.tol(tk);
     if (to_sample) target = tk;
     const bool regular = to_sample && at_sample && grid_.lattice(k) && grid_.lattice(k + 1) && ts > tk + grid_.tol(tk);
     if (advance(sl, target, regular)) {
@@ -441,7 +442,7 @@ void EventPropagator<S>::segment(const SegmentLoad& sl, S t1, bool last, Index& 
       ++sw;
       at_sample = false;
     }
-    if (ta_ >= t1 - grid_.tol(t1) || (last && k + 1 >= K)) return;
+    if (last ? k + 1 >= K : ta_ >= t1 - grid_.tol(t1)) return;
   }
 }
 
@@ -467,7 +468,8 @@ void EventPropagator<S>::run() {
   bool at_sample = true;
   for (std::size_t seg = 0; seg <= bps.size(); ++seg) {
     const bool last = seg == bps.size();
-    const S t1 = last ? static_cast<S>(t_end) : static_cast<S>(bps[seg]);
+    // The last segment runs to the last sample (its nominal time, which may round above t_end).
+    const S t1 = last ? std::numeric_limits<S>::infinity() : static_cast<S>(bps[seg]);
     if (seg > 0) {
       sl = segment_load(bps[seg - 1]);
       za_ = cur_->sys.augment(za_.head(cur_->sys.nx()), sl, ta_);  // the new segment's loads
