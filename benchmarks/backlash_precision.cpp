@@ -250,7 +250,12 @@ int main(int argc, char** argv) {
     std::vector<Method> methods;
     for (const std::string& f : families) {
       for (double tol : tols) {
-        if (f == "cvode_bdf")
+        if (f == "exact") {  // no tolerance: one row (the first rtol of the list labels it)
+          if (tol != tols.front()) continue;
+          methods.push_back({f, "geardyn", tol, [=](const BacklashProblem& p) {
+                               return run_backlash_geardyn(p, SolverKind::Exact, tol, atol);
+                             }});
+        } else if (f == "cvode_bdf")
           methods.push_back({f, "geardyn", tol, [=](const BacklashProblem& p) {
                                return run_backlash_geardyn(p, SolverKind::Cvode, tol, atol);
                              }});

@@ -1,4 +1,5 @@
 // geardyn compare — exact, CVODE and modal superposition on the same grid; errors against exact.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -45,63 +46,121 @@ Response first_samples(const Response& r, Eigen::Index n) {
   return h;
 }
 
-// A model with contact laws (backlash): exact and modal cannot run it, so CVODE is the reference
-// and ARKODE is compared against it, over the whole run and up to the first contact event (before
-// it the two integrate the same smooth system; after it impacts amplify every difference).
+// Events of two runs paired in time order (grazes left out): how many each has and the largest
+// |Δt| over the pairs.
+struct EventPairing {
+  long count_difference = 0;
+  long paired = 0;
+  double largest_time_difference_s = 0.0;
+};
+
+EventPairing pair_events(const Response& a, const Response& ref) {
+  std::vector<double> ta, tr;
+  for (const ModeEvent& e : a.events)
+    if (!e.graze) ta.push_back(e.t);
+  for (const ModeEvent& e : ref.events)
+    if (!e.graze) tr.push_back(e.t);
+  EventPairing p;
+  p.count_difference = static_cast<long>(ta.size()) - static_cast<long>(tr.size());
+  p.paired = static_cast<long>(std::min(ta.size(), tr.size()));
+  for (long i = 0; i < p.paired; ++i)
+    p.largest_time_difference_s = std::max(p.largest_time_difference_s, std::abs(ta[i] - tr[i]));
+  return p;
+}
+
+// A model with contact laws (backlash, rectangular stiffness). Piecewise-affine laws: exact (events
+// on the exact flow) is the reference and CVODE and ARKODE are compared with it; otherwise CVODE
+// is, against ARKODE. Over the whole run and up to the first event (before it every solver
+// integrates the same smooth system; after it impacts amplify every difference), with the events
+// paired in time order.
 int compare_with_events(const Model& m, const Coordinates& co, const Element& el, double gate, bool json) {
   const SolveRequest req = SolveRequest::make(m, co, m.simulation);
-  const Response cvode = make_solver(SolverKind::Cvode)->solve(m, co, req);
-  const Response arkode = make_solver(SolverKind::Arkode)->solve(m, co, req);
-  const ResponseErrors e = compare_responses(arkode, cvode);
+  const std::string affine = piecewise_affine_reason(*el.law);
+  bool exact_ok = true;
+  for (const Element& e : co.elems)
+    if (!e.law->is_linear() && !piecewise_affine_reason(*e.law).empty()) exact_ok = false;
+  const SolverKind ref_kind = exact_ok ? SolverKind::Exact : SolverKind::Cvode;
+  const std::vector<SolverKind> others = exact_ok ? std::vector<SolverKind>{SolverKind::Cvode, SolverKind::Arkode}
+                                                  : std::vector<SolverKind>{SolverKind::Arkode};
+  const std::string ref_name = solver_info(ref_kind).name;
+  const Response ref = make_solver(ref_kind)->solve(m, co, req);
+  std::vector<Response> runs;
+  for (SolverKind k : others) runs.push_back(make_solver(k)->solve(m, co, req));
   double t_first = m.simulation.t_end;
-  for (const Response* r : {&cvode, &arkode})
-    for (const ModeEvent& ev : r->events)
+  auto first_event = [&](const Response& r) {
+    for (const ModeEvent& ev : r.events)
       if (!ev.graze) {
         t_first = std::min(t_first, ev.t);
         break;
       }
+  };
+  first_event(ref);
+  for (const Response& r : runs) first_event(r);
   Eigen::Index n_before = 0;
-  while (n_before < cvode.t.size() && cvode.t[n_before] < t_first) ++n_before;
-  const bool window = n_before > 1 && n_before < cvode.t.size();
-  const ResponseErrors eb = window ? compare_responses(first_samples(arkode, n_before), first_samples(cvode, n_before)) : e;
+  while (n_before < ref.t.size() && ref.t[n_before] < t_first) ++n_before;
+  const bool window = n_before > 1 && n_before < ref.t.size();
   double worst = 0.0;
-  for (const Row& r : kRows) worst = std::max(worst, (e.*r.field).relative());
+  std::vector<ResponseErrors> whole, before;
+  std::vector<EventPairing> pairs;
+  for (const Response& r : runs) {
+    whole.push_back(compare_responses(r, ref));
+    before.push_back(window ? compare_responses(first_samples(r, n_before), first_samples(ref, n_before)) : whole.back());
+    pairs.push_back(pair_events(r, ref));
+    for (const Row& row : kRows) worst = std::max(worst, (whole.back().*row.field).relative());
+  }
   const bool gate_failed = gate > 0.0 && !(worst <= gate);
-  const std::string why = el.label() + " has a " + el.law->name() + " law; exact and modal represent linear laws only";
+  const std::string why = exact_ok ? el.label() + " has a " + el.law->name() + " law; modal represents linear laws only"
+                                   : el.label() + " has a " + el.law->name() + " law that " + affine +
+                                         "; exact and modal represent linear and piecewise-affine laws only";
+  const std::vector<std::string> skipped = exact_ok ? std::vector<std::string>{"modal"} : std::vector<std::string>{"exact", "modal"};
   if (json) {
     nlohmann::json j;
     j["model"] = {{"name", m.name}, {"source", m.source}};
-    j["grid"] = {{"t_end_s", m.simulation.t_end}, {"dt_s", m.simulation.dt}, {"samples", cvode.t.size()}};
-    j["reference"] = "cvode";
-    j["skipped"] = {{"solvers", {"exact", "modal"}}, {"reason", why}};
+    j["grid"] = {{"t_end_s", m.simulation.t_end}, {"dt_s", m.simulation.dt}, {"samples", ref.t.size()}};
+    j["reference"] = ref_name;
+    j["skipped"] = {{"solvers", skipped}, {"reason", why}};
     j["tolerances"] = {{"rtol", m.simulation.rtol}, {"atol_rad", m.simulation.atol}};
-    j["runs"] = {{"cvode", {{"steps", cvode.stats.steps}, {"events", cvode.stats.events}, {"grazes", cvode.stats.grazes}}},
-                 {"arkode", {{"steps", arkode.stats.steps}, {"events", arkode.stats.events}, {"grazes", arkode.stats.grazes}}}};
-    nlohmann::json q = nlohmann::json::object();
-    for (const Row& r : kRows)
-      q[r.quantity] = {{"unit", r.unit}, {"whole_run", metric_json(e.*r.field)}, {"before_first_event", metric_json(eb.*r.field)}};
+    j["runs"][ref_name] = {{"steps", ref.stats.steps}, {"events", ref.stats.events}, {"grazes", ref.stats.grazes}};
+    j["wall_time_s"][ref_name] = ref.solve_seconds;
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      const std::string name = solver_info(others[i]).name;
+      j["runs"][name] = {{"steps", runs[i].stats.steps}, {"events", runs[i].stats.events}, {"grazes", runs[i].stats.grazes}};
+      j["wall_time_s"][name] = runs[i].solve_seconds;
+      nlohmann::json q = nlohmann::json::object();
+      for (const Row& r : kRows)
+        q[r.quantity] = {{"unit", r.unit}, {"whole_run", metric_json(whole[i].*r.field)}, {"before_first_event", metric_json(before[i].*r.field)}};
+      j["errors_" + name + "_vs_" + ref_name] = q;
+      j["events_" + name + "_vs_" + ref_name] = {{"count_difference", pairs[i].count_difference},
+                                                 {"paired", pairs[i].paired},
+                                                 {"largest_time_difference_s", number(pairs[i].largest_time_difference_s)}};
+    }
     j["first_event_s"] = number(t_first);
-    j["errors_arkode_vs_cvode"] = q;
-    j["wall_time_s"] = {{"cvode", cvode.solve_seconds}, {"arkode", arkode.solve_seconds}};
     j["worst_relative_difference"] = number(worst);
     if (gate > 0.0) j["fail_above"] = {{"threshold", gate}, {"failed", gate_failed}};
     print_json(j);
   } else {
     std::printf("model: %s (%s)\n", m.name.c_str(), m.source.c_str());
-    std::printf("exact and modal skipped: %s.\nreference: cvode; compared: arkode (rtol = %g, atol = %g rad)\n", why.c_str(),
-                m.simulation.rtol, m.simulation.atol);
-    std::printf("first contact event at t = %.9g s\n", t_first);
-    std::printf("\narkode against cvode (relative = max |difference| / max |cvode|):\n");
-    std::printf("%-16s %-6s %13s %13s %15s %15s\n", "quantity", "unit", "whole_abs", "whole_rel", "before_ev_abs", "before_ev_rel");
-    for (const Row& r : kRows) {
-      const ErrorMetric &a = e.*r.field, &b = eb.*r.field;
-      std::printf("%-16s %-6s %13.3e %13.3e %15.3e %15.3e\n", r.quantity, r.unit, a.max_abs, a.relative(), b.max_abs, b.relative());
+    std::string list;
+    for (const std::string& x : skipped) list += (list.empty() ? "" : " and ") + x;
+    std::printf("%s skipped: %s.\nreference: %s; compared:", list.c_str(), why.c_str(), ref_name.c_str());
+    for (SolverKind k : others) std::printf(" %s", solver_info(k).name);
+    std::printf(" (rtol = %g, atol = %g rad)\nfirst contact event at t = %.9g s\n", m.simulation.rtol, m.simulation.atol, t_first);
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      const char* name = solver_info(others[i]).name;
+      std::printf("\n%s against %s (relative = max |difference| / max |%s|):\n", name, ref_name.c_str(), ref_name.c_str());
+      std::printf("%-16s %-6s %13s %13s %15s %15s\n", "quantity", "unit", "whole_abs", "whole_rel", "before_ev_abs", "before_ev_rel");
+      for (const Row& r : kRows) {
+        const ErrorMetric &a = whole[i].*r.field, &b = before[i].*r.field;
+        std::printf("%-16s %-6s %13.3e %13.3e %15.3e %15.3e\n", r.quantity, r.unit, a.max_abs, a.relative(), b.max_abs, b.relative());
+      }
+      std::printf("events: %s %ld (%ld grazes, %ld steps), %s %ld; paired in time order: %ld, largest time difference %.3e s\n", name,
+                  runs[i].stats.events, runs[i].stats.grazes, runs[i].stats.steps, ref_name.c_str(), ref.stats.events, pairs[i].paired,
+                  pairs[i].largest_time_difference_s);
     }
-    std::printf("\nevents: cvode %ld (%ld grazes, %ld steps), arkode %ld (%ld grazes, %ld steps); impacts amplify differences,\n"
-                "so after the first event compare the event statistics as well as the samples\n",
-                cvode.stats.events, cvode.stats.grazes, cvode.stats.steps, arkode.stats.events, arkode.stats.grazes,
-                arkode.stats.steps);
-    std::printf("wall time: cvode %.1f ms, arkode %.1f ms\n", cvode.solve_seconds * 1e3, arkode.solve_seconds * 1e3);
+    std::printf("\nimpacts amplify differences: after the first event compare the event statistics as well as the samples\n");
+    std::printf("wall time: %s %.1f ms", ref_name.c_str(), ref.solve_seconds * 1e3);
+    for (std::size_t i = 0; i < runs.size(); ++i) std::printf(", %s %.1f ms", solver_info(others[i]).name, runs[i].solve_seconds * 1e3);
+    std::printf("\n");
     if (gate > 0.0)
       std::printf("regression gate --fail-above %g: worst relative difference %.3e -> %s\n", gate, worst, gate_failed ? "FAILED" : "ok");
   }
@@ -129,8 +188,9 @@ int cmd_compare(const Args& args) {
                     "[--json] [--set KEY=VALUE ...]\n\n"
                     "Runs the exact LTI solver (the reference), CVODE and modal superposition (classical damping) on\n"
                     "the same output grid and reports each one's error against exact. Relative error = max |error| over\n"
-                    "the grid and columns / max |exact|. For a model with contact laws (backlash) exact and modal\n"
-                    "cannot run: CVODE is the reference and ARKODE is compared with it.",
+                    "the grid and columns / max |exact|. For a model with contact laws (backlash, rectangular stiffness)\n"
+                    "exact (events on the exact flow) is the reference and CVODE and ARKODE are compared with it, events\n"
+                    "paired in time order; modal cannot run it (nor exact a non-affine law: then CVODE is the reference).",
                     opts, pos, vm))
       return 0;
     // The shortcuts go through the model file's validation (a bad --dt is reported like a bad dt).

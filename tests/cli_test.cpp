@@ -557,17 +557,26 @@ TEST(CliBacklash, SimulateWritesContactColumnEventLogAndContactSummary) {
   EXPECT_NE(t.out.find("mode events (contact changes and stiffness switches, each a restart)"), std::string::npos) << t.out;
 }
 
-TEST(CliBacklash, CompareRunsCvodeAgainstArkodeAndSaysWhy) {
+TEST(CliBacklash, CompareRunsCvodeAndArkodeAgainstExactAndPairsEvents) {
   const CliRun r = run_cli("compare '" + kBacklash + "' --t-end 10ms --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j["reference"], "cvode");
+  EXPECT_EQ(j["reference"], "exact");
+  EXPECT_EQ(j["skipped"]["solvers"], nlohmann::json::array({"modal"}));
   EXPECT_NE(j["skipped"]["reason"].get<std::string>().find("backlash"), std::string::npos);
-  EXPECT_EQ(j["runs"]["cvode"]["events"], j["runs"]["arkode"]["events"]);
-  EXPECT_LT(j["errors_arkode_vs_cvode"]["mesh_force"]["before_first_event"]["relative"].get<double>(), 1e-6);
+  for (const char* name : {"cvode", "arkode"}) {
+    const std::string s = name;
+    EXPECT_EQ(j["runs"][s]["events"], j["runs"]["exact"]["events"]) << s;
+    EXPECT_EQ(j["events_" + s + "_vs_exact"]["count_difference"], 0) << s;
+    EXPECT_LT(j["events_" + s + "_vs_exact"]["largest_time_difference_s"].get<double>(), 1e-6) << s;
+    EXPECT_LT(j["errors_" + s + "_vs_exact"]["mesh_force"]["before_first_event"]["relative"].get<double>(), 1e-6) << s;
+  }
+  EXPECT_GT(j["runs"]["exact"]["events"].get<long>(), 10);
   const CliRun t = run_cli("compare '" + kBacklash + "' --t-end 10ms");
   ASSERT_EQ(t.status, 0) << t.err;
-  EXPECT_NE(t.out.find("exact and modal skipped"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("modal skipped"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("reference: exact; compared: cvode arkode"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("paired in time order"), std::string::npos) << t.out;
 }
 
 TEST(CliBacklash, ModesOfEachContactStateAndFrfLinearisation) {
@@ -591,13 +600,18 @@ TEST(CliBacklash, ModesOfEachContactStateAndFrfLinearisation) {
   EXPECT_NE(nlohmann::json::parse(r.out)["linearised_about"].get<std::string>().find("drive-flank"), std::string::npos);
 }
 
-TEST(CliBacklash, SweepDefaultsToCvodeWithContactColumns) {
+TEST(CliBacklash, SweepDefaultsToExactWithContactColumns) {
   const CliRun r = run_cli("sweep '" + kBacklash + "' --set simulation.t_end=5ms --param 'mesh.main.backlash=50um,100um'");
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string header = r.out.substr(0, r.out.find('\n'));
-  for (const char* col : {"separations_main", "impacts_main", "time_fraction_apart_main", "max_impact_speed_main_m_s", "cvode_steps"})
+  for (const char* col : {"separations_main", "impacts_main", "time_fraction_apart_main", "max_impact_speed_main_m_s"})
     EXPECT_NE(header.find(col), std::string::npos) << col << " in " << header;
+  EXPECT_EQ(header.find("cvode_steps"), std::string::npos) << header;  // exact: no integrator
   EXPECT_EQ(header.find("modal_error"), std::string::npos) << header;
+  // --solver cvode still runs the integrator.
+  const CliRun c = run_cli("sweep '" + kBacklash + "' --solver cvode --set simulation.t_end=5ms --param 'mesh.main.backlash=50um,100um'");
+  ASSERT_EQ(c.status, 0) << c.err;
+  EXPECT_NE(c.out.substr(0, c.out.find('\n')).find("cvode_steps"), std::string::npos);
 }
 
 // --- time-varying mesh stiffness and transmission error (issue 14) ---------------------------
