@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -117,6 +119,33 @@ TEST(ExactEvents, AgreesWithCvodeAtTightTolerance) {
   RecordProperty("mesh_force_relative_0_2s", sci(pre));
   RecordProperty("largest_event_time_difference_s", sci(dt));
   RecordProperty("events", std::to_string(event_times(ex.r).size()));
+}
+
+// A frequency-phase transmission error enters exact as harmonic exosystem inputs (−k e − c ė in
+// contact; x = δ − e(t) in the guards). Against ARKODE at rtol 1e-12 (which evaluates the law
+// itself) on the bundled backlash model with a 500 Hz two-harmonic error, through its contact loss.
+TEST(ExactEvents, FrequencyPhaseTransmissionErrorAgreesWithArkode) {
+  std::ifstream in(kBacklash);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string key = "damping_in_clearance = false";
+  text.insert(text.find(key) + key.size(), "\nmesh_phase = \"frequency\"\nmesh_frequency = \"500 Hz\"");
+  text += "\n[mesh.transmission_error]\nharmonics = [[1, \"20 um\", 0.3], [2, \"6 um\", 0]]\n";
+  const Model m = load_model_string(text, "te.toml", {{"simulation.t_end", "0.3"}, {"simulation.rtol", "1e-12"}});
+  const Coordinates co = Coordinates::from_model(m);
+  const SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  const Response ex = make_solver(SolverKind::Exact)->solve(m, co, req);
+  const Response ak = make_solver(SolverKind::Arkode)->solve(m, co, req);
+  ASSERT_GE(event_times(ak).size(), 2u);  // the error makes the teeth part (and meet again)
+  EXPECT_EQ(event_times(ex).size(), event_times(ak).size());
+  // The teeth leave the flank at once (the error pulls them apart from rest) and land again: the
+  // whole run is compared.
+  const double pre = force_difference(ex, ak, 0.3);
+  EXPECT_LT(pre, 1e-8);
+  const double dt = event_time_difference(event_times(ex), event_times(ak), 2);
+  EXPECT_LT(dt, 1e-8);
+  RecordProperty("mesh_force_relative", sci(pre));
+  RecordProperty("first_2_event_time_difference_s", sci(dt));
+  RecordProperty("events", std::to_string(event_times(ex).size()));
 }
 
 }  // namespace
