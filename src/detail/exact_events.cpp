@@ -299,6 +299,14 @@ typename EventPropagator<S>::Crossing EventPropagator<S>::scan(const Vec<S>& z, 
     const Guard& g = guards_[gi];
     const S h1 = g.sigma * g.c.dot(zn), d0 = g.sigma * g.cA.dot(z), d1 = g.sigma * g.cA.dot(zn);
     if (!(h1 > 0 || (d0 > 0 && d1 < 0))) continue;
+    if (!(h1 > 0)) {
+      // A maximum inside: it cannot reach zero if even h0 + ḣ0·h + ½ M h² stays below, with M twice
+      // the larger |ḧ| at the ends (a sub-step spans at most π/4 of the fastest oscillation).
+      using std::abs;
+      const S h0 = g.sigma * g.c.dot(z);
+      const S M = S(2) * std::max(abs(g.cA2.dot(z)), abs(g.cA2.dot(zn)));
+      if (h0 + d0 * htau + M * htau * htau / S(2) < -static_cast<S>(g.tol)) continue;
+    }
     if (y.empty()) {
       y.resize(cur_->taylor.size());
       for (std::size_t k = 0; k < y.size(); ++k) y[k].noalias() = cur_->taylor[k] * z;
