@@ -121,6 +121,8 @@ LinearState<S>& EventPropagator<S>::state() {
 template <class S>
 void EventPropagator<S>::build_guards() {
   guards_.clear();
+  screen_ok_ = false;
+  regular_since_switch_ = 0;
   const AugmentedSystem<S>& sys = cur_->sys;
   const Exosystem& w = sys.exosystem();
   const Index n = static_cast<Index>(co_.n);
@@ -288,40 +290,135 @@ typename EventPropagator<S>::Crossing EventPropagator<S>::first_crossing(const G
   return {};
 }
 
-// The earliest crossing (else graze) of any guard on the sub-step [t0, t0 + htau/ω_ref] from z to
-// zn. The screen: a guard that ends past zero, or whose σ·ġ turns from rising to falling (a
-// maximum inside), is looked at on the sub-step's Taylor series; every other guard stays inside.
+// The screen of one guard on a sub-step from its value h, rate d and second derivative a (all of
+// σ·g, in scaled time) at both ends: it ends past zero, or holds a maximum (the rate turns from
+// rising to falling) that a quadratic bound does not keep below zero. M is twice the larger |ḧ|
+// at the ends: a sub-step spans at most π/4 of the fastest oscillation.
 template <class S>
-typename EventPropagator<S>::Crossing EventPropagator<S>::scan(const Vec<S>& z, const Vec<S>& zn, S htau, S t0) const {
+bool EventPropagator<S>::suspicious(const Guard& g, const Ends& v, S htau) {
+  using std::abs;
+  if (v.h1 > 0) return true;
+  if (!(v.d0 > 0 && v.d1 < 0)) return false;
+  const S M = S(2) * std::max(abs(v.a0), abs(v.a1));
+  return !(v.h0 + v.d0 * htau + M * htau * htau / S(2) < -static_cast<S>(g.tol));
+}
+
+template <class S>
+typename EventPropagator<S>::Ends EventPropagator<S>::ends(const Guard& g, const Vec<S>& z, const Vec<S>& zn) {
+  return {g.sigma * g.c.dot(z), g.sigma * g.cA.dot(z), g.sigma * g.cA2.dot(z),
+          g.sigma * g.c.dot(zn), g.sigma * g.cA.dot(zn), g.sigma * g.cA2.dot(zn)};
+}
+
+// The earliest crossing (else graze) among the marked guards on the sub-step [t0, t0 + htau/ω_ref]
+// from z, on the sub-step's Taylor series; the state there from the same series.
+template <class S>
+typename EventPropagator<S>::Crossing EventPropagator<S>::look(const Vec<S>& z, S htau, S t0,
+                                                               const std::vector<char>& marked) const {
   Crossing best;
-  std::vector<Vec<S>> y;
+  std::vector<Vec<S>> y(cur_->taylor.size());
+  for (std::size_t k = 0; k < y.size(); ++k) y[k].noalias() = cur_->taylor[k] * z;
   for (std::size_t gi = 0; gi < guards_.size(); ++gi) {
-    const Guard& g = guards_[gi];
-    const S h1 = g.sigma * g.c.dot(zn), d0 = g.sigma * g.cA.dot(z), d1 = g.sigma * g.cA.dot(zn);
-    if (!(h1 > 0 || (d0 > 0 && d1 < 0))) continue;
-    if (!(h1 > 0)) {
-      // A maximum inside: it cannot reach zero if even h0 + ḣ0·h + ½ M h² stays below, with M twice
-      // the larger |ḧ| at the ends (a sub-step spans at most π/4 of the fastest oscillation).
-      using std::abs;
-      const S h0 = g.sigma * g.c.dot(z);
-      const S M = S(2) * std::max(abs(g.cA2.dot(z)), abs(g.cA2.dot(zn)));
-      if (h0 + d0 * htau + M * htau * htau / S(2) < -static_cast<S>(g.tol)) continue;
-    }
-    if (y.empty()) {
-      y.resize(cur_->taylor.size());
-      for (std::size_t k = 0; k < y.size(); ++k) y[k].noalias() = cur_->taylor[k] * z;
-    }
-    Crossing c = first_crossing(g, y, htau, t0);
+    if (!marked[gi]) continue;
+    Crossing c = first_crossing(guards_[gi], y, htau, t0);
     c.guard = gi;
     if (c.kind == 1 && (best.kind != 1 || c.s < best.s)) best = c;
     else if (c.kind == 2 && best.kind == 0) best = c;
   }
   if (best.kind != 0) {
-    // The state at the crossing, from the same series.
     best.z = Vec<S>::Zero(z.size());
     for (std::size_t k = y.size(); k-- > 0;) best.z = best.z * best.s + y[k];
   }
   return best;
+}
+
+// The sub-step from z to zn: the screen, then a look at the suspicious guards.
+template <class S>
+typename EventPropagator<S>::Crossing EventPropagator<S>::scan(const Vec<S>& z, const Vec<S>& zn, S htau, S t0) {
+  bool any = false;
+  marks_.assign(guards_.size(), 0);
+  for (std::size_t gi = 0; gi < guards_.size(); ++gi)
+    if (suspicious(guards_[gi], ends(guards_[gi], z, zn), htau)) marks_[gi] = any = true;
+  return any ? look(z, htau, t0, marks_) : Crossing{};
+}
+
+// The regular step's screen in one product: rows (guard g, sub-point i = 1 … m) of σ c·Esub^i,
+// σ cA·Esub^i, σ cA²·Esub^i, for the current guards (rebuilt after a switch, once the guards have
+// lived through one regular step: a switch every sample would not repay it).
+template <class S>
+void EventPropagator<S>::build_screen() {
+  const LinearState<S>& st = *cur_;
+  const Index m = st.reg_m, ng = static_cast<Index>(guards_.size()), nz = st.sys.nz();
+  screen_.resize(3 * m * ng, nz);
+  for (Index g = 0; g < ng; ++g) {
+    const Guard& gd = guards_[static_cast<std::size_t>(g)];
+    for (Index i = 0; i < m; ++i) {
+      const Mat<S>& P = st.reg_pow[static_cast<std::size_t>(i)];
+      const Index r = 3 * (g * m + i);
+      screen_.row(r).noalias() = gd.sigma * gd.c.transpose() * P;
+      screen_.row(r + 1).noalias() = gd.sigma * gd.cA.transpose() * P;
+      screen_.row(r + 2).noalias() = gd.sigma * gd.cA2.transpose() * P;
+    }
+  }
+  screen_ok_ = true;
+}
+
+// A regular step (length dt from a sample) through the stacked screen; true if an event stopped it.
+template <class S>
+bool EventPropagator<S>::regular_screened(const SegmentLoad& sl, S tb) {
+  const LinearState<S>& st = *cur_;
+  const int mm = st.reg_m;
+  const Index ng = static_cast<Index>(guards_.size());
+  const S H = tb - ta_, hs = H / static_cast<S>(mm), htau = hs * st.sys.wref();
+  sv_.noalias() = screen_ * za_;
+  prev_.resize(guards_.size());
+  for (std::size_t g = 0; g < guards_.size(); ++g) {
+    const Guard& gd = guards_[g];
+    prev_[g] = {gd.sigma * gd.c.dot(za_), gd.sigma * gd.cA.dot(za_), gd.sigma * gd.cA2.dot(za_), 0, 0, 0};
+  }
+  for (int i = 0; i < mm; ++i) {
+    bool any = false;
+    marks_.assign(guards_.size(), 0);
+    for (Index g = 0; g < ng; ++g) {
+      Ends& v = prev_[static_cast<std::size_t>(g)];
+      const Index r = 3 * (g * mm + i);
+      v.h1 = sv_[r];
+      v.d1 = sv_[r + 1];
+      v.a1 = sv_[r + 2];
+      if (suspicious(guards_[static_cast<std::size_t>(g)], v, htau)) marks_[static_cast<std::size_t>(g)] = any = true;
+    }
+    if (any) {
+      const Vec<S> z = i == 0 ? za_ : Vec<S>(st.reg_pow[static_cast<std::size_t>(i - 1)] * za_);
+      const S t0 = ta_ + hs * static_cast<S>(i);
+      const Crossing c = look(z, htau, t0, marks_);
+      if (step_outcome(sl, c, t0)) return true;
+    }
+    for (Ends& v : prev_) v = {v.h1, v.d1, v.a1, 0, 0, 0};
+  }
+  ++steps_;
+  za_ = st.sys.augment(Vec<S>(st.reg_E * za_).head(st.sys.nx()), sl, tb);
+  ta_ = tb;
+  return false;
+}
+
+// A crossing switches there (true: the run goes on from the event); a graze is recorded.
+template <class S>
+bool EventPropagator<S>::step_outcome(const SegmentLoad& sl, const Crossing& c, S t0) {
+  if (c.kind == 0) return false;
+  const S tc = t0 + c.s / cur_->sys.wref();
+  if (c.kind == 1) {
+    switch_at(sl, tc, c);
+    return true;
+  }
+  const Guard& g = guards_[c.guard];
+  const std::size_t e = layout_.elems[g.k];
+  const Vec<S> keep = za_;
+  const S tkeep = ta_;
+  za_ = cur_->sys.augment(c.z.head(cur_->sys.nx()), sl, tc);
+  ta_ = tc;
+  record(tc, g.k, modes_[e], modes_[e], true, -1);
+  za_ = keep;
+  ta_ = tkeep;
+  return false;
 }
 
 // From the anchor to tb (s): true if an event stopped it there (the anchor is then the event).
@@ -330,18 +427,24 @@ bool EventPropagator<S>::advance(const SegmentLoad& sl, S tb, bool regular) {
   LinearState<S>& st = *cur_;
   const S H = tb - ta_;
   if (!(H > 0)) return false;
+  if (regular && !st.has_regular) {
+    st.reg_m = std::max(1, static_cast<int>(std::ceil(st.weff * static_cast<double>(H) / kScanPhase)));
+    st.reg_E = st.expm(H);
+    st.reg_sub = st.reg_m == 1 ? st.reg_E : st.expm(H / static_cast<S>(st.reg_m));
+    st.reg_pow.assign(1, st.reg_sub);
+    for (int i = 1; i < st.reg_m; ++i) st.reg_pow.push_back(st.reg_pow.back() * st.reg_sub);
+    st.has_regular = true;
+    exponentials_ += st.reg_m == 1 ? 1 : 2;
+  }
+  if (regular) {
+    if (!screen_ok_ && ++regular_since_switch_ >= 2) build_screen();
+    if (screen_ok_) return regular_screened(sl, tb);
+  }
   int mm = 1;
   const Mat<S>* Esub = nullptr;
   const Mat<S>* E = nullptr;
   Mat<S> Es_own, E_own;
   if (regular) {
-    if (!st.has_regular) {
-      st.reg_m = std::max(1, static_cast<int>(std::ceil(st.weff * static_cast<double>(H) / kScanPhase)));
-      st.reg_E = st.expm(H);
-      st.reg_sub = st.reg_m == 1 ? st.reg_E : st.expm(H / static_cast<S>(st.reg_m));
-      st.has_regular = true;
-      exponentials_ += st.reg_m == 1 ? 1 : 2;
-    }
     mm = st.reg_m;
     Esub = &st.reg_sub;
     E = &st.reg_E;
@@ -359,23 +462,7 @@ bool EventPropagator<S>::advance(const SegmentLoad& sl, S tb, bool regular) {
   for (int i = 0; i < mm; ++i) {
     zn.noalias() = (i + 1 == mm ? *E : *Esub) * (i + 1 == mm ? za_ : z);  // the last from the anchor
     const S t0 = ta_ + hs * static_cast<S>(i);
-    const Crossing c = scan(z, zn, htau, t0);
-    const S tc = t0 + c.s / st.sys.wref();
-    if (c.kind == 1) {
-      switch_at(sl, tc, c);
-      return true;
-    }
-    if (c.kind == 2) {
-      const Guard& g = guards_[c.guard];
-      const std::size_t e = layout_.elems[g.k];
-      const Vec<S> keep = za_;
-      const S tkeep = ta_;
-      za_ = cur_->sys.augment(c.z.head(cur_->sys.nx()), sl, tc);
-      ta_ = tc;
-      record(tc, g.k, modes_[e], modes_[e], true, -1);
-      za_ = keep;
-      ta_ = tkeep;
-    }
+    if (step_outcome(sl, scan(z, zn, htau, t0), t0)) return true;
     z = zn;
   }
   za_ = st.sys.augment(zn.head(st.sys.nx()), sl, tb);

@@ -65,6 +65,7 @@ struct LinearState {
   bool has_regular = false;
   int reg_m = 1;
   Mat<S> reg_E, reg_sub;
+  std::vector<Mat<S>> reg_pow;  ///< reg_sub^1 … reg_sub^reg_m
 };
 
 template <class S>
@@ -94,7 +95,17 @@ class EventPropagator {
   void build_guards();
   void segment(const SegmentLoad& sl, S t1, bool last, Index& k, std::size_t& sw, bool& at_sample);
   bool advance(const SegmentLoad& sl, S tb, bool regular);
-  Crossing scan(const Vec<S>& z, const Vec<S>& zn, S htau, S t0) const;
+  /// σ·g, its rate and second derivative (scaled time) at both ends of a sub-step.
+  struct Ends {
+    S h0, d0, a0, h1, d1, a1;
+  };
+  static bool suspicious(const Guard& g, const Ends& v, S htau);
+  static Ends ends(const Guard& g, const Vec<S>& z, const Vec<S>& zn);
+  Crossing look(const Vec<S>& z, S htau, S t0, const std::vector<char>& marked) const;
+  Crossing scan(const Vec<S>& z, const Vec<S>& zn, S htau, S t0);
+  void build_screen();
+  bool regular_screened(const SegmentLoad& sl, S tb);
+  bool step_outcome(const SegmentLoad& sl, const Crossing& c, S t0);
   Crossing first_crossing(const Guard& g, const std::vector<Vec<S>>& y, S htau, S t0) const;
   void switch_at(const SegmentLoad& sl, S t, const Crossing& c);
   bool settle(const SegmentLoad& sl, S t);
@@ -118,6 +129,13 @@ class EventPropagator {
   std::map<std::vector<double>, std::unique_ptr<LinearState<S>>> states_;
   LinearState<S>* cur_ = nullptr;
   std::vector<Guard> guards_;
+  // The regular step's stacked screen of the current guards (build_screen) and scratch.
+  Mat<S> screen_;
+  bool screen_ok_ = false;
+  int regular_since_switch_ = 0;
+  Vec<S> sv_;
+  std::vector<Ends> prev_;
+  std::vector<char> marks_;
   Vec<S> za_;  ///< anchor state (augmented)
   S ta_ = 0;   ///< anchor time, s
   long steps_ = 0, exponentials_ = 0;
