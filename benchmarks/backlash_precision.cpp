@@ -169,6 +169,7 @@ struct Method {
   double rtol;
   std::function<Response(const BacklashProblem&)> run;
   std::string label() const {
+    if (family == "exact") return family;  // no tolerance
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.0e", rtol);
     return family + "/rtol=" + buf;

@@ -34,6 +34,10 @@ def fmt_e(x):
     return "—" if not math.isfinite(x) else ("0" if x == 0 else f"{x:.1e}")
 
 
+def fmt_rtol(r):
+    return "—" if r["family"] == "exact" else f"{num(r, 'rtol'):.0e}"
+
+
 def fmt_t(x):
     return "—" if not math.isfinite(x) else (f"{x:.3f}" if x < 10 else f"{x:.1f}")
 
@@ -56,7 +60,7 @@ def window_table(rows, ref):
         if not ok(r):
             L.append(f"| {r['family']} | {num(r, 'rtol'):.0e} | {r['status']} | | | | | | |")
             continue
-        L.append(f"| {r['family']} | {num(r, 'rtol'):.0e} | {fmt_t(num(r, 'median_s'))} | {r['repeats']} | "
+        L.append(f"| {r['family']} | {fmt_rtol(r)} | {fmt_t(num(r, 'median_s'))} | {r['repeats']} | "
                  f"{fmt_e(num(r, 'err_F_full'))} | {r['events']} | {counts(r)} | {num(r, 'us_per_event'):.0f} | "
                  f"{r['steps'] or r.get('rhs_evals', '')} |")
     return L
@@ -106,7 +110,7 @@ def full_table(rows):
             L.append(f"| {r['family']} | {num(r, 'rtol'):.0e} | {r['status']} | | | | | | | | |")
             continue
         td = num(r, "t_diverge_s")
-        L.append(f"| {r['family']} | {num(r, 'rtol'):.0e} | {fmt_t(num(r, 'median_s'))} | {fmt_e(num(r, 'err_F_full'))} | "
+        L.append(f"| {r['family']} | {fmt_rtol(r)} | {fmt_t(num(r, 'median_s'))} | {fmt_e(num(r, 'err_F_full'))} | "
                  f"{fmt_e(num(r, 'err_F_pre'))} | {'never' if td < 0 else f'{td:.4f}'} | {r['events']} | {counts(r)} | "
                  f"{num(r, 'events_per_sim_s'):.0f} | {num(r, 'us_per_event'):.0f} | {r['steps']} |")
     return L

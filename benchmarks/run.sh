@@ -97,7 +97,7 @@ else
   blargs=(--tols 1e-5,1e-6,1e-7,1e-8,1e-9,1e-10,1e-11 --min-time 1 --max-repeats 5 --budget 10)
   bsargs=(--tols 1e-5,1e-6,1e-7,1e-8,1e-9,1e-10 --budget 60 --total-budget 420)
 fi
-"$bin/backlash_precision" "${blargs[@]}" --out "$raw/backlash.csv" 2>&1 | tee "$work/backlash.log" >&2
+"$bin/backlash_precision" --families exact,cvode_bdf,arkode,arkode_ark548,rosenbrock4_deadzone "${blargs[@]}" --out "$raw/backlash.csv" 2>&1 | tee "$work/backlash.log" >&2
 backlash_scipy_status=""
 if [ "$pyscipy" != none ]; then
   mkdir -p "$work/backlash_peer"
@@ -121,7 +121,7 @@ else
   msargs=(--tols 1e-5,1e-6,1e-7,1e-8 --budget 150 --total-budget 480)
   mfargs=(--reference-rtol 1e-11 --tols 1e-6,1e-7,1e-8,1e-9 --min-time 0 --budget 240 --repeat-below 0)
 fi
-"$bin/backlash_precision" --problem mesh_stiffness --t-end 0.5 --families cvode_bdf,arkode "${mwargs[@]}" \
+"$bin/backlash_precision" --problem mesh_stiffness --t-end 0.5 --families exact,cvode_bdf,arkode "${mwargs[@]}" \
   --out "$raw/mesh_stiffness_window.csv" 2>&1 | tee "$work/mesh_stiffness_window.log" >&2
 ms_scipy_status=""
 if [ "$pyscipy" != none ]; then
@@ -132,7 +132,7 @@ if [ "$pyscipy" != none ]; then
 else
   ms_scipy_status="python3-scipy is not installed: the scipy mesh-stiffness peer was skipped"
 fi
-"$bin/backlash_precision" --problem mesh_stiffness --families cvode_bdf,arkode "${mfargs[@]}" \
+"$bin/backlash_precision" --problem mesh_stiffness --families exact,cvode_bdf,arkode "${mfargs[@]}" \
   --out "$raw/mesh_stiffness_full.csv" 2>&1 | tee "$work/mesh_stiffness_full.log" >&2
 
 # --- 6. Google Benchmark cross-check (same methods, other timing machinery) --------------------
