@@ -133,6 +133,9 @@ Response solve_exact(const Model& m, const Coordinates& co) {
 Eigen::MatrixXd exact_states(const Model& m, const Coordinates& co, const Eigen::VectorXd& x0, const ExactOptions& opt) {
   const SolveRequest req = SolveRequest::make(m, co, opt, x0);
   check_solver_supports(SolverKind::Exact, co, req);
+  if (const Element* e = first_nonlinear_element(co))
+    throw InputError("exact_states: " + e->label() + " has a '" + e->law->name() +
+                     "' law; the state matrix of a linear model only (use ExactSolver for piecewise-affine laws)");
   check_options(co, opt, x0);
   const Eigen::VectorXd& grid = req.grid;
   const Index nx = static_cast<Index>(2 * co.n);
