@@ -31,6 +31,12 @@
 // Taylor expansion of the load about the sub-grid point (Newton, safeguarded by bisection) and the
 // loads of all shafts and meshes there are appended to Response::extra_t / extra_loads (columns:
 // shafts then meshes), as are the states at breakpoints between output times.
+//
+// Piecewise-affine laws (backlash, rectangular mesh stiffness, a frequency-phase transmission
+// error; ElementLaw::mode_affine): between events the network is LTI in each linear state, solved
+// the same way per state with the events located on the exact flow (src/detail/exact_events.hpp).
+// There, the loads at each event (before and after its jump) are the extra samples; extrema between
+// samples are not located yet.
 #pragma once
 
 #include <vector>
@@ -52,8 +58,8 @@ struct ExactTuning {
   int block = 0;
 };
 
-/// The exact solver behind the Solver interface (registry name "exact"). Linear laws only; peaks
-/// between samples when the request asks for extrema.
+/// The exact solver behind the Solver interface (registry name "exact"). Linear and piecewise-affine
+/// laws (above); peaks between samples when the request asks for extrema (linear models).
 class ExactSolver final : public Solver {
  public:
   explicit ExactSolver(ExactTuning tuning = {}) : tuning_(tuning) {}
