@@ -437,13 +437,9 @@ bool tune_heap_for_sweeps() {
 
 std::vector<SolverKind> default_sweep_solvers(const Model& m) {
   const Coordinates co = Coordinates::from_model(m);
-  // Piecewise-affine laws (backlash, rectangular stiffness): exact, the reference that locates
-  // events on the exact flow; other non-linear laws: CVODE.
-  if (first_element_with_events(co) || first_nonlinear_element(co)) {
-    for (const Element& e : co.elems)
-      if (!e.law->is_linear() && !piecewise_affine_reason(*e.law).empty()) return {SolverKind::Cvode};
-    return {SolverKind::Exact};
-  }
+  // Non-linear laws: CVODE, whose summaries locate peaks between samples. (exact solves the
+  // piecewise-affine ones too, `--solver exact`, but does not yet locate their peaks between samples.)
+  if (first_element_with_events(co) || first_nonlinear_element(co)) return {SolverKind::Cvode};
   return {SolverKind::Exact, SolverKind::Modal};
 }
 

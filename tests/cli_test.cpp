@@ -600,18 +600,19 @@ TEST(CliBacklash, ModesOfEachContactStateAndFrfLinearisation) {
   EXPECT_NE(nlohmann::json::parse(r.out)["linearised_about"].get<std::string>().find("drive-flank"), std::string::npos);
 }
 
-TEST(CliBacklash, SweepDefaultsToExactWithContactColumns) {
+TEST(CliBacklash, SweepDefaultsToCvodeAndRunsExactOnRequest) {
   const CliRun r = run_cli("sweep '" + kBacklash + "' --set simulation.t_end=5ms --param 'mesh.main.backlash=50um,100um'");
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string header = r.out.substr(0, r.out.find('\n'));
-  for (const char* col : {"separations_main", "impacts_main", "time_fraction_apart_main", "max_impact_speed_main_m_s"})
+  for (const char* col : {"separations_main", "impacts_main", "time_fraction_apart_main", "max_impact_speed_main_m_s", "cvode_steps"})
     EXPECT_NE(header.find(col), std::string::npos) << col << " in " << header;
-  EXPECT_EQ(header.find("cvode_steps"), std::string::npos) << header;  // exact: no integrator
   EXPECT_EQ(header.find("modal_error"), std::string::npos) << header;
-  // --solver cvode still runs the integrator.
-  const CliRun c = run_cli("sweep '" + kBacklash + "' --solver cvode --set simulation.t_end=5ms --param 'mesh.main.backlash=50um,100um'");
-  ASSERT_EQ(c.status, 0) << c.err;
-  EXPECT_NE(c.out.substr(0, c.out.find('\n')).find("cvode_steps"), std::string::npos);
+  // exact solves the backlash model on request: the same contact columns, no integrator columns.
+  const CliRun e = run_cli("sweep '" + kBacklash + "' --solver exact --set simulation.t_end=5ms --param 'mesh.main.backlash=50um,100um'");
+  ASSERT_EQ(e.status, 0) << e.err;
+  const std::string he = e.out.substr(0, e.out.find('\n'));
+  EXPECT_NE(he.find("separations_main"), std::string::npos) << he;
+  EXPECT_EQ(he.find("cvode_steps"), std::string::npos) << he;
 }
 
 // --- time-varying mesh stiffness and transmission error (issue 14) ---------------------------
