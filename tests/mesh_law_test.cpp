@@ -486,7 +486,7 @@ TEST(MeshStiffness, GeometricContactRatioOfThePaperPair) {
 }
 
 // The bundled run-up with backlash and a rectangular stiffness under angle phase: CVODE and
-// ARKODE before the first separation (at ~0.92 s, the mesh-mode passage), every stiffness switch a
+// ARKODE before the first separation (at 0.526 s), every stiffness switch a
 // located root in both.
 TEST(MeshStiffnessPaper, CvodeAndArkodeAgreeBeforeTheFirstSeparation) {
   const Model m = load_model_file(kData + "/paper2022_mesh_stiffness.toml", {{"simulation.t_end", "0.2"}});

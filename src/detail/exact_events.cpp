@@ -57,10 +57,6 @@ EventLayout::EventLayout(const Model& /*m*/, const Coordinates& co) {
   }
 }
 
-bool exact_needs_events(const Model& m, const Coordinates& co) {
-  return !EventLayout(m, co).elems.empty();
-}
-
 template <class S>
 LinearState<S>::LinearState(const Model& m, const Coordinates& co, const LoadSet& loads, double dt, const LawTerms& terms)
     : sys(m, co, loads, Eigen::MatrixXd(0, static_cast<Index>(2 * co.n)), dt, terms), pattern(sys.A()) {
@@ -100,20 +96,25 @@ SegmentLoad EventPropagator<S>::segment_load(double t0) const {
 // The linear state of the current modes: each event element's mode load, built on first use.
 template <class S>
 LinearState<S>& EventPropagator<S>::state() {
-  LawTerms terms;
-  terms.elems = layout_.elems;
-  terms.omegas = layout_.omegas;
-  std::vector<double> key;
+  // The key: every event element's mode load (a switch looks its state up; a miss builds it).
+  key_.clear();
   for (const std::size_t e : layout_.elems) {
     ModeAffine a;
     co_.elems[e].law->mode_affine(modes_[e], a);
-    key.insert(key.end(), {a.stiffness, a.damping, a.constant});
-    for (const ModeAffine::Harmonic& h : a.harmonics) key.insert(key.end(), {h.omega, h.cos, h.sin});
-    terms.affine.push_back(a);
+    key_.insert(key_.end(), {a.stiffness, a.damping, a.constant});
+    for (const ModeAffine::Harmonic& h : a.harmonics) key_.insert(key_.end(), {h.omega, h.cos, h.sin});
   }
-  auto it = states_.find(key);
-  if (it == states_.end()) it = states_.emplace(key, std::make_unique<LinearState<S>>(m_, co_, loads_, dt_, terms)).first;
-  return *it->second;
+  auto it = states_.find(key_);
+  if (it != states_.end()) return *it->second;
+  LawTerms terms;
+  terms.elems = layout_.elems;
+  terms.omegas = layout_.omegas;
+  for (const std::size_t e : layout_.elems) {
+    ModeAffine a;
+    co_.elems[e].law->mode_affine(modes_[e], a);
+    terms.affine.push_back(std::move(a));
+  }
+  return *states_.emplace(key_, std::make_unique<LinearState<S>>(m_, co_, loads_, dt_, terms)).first->second;
 }
 
 // The guards of the current modes as rows on z (affine guards are linear in z: the unit state
@@ -268,7 +269,7 @@ typename EventPropagator<S>::Crossing EventPropagator<S>::first_crossing(const G
     return hi;
   };
   S prev_s = 0, prev_d = 0, dd = 0;
-  S prev_v = std::min(p(S(0), prev_d, dd), S(0));  // the start counts as inside (settle decided it)
+  p(S(0), prev_d, dd);  // the start counts as inside (settle decided it): only its rate matters
   for (int j = 1; j <= kProbe; ++j) {
     const S s = htau * static_cast<S>(j) / static_cast<S>(kProbe);
     S d;
@@ -283,10 +284,8 @@ typename EventPropagator<S>::Crossing EventPropagator<S>::first_crossing(const G
       if (vm > -static_cast<S>(g.tol)) return {2, sm, 0, {}};
     }
     prev_s = s;
-    prev_v = v;
     prev_d = d;
   }
-  (void)prev_v;
   return {};
 }
 

@@ -47,10 +47,6 @@ struct EventLayout {
   std::vector<double> omegas;      ///< the distinct harmonic frequencies of their modes, rad/s
 };
 
-/// True when the model has laws with events, all of them piecewise affine (the exact solver's
-/// event-driven path); throws InputError for a law with events that is not.
-bool exact_needs_events(const Model& m, const Coordinates& co);
-
 template <class S>
 struct LinearState {
   LinearState(const Model& m, const Coordinates& co, const LoadSet& loads, double dt, const LawTerms& terms);
@@ -126,6 +122,7 @@ class EventPropagator {
   Eigen::VectorXd x0_;
   std::vector<double> switch_times_;  ///< the laws' known switch times, s, ascending
   std::vector<int> modes_;  ///< per row of co.elems
+  std::vector<double> key_;  ///< scratch: the current linear state's key
   std::map<std::vector<double>, std::unique_ptr<LinearState<S>>> states_;
   LinearState<S>* cur_ = nullptr;
   std::vector<Guard> guards_;
