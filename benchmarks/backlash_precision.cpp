@@ -169,7 +169,7 @@ struct Method {
   double rtol;
   std::function<Response(const BacklashProblem&)> run;
   std::string label() const {
-    if (family == "exact") return family;  // no tolerance
+    if (family == "exact" || family == "exact_peaks") return family;  // no tolerance
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.0e", rtol);
     return family + "/rtol=" + buf;
@@ -251,10 +251,11 @@ int main(int argc, char** argv) {
     std::vector<Method> methods;
     for (const std::string& f : families) {
       for (double tol : tols) {
-        if (f == "exact") {  // no tolerance: one row (the first rtol of the list labels it)
+        if (f == "exact" || f == "exact_peaks") {  // no tolerance: one row (the first rtol labels it)
           if (tol != tols.front()) continue;
+          const bool peaks = f == "exact_peaks";  // with the extrema between samples located
           methods.push_back({f, "geardyn", tol, [=](const BacklashProblem& p) {
-                               return run_backlash_geardyn(p, SolverKind::Exact, tol, atol);
+                               return run_backlash_geardyn(p, SolverKind::Exact, tol, atol, peaks);
                              }});
         } else if (f == "cvode_bdf")
           methods.push_back({f, "geardyn", tol, [=](const BacklashProblem& p) {

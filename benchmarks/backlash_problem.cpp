@@ -150,20 +150,20 @@ BacklashAccuracy backlash_accuracy(const BacklashProblem& p, const Response& r) 
 }
 
 namespace {
-SolveRequest backlash_request(const BacklashProblem& bp, double rtol, double atol) {
+SolveRequest backlash_request(const BacklashProblem& bp, double rtol, double atol, bool peaks = false) {
   const Problem& p = bp.base;
   SimulationSettings s = p.model.simulation;
   s.rtol = rtol;
   s.atol = atol;
   SolveRequest req = SolveRequest::make(p.model, p.co, s);
   req.outputs.step_loads = false;
-  req.outputs.extrema = false;
+  req.outputs.extrema = peaks;
   return req;
 }
 }  // namespace
 
-Response run_backlash_geardyn(const BacklashProblem& bp, SolverKind kind, double rtol, double atol) {
-  return make_solver(kind)->solve(bp.base.model, bp.base.co, backlash_request(bp, rtol, atol));
+Response run_backlash_geardyn(const BacklashProblem& bp, SolverKind kind, double rtol, double atol, bool peaks) {
+  return make_solver(kind)->solve(bp.base.model, bp.base.co, backlash_request(bp, rtol, atol, peaks));
 }
 
 Response run_backlash_arkode(const BacklashProblem& bp, ArkodeTable table, double rtol, double atol) {

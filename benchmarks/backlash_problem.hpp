@@ -101,7 +101,8 @@ BacklashAccuracy backlash_accuracy(const BacklashProblem& p, const Response& r);
 /// geardyn's CVODE (BDF) or ARKODE as a library user calls it: SolveRequest::make on the model's
 /// settings with rtol/atol replaced, make_solver(kind)->solve(); outputs on the grid only
 /// (no step recording, no extrema: CV_NORMAL / ARK_NORMAL), contact events by root finding.
-Response run_backlash_geardyn(const BacklashProblem& p, SolverKind kind, double rtol, double atol);
+/// `peaks`: extrema of the loads between samples located too (SolveOutputs::extrema).
+Response run_backlash_geardyn(const BacklashProblem& p, SolverKind kind, double rtol, double atol, bool peaks = false);
 /// ARKODE with one of its implicit tables (arkode_solver.hpp), same request.
 Response run_backlash_arkode(const BacklashProblem& p, ArkodeTable table, double rtol, double atol);
 

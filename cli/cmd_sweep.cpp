@@ -42,7 +42,7 @@ int cmd_sweep(const Args& args) {
          "swept parameter (repeatable; Cartesian product, last varies fastest): KEY=START:STOP:N, "
          "KEY=START:STOP:Nlog or KEY=v1,v2,...; KEY as for --set, values may carry units")
         ("points", po::value<std::string>(), "CSV file with one parameter set per row (header: KEYs) instead of --param")
-        ("solver", po::value<std::string>(), ("solvers to run, comma-separated: any of " + solver_names() + " (exact is the reference; default exact,modal, or cvode for a model with backlash)").c_str())
+        ("solver", po::value<std::string>(), ("solvers to run, comma-separated: any of " + solver_names() + " (exact is the reference; default exact,modal for a linear model, exact for backlash and rectangular stiffness, cvode for Fourier stiffness)").c_str())
         ("threads", po::value<unsigned>()->default_value(0), "worker threads (0 = all cores)")
         ("shard", po::value<std::string>(), "run shard I/N: every N-th point starting at I (for job arrays)")
         ("out", po::value<std::string>(), "write the CSV here (atomically); default: standard output")

@@ -437,10 +437,12 @@ bool tune_heap_for_sweeps() {
 
 std::vector<SolverKind> default_sweep_solvers(const Model& m) {
   const Coordinates co = Coordinates::from_model(m);
-  // Non-linear laws: CVODE, whose summaries locate peaks between samples. (exact solves the
-  // piecewise-affine ones too, `--solver exact`, but does not yet locate their peaks between samples.)
-  if (first_element_with_events(co) || first_nonlinear_element(co)) return {SolverKind::Cvode};
-  return {SolverKind::Exact, SolverKind::Modal};
+  if (!first_element_with_events(co) && !first_nonlinear_element(co)) return {SolverKind::Exact, SolverKind::Modal};
+  // Non-linear laws: exact where every one is piecewise affine (backlash, rectangular stiffness),
+  // else CVODE; modal solves neither.
+  for (const Element& e : co.elems)
+    if (!e.law->is_linear() && !piecewise_affine_reason(*e.law).empty()) return {SolverKind::Cvode};
+  return {SolverKind::Exact};
 }
 
 SweepResult run_sweep(const std::string& text, const std::string& path, const SweepGrid& grid, const SweepOptions& options) {

@@ -600,19 +600,20 @@ TEST(CliBacklash, ModesOfEachContactStateAndFrfLinearisation) {
   EXPECT_NE(nlohmann::json::parse(r.out)["linearised_about"].get<std::string>().find("drive-flank"), std::string::npos);
 }
 
-TEST(CliBacklash, SweepDefaultsToCvodeAndRunsExactOnRequest) {
+TEST(CliBacklash, SweepDefaultsToExactAndComparesCvodeAgainstIt) {
   const CliRun r = run_cli("sweep '" + kBacklash + "' --set simulation.t_end=5ms --param 'mesh.main.backlash=50um,100um'");
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string header = r.out.substr(0, r.out.find('\n'));
-  for (const char* col : {"separations_main", "impacts_main", "time_fraction_apart_main", "max_impact_speed_main_m_s", "cvode_steps"})
+  for (const char* col : {"separations_main", "impacts_main", "time_fraction_apart_main", "max_impact_speed_main_m_s"})
     EXPECT_NE(header.find(col), std::string::npos) << col << " in " << header;
   EXPECT_EQ(header.find("modal_error"), std::string::npos) << header;
-  // exact solves the backlash model on request: the same contact columns, no integrator columns.
-  const CliRun e = run_cli("sweep '" + kBacklash + "' --solver exact --set simulation.t_end=5ms --param 'mesh.main.backlash=50um,100um'");
-  ASSERT_EQ(e.status, 0) << e.err;
-  const std::string he = e.out.substr(0, e.out.find('\n'));
-  EXPECT_NE(he.find("separations_main"), std::string::npos) << he;
-  EXPECT_EQ(he.find("cvode_steps"), std::string::npos) << he;
+  EXPECT_EQ(header.find("cvode_steps"), std::string::npos) << header;  // exact alone: no integrator columns
+  // CVODE on request, with its error against the exact reference.
+  const CliRun c = run_cli("sweep '" + kBacklash + "' --solver exact,cvode --set simulation.t_end=5ms --param 'mesh.main.backlash=50um,100um'");
+  ASSERT_EQ(c.status, 0) << c.err;
+  const std::string hc = c.out.substr(0, c.out.find('\n'));
+  EXPECT_NE(hc.find("cvode_error_mesh_force"), std::string::npos) << hc;
+  EXPECT_NE(hc.find("cvode_steps"), std::string::npos) << hc;
 }
 
 // --- time-varying mesh stiffness and transmission error (issue 14) ---------------------------
@@ -692,6 +693,10 @@ TEST(CliMeshStiffness, ModalAndExactOnFourierRefuseWithOneLineAndNoFile) {
     EXPECT_NE(r.err.find(exact ? "is not piecewise affine" : "locates no events"), std::string::npos) << r.err;
     EXPECT_FALSE(std::ifstream(csv).good()) << csv;
   }
+  // So a sweep of the Fourier model defaults to CVODE.
+  const CliRun s = run_cli("sweep '" + fourier + "' --set simulation.t_end=1ms --param 'mesh.g.stiffness=1e8,2e8'");
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_NE(s.out.substr(0, s.out.find('\n')).find("cvode_steps"), std::string::npos) << s.out;
 }
 
 TEST(CliMeshStiffness, ModesAtEitherLevelAndSweepOverTheAmplitude) {
@@ -709,6 +714,7 @@ TEST(CliMeshStiffness, ModesAtEitherLevelAndSweepOverTheAmplitude) {
   ASSERT_EQ(s.status, 0) << s.err;
   const std::string header = s.out.substr(0, s.out.find('\n'));
   EXPECT_NE(header.find("stiffness_switches_main"), std::string::npos) << header;
+  EXPECT_EQ(header.find("cvode_steps"), std::string::npos) << header;  // rectangular: exact by default
 }
 
 TEST(CliMeshStiffness, TransmissionErrorColumnFollowsItsHarmonic) {

@@ -72,6 +72,26 @@ double force_difference(const Response& a, const Response& b, double t_max, Eige
 
 // Before the rattle (the teeth separate at 2.0017 s; the first impacts follow within 0.4 ms) the
 // double run's event times agree with the 80-bit run to 1e-12 s, and its response to 1e-10.
+// Largest |Δ| of any segment's max or min of a shaft torque or mesh force, over that signal's
+// largest |load|; the largest over all signals.
+double peak_difference(const Summary& a, const Summary& b) {
+  double worst = 0.0;
+  auto signals = [&](const std::vector<SignalSummary>& x, const std::vector<SignalSummary>& y) {
+    for (std::size_t s = 0; s < x.size(); ++s) {
+      double d = 0.0, peak = 0.0;
+      for (std::size_t g = 0; g < x[s].segments.size(); ++g) {
+        const SignalSegmentStats &p = x[s].segments[g], &q = y[s].segments[g];
+        d = std::max({d, std::abs(p.max - q.max), std::abs(p.min - q.min)});
+        peak = std::max({peak, std::abs(q.max), std::abs(q.min)});
+      }
+      worst = std::max(worst, d / peak);
+    }
+  };
+  signals(a.shafts, b.shafts);
+  signals(a.meshes, b.meshes);
+  return worst;
+}
+
 TEST(ExactEvents, DoubleAgreesWithLongDoubleBeforeTheRattle) {
   const ExactRun d = exact_run({}), ld = exact_run({}, ExactPrecision::LongDouble);
   const std::vector<double> td = event_times(d.r), tl = event_times(ld.r);
@@ -119,6 +139,53 @@ TEST(ExactEvents, AgreesWithCvodeAtTightTolerance) {
   RecordProperty("mesh_force_relative_0_2s", sci(pre));
   RecordProperty("largest_event_time_difference_s", sci(dt));
   RecordProperty("events", std::to_string(event_times(ex.r).size()));
+  // Peaks between samples (both locate extrema of the loads inside steps and at events): every
+  // segment's max and min of every shaft torque and mesh force, through the rattle.
+  const double peaks = peak_difference(summarize(ex.m, ex.co, ex.r), summarize(m, co, cv));
+  EXPECT_LT(peaks, 1e-8);
+  RecordProperty("segment_peak_relative", sci(peaks));
+}
+
+// Locating peaks only adds extra samples: the grid, the events and the event samples are the same.
+TEST(ExactEvents, LocatingPeaksLeavesTheRunUnchanged) {
+  const Model m = load_model_file(kBacklash, {{"simulation.t_end", "2.1"}});
+  const Coordinates co = Coordinates::from_model(m);
+  SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  const Response on = make_solver(SolverKind::Exact)->solve(m, co, req);
+  req.outputs.extrema = false;
+  const Response off = make_solver(SolverKind::Exact)->solve(m, co, req);
+  EXPECT_EQ(on.mesh_force, off.mesh_force);
+  EXPECT_EQ(on.shaft_torque, off.shaft_torque);
+  EXPECT_EQ(event_times(on), event_times(off));
+  EXPECT_EQ(off.extra_t.size(), 2 * event_times(off).size());  // the loads before and after each event
+  EXPECT_GT(on.extra_t.size(), off.extra_t.size());
+  RecordProperty("extra_samples_with_peaks", std::to_string(on.extra_t.size()));
+  RecordProperty("samples", std::to_string(on.t.size()));
+}
+
+// The located extrema reach the true peaks of the start-up transient, which the 0.1 ms grid
+// under-samples: a 0.1 us grid refined by the parabola through the three samples around its
+// largest (error ~ (omega h)^4 ~ 1e-9), as for the linear path (exact_solver_test.cpp).
+TEST(ExactEvents, PeaksBetweenSamplesReachTheDenseGridPeak) {
+  const ExactRun c = exact_run({{"simulation.t_end", "20 ms"}});
+  const ExactRun d = exact_run({{"simulation.t_end", "20 ms"}, {"simulation.dt", "0.1 us"}});
+  ASSERT_FALSE(c.r.extra_t.empty());
+  const Eigen::Index nsh = c.r.shaft_torque.cols();
+  for (Eigen::Index col = 0; col < nsh + 1; ++col) {
+    auto value = [&](const Response& r, Eigen::Index i) { return col < nsh ? r.shaft_torque(i, col) : r.mesh_force(i, 0); };
+    double grid_max = -1e300;
+    for (Eigen::Index i = 0; i < c.r.t.size(); ++i) grid_max = std::max(grid_max, value(c.r, i));
+    double located_max = grid_max;
+    for (std::size_t i = 0; i < c.r.extra_t.size(); ++i) located_max = std::max(located_max, c.r.extra_load(i, col));
+    Eigen::Index imax = 1;
+    for (Eigen::Index i = 1; i + 1 < d.r.t.size(); ++i)
+      if (value(d.r, i) > value(d.r, imax)) imax = i;
+    const double a = value(d.r, imax - 1), b = value(d.r, imax), e = value(d.r, imax + 1);
+    const double true_max = b + (a - e) * (a - e) / (8.0 * (2.0 * b - a - e));  // parabola vertex
+    EXPECT_NEAR(located_max, true_max, 1e-8 * std::abs(true_max)) << col;
+    EXPECT_GT(located_max, grid_max) << col;  // the peak lies between output samples
+    RecordProperty("peak_relative_" + std::to_string(col), sci(std::abs(located_max - true_max) / std::abs(true_max)));
+  }
 }
 
 // A frequency-phase transmission error enters exact as harmonic exosystem inputs (−k e − c ė in

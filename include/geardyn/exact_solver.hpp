@@ -35,8 +35,9 @@
 // Piecewise-affine laws (backlash, rectangular mesh stiffness, a frequency-phase transmission
 // error; ElementLaw::mode_affine): between events the network is LTI in each linear state, solved
 // the same way per state with the events located on the exact flow (src/detail/exact_events.hpp).
-// There, the loads at each event (before and after its jump) are the extra samples; extrema between
-// samples are not located yet.
+// There, the loads at each event (before and after its jump) and at each load breakpoint are extra
+// samples, and with `locate_peaks` the extrema between samples are located on the same sub-steps
+// the event screen uses, refined on each state's Taylor series of the loads.
 #pragma once
 
 #include <vector>
@@ -59,7 +60,7 @@ struct ExactTuning {
 };
 
 /// The exact solver behind the Solver interface (registry name "exact"). Linear and piecewise-affine
-/// laws (above); peaks between samples when the request asks for extrema (linear models).
+/// laws (above); peaks between samples when the request asks for extrema.
 class ExactSolver final : public Solver {
  public:
   explicit ExactSolver(ExactTuning tuning = {}) : tuning_(tuning) {}

@@ -37,8 +37,9 @@ struct SweepParameter {
 /// Parses a --solver list "exact,modal,cvode" (registry names; order does not matter). Throws
 /// InputError naming an unknown or repeated name.
 std::vector<SolverKind> parse_sweep_solvers(const std::string& list);
-/// The solvers a sweep runs when none are chosen: exact and modal for a linear model, cvode for a
-/// model with non-linear or contact laws (backlash), which exact and modal cannot solve.
+/// The solvers a sweep runs when none are chosen: exact and modal for a linear model; exact for a
+/// model whose non-linear laws are all piecewise affine (backlash, rectangular mesh stiffness);
+/// cvode when one is not (Fourier mesh stiffness), which exact and modal cannot solve.
 std::vector<SolverKind> default_sweep_solvers(const Model& m);
 
 /// Parses KEY=START:STOP:N (linear, N ≥ 1), KEY=START:STOP:Nlog (logarithmic; START, STOP > 0),

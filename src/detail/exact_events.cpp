@@ -69,6 +69,9 @@ LinearState<S>::LinearState(const Model& m, const Coordinates& co, const LoadSet
   double rho = 0.0;
   for (Index i = 0; i < es.eigenvalues().size(); ++i) rho = std::max(rho, std::abs(es.eigenvalues()[i]));
   weff = std::max(rho, 1e-12) * static_cast<double>(sys.wref());
+  const Index nl = sys.nl();
+  load_taylor.resize((kTaylor + 1) * nl, nz);
+  for (int k = 0; k <= kTaylor; ++k) load_taylor.middleRows(k * nl, nl).noalias() = sys.R() * taylor[static_cast<std::size_t>(k)];
 }
 
 template <class S>
@@ -81,7 +84,8 @@ Mat<S> LinearState<S>::expm(S h) const {
 template <class S>
 EventPropagator<S>::EventPropagator(const Model& m, const Coordinates& co, const ExactOptions& opt,
                                     const Eigen::VectorXd& grid, const Eigen::VectorXd& x0, Response& r)
-    : m_(m), co_(co), r_(r), loads_(m), layout_(m, co), grid_(grid, opt.dt), dt_(opt.dt), x0_(x0), modes_(co.elems.size(), 0) {}
+    : m_(m), co_(co), r_(r), loads_(m), layout_(m, co), grid_(grid, opt.dt), dt_(opt.dt), x0_(x0), modes_(co.elems.size(), 0),
+      peaks_(opt.locate_peaks && co.shaft_rows.size() + co.mesh_rows.size() > 0) {}
 
 template <class S>
 SegmentLoad EventPropagator<S>::segment_load(double t0) const {
@@ -194,6 +198,57 @@ void EventPropagator<S>::extra() {
   for (const std::size_t e : co_.shaft_rows) loads.push_back(element_load(co_, e, t, x.data(), modes_[e]));
   for (const std::size_t e : co_.mesh_rows) loads.push_back(element_load(co_, e, t, x.data(), modes_[e]));
   r_.add_extra(t, loads.data());
+}
+
+// Extrema of the element loads inside a sub-step of scaled length hh from t0 (s): where a load's
+// rate changes sign between D0 (the start) and D1 (the end), its root is refined on the load's
+// Taylor series about the start state z_of() (materialised only then), and all loads there are an
+// extra sample.
+template <class S>
+template <class ZOf>
+void EventPropagator<S>::peaks(const S* D0, const S* D1, ZOf&& z_of, S hh, S t0) {
+  const Index nl = cur_->sys.nl();
+  changed_.clear();
+  for (Index l = 0; l < nl; ++l)
+    if ((D0[l] < 0 && D1[l] > 0) || (D0[l] > 0 && D1[l] < 0)) changed_.push_back(l);
+  if (changed_.empty()) return;
+  ly_.noalias() = cur_->load_taylor * z_of();  // rows k·nl + l
+  auto series = [&](Index l, S s, S* d, S* dd) {  // L_l(s), L_l'(s), L_l''(s)
+    S v = 0;
+    *d = 0;
+    *dd = 0;
+    for (int k = kTaylor; k >= 0; --k) {
+      *dd = *dd * s + *d * S(2);
+      *d = *d * s + v;
+      v = v * s + ly_[k * nl + l];
+    }
+    return v;
+  };
+  std::vector<double> loads(static_cast<std::size_t>(nl));
+  for (const Index l : changed_) {
+    S lo = 0, hi = hh, s = hh * D0[l] / (D0[l] - D1[l]), d, dd;
+    const bool rising = D0[l] > 0;  // the rate falls through zero (a maximum), else rises
+    for (int it = 0; it < 100 && hi - lo > ulp(t0) * cur_->sys.wref(); ++it) {
+      series(l, s, &d, &dd);
+      if (d == 0) break;
+      ((d > 0) == rising ? lo : hi) = s;
+      S next = dd != 0 ? s - d / dd : (lo + hi) / 2;
+      if (!(next > lo && next < hi)) next = lo + (hi - lo) / 2;
+      if (next <= lo || next >= hi || next == s) break;
+      s = next;
+    }
+    for (Index j = 0; j < nl; ++j) loads[static_cast<std::size_t>(j)] = static_cast<double>(series(j, s, &d, &dd));
+    r_.add_extra(static_cast<double>(t0 + s / cur_->sys.wref()), loads.data());
+  }
+}
+
+// The same for a sub-step from z to zend (its end, or the state at an event inside it).
+template <class S>
+void EventPropagator<S>::peaks(const Vec<S>& z, const Vec<S>& zend, S hh, S t0) {
+  if (!peaks_) return;
+  d0_.noalias() = cur_->sys.Rd() * z;
+  d1_.noalias() = cur_->sys.Rd() * zend;
+  peaks(d0_.data(), d1_.data(), [&]() -> const Vec<S>& { return z; }, hh, t0);
 }
 
 template <class S>
@@ -347,7 +402,8 @@ template <class S>
 void EventPropagator<S>::build_screen() {
   const LinearState<S>& st = *cur_;
   const Index m = st.reg_m, ng = static_cast<Index>(guards_.size()), nz = st.sys.nz();
-  screen_.resize(3 * m * ng, nz);
+  const Index nl = peaks_ ? st.sys.nl() : 0;
+  screen_.resize(3 * m * ng + m * nl, nz);
   for (Index g = 0; g < ng; ++g) {
     const Guard& gd = guards_[static_cast<std::size_t>(g)];
     for (Index i = 0; i < m; ++i) {
@@ -358,6 +414,8 @@ void EventPropagator<S>::build_screen() {
       screen_.row(r + 2).noalias() = gd.sigma * gd.cA2.transpose() * P;
     }
   }
+  for (Index i = 0; i < m && nl > 0; ++i)  // the load rates at the sub-points, after the guards
+    screen_.middleRows(3 * m * ng + i * nl, nl).noalias() = st.sys.Rd() * st.reg_pow[static_cast<std::size_t>(i)];
   screen_ok_ = true;
 }
 
@@ -374,8 +432,12 @@ bool EventPropagator<S>::regular_screened(const SegmentLoad& sl, S tb) {
     const Guard& gd = guards_[g];
     prev_[g] = {gd.sigma * gd.c.dot(za_), gd.sigma * gd.cA.dot(za_), gd.sigma * gd.cA2.dot(za_), 0, 0, 0};
   }
+  const Index nl = peaks_ ? st.sys.nl() : 0, lrow = 3 * mm * ng;
+  if (peaks_) d0_.noalias() = st.sys.Rd() * za_;
+  auto sub_state = [&](int i) { return i == 0 ? za_ : Vec<S>(st.reg_pow[static_cast<std::size_t>(i - 1)] * za_); };
   for (int i = 0; i < mm; ++i) {
     bool any = false;
+    const S* D0 = i == 0 ? d0_.data() : sv_.data() + lrow + (i - 1) * nl;
     marks_.assign(guards_.size(), 0);
     for (Index g = 0; g < ng; ++g) {
       Ends& v = prev_[static_cast<std::size_t>(g)];
@@ -385,11 +447,16 @@ bool EventPropagator<S>::regular_screened(const SegmentLoad& sl, S tb) {
       v.a1 = sv_[r + 2];
       if (suspicious(guards_[static_cast<std::size_t>(g)], v, htau)) marks_[static_cast<std::size_t>(g)] = any = true;
     }
+    const S t0 = ta_ + hs * static_cast<S>(i);
     if (any) {
-      const Vec<S> z = i == 0 ? za_ : Vec<S>(st.reg_pow[static_cast<std::size_t>(i - 1)] * za_);
-      const S t0 = ta_ + hs * static_cast<S>(i);
+      const Vec<S> z = sub_state(i);
       const Crossing c = look(z, htau, t0, marks_);
+      if (c.kind == 1) peaks(z, c.z, c.s, t0);
+      else if (peaks_) peaks(D0, sv_.data() + lrow + i * nl, [&]() -> const Vec<S>& { return z; }, htau, t0);
       if (step_outcome(sl, c, t0)) return true;
+    } else if (peaks_) {
+      Vec<S> z;
+      peaks(D0, sv_.data() + lrow + i * nl, [&]() -> const Vec<S>& { return z = sub_state(i); }, htau, t0);
     }
     for (Ends& v : prev_) v = {v.h1, v.d1, v.a1, 0, 0, 0};
   }
@@ -461,7 +528,10 @@ bool EventPropagator<S>::advance(const SegmentLoad& sl, S tb, bool regular) {
   for (int i = 0; i < mm; ++i) {
     zn.noalias() = (i + 1 == mm ? *E : *Esub) * (i + 1 == mm ? za_ : z);  // the last from the anchor
     const S t0 = ta_ + hs * static_cast<S>(i);
-    if (step_outcome(sl, scan(z, zn, htau, t0), t0)) return true;
+    const Crossing c = scan(z, zn, htau, t0);
+    if (c.kind == 1) peaks(z, c.z, c.s, t0);
+    else peaks(z, zn, htau, t0);
+    if (step_outcome(sl, c, t0)) return true;
     z = zn;
   }
   za_ = st.sys.augment(zn.head(st.sys.nx()), sl, tb);
@@ -569,6 +639,7 @@ void EventPropagator<S>::run() {
       za_ = cur_->sys.augment(za_.head(cur_->sys.nx()), sl, ta_);  // the new segment's loads
       r_.stats.stop_times.push_back(bps[seg - 1]);
       ++r_.stats.restarts;
+      if (peaks_) extra();  // a load step is a peak candidate
       settle(sl, ta_);
     }
     segment(sl, t1, last, k, sw, at_sample);

@@ -16,6 +16,10 @@
 //      (within the law's graze tolerance) is a graze;
 //   3. the state at the event is the same series at the root; the law switches there (next_mode),
 //      and guards of the new mode already past zero fire at once (settle, as ModeTracker does).
+// Peaks (ExactOptions::locate_peaks): on the same sub-steps, a sign change of an element load's
+// rate R_l·A·z between a sub-step's ends (or its end at an event) is refined on the load's Taylor
+// series (Newton with bisection) and all loads there become an extra sample, as on the linear
+// path; so are the loads just before and after every event, switch time and load breakpoint.
 // Known switch times (frequency-phase stiffness) and load breakpoints are stops.
 //
 // Outputs through store_sample (the integrators' own output path): same columns and modes.
@@ -56,6 +60,7 @@ struct LinearState {
   AugmentedSystem<S> sys;
   StructuralPattern<S> pattern;
   std::vector<Mat<S>> taylor;  ///< A^k / k!, k = 0 … kTaylor (A in scaled time)
+  Mat<S> load_taylor;          ///< rows k·nl + l: R·A^k/k! (the element loads' series)
   double weff = 0.0;           ///< largest |eigenvalue| of A, rad/s
   // The regular step (length dt) and its sub-step, built on first use.
   bool has_regular = false;
@@ -106,6 +111,9 @@ class EventPropagator {
   void switch_at(const SegmentLoad& sl, S t, const Crossing& c);
   bool settle(const SegmentLoad& sl, S t);
   void at_switch_time(const SegmentLoad& sl, S t);
+  template <class ZOf>
+  void peaks(const S* D0, const S* D1, ZOf&& z_of, S hh, S t0);
+  void peaks(const Vec<S>& z, const Vec<S>& zend, S hh, S t0);
   void record(S t, std::size_t k, int from, int to, bool graze, int guard);
   void store(Index k);
   void extra();
@@ -130,12 +138,14 @@ class EventPropagator {
   Mat<S> screen_;
   bool screen_ok_ = false;
   int regular_since_switch_ = 0;
-  Vec<S> sv_;
+  Vec<S> sv_, d0_, d1_, ly_;  ///< screen values, load rates, the loads' Taylor coefficients
   std::vector<Ends> prev_;
   std::vector<char> marks_;
   Vec<S> za_;  ///< anchor state (augmented)
   S ta_ = 0;   ///< anchor time, s
   long steps_ = 0, exponentials_ = 0;
+  bool peaks_ = false;  ///< locate extrema of the element loads between samples
+  std::vector<Index> changed_;
 };
 
 extern template struct LinearState<double>;
