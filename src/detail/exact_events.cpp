@@ -224,7 +224,8 @@ void EventPropagator<S>::peaks(const S* D0, const S* D1, ZOf&& z_of, S hh, S t0)
     }
     return v;
   };
-  std::vector<double> loads(static_cast<std::size_t>(nl));
+  loads_buf_.resize(static_cast<std::size_t>(nl));
+  double* loads = loads_buf_.data();
   for (const Index l : changed_) {
     S lo = 0, hi = hh, s = hh * D0[l] / (D0[l] - D1[l]), d, dd;
     const bool rising = D0[l] > 0;  // the rate falls through zero (a maximum), else rises
@@ -237,8 +238,8 @@ void EventPropagator<S>::peaks(const S* D0, const S* D1, ZOf&& z_of, S hh, S t0)
       if (next <= lo || next >= hi || next == s) break;
       s = next;
     }
-    for (Index j = 0; j < nl; ++j) loads[static_cast<std::size_t>(j)] = static_cast<double>(series(j, s, &d, &dd));
-    r_.add_extra(static_cast<double>(t0 + s / cur_->sys.wref()), loads.data());
+    for (Index j = 0; j < nl; ++j) loads[j] = static_cast<double>(series(j, s, &d, &dd));
+    r_.add_extra(static_cast<double>(t0 + s / cur_->sys.wref()), loads);
   }
 }
 
@@ -253,7 +254,13 @@ void EventPropagator<S>::peaks(const Vec<S>& z, const Vec<S>& zend, S hh, S t0) 
 
 template <class S>
 void EventPropagator<S>::store(Index k) {
-  store_sample(co_, modal(za_), k, r_, static_cast<double>(grid_.tnom(k)), modes_.data());
+  const Index n = static_cast<Index>(co_.n);
+  xs_.resize(2 * n);  // modal(za_), into a kept buffer: once per sample
+  for (Index i = 0; i < n; ++i) {
+    xs_[i] = static_cast<double>(za_[i]);
+    xs_[n + i] = static_cast<double>(za_[n + i] * cur_->sys.wref());
+  }
+  store_sample(co_, xs_, k, r_, static_cast<double>(grid_.tnom(k)), modes_.data());
 }
 
 // Guards of the current modes past zero at the anchor fire at once, or at zero and moving past it
@@ -395,15 +402,23 @@ typename EventPropagator<S>::Crossing EventPropagator<S>::scan(const Vec<S>& z, 
   return any ? look(z, htau, t0, marks_) : Crossing{};
 }
 
-// The regular step's screen in one product: rows (guard g, sub-point i = 1 … m) of σ c·Esub^i,
-// σ cA·Esub^i, σ cA²·Esub^i, for the current guards (rebuilt after a switch, once the guards have
-// lived through one regular step: a switch every sample would not repay it).
+// The regular step in one product z ↦ screen_·z, rows (scr_ offsets):
+//   guards   (guard g, sub-point i = 1 … m): σ c·Esub^i, σ cA·Esub^i, σ cA²·Esub^i;
+//   anchor   (guard g): σ c, σ cA, σ cA² (the same at the step's start);
+//   loads    (sub-point i, load l): R_l·A·Esub^i, then anchor: R_l·A (with locate_peaks only);
+//   step     E = exp(A dt): the state at the step's end.
+// Built for the current guards after a switch once they have lived through one regular step (a
+// switch every sample would not repay it).
 template <class S>
 void EventPropagator<S>::build_screen() {
   const LinearState<S>& st = *cur_;
   const Index m = st.reg_m, ng = static_cast<Index>(guards_.size()), nz = st.sys.nz();
   const Index nl = peaks_ ? st.sys.nl() : 0;
-  screen_.resize(3 * m * ng + m * nl, nz);
+  scr_anchor_ = 3 * m * ng;
+  scr_loads_ = scr_anchor_ + 3 * ng;
+  scr_d0_ = scr_loads_ + m * nl;
+  scr_E_ = scr_d0_ + nl;
+  screen_.resize(scr_E_ + nz, nz);
   for (Index g = 0; g < ng; ++g) {
     const Guard& gd = guards_[static_cast<std::size_t>(g)];
     for (Index i = 0; i < m; ++i) {
@@ -413,9 +428,16 @@ void EventPropagator<S>::build_screen() {
       screen_.row(r + 1).noalias() = gd.sigma * gd.cA.transpose() * P;
       screen_.row(r + 2).noalias() = gd.sigma * gd.cA2.transpose() * P;
     }
+    screen_.row(scr_anchor_ + 3 * g) = gd.sigma * gd.c.transpose();
+    screen_.row(scr_anchor_ + 3 * g + 1) = gd.sigma * gd.cA.transpose();
+    screen_.row(scr_anchor_ + 3 * g + 2) = gd.sigma * gd.cA2.transpose();
   }
-  for (Index i = 0; i < m && nl > 0; ++i)  // the load rates at the sub-points, after the guards
-    screen_.middleRows(3 * m * ng + i * nl, nl).noalias() = st.sys.Rd() * st.reg_pow[static_cast<std::size_t>(i)];
+  if (nl > 0) {
+    for (Index i = 0; i < m; ++i)
+      screen_.middleRows(scr_loads_ + i * nl, nl).noalias() = st.sys.Rd() * st.reg_pow[static_cast<std::size_t>(i)];
+    screen_.middleRows(scr_d0_, nl) = st.sys.Rd();
+  }
+  screen_.middleRows(scr_E_, nz) = st.reg_E;
   screen_ok_ = true;
 }
 
@@ -424,20 +446,19 @@ template <class S>
 bool EventPropagator<S>::regular_screened(const SegmentLoad& sl, S tb) {
   const LinearState<S>& st = *cur_;
   const int mm = st.reg_m;
-  const Index ng = static_cast<Index>(guards_.size());
+  const Index ng = static_cast<Index>(guards_.size()), nl = peaks_ ? st.sys.nl() : 0;
   const S H = tb - ta_, hs = H / static_cast<S>(mm), htau = hs * st.sys.wref();
   sv_.noalias() = screen_ * za_;
   prev_.resize(guards_.size());
-  for (std::size_t g = 0; g < guards_.size(); ++g) {
-    const Guard& gd = guards_[g];
-    prev_[g] = {gd.sigma * gd.c.dot(za_), gd.sigma * gd.cA.dot(za_), gd.sigma * gd.cA2.dot(za_), 0, 0, 0};
+  for (Index g = 0; g < ng; ++g) {
+    const S* a = sv_.data() + scr_anchor_ + 3 * g;
+    prev_[static_cast<std::size_t>(g)] = {a[0], a[1], a[2], 0, 0, 0};
   }
-  const Index nl = peaks_ ? st.sys.nl() : 0, lrow = 3 * mm * ng;
-  if (peaks_) d0_.noalias() = st.sys.Rd() * za_;
   auto sub_state = [&](int i) { return i == 0 ? za_ : Vec<S>(st.reg_pow[static_cast<std::size_t>(i - 1)] * za_); };
   for (int i = 0; i < mm; ++i) {
     bool any = false;
-    const S* D0 = i == 0 ? d0_.data() : sv_.data() + lrow + (i - 1) * nl;
+    const S* D0 = sv_.data() + (i == 0 ? scr_d0_ : scr_loads_ + (i - 1) * nl);
+    const S* D1 = sv_.data() + scr_loads_ + i * nl;
     marks_.assign(guards_.size(), 0);
     for (Index g = 0; g < ng; ++g) {
       Ends& v = prev_[static_cast<std::size_t>(g)];
@@ -452,16 +473,16 @@ bool EventPropagator<S>::regular_screened(const SegmentLoad& sl, S tb) {
       const Vec<S> z = sub_state(i);
       const Crossing c = look(z, htau, t0, marks_);
       if (c.kind == 1) peaks(z, c.z, c.s, t0);
-      else if (peaks_) peaks(D0, sv_.data() + lrow + i * nl, [&]() -> const Vec<S>& { return z; }, htau, t0);
+      else if (peaks_) peaks(D0, D1, [&]() -> const Vec<S>& { return z; }, htau, t0);
       if (step_outcome(sl, c, t0)) return true;
     } else if (peaks_) {
-      Vec<S> z;
-      peaks(D0, sv_.data() + lrow + i * nl, [&]() -> const Vec<S>& { return z = sub_state(i); }, htau, t0);
+      peaks(D0, D1, [&]() -> const Vec<S>& { return zsub_ = sub_state(i); }, htau, t0);
     }
     for (Ends& v : prev_) v = {v.h1, v.d1, v.a1, 0, 0, 0};
   }
   ++steps_;
-  za_ = st.sys.augment(Vec<S>(st.reg_E * za_).head(st.sys.nx()), sl, tb);
+  za_ = sv_.segment(scr_E_, st.sys.nz());  // the step's end; its exosystem part anew for tb
+  st.sys.exo(sl, tb, za_.data());
   ta_ = tb;
   return false;
 }

@@ -138,7 +138,10 @@ class EventPropagator {
   Mat<S> screen_;
   bool screen_ok_ = false;
   int regular_since_switch_ = 0;
-  Vec<S> sv_, d0_, d1_, ly_;  ///< screen values, load rates, the loads' Taylor coefficients
+  Index scr_anchor_ = 0, scr_loads_ = 0, scr_d0_ = 0, scr_E_ = 0;  ///< row groups of screen_
+  Vec<S> sv_, d0_, d1_, ly_, zsub_;  ///< screen values, load rates, the loads' Taylor coefficients
+  Eigen::VectorXd xs_;               ///< store(): the modal state of a sample
+  std::vector<double> loads_buf_;    ///< peaks(): the loads at an extremum
   std::vector<Ends> prev_;
   std::vector<char> marks_;
   Vec<S> za_;  ///< anchor state (augmented)
