@@ -169,12 +169,18 @@ struct Method {
   double rtol;
   std::function<Response(const BacklashProblem&)> run;
   std::string label() const {
-    if (family == "exact" || family == "exact_peaks") return family;  // no tolerance
+    if (family.rfind("exact", 0) == 0) return family;  // no tolerance
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.0e", rtol);
     return family + "/rtol=" + buf;
   }
 };
+
+std::string sci0(double v) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%.0e", v);
+  return b;
+}
 
 std::vector<double> parse_list(const std::string& s) {
   std::vector<double> v;
@@ -212,6 +218,14 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--t-end") popt.t_end = std::stod(next());
     else if (a == "--reference-rtol") popt.reference_rtol = std::stod(next());
+    else if (a == "--reference") {
+      const std::string v = next();
+      if (v != "exact" && v != "cvode") {
+        std::cerr << "backlash_precision: --reference = " << v << ": exact or cvode\n";
+        return 2;
+      }
+      popt.exact_reference = v == "exact";
+    }
     else if (a == "--families") {
       families = split_csv_line(next());
       families.erase(std::remove(families.begin(), families.end(), std::string()), families.end());
@@ -223,12 +237,17 @@ int main(int argc, char** argv) {
     else if (a == "--export-peer") export_dir = next();
     else if (a == "--events") events_dir = next();
     else if (a == "--help" || a == "-h") {
-      std::cout << "usage: backlash_precision [--problem backlash|mesh_stiffness] [--t-end S] [--reference-rtol R]\n"
+      std::cout << "usage: backlash_precision [--problem backlash|mesh_stiffness] [--t-end S] [--reference exact|cvode]\n"
+                   "                          [--reference-rtol R]\n"
                    "                          [--out FILE.csv] [--families a,b,...] [--tols 1e-5,...] [--min-time S]\n"
                    "                          [--max-repeats N] [--budget S] [--repeat-below S] [--export-peer DIR] [--events DIR]\n"
                    "--budget S: a family whose run takes longer skips its tighter tolerances\n"
                    "--repeat-below S: runs slower than this are timed once (default: the budget)\n"
                    "--t-end S: the model's run shortened to S seconds (the reference too)\n"
+                   "--reference: CVODE at --reference-rtol (default) or exact in long double\n"
+                   "families: exact, exact_peaks (extrema between samples too), exact_linear and exact_linear_peaks\n"
+                   "  (the linear counterpart paper2022.toml on the same grid: the fixed cost; no error),\n"
+                   "  cvode_bdf, arkode, arkode_ark548, arkode_esdirk436, rosenbrock4_deadzone\n"
                    "--events DIR: the event log of every geardyn run (and the reference) as DIR/<family>_<rtol>.csv\n";
       return 0;
     } else {
@@ -242,16 +261,21 @@ int main(int argc, char** argv) {
   try {
     const BacklashProblem bp = event_problem(popt);
     const Response& ref = bp.base.reference;
-    std::fprintf(stderr, "%s, %g s: reference cvode rtol %.0e atol %.0e, %.2f s, %ld steps, %ld events, first at %.6f s, "
+    const std::string ref_name = bp.exact_reference ? "exact (long double)" : "cvode rtol " + sci0(bp.reference_rtol);
+    std::fprintf(stderr, "%s, %g s: reference %s, atol %.0e, %.2f s, %ld steps, %ld events, first at %.6f s, "
                  "pre-separation window to %.4f s\n",
-                 bp.model_file.c_str(), bp.base.model.simulation.t_end, bp.reference_rtol, SimulationSettings().atol,
+                 bp.model_file.c_str(), bp.base.model.simulation.t_end, ref_name.c_str(), SimulationSettings().atol,
                  bp.base.exact_seconds, ref.stats.steps, ref.stats.events, first_event_time(ref), bp.pre_window_end);
     if (!export_dir.empty()) return export_peer(bp, export_dir);
     const double atol = SimulationSettings().atol;
     std::vector<Method> methods;
     for (const std::string& f : families) {
       for (double tol : tols) {
-        if (f == "exact" || f == "exact_peaks") {  // no tolerance: one row (the first rtol labels it)
+        if (f == "exact_linear" || f == "exact_linear_peaks") {  // the fixed cost: no tolerance, no error
+          if (tol != tols.front()) continue;
+          const bool peaks = f == "exact_linear_peaks";
+          methods.push_back({f, "geardyn", tol, [=](const BacklashProblem& p) { return run_linear_counterpart_exact(p, peaks); }});
+        } else if (f == "exact" || f == "exact_peaks") {  // no tolerance: one row (the first rtol labels it)
           if (tol != tols.front()) continue;
           const bool peaks = f == "exact_peaks";  // with the extrema between samples located
           methods.push_back({f, "geardyn", tol, [=](const BacklashProblem& p) {
@@ -270,7 +294,7 @@ int main(int argc, char** argv) {
                                return run_backlash_arkode(p, f == "arkode_ark548" ? ArkodeTable::Ark548L2sa : ArkodeTable::Esdirk436L2sa,
                                                           tol, atol);
                              }});
-        else if (f == "rosenbrock4_deadzone" && !bp.rectangular)
+        else if (f == "rosenbrock4_deadzone")
           methods.push_back({f, "odeint", tol, [=](const BacklashProblem& p) {
                                return run_backlash_rosenbrock4(p, tol, atol);
                              }});
@@ -307,8 +331,9 @@ int main(int argc, char** argv) {
     {
       char lab[48];
       std::snprintf(lab, sizeof lab, "cvode_bdf_reference/rtol=%.0e", bp.reference_rtol);
-      row(lab, "cvode_bdf_reference", "geardyn", bp.reference_rtol, "ok", bp.base.exact_seconds, bp.base.exact_seconds, 1,
-          BacklashAccuracy{}, &ref);
+      const std::string family = bp.exact_reference ? "exact_long_double_reference" : "cvode_bdf_reference";
+      row(bp.exact_reference ? family : std::string(lab), family, "geardyn", bp.exact_reference ? 0.0 : bp.reference_rtol,
+          "ok", bp.base.exact_seconds, bp.base.exact_seconds, 1, BacklashAccuracy{}, &ref);
       write_events(events_dir, lab, bp.base.co, ref);
     }
     std::set<std::string> over_budget;
@@ -329,7 +354,9 @@ int main(int argc, char** argv) {
       }
       const double first = now() - w0;
       write_events(events_dir, m.label(), bp.base.co, r);
-      const BacklashAccuracy acc = backlash_accuracy(bp, r);
+      const bool linear = m.family.rfind("exact_linear", 0) == 0;  // another model: no error
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      const BacklashAccuracy acc = linear ? BacklashAccuracy{nan, nan, -1.0} : backlash_accuracy(bp, r);
       std::vector<double> times;
       if (first > (repeat_below >= 0.0 ? repeat_below : budget)) {
         times.push_back(first);  // too slow to repeat: the first run is the timing

@@ -5,6 +5,7 @@
 #include <boost/numeric/ublas/vector.hpp>
 
 #include <chrono>
+#include <cstdio>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -12,6 +13,7 @@
 
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/error.hpp"
+#include "geardyn/exact_solver.hpp"
 #include "geardyn/loads.hpp"
 #include "geardyn/solver.hpp"
 
@@ -59,6 +61,12 @@ double first_separation(const Response& r) {
 
 }  // namespace
 
+std::string full_precision(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
 BacklashProblem event_problem(const EventProblemOptions& o) {
   BacklashProblem bp;
   Problem& p = bp.base;
@@ -88,8 +96,20 @@ BacklashProblem event_problem(const EventProblemOptions& o) {
   const SimulationSettings defaults;
   bp.reference_rtol = o.reference_rtol;
   const auto t0 = std::chrono::steady_clock::now();
-  p.reference = run_backlash_geardyn(bp, SolverKind::Cvode, o.reference_rtol, defaults.atol);
+  bp.exact_reference = o.exact_reference;
+  if (o.exact_reference) {
+    ExactTuning tuning;
+    tuning.precision = ExactPrecision::LongDouble;
+    SolveRequest req = SolveRequest::make(p.model, p.co, p.model.simulation);
+    req.outputs.extrema = false;
+    p.reference = ExactSolver(tuning).solve(p.model, p.co, req);
+  } else {
+    p.reference = run_backlash_geardyn(bp, SolverKind::Cvode, o.reference_rtol, defaults.atol);
+  }
   p.exact_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  bp.linear_model = load_model_file(std::string(GEARDYN_BENCH_DATA_DIR) + "/paper2022.toml",
+                                    {{"simulation.t_end", full_precision(s.t_end)}, {"simulation.dt", full_precision(s.dt)}});
+  bp.linear_co = Coordinates::from_model(bp.linear_model);
   if (o.model == EventModel::Backlash) {
     bp.pre_window_end = kPreWindowEnd;
   } else {
@@ -166,6 +186,13 @@ Response run_backlash_geardyn(const BacklashProblem& bp, SolverKind kind, double
   return make_solver(kind)->solve(bp.base.model, bp.base.co, backlash_request(bp, rtol, atol, peaks));
 }
 
+Response run_linear_counterpart_exact(const BacklashProblem& bp, bool peaks) {
+  SolveRequest req = SolveRequest::make(bp.linear_model, bp.linear_co, bp.linear_model.simulation);
+  req.outputs.step_loads = false;
+  req.outputs.extrema = peaks;
+  return make_solver(SolverKind::Exact)->solve(bp.linear_model, bp.linear_co, req);
+}
+
 Response run_backlash_arkode(const BacklashProblem& bp, ArkodeTable table, double rtol, double atol) {
   ArkodeSolver s(table);
   return s.solve(bp.base.model, bp.base.co, backlash_request(bp, rtol, atol));
@@ -212,18 +239,33 @@ struct DeadZone {
     for (int j = 0; j < n; ++j) d += G[static_cast<std::size_t>(j)] * xx[n + j];
     return d;
   }
-  // F − k δ − c δ̇ in the state's own mode.
-  double excess(double d, double v) const {
+  // The rectangular stiffness's cycle and level from the pinion angle, as a user writes it:
+  // φ = z Ψ_pinion q + φ0, double pair on [2πk, 2πk + split), single pair on to 2π(k + 1).
+  double phase(const double* xx) const {
+    double a = 0.0;
+    for (int j = 0; j < n; ++j) a += bp.phase_row[j] * xx[j];
+    return bp.teeth * a + bp.phase_offset;
+  }
+  double level(const double* xx, int* mode = nullptr) const {
+    if (!bp.rectangular) return bp.k;
+    const double two_pi = 2.0 * 3.14159265358979323846, ph = phase(xx), cyc = std::floor(ph / two_pi);
+    const bool dbl = ph - two_pi * cyc < bp.split;
+    if (mode) *mode = (static_cast<int>(cyc) * 2 + (dbl ? GearMeshLaw::kDouble : GearMeshLaw::kSingle)) * 3 + *mode;
+    return dbl ? bp.k_double : bp.k_single;
+  }
+  // F − k δ − c δ̇ in the state's own mode (k, c: the mesh's linear part).
+  double excess(const double* xx) const {
+    const double d = delta(xx), v = delta_rate(xx), ks = level(xx);
     switch (mode_of(d)) {
-      case GearMeshLaw::kDrive: return -bp.k * bp.half_backlash;
-      case GearMeshLaw::kBack: return bp.k * bp.half_backlash;
+      case GearMeshLaw::kDrive: return (ks - bp.k) * d - ks * bp.half_backlash;
+      case GearMeshLaw::kBack: return (ks - bp.k) * d + ks * bp.half_backlash;
       default: return -bp.k * d - (bp.damping_in_clearance ? 0.0 : bp.c * v);
     }
   }
   void rhs_eval(const uvec& y, uvec& dy, double t) {
     unscale(y);
     ode.rhs(t, x.data(), f.data());
-    const double e = excess(delta(x.data()), delta_rate(x.data()));
+    const double e = excess(x.data());
     for (int i = 0; i < n; ++i) f[static_cast<std::size_t>(n + i)] -= bf[static_cast<std::size_t>(i)] * e;
     for (std::size_t i = 0; i < w.size(); ++i) dy[i] = f[i] / w[i];
     ++rhs;
@@ -232,14 +274,16 @@ struct DeadZone {
     unscale(y);
     const std::size_t N = w.size(), nn = static_cast<std::size_t>(n);
     ode.jacobian_colmajor(J.data());
-    if (mode_of(delta(x.data())) == GearMeshLaw::kApart) {  // ∂excess/∂δ = −k, ∂/∂δ̇ = −c (or 0)
-      const double kx = -bp.k, cx = bp.damping_in_clearance ? 0.0 : -bp.c;
+    // ∂excess/∂δ and ∂excess/∂δ̇: apart −k and −c (or 0); in contact k_s − k and 0 (the level's
+    // jumps in φ have no derivative).
+    const bool apart = mode_of(delta(x.data())) == GearMeshLaw::kApart;
+    const double kx = apart ? -bp.k : level(x.data()) - bp.k, cx = apart && !bp.damping_in_clearance ? -bp.c : 0.0;
+    if (kx != 0.0 || cx != 0.0)
       for (std::size_t j = 0; j < nn; ++j)
         for (std::size_t i = 0; i < nn; ++i) {
           J[j * N + nn + i] -= bf[i] * kx * G[j];
           J[(nn + j) * N + nn + i] -= bf[i] * cx * G[j];
         }
-    }
     for (std::size_t i = 0; i < N; ++i)
       for (std::size_t j = 0; j < N; ++j) Jy(i, j) = J[j * N + i] * w[j] / w[i];
     ode.dfdt(t, df.data());
@@ -253,7 +297,6 @@ struct DeadZone {
 Response run_backlash_rosenbrock4(const BacklashProblem& bp, double rtol, double atol) {
   namespace odeint = boost::numeric::odeint;
   const Problem& p = bp.base;
-  if (bp.rectangular) throw Error("rosenbrock4_deadzone: the dead-zone integrator has no stiffness variation");
   DeadZone dz(bp, atol);
   const std::size_t N = dz.w.size();
   auto deriv = [&](const uvec& y, uvec& dy, double t) { dz.rhs_eval(y, dy, t); };
@@ -268,11 +311,13 @@ Response run_backlash_rosenbrock4(const BacklashProblem& bp, double rtol, double
   auto store = [&](const uvec& yy, Eigen::Index row) {
     for (std::size_t i = 0; i < N; ++i) xs[static_cast<Eigen::Index>(i)] = dz.w[i] * yy[i];
     modes[bp.mesh] = dz.mode_of(dz.delta(xs.data()));
+    dz.level(xs.data(), &modes[bp.mesh]);
     store_sample(p.co, xs, row, r, p.grid[row], modes.data());
   };
   Eigen::Index row = 0;
   long steps = 0, changes = 0;
   int mode = dz.mode_of(dz.delta(p.x0.data()));
+  dz.level(p.x0.data(), &mode);
   const double dt0 = 1e-6;
   for (std::size_t s = 0; s + 1 < p.bounds.size(); ++s) {
     const double ta = p.bounds[s], tb = p.bounds[s + 1];
@@ -298,7 +343,8 @@ Response run_backlash_rosenbrock4(const BacklashProblem& bp, double rtol, double
       ++steps;
       const uvec& yc = stepper.current_state();
       for (std::size_t i = 0; i < N; ++i) dz.x[i] = dz.w[i] * yc[i];
-      const int m = dz.mode_of(dz.delta(dz.x.data()));
+      int m = dz.mode_of(dz.delta(dz.x.data()));
+      dz.level(dz.x.data(), &m);
       if (m != mode) ++changes;
       mode = m;
       if (steps > 50000000) throw SolverError("rosenbrock4_deadzone: more than 5e7 steps");

@@ -21,7 +21,8 @@
 // φ = z Ψ_pinion q + φ0 is linear in q as well, so every mode is an affine system.
 //
 // Reference: geardyn's CVODE (BDF) at rtol = the problem's reference_rtol and the default atol,
-// outputs by CV_NORMAL, computed once per process outside every timed loop.
+// outputs by CV_NORMAL, or (--reference exact) geardyn's exact event-driven solver in long double;
+// computed once per process outside every timed loop.
 //
 // Errors of the mesh force F on the output grid, each window normalised by its own max |F_ref|:
 //     err_full = max_{t ≤ t_end} |F − F_ref| / max_{t ≤ t_end} |F_ref|
@@ -51,6 +52,9 @@ struct EventProblemOptions {
   EventModel model = EventModel::Backlash;
   double t_end = 0.0;                     ///< s; 0: the model file's
   double reference_rtol = kReferenceRtol;
+  /// The reference from geardyn's exact event-driven solver in long double instead of CVODE (its
+  /// event times are not limited by an integrator's tolerance: see exact_events_test.cpp).
+  bool exact_reference = false;
 };
 /// |ΔF| above this share of max |F_ref| counts as diverged (t_diverge).
 inline constexpr double kDivergeShare = 0.01;
@@ -70,7 +74,12 @@ struct BacklashProblem {
   double pre_window_end = 0.0; ///< t_pre, s
   Eigen::Index pre_rows = 0;   ///< output rows with t ≤ t_pre
   double reference_rtol = kReferenceRtol;
+  bool exact_reference = false;  ///< the reference is exact in long double (else CVODE)
   std::string model_file;      ///< data/… name, for reports
+  /// The linear counterpart: data/paper2022.toml (the same model without the mesh law) on the
+  /// same run, for the exact solver's fixed cost (what every event comes on top of).
+  Model linear_model;
+  Coordinates linear_co;
   /// Rectangular stiffness (mesh_stiffness): the levels {double pair, single pair} (N/m), the
   /// double-pair share of a cycle 2π(c_r − 1) (rad), teeth z and offset φ0 of φ = z Ψ_pinion q + φ0.
   bool rectangular = false;
@@ -106,13 +115,16 @@ Response run_backlash_geardyn(const BacklashProblem& p, SolverKind kind, double 
 /// ARKODE with one of its implicit tables (arkode_solver.hpp), same request.
 Response run_backlash_arkode(const BacklashProblem& p, ArkodeTable table, double rtol, double atol);
 
-/// Boost.Odeint rosenbrock4 (dense output) on the non-smooth right-hand side as a user writes it
-/// (the backlash problem only: Error on a rectangular stiffness):
+/// geardyn's exact solver on the linear counterpart (BacklashProblem::linear_model), same grid.
+Response run_linear_counterpart_exact(const BacklashProblem& p, bool peaks);
+
+/// Boost.Odeint rosenbrock4 (dense output) on the non-smooth right-hand side as a user writes it:
 /// the contact mode decided inside the RHS from the state (δ > b drive, δ < −b back, else apart),
-/// Jacobian in that mode, no event location; restarted at the load breakpoints like the linear
+/// and for a rectangular stiffness its level from the pinion angle (φ mod 2π below the split:
+/// double pair); Jacobian in that mode, no event location; restarted at the load breakpoints like the linear
 /// driver; scaled state y = W⁻¹x (geardyn's per-state atol weights). stats.steps: accepted steps;
-/// stats.events: contact-mode changes between consecutive accepted step ends (a lower bound: a
-/// contact shorter than a step is not seen); stats.rhs_evals, stats.jac_evals.
+/// stats.events: mode changes (contact, stiffness level or cycle) between consecutive accepted step
+/// ends (a lower bound: a mode shorter than a step is not seen); stats.rhs_evals, stats.jac_evals.
 Response run_backlash_rosenbrock4(const BacklashProblem& p, double rtol, double atol);
 
 }  // namespace geardyn::bench
