@@ -135,6 +135,12 @@ fi
 "$bin/backlash_precision" --problem mesh_stiffness --families exact,cvode_bdf,arkode "${mfargs[@]}" \
   --out "$raw/mesh_stiffness_full.csv" 2>&1 | tee "$work/mesh_stiffness_full.log" >&2
 
+# --- 5d. the exact event-driven solver against every method on both event models, all errors
+# against the long-double exact reference; fixed cost, cost per event, the 100-point sweep ------
+log "exact event-driven solver harness"
+bash "$here/exact_events.sh" "$bin" "$build/geardyn" "$raw/exact_events" "$work/exact_events" "$py" 2>&1 |
+  tee "$work/exact_events.log" >&2
+
 # --- 6. Google Benchmark cross-check (same methods, other timing machinery) --------------------
 if [ "$quick" = 1 ]; then gbt=0.05; else gbt=0.3; fi
 log "Google Benchmark executables"
@@ -154,6 +160,7 @@ echo "Wall time of this run: $(( $(date +%s) - t_start )) s" >>"$raw/machine.txt
 "$py" "$here/mesh_stiffness_report.py" --window "$raw/mesh_stiffness_window.csv" \
   $( [ -f "$raw/mesh_stiffness_scipy.csv" ] && echo --scipy "$raw/mesh_stiffness_scipy.csv" ) \
   --scipy-status "$ms_scipy_status" --full "$raw/mesh_stiffness_full.csv" >>"$results/$date.md"
+{ echo; "$py" "$here/exact_events_report.py" --raw "$raw/exact_events"; } >>"$results/$date.md"
 { echo; echo '## Google Benchmark cross-check'; echo; echo '```text'; cat "$work/bench_solvers.txt" "$work/bench_sweep.txt" | grep -v '^\*\*\*'; echo '```'; } >>"$results/$date.md"
 # The same work-precision data as a PNG through geardyn's own plotting (gnuplot pngcairo), one
 # series per method family, scipy included.
