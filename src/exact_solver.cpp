@@ -31,6 +31,8 @@ void run_exact(const Model& m, const Coordinates& co, const ExactOptions& opt, c
     r->stats.matrix_exponentials = run.total_exponentials();
     r->stats.stop_times = run.stop_times();
     r->stats.restarts = static_cast<long>(run.stop_times().size());
+    r->final_state = run.final_state();
+    r->final_modes.assign(co.elems.size(), 0);  // linear: one mode each
   }
 }
 

@@ -80,6 +80,11 @@ void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index 
     for (std::size_t k = 0; k < nc; ++k) r.law_outputs(i, static_cast<Eigen::Index>(c + k)) = buf[k];
     c += nc;
   }
+  if (i + 1 == r.theta.rows()) {  // the last sample: where a later solve may start from
+    r.final_state = x;
+    r.final_modes.assign(co.elems.size(), 0);
+    for (std::size_t e = 0; e < co.elems.size(); ++e) r.final_modes[e] = mode(e);
+  }
 }
 
 Eigen::VectorXd output_grid(double t_end, double dt, long max_samples) {

@@ -254,5 +254,55 @@ TEST(GroundTorque, IsTheGroundLawOnTheFullRotorSpeed) {
   }
 }
 
+// Every solver leaves the modal state and modes of its last sample (Response::final_state), where
+// a later solve can start from. Oracles: the last row of its own outputs (θ = Ψq, ω = Ψq̇), and the
+// exact solution's state (exact_states) within the solver's accuracy on the elastic coordinates.
+TEST(FinalState, IsTheLastSamplesModalStateForEverySolver) {
+  const Model m = load_model_file(kData + "/paper2022.toml", {{"simulation.t_end", "0.05"}});
+  const Coordinates co = Coordinates::from_model(m);
+  const SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  const Eigen::VectorXd xe = exact_states(m, co, req.x0, ExactOptions::from_settings(m.simulation)).col(req.grid.size() - 1);
+  const Eigen::Index n = static_cast<Eigen::Index>(co.n), last = req.grid.size() - 1;
+  for (const SolverInfo& info : solver_registry()) {
+    const Response r = make_solver(info.kind)->solve(m, co, req);
+    ASSERT_EQ(r.final_state.size(), 2 * n) << info.name;
+    EXPECT_EQ(r.final_modes, std::vector<int>(co.elems.size(), 0)) << info.name;
+    const Eigen::VectorXd th = co.Psi * r.final_state.head(n), om = co.Psi * r.final_state.tail(n);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      EXPECT_NEAR(th[j], r.theta(last, j), 1e-12 * std::abs(r.theta(last, j))) << info.name;
+      EXPECT_NEAR(om[j], r.omega(last, j), 1e-12 * std::abs(r.omega(last, j))) << info.name;
+    }
+    // Elastic coordinates against exact: classical damping (modal) differs from the full damping
+    // at the 1e-2 level on this model, the integrators at their tolerance.
+    const double tol = info.kind == SolverKind::Modal ? 5e-2 : info.kind == SolverKind::Exact ? 1e-13 : 1e-5;
+    double d = 0.0, ref = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (co.rigid[static_cast<std::size_t>(j)]) continue;
+      d = std::max({d, std::abs(r.final_state[j] - xe[j])});
+      ref = std::max(ref, std::abs(xe[j]));
+    }
+    EXPECT_LT(d / ref, tol) << info.name;
+  }
+}
+
+// With contact modes: the last event's mode, and the state the 80-bit run ends in.
+TEST(FinalState, CarriesTheContactModeOfABacklashRun) {
+  const Model m = load_model_file(kData + "/paper2022_backlash.toml", {{"simulation.t_end", "2.0105"}});
+  const Coordinates co = Coordinates::from_model(m);
+  const SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  ExactTuning ld;
+  ld.precision = ExactPrecision::LongDouble;
+  const Response r = make_solver(SolverKind::Exact)->solve(m, co, req), rl = ExactSolver(ld).solve(m, co, req);
+  const Response cv = make_solver(SolverKind::Cvode)->solve(m, co, req);
+  ASSERT_FALSE(r.events.empty());
+  const std::size_t mesh = co.mesh_rows[0];
+  EXPECT_EQ(r.final_modes[mesh], r.events.back().to);
+  EXPECT_EQ(cv.final_modes[mesh], r.events.back().to);
+  const Eigen::Index n = static_cast<Eigen::Index>(co.n);
+  for (Eigen::Index j = 0; j < 2 * n; ++j)
+    if (!co.rigid[static_cast<std::size_t>(j % n)])
+      EXPECT_NEAR(r.final_state[j], rl.final_state[j], 1e-9 * rl.final_state.segment(j < n ? 0 : n, n).cwiseAbs().maxCoeff()) << j;
+}
+
 }  // namespace
 }  // namespace geardyn

@@ -75,6 +75,11 @@ struct Response {
     extra_loads.insert(extra_loads.end(), loads, loads + load_columns());
   }
   std::vector<double> breakpoints;  ///< load breakpoints inside (0, t_end), s
+  /// The modal state [q, q̇] (rad, rad/s; coordinates.hpp) at the last output time and each law's
+  /// mode there (rows of Coordinates::elems): where a later solve can start from (continuation,
+  /// shooting). Written with the last sample; empty when the solver stopped before it.
+  Eigen::VectorXd final_state;
+  std::vector<int> final_modes;
   SolverStats stats;
   double solve_seconds = 0.0;       ///< wall time of the solve, excluding I/O
   /// Laws with modes: each element's mode at t = 0 (rows of Coordinates::elems; 0 for one-mode
@@ -89,7 +94,7 @@ Response make_response(const Model& m, const Coordinates& co, const std::string&
 
 /// Writes the output row `i` of `r` from the modal state x = [q, q̇] (coordinates.hpp) at time t (s):
 /// angles, speeds and every element's deflection and load through element_loads.hpp, each law in
-/// modes[e] (e a row of co.elems; null: mode 0).
+/// modes[e] (e a row of co.elems; null: mode 0). The last row also sets final_state and final_modes.
 void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index i, Response& r, double t,
                   const int* modes = nullptr);
 

@@ -163,13 +163,7 @@ void EventPropagator<S>::build_guards() {
 
 template <class S>
 Eigen::VectorXd EventPropagator<S>::modal(const Vec<S>& z) const {
-  const Index n = static_cast<Index>(co_.n);
-  Eigen::VectorXd x(2 * n);
-  for (Index i = 0; i < n; ++i) {
-    x[i] = static_cast<double>(z[i]);
-    x[n + i] = static_cast<double>(z[n + i] * cur_->sys.wref());
-  }
-  return x;
+  return cur_->sys.modal_state(z);
 }
 
 template <class S>

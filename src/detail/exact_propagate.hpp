@@ -39,6 +39,8 @@ class Propagator {
   long total_exponentials() const { return cache_.total_exponentials(); }
   const std::vector<double>& stop_times() const { return stop_times_; }
   ExtraSamples take_extra() { return peaks_.take_extra(); }
+  /// The modal state [q, q̇] at the last sample (after run()).
+  Eigen::VectorXd final_state() const { return sys_.modal_state(x_); }
 
  private:
   /// Where the run is: sample k done, state x_ at time t; false at_sample = at a breakpoint.

@@ -82,6 +82,16 @@ class AugmentedSystem {
 
   /// x in the internal scaling from a modal state x0 = [q, q̇] (rad, rad/s).
   Vec<S> scaled_state(const Eigen::VectorXd& x0) const;
+  /// The inverse: the modal state [q, q̇] of a scaled x (or of z's head).
+  template <class V>
+  Eigen::VectorXd modal_state(const V& x) const {
+    Eigen::VectorXd m(2 * n_);
+    for (Index i = 0; i < n_; ++i) {
+      m[i] = static_cast<double>(x[i]);
+      m[n_ + i] = static_cast<double>(x[n_ + i] * wref_);
+    }
+    return m;
+  }
   /// Fills the exosystem part of z for time t (s) on segment `sl`.
   void exo(const SegmentLoad& sl, S t, S* z) const;
   /// z = [x; w(t)].
