@@ -66,6 +66,7 @@ add_library(geardyn
   src/frf.cpp
   src/golden.cpp
   src/sweep.cpp
+  src/periodic.cpp
   src/plot.cpp
   src/data_dir.cpp
   src/io.cpp

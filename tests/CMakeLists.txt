@@ -29,6 +29,7 @@ set(GEARDYN_TESTS
   backlash_test
   mesh_law_test
   exact_events_test
+  periodic_test
   data_dir_test
 )
 

@@ -153,6 +153,11 @@ class ElementLaw {
   /// vector field of the network jumps by the generalised force of this jump.
   virtual double jump(int /*from*/, int /*to*/, const ElementState& /*s*/) const { return 0.0; }
 
+  /// How the law depends on time: 0 not at all; T > 0 (s) when it repeats with period T (a
+  /// frequency-phase stiffness or transmission error); −1 when it moves with a rotor angle (angle
+  /// phase), so that a motion under it has no period in time.
+  virtual double time_period() const { return 0.0; }
+
   // ---- extra outputs ----
   /// The columns this law adds per element: a quantity and its unit suffix ("" for a pure
   /// number), named KIND_QUANTITY_ELEMENT[_UNIT] in outputs (e.g. mesh_contact_main).

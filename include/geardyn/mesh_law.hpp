@@ -132,6 +132,10 @@ class GearMeshLaw final : public ElementLaw {
   /// ±b (the drive flank for a load ≥ 0, the back flank for a negative one) plus e(φ0), φ0 the
   /// phase at t = 0 with the pinion at `reference_angle`: x = δ − e = ±b, contact at zero force.
   double contact_deflection(double load, double reference_angle) const override;
+  double time_period() const override {
+    if (!spec_.needs_phase()) return 0.0;
+    return spec_.phase == MeshLawSpec::Phase::Frequency ? 1.0 / spec_.mesh_frequency_hz : -1.0;
+  }
   /// Within a mode (no Fourier stiffness; a transmission error only under frequency phase): the
   /// stiffness level and damper of the contact state, ∓k b on a flank, and −k e(t) − c ė(t) as
   /// harmonics of n·2πf.
