@@ -32,6 +32,7 @@ void run_exact(const Model& m, const Coordinates& co, const ExactOptions& opt, c
     r->stats.stop_times = run.stop_times();
     r->stats.restarts = static_cast<long>(run.stop_times().size());
     r->final_state = run.final_state();
+    if (opt.sensitivity) r->final_sensitivity = run.sensitivity(grid[grid.size() - 1]);
     r->final_modes.assign(co.elems.size(), 0);  // linear: one mode each
   }
 }
@@ -57,6 +58,7 @@ Response exact_response(const Model& m, const Coordinates& co, const SolveReques
   static_cast<SimulationSettings&>(opt) = req.settings;
   static_cast<ExactTuning&>(opt) = tuning;
   opt.locate_peaks = req.outputs.extrema;
+  opt.sensitivity = req.outputs.sensitivity;
   check_options(co, opt, req.x0);
   const Eigen::VectorXd& grid = req.grid;
   Response r = make_response(m, co, "exact", grid.size());

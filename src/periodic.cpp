@@ -99,8 +99,11 @@ class ShootingMap {
     req_.outputs.extrema = false;
     kind_ = shooting_solver(co, req_);
     solver_ = make_solver(kind_);
+    exact_monodromy_ = solver_info(kind_).capabilities.sensitivity;
   }
   SolverKind kind() const { return kind_; }
+  /// The solver gives ∂x(T)/∂x(0) itself (the exact propagator, with saltation matrices).
+  bool exact_monodromy() const { return exact_monodromy_; }
   const std::vector<Eigen::Index>& idx() const { return idx_; }
 
   /// The full modal state of y on the base state x (rigid angles 0).
@@ -132,6 +135,20 @@ class ShootingMap {
     return out.final_state;
   }
   Eigen::VectorXd P(const Eigen::VectorXd& base, const Eigen::VectorXd& y) { return y_of(after(state(base, y), 1)); }
+  /// P(y) and its monodromy ∂P/∂y from the solver's own sensitivity.
+  Eigen::VectorXd P(const Eigen::VectorXd& base, const Eigen::VectorXd& y, Eigen::MatrixXd& M) {
+    SolveRequest r = req_;
+    r.x0 = state(base, y);
+    r.outputs.sensitivity = true;
+    const Response out = solver_->solve(m_, co_, r);
+    if (out.final_state.size() != r.x0.size() || out.final_sensitivity.rows() != r.x0.size())
+      throw SolverError("periodic: the solver did not reach the end of the period");
+    const Eigen::Index N = static_cast<Eigen::Index>(idx_.size());
+    M.resize(N, N);
+    for (Eigen::Index i = 0; i < N; ++i)
+      for (Eigen::Index j = 0; j < N; ++j) M(i, j) = out.final_sensitivity(idx_[static_cast<std::size_t>(i)], idx_[static_cast<std::size_t>(j)]);
+    return y_of(out.final_state);
+  }
 
  private:
   const Model& m_;
@@ -141,6 +158,7 @@ class ShootingMap {
   SolveRequest req_;
   SolverKind kind_;
   std::unique_ptr<Solver> solver_;
+  bool exact_monodromy_ = false;
 };
 
 // Central differences of P, column by column; h_j relative to the coordinate's scale.
@@ -238,11 +256,17 @@ PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const Periodi
   Eigen::VectorXd y = map.y_of(base);
   // A floor for the residual's scale and the differencing step: the start's own size.
   const double floor = std::max(y.cwiseAbs().maxCoeff(), 1e-300);
+  orb.monodromy_method = map.exact_monodromy() ? "exact_propagator" : "finite_differences";
   for (int it = 0;; ++it) {
-    const Eigen::VectorXd r = map.P(base, y) - y;
-    orb.residual = r.cwiseAbs().maxCoeff();
     const double scale = std::max(y.cwiseAbs().maxCoeff(), floor);
-    orb.monodromy = monodromy_fd(map, base, y, scale);
+    Eigen::VectorXd r;
+    if (map.exact_monodromy()) {
+      r = map.P(base, y, orb.monodromy) - y;
+    } else {
+      r = map.P(base, y) - y;
+      orb.monodromy = monodromy_fd(map, base, y, scale);
+    }
+    orb.residual = r.cwiseAbs().maxCoeff();
     if (orb.residual <= o.tolerance * scale) {
       orb.newton_iterations = it;
       break;

@@ -47,6 +47,8 @@ void check_solver_supports(SolverKind kind, const Coordinates& co, const SolveRe
   }
   if (req.explicit_initial_state && !c.explicit_initial_state)
     throw InputError(std::string(info.name) + " cannot start from an explicit initial state");
+  if (req.outputs.sensitivity && !c.sensitivity)
+    throw InputError(std::string(info.name) + " does not compute the sensitivity of its final state to the initial state");
 }
 
 void Solver::check_supports(const Coordinates& co, const SolveRequest& req) const {

@@ -11,7 +11,7 @@ const std::vector<SolverInfo> kRegistry = {
     {SolverKind::Cvode, "cvode", "SUNDIALS CVODES (BDF or Adams, Newton, dense direct solver), restarts at load breakpoints, root finding at contact events",
      {true, true, true, true}},
     {SolverKind::Exact, "exact", "matrix exponential of the augmented (load-generating) linear system per contact/stiffness state, events located on the exact flow: the reference",
-     {false, true, true, false, true}},
+     {false, true, true, false, true, true}},
     {SolverKind::Modal, "modal", "modal superposition with classical (diagonal) modal damping, closed form per segment",
      {false, false, true, false}},
     {SolverKind::Arkode, "arkode", "SUNDIALS ARKODE ARKStep, L-stable ESDIRK547L2SA2 (order 4), root finding at contact events",

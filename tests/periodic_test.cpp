@@ -7,9 +7,11 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <sstream>
 
 #include "geardyn/error.hpp"
 #include "geardyn/frf.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "geardyn/model_file.hpp"
 #include "geardyn/periodic.hpp"
 #include "geardyn/solver.hpp"
@@ -120,6 +122,60 @@ TEST(Periodic, BacklashOrbitIsTheEndOfALongRunInEveryRegime) {
     RecordProperty(std::string("orbit_vs_long_run_") + regime_name(c.regime), sci(d / ref));
     RecordProperty(std::string("max_abs_multiplier_") + regime_name(c.regime), sci(orb.max_abs_multiplier));
   }
+}
+
+// The exact monodromy (products of exponentials and saltation matrices) on a double-sided orbit
+// whose mesh damper acts only in contact, so that the field jumps at every impact and separation:
+// against central differences of independent runs, and Liouville's formula. There
+// det S = (nᵀf⁺)/(nᵀf⁻) = 1 (the guard's rate δ̇ is continuous), so
+// log det M = ∫ tr A dt = −ĉ · (time in contact), ĉ = tr Ĉ over the elastic modes in contact (the mesh damper
+// is the pair's only damper; apart it is off).
+TEST(Periodic, ExactMonodromyMatchesDifferencesAndLiouville) {
+  const Model m = load_model_file(kPair, {{"torque.0.amplitude", "90 N*m"}, {"torque.0.frequency", "1500 Hz"},
+                                          {"mesh.main.damping_in_clearance", "false"}});
+  const Coordinates co = Coordinates::from_model(m);
+  PeriodicOptions o;
+  o.transient_periods = 200;
+  const PeriodicOrbit orb = find_periodic(m, co, o);
+  ASSERT_EQ(orb.monodromy_method, "exact_propagator");
+  ASSERT_EQ(orb.regime[0], ImpactRegime::DoubleSided);
+  SimulationSettings s = m.simulation;
+  s.t_end = s.dt = orb.period_s;
+  const Eigen::Index N = static_cast<Eigen::Index>(orb.coordinates.size());
+  Eigen::MatrixXd fd(N, N);
+  for (Eigen::Index j = 0; j < N; ++j) {
+    const Eigen::Index c = orb.coordinates[static_cast<std::size_t>(j)];
+    const double h = 1e-6 * std::abs(orb.x0[c]);  // the orbit's own size in this coordinate
+    Eigen::VectorXd xp = orb.x0, xm = orb.x0;
+    xp[c] += h;
+    xm[c] -= h;
+    SolveRequest rp = SolveRequest::make(m, co, s, xp), rm = SolveRequest::make(m, co, s, xm);
+    rp.outputs.extrema = rm.outputs.extrema = false;
+    const Eigen::VectorXd ep = make_solver(SolverKind::Exact)->solve(m, co, rp).final_state,
+                          em = make_solver(SolverKind::Exact)->solve(m, co, rm).final_state;
+    for (Eigen::Index i = 0; i < N; ++i) fd(i, j) = (ep[orb.coordinates[static_cast<std::size_t>(i)]] - em[orb.coordinates[static_cast<std::size_t>(i)]]) / (2 * h);
+  }
+  const double dfd = (orb.monodromy - fd).cwiseAbs().maxCoeff() / orb.monodromy.cwiseAbs().maxCoeff();
+  EXPECT_LT(dfd, 1e-6);
+  // Liouville: the time in contact from the orbit's own events.
+  const std::size_t mesh = co.mesh_rows[0];
+  double contact = 0.0, t0 = 0.0;
+  int mode = orb.orbit.initial_modes[mesh];
+  for (const ModeEvent& e : orb.orbit.events) {
+    if (e.element != mesh || e.graze) continue;
+    if (GearMeshLaw::contact_state(mode) != GearMeshLaw::kApart) contact += e.t - t0;
+    t0 = e.t;
+    mode = e.to;
+  }
+  if (GearMeshLaw::contact_state(mode) != GearMeshLaw::kApart) contact += orb.period_s - t0;
+  double chat = 0.0;
+  for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(co.n); ++j)
+    if (!co.rigid[static_cast<std::size_t>(j)]) chat += co.Chat(j, j);  // the mesh damper is the only one
+  const double liouville = std::abs(std::log(orb.monodromy.determinant()) + chat * contact);
+  EXPECT_LT(liouville, 1e-10);
+  RecordProperty("exact_vs_differences", sci(dfd));
+  RecordProperty("liouville_log_det_error", sci(liouville));
+  RecordProperty("time_in_contact_share", sci(contact / orb.period_s));
 }
 
 }  // namespace

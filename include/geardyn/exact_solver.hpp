@@ -76,6 +76,7 @@ class ExactSolver final : public Solver {
 /// The settings plus the exact solver's knobs (thin wrapper over ExactSolver).
 struct ExactOptions : SimulationSettings, ExactTuning {
   bool locate_peaks = true;     ///< find extrema of element loads between samples (see above)
+  bool sensitivity = false;     ///< ∂x(t_end)/∂x(0) into Response::final_sensitivity
 
   static ExactOptions from_settings(const SimulationSettings& s) {
     ExactOptions o;

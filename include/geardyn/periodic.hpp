@@ -9,9 +9,11 @@
 // deflections repeat.
 //
 // Shooting: Newton on r(y₀) = P(y₀) − y₀, P the map over one period from a solver run
-// (Response::final_state), with the Jacobian M − I, M = ∂P/∂y₀ the monodromy matrix. M comes
-// from central finite differences of P (the documented fallback of the issue; exact for an affine
-// P up to round-off). Its eigenvalues are the Floquet multipliers: the orbit is stable when all
+// (Response::final_state), with the Jacobian M − I, M = ∂P/∂y₀ the monodromy matrix. Where the
+// model is linear or piecewise affine M is the exact propagator's own sensitivity: products of
+// the states' exponentials and, at each event, the saltation matrix S = I + (f⁺ − f⁻) nᵀ/(nᵀ f⁻)
+// (Response::final_sensitivity). Otherwise central finite differences of P (the documented
+// fallback: CVODES forward sensitivities are not wired yet). Its eigenvalues are the Floquet multipliers: the orbit is stable when all
 // lie inside the unit circle by the stated tolerance. Non-convergence is a SolverError naming
 // the residual: never a wrong orbit.
 #pragma once
@@ -61,7 +63,7 @@ struct PeriodicOrbit {
   Eigen::VectorXd x0;                  ///< modal state on the orbit at t = 0 (rigid angles 0)
   std::vector<Eigen::Index> coordinates;  ///< indices into x = [q, q̇] of the periodic state y
   Eigen::MatrixXd monodromy;           ///< ∂y(T)/∂y(0)
-  std::string monodromy_method = "finite_differences";
+  std::string monodromy_method;        ///< "exact_propagator" or "finite_differences"
   Eigen::VectorXcd multipliers;        ///< eigenvalues of the monodromy, by decreasing |μ|
   double max_abs_multiplier = 0.0;
   bool stable = false;

@@ -80,6 +80,9 @@ struct Response {
   /// shooting). Written with the last sample; empty when the solver stopped before it.
   Eigen::VectorXd final_state;
   std::vector<int> final_modes;
+  /// ∂final_state/∂x(0) (2n × 2n) when the request asked for it (OutputRequest::sensitivity):
+  /// through events by saltation matrices S = I + (f⁺ − f⁻) nᵀ / (nᵀ f⁻) where the field jumps.
+  Eigen::MatrixXd final_sensitivity;
   SolverStats stats;
   double solve_seconds = 0.0;       ///< wall time of the solve, excluding I/O
   /// Laws with modes: each element's mode at t = 0 (rows of Coordinates::elems; 0 for one-mode

@@ -42,6 +42,9 @@ struct OutputRequest {
   /// Locate extrema of every shaft torque and mesh force between samples (integrators: needs
   /// step_loads; exact: the sub-grid scan of exact_solver.hpp). Modal superposition has none.
   bool extrema = true;
+  /// The sensitivity ∂x(t_end)/∂x(0) of the modal state into Response::final_sensitivity
+  /// (solvers with SolverCapabilities::sensitivity; shooting's monodromy).
+  bool sensitivity = false;
 };
 
 /// One solve: everything a solver needs besides the model and its coordinates.
@@ -73,6 +76,8 @@ struct SolverCapabilities {
   bool adaptive = false;                ///< an integrator: rtol/atol apply, step statistics
   /// Non-linear laws only when piecewise affine (piecewise_affine_reason(): exact propagation per mode).
   bool piecewise_affine = false;
+  /// Computes ∂x(t_end)/∂x(0) on request (OutputRequest::sensitivity), through every event.
+  bool sensitivity = false;
 };
 
 class Solver {

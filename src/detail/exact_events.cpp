@@ -85,7 +85,28 @@ template <class S>
 EventPropagator<S>::EventPropagator(const Model& m, const Coordinates& co, const ExactOptions& opt,
                                     const Eigen::VectorXd& grid, const Eigen::VectorXd& x0, Response& r)
     : m_(m), co_(co), r_(r), loads_(m), layout_(m, co), grid_(grid, opt.dt), dt_(opt.dt), x0_(x0), modes_(co.elems.size(), 0),
-      peaks_(opt.locate_peaks && co.shaft_rows.size() + co.mesh_rows.size() > 0) {}
+      peaks_(opt.locate_peaks && co.shaft_rows.size() + co.mesh_rows.size() > 0), sens_(opt.sensitivity) {}
+
+template <class S>
+typename EventPropagator<S>::PreSwitch EventPropagator<S>::pre_switch(const Guard& g) const {
+  if (!sens_) return {};
+  const Index nx = cur_->sys.nx();
+  return {Vec<S>((cur_->sys.A() * za_).head(nx)), Vec<S>(g.c.head(nx)), g.cA.dot(za_)};
+}
+
+template <class S>
+void EventPropagator<S>::saltation(const PreSwitch& p) {
+  if (!sens_ || p.rate == 0) return;  // a tangential switch has no saltation matrix
+  const Vec<S> df = (cur_->sys.A() * za_).head(cur_->sys.nx()) - p.f;
+  phi_ += (df / p.rate) * (p.n.transpose() * phi_);
+}
+
+template <class S>
+void EventPropagator<S>::carry(const Mat<S>& E) {
+  if (!sens_) return;
+  const Index nx = cur_->sys.nx();
+  phi_ = E.topLeftCorner(nx, nx) * phi_;
+}
 
 template <class S>
 SegmentLoad EventPropagator<S>::segment_load(double t0) const {
@@ -278,11 +299,13 @@ bool EventPropagator<S>::settle(const SegmentLoad& sl, S t) {
     const int from = modes_[e], to = co_.elems[e].law->next_mode(from, fire->i);
     const std::size_t k = fire->k;
     const int gi = fire->i;
+    const PreSwitch pre = pre_switch(*fire);
     modes_[e] = to;
     record(t, k, from, to, false, gi);
     cur_ = &state();
     build_guards();
     za_ = cur_->sys.augment(za_.head(cur_->sys.nx()), sl, t);
+    saltation(pre);
     any = true;
   }
   return any;
@@ -475,6 +498,7 @@ bool EventPropagator<S>::regular_screened(const SegmentLoad& sl, S tb) {
     for (Ends& v : prev_) v = {v.h1, v.d1, v.a1, 0, 0, 0};
   }
   ++steps_;
+  carry(st.reg_E);
   za_ = sv_.segment(scr_E_, st.sys.nz());  // the step's end; its exosystem part anew for tb
   st.sys.exo(sl, tb, za_.data());
   ta_ = tb;
@@ -549,6 +573,7 @@ bool EventPropagator<S>::advance(const SegmentLoad& sl, S tb, bool regular) {
     if (step_outcome(sl, c, t0)) return true;
     z = zn;
   }
+  carry(*E);
   za_ = st.sys.augment(zn.head(st.sys.nx()), sl, tb);
   ta_ = tb;
   return false;
@@ -560,13 +585,16 @@ void EventPropagator<S>::switch_at(const SegmentLoad& sl, S t, const Crossing& c
   const Guard& g = guards_[c.guard];
   const std::size_t k = g.k, e = layout_.elems[k];
   const int gi = g.i, from = modes_[e], to = co_.elems[e].law->next_mode(from, gi);
+  if (sens_) carry(cur_->expm(t - ta_));
   za_ = cur_->sys.augment(c.z.head(cur_->sys.nx()), sl, t);
   ta_ = t;
   extra();  // the loads just before the switch
+  const PreSwitch pre = pre_switch(g);
   modes_[e] = to;
   record(t, k, from, to, false, gi);
   cur_ = &state();
   build_guards();
+  saltation(pre);
   settle(sl, t);
   extra();  // and just after
 }
@@ -640,6 +668,7 @@ void EventPropagator<S>::run() {
   SegmentLoad sl = segment_load(0.0);
   za_ = cur_->sys.augment(cur_->sys.scaled_state(x0), sl, S(0));
   ta_ = 0;
+  if (sens_) phi_ = Mat<S>::Identity(cur_->sys.nx(), cur_->sys.nx());
   settle(sl, S(0));
   store(0);
   Index k = 0;
@@ -661,6 +690,7 @@ void EventPropagator<S>::run() {
   }
   r_.stats.steps = steps_;
   r_.stats.matrix_exponentials = exponentials_;
+  if (sens_) r_.final_sensitivity = cur_->sys.modal_sensitivity(phi_);
 }
 
 template struct LinearState<double>;

@@ -115,6 +115,16 @@ class EventPropagator {
   void peaks(const S* D0, const S* D1, ZOf&& z_of, S hh, S t0);
   void peaks(const Vec<S>& z, const Vec<S>& zend, S hh, S t0);
   void record(S t, std::size_t k, int from, int to, bool graze, int guard);
+  /// The sensitivity across a switch by guard g at za_: the field before it (pre), then, in the
+  /// new state, Φ ← (I + (f⁺ − f⁻) nᵀ / (nᵀ f⁻)) Φ (the saltation matrix; n = ∂g/∂x).
+  struct PreSwitch {
+    Vec<S> f, n;
+    S rate = 0;  ///< dg/dτ before the switch
+  };
+  PreSwitch pre_switch(const Guard& g) const;
+  void saltation(const PreSwitch& p);
+  /// Φ ← E_xx Φ for a propagation from the anchor by E (or exp(A h)).
+  void carry(const Mat<S>& E);
   void store(Index k);
   void extra();
   Eigen::VectorXd modal(const Vec<S>& z) const;
@@ -148,6 +158,8 @@ class EventPropagator {
   S ta_ = 0;   ///< anchor time, s
   long steps_ = 0, exponentials_ = 0;
   bool peaks_ = false;  ///< locate extrema of the element loads between samples
+  bool sens_ = false;   ///< track phi_ (ExactOptions::sensitivity)
+  Mat<S> phi_;          ///< ∂x(ta_)/∂x(0), scaled states
   std::vector<Index> changed_;
 };
 

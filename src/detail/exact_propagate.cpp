@@ -1,5 +1,7 @@
 #include "exact_propagate.hpp"
 
+#include <unsupported/Eigen/MatrixFunctions>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -177,6 +179,13 @@ template <class S>
 void Propagator<S>::write_sample(Index k, const Vec<S>& z) {
   const Vec<S> y = sys_.Cy() * z;
   for (Index o = 0; o < sys_.ny(); ++o) sink_.dest[static_cast<std::size_t>(o)][k] = static_cast<double>(y[o]);
+}
+
+template <class S>
+Eigen::MatrixXd Propagator<S>::sensitivity(double t) const {
+  const Index nx = sys_.nx();
+  const Mat<S> Axx = sys_.A().topLeftCorner(nx, nx) * (static_cast<S>(t) * sys_.wref());
+  return sys_.modal_sensitivity(Mat<S>(Axx.exp()));
 }
 
 template class Propagator<double>;

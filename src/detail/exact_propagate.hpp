@@ -41,6 +41,8 @@ class Propagator {
   ExtraSamples take_extra() { return peaks_.take_extra(); }
   /// The modal state [q, q̇] at the last sample (after run()).
   Eigen::VectorXd final_state() const { return sys_.modal_state(x_); }
+  /// ∂x(t)/∂x(0) of modal states at time t (s): exp(A_xx·t), one A for a linear model.
+  Eigen::MatrixXd sensitivity(double t) const;
 
  private:
   /// Where the run is: sample k done, state x_ at time t; false at_sample = at a breakpoint.

@@ -82,6 +82,16 @@ class AugmentedSystem {
 
   /// x in the internal scaling from a modal state x0 = [q, q̇] (rad, rad/s).
   Vec<S> scaled_state(const Eigen::VectorXd& x0) const;
+  /// A sensitivity ∂x/∂x0 of scaled states as one of modal states [q, q̇]: D Φ D⁻¹, D = diag(1, ω_ref).
+  Eigen::MatrixXd modal_sensitivity(const Mat<S>& phi) const {
+    Eigen::MatrixXd out(nx_, nx_);
+    for (Index i = 0; i < nx_; ++i)
+      for (Index j = 0; j < nx_; ++j) {
+        const S di = i < n_ ? S(1) : wref_, dj = j < n_ ? S(1) : wref_;
+        out(i, j) = static_cast<double>(phi(i, j) * di / dj);
+      }
+    return out;
+  }
   /// The inverse: the modal state [q, q̇] of a scaled x (or of z's head).
   template <class V>
   Eigen::VectorXd modal_state(const V& x) const {
