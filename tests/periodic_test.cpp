@@ -8,6 +8,7 @@
 #include <iterator>
 #include <string>
 #include <sstream>
+#include <iomanip>
 
 #include "geardyn/error.hpp"
 #include "geardyn/frf.hpp"
@@ -176,6 +177,39 @@ TEST(Periodic, ExactMonodromyMatchesDifferencesAndLiouville) {
   RecordProperty("exact_vs_differences", sci(dfd));
   RecordProperty("liouville_log_det_error", sci(liouville));
   RecordProperty("time_in_contact_share", sci(contact / orb.period_s));
+}
+
+// A rectangular stiffness under frequency phase and no load: the rest state is the orbit, and the
+// monodromy is the closed-form product of the two levels' flows (damped oscillators), in the
+// elastic mode's coordinates q̈ = −ω²(k/k_m) q − ĉ q̇: double pair k_m(1 + ε(2 − c_r)) for the share c_r − 1 of
+// the cycle, then single pair k_m(1 − ε(c_r − 1)).
+TEST(Periodic, RectangularStiffnessMonodromyIsTheProductOfExponentials) {
+  const double f = 1000.0, cr = 1.6, eps = 0.3;
+  std::string text = linear_pair();
+  const std::string key = "damping_ratio = 0.05";
+  text.insert(text.find(key) + key.size(), "\nmesh_phase = \"frequency\"\nmesh_frequency = \"1000 Hz\"");
+  text += "\n[mesh.stiffness_variation]\nkind = \"rectangular\"\ncontact_ratio = 1.6\namplitude = 0.3\n";
+  const Model m = load_model_string(text, "rect.toml", {{"torque.0.value", "0"}, {"torque.0.amplitude", "0"}, {"torque.1.value", "0"}});
+  const Coordinates co = Coordinates::from_model(m);
+  const PeriodicOrbit orb = find_periodic(m, co, PeriodicOptions{});
+  EXPECT_EQ(orb.monodromy_method, "exact_propagator");
+  EXPECT_NEAR(orb.period_s, 1.0 / f, 1e-18);
+  EXPECT_EQ(orb.newton_iterations, 0);  // P(0) = 0
+  ASSERT_EQ(orb.coordinates.size(), 2u);
+  const Eigen::Index e = orb.coordinates[0];
+  // exp(A t) of q̈ = −w² q − c q̇ in closed form (an under-damped oscillator).
+  auto flow = [&](double k_rel, double t) {
+    const double w2 = co.omega2[e] * k_rel, a = co.Chat(e, e) / 2.0, wd = std::sqrt(w2 - a * a);
+    const double ex = std::exp(-a * t), cs = std::cos(wd * t), sn = std::sin(wd * t);
+    Eigen::Matrix2d E;
+    E << cs + a / wd * sn, sn / wd, -w2 / wd * sn, cs - a / wd * sn;
+    return Eigen::Matrix2d(ex * E);
+  };
+  const double T = 1.0 / f;
+  const Eigen::Matrix2d M = flow(1.0 - eps * (cr - 1.0), (2.0 - cr) * T) * flow(1.0 + eps * (2.0 - cr), (cr - 1.0) * T);
+  const double d = (orb.monodromy - M).cwiseAbs().maxCoeff() / M.cwiseAbs().maxCoeff();
+  EXPECT_LT(d, 1e-10);
+  RecordProperty("monodromy_vs_closed_form", sci(d));
 }
 
 }  // namespace
