@@ -103,6 +103,7 @@ add_executable(geardyn_cli
   cli/cmd_compare.cpp
   cli/cmd_frf.cpp
   cli/cmd_sweep.cpp
+  cli/cmd_periodic.cpp
   cli/cmd_plot.cpp
 )
 set_target_properties(geardyn_cli PROPERTIES OUTPUT_NAME geardyn)

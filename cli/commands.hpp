@@ -16,5 +16,6 @@ int cmd_frf(const Args& args);
 int cmd_sweep(const Args& args);
 int cmd_merge(const Args& args);
 int cmd_plot(const Args& args);
+int cmd_periodic(const Args& args);
 
 }  // namespace geardyn::cli

@@ -20,6 +20,7 @@ const Command kCommands[] = {
     {"compare", geardyn::cli::cmd_compare, "exact, CVODE and modal superposition on one grid: errors against exact"},
     {"frf", geardyn::cli::cmd_frf, "frequency response per unit torque: full damping vs classical modal damping"},
     {"sweep", geardyn::cli::cmd_sweep, "run a model over a parameter grid on all cores (shardable)"},
+    {"periodic", geardyn::cli::cmd_periodic, "periodic steady state by shooting: Floquet multipliers, stability, impact regime"},
     {"merge", geardyn::cli::cmd_merge, "reassemble the shard files of a sweep into one CSV"},
     {"plot", geardyn::cli::cmd_plot, "figures (SVG + PNG, gnuplot): modes, response, compare, sweep, work-precision"},
 };

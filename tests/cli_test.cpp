@@ -729,4 +729,43 @@ TEST(CliMeshStiffness, TransmissionErrorColumnFollowsItsHarmonic) {
   for (std::size_t i = 0; i < e.size(); ++i) EXPECT_NEAR(e[i], 2e-6 * std::cos(18.0 * th[i] + 0.5), 1e-12) << i;
 }
 
+// --- periodic orbits (issue 16) ----------------------------------------------------------
+const std::string kPair = kData + "/gear_pair_backlash.toml";
+
+TEST(CliPeriodic, JsonFieldsAndTheOrbitCsv) {
+  const std::string csv = temp_dir() + "/orbit.csv";
+  const CliRun r = run_cli("periodic '" + kPair + "' --json --samples 50 --out '" + csv + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["period_s"].get<double>(), 1.0 / 1921.78, 1e-15);
+  for (const char* key : {"multipliers", "stable", "regime", "newton_iterations", "residual", "monodromy", "outputs"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["multipliers"].size(), 2u);  // one elastic mode: q and its rate
+  EXPECT_EQ(j["regime"]["main"], "single_sided");
+  EXPECT_EQ(j["monodromy"], "exact_propagator");
+  // The period-1 orbit of the bundled pair is flip-unstable (it rattles every second cycle).
+  EXPECT_FALSE(j["stable"].get<bool>());
+  EXPECT_LT(j["multipliers"][0][0].get<double>(), -1.0);
+  EXPECT_EQ(csv_column(csv, "mesh_force_main_N").size(), 51u);
+}
+
+TEST(CliPeriodic, RefusesWhatIsNotPeriodicWithOneLineAndNoFile) {
+  const std::string csv = temp_dir() + "/refused_orbit.csv";
+  // The mesh-stiffness model with a constant motor torque: only its angle phase is not periodic.
+  std::string angle = slurp(kMeshStiffness);
+  const std::string schedule = "schedule = [[0.0, \"75 N*m\"], [2.0, 0.0], [4.0, \"75 N*m\"]]";
+  angle.replace(angle.find(schedule), schedule.size(), "value = \"75 N*m\"");
+  const std::string angle_model = write_model("angle_phase.toml", angle);
+  for (const std::string a : {"periodic --out '" + csv + "'",  // the paper model: a torque schedule
+                              "periodic '" + angle_model + "' --out '" + csv + "'",
+                              "periodic '" + kPair + "' --period 1ms --out '" + csv + "'",
+                              "periodic '" + kPair + "' --subharmonic 0 --out '" + csv + "'",
+                              "periodic '" + kPair + "' --period x --out '" + csv + "'"}) {
+    const CliRun r = run_cli(a);
+    EXPECT_EQ(r.status, 2) << a << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::ifstream(csv).good()) << a;
+  }
+}
+
 }  // namespace

@@ -1,0 +1,123 @@
+// geardyn periodic — the periodic steady state of a time-periodic excitation by shooting, with its
+// Floquet multipliers, stability and impact regime per mesh (periodic.hpp).
+#include <cmath>
+#include <complex>
+#include <cstdio>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "geardyn/coordinates.hpp"
+#include "geardyn/error.hpp"
+#include "geardyn/io.hpp"
+#include "geardyn/periodic.hpp"
+#include "geardyn/response.hpp"
+#include "geardyn/units.hpp"
+
+namespace geardyn::cli {
+namespace {
+
+// Max, min and RMS over the orbit of every mesh force and shaft torque (samples and extrema).
+struct Extent {
+  std::string name, unit;
+  double max, min, rms;
+};
+
+std::vector<Extent> extents(const Model& m, const Coordinates& co, const Response& r) {
+  std::vector<Extent> out;
+  const Summary s = summarize(m, co, r);
+  for (const auto* list : {&s.meshes, &s.shafts})
+    for (const SignalSummary& g : *list) {
+      const SignalSegmentStats& seg = g.segments.front();  // one segment: the orbit has no breakpoint
+      out.push_back({g.name, g.unit, seg.max, seg.min, seg.rms});
+    }
+  return out;
+}
+
+}  // namespace
+
+int cmd_periodic(const Args& args) {
+  return run("periodic", [&] {
+    po::options_description opts("geardyn periodic options");
+    po::positional_options_description pos;
+    add_model_options(opts, pos);
+    opts.add_options()
+        ("period", po::value<std::string>(), "the orbit's base period (s, or with a unit: '2 ms'); default: the excitation's")
+        ("subharmonic", po::value<int>()->default_value(1), "look for an orbit of N base periods (N >= 1)")
+        ("samples", po::value<int>()->default_value(400), "output samples over one orbit (>= 2)")
+        ("out", po::value<std::string>(), "write the orbit's samples here (atomically; the simulate CSV columns)")
+        ("json", "print the result as one JSON object");
+    po::variables_map vm;
+    if (!parse_args(args,
+                    "usage: geardyn periodic [MODEL.toml] [--period T] [--subharmonic N] [--samples N] [--out orbit.csv]\n"
+                    "                        [--json] [--set KEY=VALUE ...]\n\n"
+                    "The periodic steady state under a time-periodic excitation (harmonic torques, frequency-phase mesh\n"
+                    "stiffness or transmission error), found by shooting (Newton on P(y) - y over one period of the elastic\n"
+                    "state), its Floquet multipliers (eigenvalues of the monodromy matrix), stability and impact regime\n"
+                    "per mesh. Exit status 1 when Newton does not converge (the residual is printed).",
+                    opts, pos, vm))
+      return 0;
+    const Model m = load_model(vm);
+    const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
+    if (!out.empty()) check_writable(out);
+    const Coordinates co = Coordinates::from_model(m);
+    PeriodicOptions o;
+    if (vm.count("period")) {
+      const std::string v = vm["period"].as<std::string>();
+      try {
+        o.period = parse_quantity(v, Quantity::Time);
+      } catch (const InputError& e) {
+        throw InputError("--period = " + v + ": " + e.what());
+      }
+    }
+    o.subharmonic = vm["subharmonic"].as<int>();
+    o.samples = vm["samples"].as<int>();
+    const PeriodicOrbit orb = find_periodic(m, co, o);
+    if (!out.empty()) write_file_atomically(out, [&](std::ostream& os) { write_csv(os, orb.orbit); });
+    const std::vector<Extent> ext = extents(m, co, orb.orbit);
+
+    if (vm.count("json")) {
+      nlohmann::json j;
+      j["model"] = {{"name", m.name}, {"source", m.source}};
+      j["period_s"] = orb.period_s;
+      j["subharmonic"] = o.subharmonic;
+      j["solver"] = solver_info(orb.solver).name;
+      j["monodromy"] = orb.monodromy_method;
+      nlohmann::json mu = nlohmann::json::array();
+      for (Eigen::Index i = 0; i < orb.multipliers.size(); ++i) mu.push_back({number(orb.multipliers[i].real()), number(orb.multipliers[i].imag())});
+      j["multipliers"] = mu;
+      j["max_abs_multiplier"] = number(orb.max_abs_multiplier);
+      j["stable"] = orb.stable;
+      j["stability_tolerance"] = orb.stability_tolerance;
+      nlohmann::json reg = nlohmann::json::object();
+      for (std::size_t k = 0; k < m.meshes.size(); ++k) reg[m.meshes[k].name] = regime_name(orb.regime[k]);
+      j["regime"] = reg;
+      j["newton_iterations"] = orb.newton_iterations;
+      j["residual"] = number(orb.residual);
+      nlohmann::json outs = nlohmann::json::array();
+      for (const Extent& e : ext)
+        outs.push_back({{"name", e.name}, {"unit", e.unit}, {"max", number(e.max)}, {"min", number(e.min)}, {"rms", number(e.rms)}});
+      j["outputs"] = outs;
+      j["output"] = out.empty() ? nlohmann::json(nullptr) : nlohmann::json(out);
+      print_json(j);
+      return 0;
+    }
+    std::printf("model: %s (%s)\nperiodic orbit: period %.10g s (%d x the base period), %s solver, monodromy from %s\n",
+                m.name.c_str(), m.source.c_str(), orb.period_s, o.subharmonic, solver_info(orb.solver).name,
+                orb.monodromy_method == "exact_propagator" ? "the exact propagator (saltation matrices at events)"
+                                                           : "finite differences");
+    std::printf("Newton: %d iterations, residual %.3g (max |P(y) - y|, modal units)\n", orb.newton_iterations, orb.residual);
+    std::printf("Floquet multipliers (without the trivial ones of the rigid-body coordinates):\n");
+    for (Eigen::Index i = 0; i < orb.multipliers.size(); ++i)
+      std::printf("  %+.6f %+.6fi   |mu| = %.6f\n", orb.multipliers[i].real(), orb.multipliers[i].imag(), std::abs(orb.multipliers[i]));
+    std::printf("stability: %s (max |mu| = %.6f; stable when every |mu| < 1 - %g)\n", orb.stable ? "stable" : "UNSTABLE",
+                orb.max_abs_multiplier, orb.stability_tolerance);
+    for (std::size_t k = 0; k < m.meshes.size(); ++k)
+      std::printf("impact regime, mesh %s: %s\n", m.meshes[k].name.c_str(), regime_name(orb.regime[k]));
+    std::printf("\n%-28s %-6s %14s %14s %14s\n", "output", "unit", "max", "min", "rms");
+    for (const Extent& e : ext) std::printf("%-28s %-6s %14.6g %14.6g %14.6g\n", e.name.c_str(), e.unit.c_str(), e.max, e.min, e.rms);
+    if (!out.empty()) std::printf("orbit written to %s\n", out.c_str());
+    return 0;
+  });
+}
+
+}  // namespace geardyn::cli
