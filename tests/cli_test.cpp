@@ -489,6 +489,7 @@ TEST(CliJson, EveryJsonOutputHasSchemaVersion) {
       {"compare", "compare --json --t-end 0.2 --dt 1e-3"},
       {"frf", "frf --json --points 20"},
       {"sweep", "sweep --json --solver exact --param mesh.main.damping_ratio=0.03,0.17" + brief},
+      {"periodic", "periodic '" + kData + "/gear_pair_backlash.toml' --json --samples 20"},
   };
   const CliRun help = run_cli("--help");
   ASSERT_EQ(help.status, 0);
