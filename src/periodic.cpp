@@ -235,6 +235,37 @@ void check_period(const Model& m, const Coordinates& co, double period) {
                        " (" + g(p.period) + " s)");
 }
 
+Eigen::VectorXd start_from_response(const Model& m, const Coordinates& co, const Response& r, double period,
+                                    double* row_time) {
+  if (r.rotors.size() != m.rotors.size())
+    throw InputError("periodic: the start state has " + std::to_string(r.rotors.size()) + " rotors, the model " +
+                     std::to_string(m.rotors.size()));
+  for (std::size_t j = 0; j < m.rotors.size(); ++j)
+    if (r.rotors[j] != m.rotors[j].name)
+      throw InputError("periodic: the start state's rotor " + std::to_string(j + 1) + " is '" + r.rotors[j] +
+                       "', the model's '" + m.rotors[j].name + "'");
+  Eigen::Index best = -1;
+  double off_best = 0.1;  // of a period
+  for (Eigen::Index i = r.t.size() - 1; i >= 0; --i) {
+    const double c = r.t[i] / period, off = std::abs(c - std::round(c));
+    if (off < off_best - 1e-12) {
+      best = i;
+      off_best = off;
+    }
+    if (off_best < 1e-9 || r.t[i] < r.t[r.t.size() - 1] - 2.0 * period) break;  // the latest period is enough
+  }
+  if (best < 0)
+    throw InputError("periodic: no row of the start state lies within a tenth of a period (" + g(period) +
+                     " s) of a whole multiple of it");
+  if (row_time) *row_time = r.t[best];
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(co.Psi);
+  const Eigen::Index n = static_cast<Eigen::Index>(co.n);
+  Eigen::VectorXd x(2 * n);
+  x.head(n) = lu.solve(Eigen::VectorXd(r.theta.row(best).transpose()));
+  x.tail(n) = lu.solve(Eigen::VectorXd(r.omega.row(best).transpose()));
+  return x;
+}
+
 PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const PeriodicOptions& o) {
   if (o.subharmonic < 1) throw InputError("periodic: --subharmonic = " + std::to_string(o.subharmonic) + ": must be >= 1");
   if (o.max_iterations < 1 || !(o.tolerance > 0.0) || !(o.stability_tolerance >= 0.0) || o.samples < 2)

@@ -750,6 +750,24 @@ TEST(CliPeriodic, JsonFieldsAndTheOrbitCsv) {
   EXPECT_EQ(csv_column(csv, "mesh_force_main_N").size(), 51u);
 }
 
+// --from-state: the latest row of a simulate CSV at a whole multiple of the period (50 ms = 75
+// periods at 1500 Hz), from which Newton lands on the same stable double-sided orbit.
+TEST(CliPeriodic, StartsFromASimulateCsv) {
+  const std::string set = " --set 'torque.0.amplitude=90 N*m' --set 'torque.0.frequency=1500 Hz'";
+  const std::string csv = temp_dir() + "/pair_run.csv";
+  ASSERT_EQ(run_cli("simulate '" + kPair + "' --solver exact --out '" + csv + "'" + set).status, 0);
+  const CliRun r = run_cli("periodic '" + kPair + "' --json --from-state '" + csv + "'" + set);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["start_time_s"].get<double>(), 0.05, 1e-12);
+  EXPECT_EQ(j["regime"]["main"], "double_sided");
+  EXPECT_TRUE(j["stable"].get<bool>());
+  // A file without the rotors' columns: one line, exit 2.
+  const CliRun bad = run_cli("periodic '" + kPair + "' --from-state '" + kPair + "'");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("no column 't_s'"), std::string::npos) << bad.err;
+}
+
 TEST(CliPeriodic, RefusesWhatIsNotPeriodicWithOneLineAndNoFile) {
   const std::string csv = temp_dir() + "/refused_orbit.csv";
   // The mesh-stiffness model with a constant motor torque: only its angle phase is not periodic.

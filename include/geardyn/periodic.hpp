@@ -74,6 +74,15 @@ struct PeriodicOrbit {
   Response orbit;                      ///< one orbit period from x0, `samples` samples, with peaks
 };
 
+/// A start for shooting from a response (e.g. a `simulate` CSV read by read_csv): the modal state
+/// x = [Ψ⁻¹θ, Ψ⁻¹ω] of the latest row whose time is nearest a whole multiple of `period` (s),
+/// so that the excitation's phase matches t = 0. The trap of coordinates.hpp applies: the
+/// elastic part comes from absolute angles (~1e4 rad) and keeps ~1e-12 of them; a Newton start
+/// needs no more. Throws InputError when the rotors do not match the model's or no row lies
+/// within a tenth of a period of a multiple.
+Eigen::VectorXd start_from_response(const Model& m, const Coordinates& co, const Response& r, double period,
+                                    double* row_time = nullptr);
+
 /// The periodic orbit nearest the start (options), by shooting with `solver` (exact for linear
 /// and piecewise-affine models, else cvode; SolverCapabilities decide, as in simulate). Throws
 /// InputError for a non-periodic excitation or bad options, SolverError when Newton does not
