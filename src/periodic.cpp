@@ -161,12 +161,18 @@ class ShootingMap {
   bool exact_monodromy_ = false;
 };
 
-// Central differences of P, column by column; h_j relative to the coordinate's scale.
-Eigen::MatrixXd monodromy_fd(ShootingMap& map, const Eigen::VectorXd& base, const Eigen::VectorXd& y, double scale) {
+// Central differences of P, column by column: h_j = 1e-6 of the coordinate's size or of the
+// largest coordinate of its kind (angles q, rates q̇), at least floor[kind]: far enough above the
+// integrator's atol that its error control stays relative (a rest orbit has no size at all).
+Eigen::MatrixXd monodromy_fd(ShootingMap& map, const Eigen::VectorXd& base, const Eigen::VectorXd& y,
+                             const std::vector<bool>& is_rate, const double floor[2]) {
   const Eigen::Index N = y.size();
+  double size[2] = {0.0, 0.0};
+  for (Eigen::Index j = 0; j < N; ++j) size[is_rate[static_cast<std::size_t>(j)]] = std::max(size[is_rate[static_cast<std::size_t>(j)]], std::abs(y[j]));
   Eigen::MatrixXd M(N, N);
   for (Eigen::Index j = 0; j < N; ++j) {
-    const double h = 1e-6 * std::max(std::abs(y[j]), scale);
+    const int k = is_rate[static_cast<std::size_t>(j)];
+    const double h = std::max(1e-6 * std::max(std::abs(y[j]), size[k]), floor[k]);
     Eigen::VectorXd yp = y, ym = y;
     yp[j] += h;
     ym[j] -= h;
@@ -288,6 +294,10 @@ PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const Periodi
   // A floor for the residual's scale and the differencing step: the start's own size.
   const double floor = std::max(y.cwiseAbs().maxCoeff(), 1e-300);
   orb.monodromy_method = map.exact_monodromy() ? "exact_propagator" : "finite_differences";
+  // Differencing floors: 1e8 × atol for angles (modal), times the highest frequency for rates.
+  std::vector<bool> is_rate;
+  for (const Eigen::Index c : idx) is_rate.push_back(c >= static_cast<Eigen::Index>(co.n));
+  const double fd_floor[2] = {1e8 * m.simulation.atol, 1e8 * m.simulation.atol * std::max(co.omega.maxCoeff(), 1.0)};
   for (int it = 0;; ++it) {
     const double scale = std::max(y.cwiseAbs().maxCoeff(), floor);
     Eigen::VectorXd r;
@@ -295,7 +305,7 @@ PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const Periodi
       r = map.P(base, y, orb.monodromy) - y;
     } else {
       r = map.P(base, y) - y;
-      orb.monodromy = monodromy_fd(map, base, y, scale);
+      orb.monodromy = monodromy_fd(map, base, y, is_rate, fd_floor);
     }
     orb.residual = r.cwiseAbs().maxCoeff();
     if (orb.residual <= o.tolerance * scale) {

@@ -212,5 +212,27 @@ TEST(Periodic, RectangularStiffnessMonodromyIsTheProductOfExponentials) {
   RecordProperty("monodromy_vs_closed_form", sci(d));
 }
 
+// A smooth time-varying stiffness (Fourier, frequency phase; CVODE, so finite differences) without
+// damping or load: the rest state is the orbit (Newton: none), and the monodromy of the undamped
+// pair is symplectic, det M = 1 (Liouville, tr A = 0), with multipliers on the unit circle away from
+// the parametric resonance at twice the natural frequency.
+TEST(Periodic, RestOrbitOfAFourierStiffnessByDifferences) {
+  std::string text = linear_pair();
+  const std::string key = "damping_ratio = 0.05";
+  text.replace(text.find(key), key.size(), "damping_ratio = 0\nmesh_phase = \"frequency\"\nmesh_frequency = \"3000 Hz\"");
+  text += "\n[mesh.stiffness_variation]\nkind = \"fourier\"\nharmonics = [[1, 0.1, 0]]\n";
+  const Model m = load_model_string(text, "fourier.toml", {{"torque.0.value", "0"}, {"torque.0.amplitude", "0"}, {"torque.1.value", "0"},
+                                                             {"simulation.rtol", "1e-12"}});
+  const Coordinates co = Coordinates::from_model(m);
+  const PeriodicOrbit orb = find_periodic(m, co, PeriodicOptions{});
+  EXPECT_EQ(orb.monodromy_method, "finite_differences");
+  EXPECT_EQ(orb.solver, SolverKind::Cvode);
+  EXPECT_EQ(orb.newton_iterations, 0);
+  ASSERT_TRUE(orb.monodromy.allFinite());
+  EXPECT_NEAR(orb.monodromy.determinant(), 1.0, 1e-6);
+  EXPECT_NEAR(orb.max_abs_multiplier, 1.0, 1e-6);
+  RecordProperty("det_minus_one", sci(orb.monodromy.determinant() - 1.0));
+}
+
 }  // namespace
 }  // namespace geardyn
