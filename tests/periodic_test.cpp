@@ -234,5 +234,73 @@ TEST(Periodic, RestOrbitOfAFourierStiffnessByDifferences) {
   RecordProperty("det_minus_one", sci(orb.monodromy.determinant() - 1.0));
 }
 
+// Mathieu: the undamped pair with k = k_m(1 + ε cos Ωt) obeys q̈ + ω_n²(1 + ε cos Ωt) q = 0, i.e.
+// y'' + (a − 2q cos 2τ) y = 0 with τ = Ωt/2, a = 4ω_n²/Ω², q = −εa/2. The first instability tongue
+// (Ω ≈ 2ω_n) lies between a = b_1(q) and a = a_1(q), the characteristic values of the solutions of
+// period 2π, computed here from Hill's tridiagonal matrices (DLMF 28.6: diagonal (2m+1)², the
+// first entry 1 ± q, off-diagonal q). On the Floquet side the boundary is tr M = −2 (a multiplier
+// at −1). Both boundaries agree to 1e-6 relative in Ω.
+double hill_first(double q, double sign) {  // a_1 (sign +1) or b_1 (sign −1)
+  const int N = 30;
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(N, N);
+  for (int m = 0; m < N; ++m) {
+    T(m, m) = (2.0 * m + 1) * (2.0 * m + 1);
+    if (m + 1 < N) T(m, m + 1) = T(m + 1, m) = q;
+  }
+  T(0, 0) += sign * q;
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(T, Eigen::EigenvaluesOnly).eigenvalues()[0];
+}
+
+// The root of f on [lo, hi] (a sign change) by bisection to `rel` relative.
+template <class F>
+double bisect(F&& f, double lo, double hi, double rel) {
+  double flo = f(lo);
+  while (hi - lo > rel * hi) {
+    const double mid = 0.5 * (lo + hi), fm = f(mid);
+    if ((fm < 0) == (flo < 0)) {
+      lo = mid;
+      flo = fm;
+    } else {
+      hi = mid;
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+TEST(Periodic, MathieuTongueBoundariesFromTheHillMatrix) {
+  const double eps = 0.2;
+  std::string text = linear_pair();
+  const std::string key = "damping_ratio = 0.05";
+  text.replace(text.find(key), key.size(), "damping_ratio = 0\nmesh_phase = \"frequency\"\nmesh_frequency = \"3000 Hz\"");
+  text += "\n[mesh.stiffness_variation]\nkind = \"fourier\"\nharmonics = [[1, 0.2, 0]]\n";
+  auto trace = [&](double omega) {  // tr M at Ω (rad/s)
+    char f[40];
+    std::snprintf(f, sizeof f, "%.17g", omega / (2.0 * M_PI));
+    const Model m = load_model_string(text, "mathieu.toml", {{"torque.0.value", "0"}, {"torque.0.amplitude", "0"}, {"torque.1.value", "0"},
+                                                               {"simulation.rtol", "1e-12"}, {"mesh.main.mesh_frequency", f}});
+    const Coordinates co = Coordinates::from_model(m);
+    return find_periodic(m, co, PeriodicOptions{}).monodromy.trace();
+  };
+  const Model m0 = load_model_string(text, "mathieu.toml");
+  const Coordinates c0 = Coordinates::from_model(m0);
+  double wn = 0.0;
+  for (Eigen::Index j = 0; j < c0.omega.size(); ++j) wn = std::max(wn, c0.omega[j]);
+  // Hill: a(Ω) = characteristic value at q(Ω), for both boundaries.
+  auto hill = [&](double sign) {
+    return bisect([&](double om) {
+      const double a = 4.0 * wn * wn / (om * om);
+      return a - hill_first(-eps * a / 2.0, sign);
+    }, 1.8 * wn, 2.3 * wn, 1e-13);
+  };
+  const double h_lo = std::min(hill(+1.0), hill(-1.0)), h_hi = std::max(hill(+1.0), hill(-1.0));
+  const double f_lo = bisect([&](double om) { return trace(om) + 2.0; }, 1.8 * wn, 0.5 * (h_lo + h_hi), 1e-9);
+  const double f_hi = bisect([&](double om) { return trace(om) + 2.0; }, 0.5 * (h_lo + h_hi), 2.3 * wn, 1e-9);
+  EXPECT_NEAR(f_lo / h_lo, 1.0, 1e-6);
+  EXPECT_NEAR(f_hi / h_hi, 1.0, 1e-6);
+  RecordProperty("lower_boundary_relative", sci(f_lo / h_lo - 1.0));
+  RecordProperty("upper_boundary_relative", sci(f_hi / h_hi - 1.0));
+  RecordProperty("tongue_omega_over_wn", sci(h_lo / wn) + " .. " + sci(h_hi / wn));
+}
+
 }  // namespace
 }  // namespace geardyn
