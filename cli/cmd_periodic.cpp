@@ -96,6 +96,7 @@ int cmd_periodic(const Args& args) {
         ("period", po::value<std::string>(), "the orbit's base period (s, or with a unit: '2 ms'); default: the excitation's")
         ("subharmonic", po::value<int>()->default_value(1), "look for an orbit of N base periods (N >= 1)")
         ("samples", po::value<int>()->default_value(400), "output samples over one orbit (>= 2)")
+        ("max-iterations", po::value<int>()->default_value(25), "Newton iterations before giving up (exit 1)")
         ("from-state", po::value<std::string>(), "start Newton from a simulate CSV: its latest row at a whole multiple of the period "
                                                  "(default: the end of a 20-period transient)")
         ("out", po::value<std::string>(), "write the orbit's samples here (atomically; the simulate CSV columns)")
@@ -103,7 +104,7 @@ int cmd_periodic(const Args& args) {
     po::variables_map vm;
     if (!parse_args(args,
                     "usage: geardyn periodic [MODEL.toml] [--period T] [--subharmonic N] [--samples N] [--from-state CSV]\n"
-                    "                        [--out orbit.csv] [--json] [--set KEY=VALUE ...]\n\n"
+                    "                        [--max-iterations N] [--out orbit.csv] [--json] [--set KEY=VALUE ...]\n\n"
                     "The periodic steady state under a time-periodic excitation (harmonic torques, frequency-phase mesh\n"
                     "stiffness or transmission error), found by shooting (Newton on P(y) - y over one period of the elastic\n"
                     "state), its Floquet multipliers (eigenvalues of the monodromy matrix), stability and impact regime\n"
@@ -125,6 +126,7 @@ int cmd_periodic(const Args& args) {
     }
     o.subharmonic = vm["subharmonic"].as<int>();
     o.samples = vm["samples"].as<int>();
+    o.max_iterations = vm["max-iterations"].as<int>();
     double start_t = -1.0;
     if (vm.count("from-state")) {
       const Response start = read_rotor_states(m, vm["from-state"].as<std::string>());

@@ -182,7 +182,7 @@ Eigen::MatrixXd monodromy_fd(ShootingMap& map, const Eigen::VectorXd& base, cons
 }
 
 // The contact states each mesh's law visits on the orbit (its initial mode and every event).
-std::vector<ImpactRegime> regimes(const Model& m, const Coordinates& co, const Response& r) {
+std::vector<ImpactRegime> regimes(const Coordinates& co, const Response& r) {
   std::vector<ImpactRegime> out;
   for (std::size_t k = 0; k < co.mesh_rows.size(); ++k) {
     const std::size_t e = co.mesh_rows[k];
@@ -199,7 +199,6 @@ std::vector<ImpactRegime> regimes(const Model& m, const Coordinates& co, const R
     }
     out.push_back(back ? ImpactRegime::DoubleSided : apart ? ImpactRegime::SingleSided : ImpactRegime::None);
   }
-  (void)m;
   return out;
 }
 
@@ -335,7 +334,7 @@ PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const Periodi
   s.dt = T / o.samples;
   const SolveRequest req = SolveRequest::make(m, co, s, orb.x0);
   orb.orbit = make_solver(orb.solver)->solve(m, co, req);
-  orb.regime = regimes(m, co, orb.orbit);
+  orb.regime = regimes(co, orb.orbit);
   return orb;
 }
 

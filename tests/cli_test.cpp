@@ -768,6 +768,17 @@ TEST(CliPeriodic, StartsFromASimulateCsv) {
   EXPECT_NE(bad.err.find("no column 't_s'"), std::string::npos) << bad.err;
 }
 
+// Newton that does not converge exits 1 with the residual, and writes no orbit.
+TEST(CliPeriodic, NonConvergenceExitsOneWithTheResidual) {
+  const std::string csv = temp_dir() + "/unconverged_orbit.csv";
+  // The bundled pair at 60 N*m: its flip-unstable orbit takes 4 iterations from the transient.
+  const CliRun r = run_cli("periodic '" + kPair + "' --set 'torque.0.amplitude=60 N*m' --max-iterations 1 --out '" + csv + "'");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("did not converge in 1 iterations: residual"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(std::ifstream(csv).good());
+}
+
 TEST(CliPeriodic, RefusesWhatIsNotPeriodicWithOneLineAndNoFile) {
   const std::string csv = temp_dir() + "/refused_orbit.csv";
   // The mesh-stiffness model with a constant motor torque: only its angle phase is not periodic.
