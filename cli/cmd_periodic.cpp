@@ -97,6 +97,9 @@ int cmd_periodic(const Args& args) {
         ("subharmonic", po::value<int>()->default_value(1), "look for an orbit of N base periods (N >= 1)")
         ("samples", po::value<int>()->default_value(400), "output samples over one orbit (>= 2)")
         ("max-iterations", po::value<int>()->default_value(25), "Newton iterations before giving up (exit 1)")
+        ("monodromy", po::value<std::string>()->default_value("solver"),
+         "'solver': the solver's own sensitivities (exact propagator or CVODES, saltation matrices at switches); "
+         "'differences': central finite differences of P (the fallback, for checks)")
         ("from-state", po::value<std::string>(), "start Newton from a simulate CSV: its latest row at a whole multiple of the period "
                                                  "(default: the end of a 20-period transient)")
         ("out", po::value<std::string>(), "write the orbit's samples here (atomically; the simulate CSV columns)")
@@ -104,7 +107,8 @@ int cmd_periodic(const Args& args) {
     po::variables_map vm;
     if (!parse_args(args,
                     "usage: geardyn periodic [MODEL.toml] [--period T] [--subharmonic N] [--samples N] [--from-state CSV]\n"
-                    "                        [--max-iterations N] [--out orbit.csv] [--json] [--set KEY=VALUE ...]\n\n"
+                    "                        [--max-iterations N] [--monodromy solver|differences] [--out orbit.csv] [--json]\n"
+                    "                        [--set KEY=VALUE ...]\n\n"
                     "The periodic steady state under a time-periodic excitation (harmonic torques, frequency-phase mesh\n"
                     "stiffness or transmission error), found by shooting (Newton on P(y) - y over one period of the elastic\n"
                     "state), its Floquet multipliers (eigenvalues of the monodromy matrix), stability and impact regime\n"
@@ -127,6 +131,10 @@ int cmd_periodic(const Args& args) {
     o.subharmonic = vm["subharmonic"].as<int>();
     o.samples = vm["samples"].as<int>();
     o.max_iterations = vm["max-iterations"].as<int>();
+    const std::string mono = vm["monodromy"].as<std::string>();
+    if (mono != "solver" && mono != "differences")
+      throw InputError("--monodromy = " + mono + ": must be 'solver' or 'differences'");
+    o.finite_differences = mono == "differences";
     double start_t = -1.0;
     if (vm.count("from-state")) {
       const Response start = read_rotor_states(m, vm["from-state"].as<std::string>());
@@ -166,8 +174,9 @@ int cmd_periodic(const Args& args) {
     }
     std::printf("model: %s (%s)\nperiodic orbit: period %.10g s (%d x the base period), %s solver, monodromy from %s\n",
                 m.name.c_str(), m.source.c_str(), orb.period_s, o.subharmonic, solver_info(orb.solver).name,
-                orb.monodromy_method == "exact_propagator" ? "the exact propagator (saltation matrices at events)"
-                                                           : "finite differences");
+                orb.monodromy_method == "exact_propagator"       ? "the exact propagator (saltation matrices at events)"
+                : orb.monodromy_method == "cvodes_sensitivities" ? "CVODES forward sensitivities (saltation matrices at events)"
+                                                                 : "central finite differences");
     std::printf("Newton: %d iterations, residual %.3g (max |P(y) - y|, modal units)\n", orb.newton_iterations, orb.residual);
     std::printf("Floquet multipliers (without the trivial ones of the rigid-body coordinates):\n");
     for (Eigen::Index i = 0; i < orb.multipliers.size(); ++i)

@@ -153,6 +153,10 @@ struct ArkodeIntegrator {
   }
   static constexpr const char* too_much_work_flag = "ARK_TOO_MUCH_WORK";
   static const char* too_much_work_hint() { return hint_for(ARK_TOO_MUCH_WORK); }
+  // ARKStep integrates no sensitivities (SolverCapabilities::sensitivity is false).
+  static bool sensitive() { return false; }
+  static void get_sensitivity(double, Eigen::MatrixXd&) {}
+  static void set_sensitivity(const Eigen::MatrixXd&) {}
 };
 
 }  // namespace

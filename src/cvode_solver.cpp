@@ -44,6 +44,27 @@ struct CvodeDeleter {
 };
 using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
 
+// An owned N_Vector array (forward sensitivities and their tolerances).
+struct VectorArray {
+  N_Vector* v = nullptr;
+  int count = 0;
+  VectorArray() = default;
+  VectorArray(const VectorArray&) = delete;
+  VectorArray& operator=(const VectorArray&) = delete;
+  ~VectorArray() { reset(); }
+  void reset() {
+    if (v) N_VDestroyVectorArray(v, count);
+    v = nullptr;
+    count = 0;
+  }
+  void make(N_Vector like, int n) {
+    reset();
+    v = N_VCloneVectorArray(n, like);
+    if (!v) throw SolverError("N_VCloneVectorArray failed: out of memory");
+    count = n;
+  }
+};
+
 }  // namespace
 
 // One SUNDIALS context with its CVODE memory, vectors, matrix and linear solver, kept between solves
@@ -54,6 +75,8 @@ struct CvodeWorkspace::Impl {
   int lmm = -1;        // CV_BDF or CV_ADAMS
   int max_order = -1;  // CVODE cannot raise the maximum order of existing memory
   detail::DenseHandles h;
+  VectorArray yS, abstolS;  // forward sensitivities ∂x/∂x0 (one vector per column) and their atol
+  bool sens_init = false;   // CVodeSensInit was called on mem
   CvodePtr mem;
   long solves = 0;
 };
@@ -120,7 +143,23 @@ struct CvodeIntegrator {
   static bool stopped(int flag) { return flag == CV_TSTOP_RETURN; }
   int dky(double t, int k, N_Vector out) { return CVodeGetDky(mem, t, k, out); }
   void set_stop_time(double t) { check(CVodeSetStopTime(mem, t), "CVodeSetStopTime", t); }
-  void restart(double t, N_Vector y) { check(CVodeReInit(mem, t, y), "CVodeReInit", t); }
+  void restart(double t, N_Vector y) {
+    check(CVodeReInit(mem, t, y), "CVodeReInit", t);
+    if (ns > 0) check(CVodeSensReInit(mem, CV_STAGGERED, yS), "CVodeSensReInit", t);
+  }
+  // Forward sensitivities (CVODES): ns columns of ∂x/∂x0 in yS.
+  N_Vector* yS = nullptr;
+  int ns = 0;
+  bool sensitive() const { return ns > 0; }
+  void get_sensitivity(double t, Eigen::MatrixXd& S) {
+    check(CVodeGetSensDky(mem, t, 0, yS), "CVodeGetSensDky", t);
+    const auto N = static_cast<Eigen::Index>(2 * ode.n);
+    S.resize(N, ns);
+    for (int j = 0; j < ns; ++j) S.col(j) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(yS[j]), N);
+  }
+  void set_sensitivity(const Eigen::MatrixXd& S) {
+    for (int j = 0; j < ns; ++j) Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(yS[j]), S.rows()) = S.col(j);
+  }
   int roots = 0;
   void root_init(int n) {
     roots = n;
@@ -167,6 +206,42 @@ struct CvodeIntegrator {
 
 }  // namespace
 
+namespace {
+
+// ∂x/∂x0 from the identity, by the staggered corrector with the analytic right-hand side
+// Ṡ = J S (geardyn_modal_ode_sens), in the error test. Column j's absolute tolerance is the state's
+// scaled by rtol / atol_j: in balanced units ([q, q̇/ω], where the state's atol is uniform) an
+// entry of S of order one is held to rtol and a small one to rtol absolute.
+void start_sensitivities(CvodeWorkspace::Impl& ws, CvodeIntegrator& integ, int N, double rtol,
+                         const std::vector<double>& atol) {
+  void* cv = integ.mem;
+  if (ws.yS.count != N) {
+    ws.yS.make(ws.h.y.get(), N);
+    ws.abstolS.make(ws.h.y.get(), N);
+    if (ws.sens_init) throw SolverError("CVODES: the sensitivity count changed on live memory");
+  }
+  for (int j = 0; j < N; ++j) {
+    double* s = N_VGetArrayPointer(ws.yS.v[j]);
+    double* a = N_VGetArrayPointer(ws.abstolS.v[j]);
+    for (int i = 0; i < N; ++i) {
+      s[i] = i == j ? 1.0 : 0.0;
+      a[i] = rtol * atol[static_cast<std::size_t>(i)] / atol[static_cast<std::size_t>(j)];
+    }
+  }
+  if (!ws.sens_init) {
+    integ.check(CVodeSensInit(cv, N, CV_STAGGERED, geardyn_modal_ode_sens, ws.yS.v), "CVodeSensInit", 0.0);
+    ws.sens_init = true;
+  } else {
+    integ.check(CVodeSensReInit(cv, CV_STAGGERED, ws.yS.v), "CVodeSensReInit", 0.0);
+  }
+  integ.check(CVodeSensSVtolerances(cv, rtol, ws.abstolS.v), "CVodeSensSVtolerances", 0.0);
+  integ.check(CVodeSetSensErrCon(cv, SUNTRUE), "CVodeSetSensErrCon", 0.0);
+  integ.yS = ws.yS.v;
+  integ.ns = N;
+}
+
+}  // namespace
+
 Response run_cvode(const Model& m, const Coordinates& co, const SolveRequest& req, CvodeWorkspace& wsp) {
   CvodeWorkspace::Impl& ws = wsp.impl();
   const SimulationSettings& opt = req.settings;
@@ -183,6 +258,7 @@ Response run_cvode(const Model& m, const Coordinates& co, const SolveRequest& re
     if (!ws.mem) throw SolverError("CVodeCreate failed: out of memory");
     ws.lmm = lmm;
     ws.max_order = opt.max_order;
+    ws.sens_init = false;
   }
   ++ws.solves;
   N_Vector y = ws.h.y.get();
@@ -208,6 +284,8 @@ Response run_cvode(const Model& m, const Coordinates& co, const SolveRequest& re
   integ.check(CVodeSetUserData(cv, &d), "CVodeSetUserData", 0.0);
   integ.check(CVodeSVtolerances(cv, opt.rtol, ws.h.abstol.get()), "CVodeSVtolerances", 0.0);
   integ.check(CVodeSetMaxNumSteps(cv, opt.max_steps), "CVodeSetMaxNumSteps", 0.0);
+  if (req.outputs.sensitivity) start_sensitivities(ws, integ, static_cast<int>(N), opt.rtol, atol);
+  else if (ws.sens_init) integ.check(CVodeSensToggleOff(cv), "CVodeSensToggleOff", 0.0);
   double h_max = opt.max_step;
   if (h_max < 0.0) h_max = opt.method == CvodeMethod::Bdf ? cvode_auto_max_step(co, opt.max_order) : 0.0;
   integ.check(CVodeSetMaxStep(cv, h_max > 0.0 ? h_max : 0.0), "CVodeSetMaxStep", 0.0);  // 0 = no limit

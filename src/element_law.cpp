@@ -59,6 +59,13 @@ LawPtr make_element_law(const std::string& name, const LawArgs& args) {
   return law;
 }
 
+GuardGradient ElementLaw::guard_gradient(int mode, int i, const ElementState& /*s*/) const {
+  GuardAffine a;
+  if (guard_affine(mode, i, a)) return {a.deflection, a.phase, 0.0};
+  throw SolverError("element law '" + name() + "' gives no gradient of its guard " + std::to_string(i) +
+                    ": sensitivities cannot cross its switches");
+}
+
 std::string piecewise_affine_reason(const ElementLaw& law) {
   for (int mode = 0; mode < law.mode_count(); ++mode) {
     ModeAffine a;

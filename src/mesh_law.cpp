@@ -247,6 +247,22 @@ double GearMeshLaw::guard_rate(int mode, int i, const ElementState& s) const {
   return phase_rate(s);
 }
 
+// Contact guards δ − e(φ) ∓ b: 1 in the deflection, −e'(φ)·z_pinion in the pinion's angle under angle
+// phase. Phase guards φ − bound: z_pinion in the angle under angle phase; under frequency phase
+// they are functions of time alone (switch times), with no gradient in the state.
+GuardGradient GearMeshLaw::guard_gradient(int mode, int i, const ElementState& s) const {
+  GuardGradient g;
+  const bool angle = spec_.phase == MeshLawSpec::Phase::Angle;
+  if (i < contact_guards(mode)) {
+    g.deflection = 1.0;
+    if (angle && !spec_.transmission_error.empty())
+      g.phase = -transmission_error(phase(s), 1) * spec_.teeth_pinion;
+    return g;
+  }
+  if (angle) g.phase = spec_.teeth_pinion;
+  return g;
+}
+
 Crossing GearMeshLaw::guard_direction(int mode, int i) const {
   const int nc = contact_guards(mode);
   if (i >= nc) return i == nc ? Crossing::Rising : Crossing::Falling;

@@ -89,7 +89,7 @@ SolverKind shooting_solver(const Coordinates& co, const SolveRequest& req) {
 // P: the modal state after `periods` · T from x (the rigid angles reset to 0 first).
 class ShootingMap {
  public:
-  ShootingMap(const Model& m, const Coordinates& co, double T, const std::vector<Eigen::Index>& idx)
+  ShootingMap(const Model& m, const Coordinates& co, double T, const std::vector<Eigen::Index>& idx, bool differences)
       : m_(m), co_(co), T_(T), idx_(idx) {
     SimulationSettings s = m.simulation;
     s.t_end = T;
@@ -99,11 +99,16 @@ class ShootingMap {
     req_.outputs.extrema = false;
     kind_ = shooting_solver(co, req_);
     solver_ = make_solver(kind_);
-    exact_monodromy_ = solver_info(kind_).capabilities.sensitivity;
+    solver_monodromy_ = !differences && solver_info(kind_).capabilities.sensitivity;
   }
   SolverKind kind() const { return kind_; }
-  /// The solver gives ∂x(T)/∂x(0) itself (the exact propagator, with saltation matrices).
-  bool exact_monodromy() const { return exact_monodromy_; }
+  /// The solver gives ∂x(T)/∂x(0) itself, with saltation matrices at switches (the exact
+  /// propagator's products of exponentials, CVODES forward sensitivities).
+  bool solver_monodromy() const { return solver_monodromy_; }
+  const char* monodromy_method() const {
+    if (!solver_monodromy_) return "finite_differences";
+    return kind_ == SolverKind::Exact ? "exact_propagator" : "cvodes_sensitivities";
+  }
   const std::vector<Eigen::Index>& idx() const { return idx_; }
 
   /// The full modal state of y on the base state x (rigid angles 0).
@@ -158,7 +163,7 @@ class ShootingMap {
   SolveRequest req_;
   SolverKind kind_;
   std::unique_ptr<Solver> solver_;
-  bool exact_monodromy_ = false;
+  bool solver_monodromy_ = false;
 };
 
 // Central differences of P, column by column: h_j = 1e-6 of the coordinate's size or of the
@@ -284,7 +289,7 @@ PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const Periodi
   orb.stability_tolerance = o.stability_tolerance;
   const std::vector<Eigen::Index> idx = periodic_coordinates(co);
   orb.coordinates = idx;
-  ShootingMap map(m, co, T, idx);
+  ShootingMap map(m, co, T, idx, o.finite_differences);
   orb.solver = map.kind();
   Eigen::VectorXd base = o.x0.size() ? o.x0 : co.initial_state(m);
   if (base.size() != static_cast<Eigen::Index>(2 * co.n)) throw InputError("periodic: the start state has the wrong length");
@@ -292,7 +297,7 @@ PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const Periodi
   Eigen::VectorXd y = map.y_of(base);
   // A floor for the residual's scale and the differencing step: the start's own size.
   const double floor = std::max(y.cwiseAbs().maxCoeff(), 1e-300);
-  orb.monodromy_method = map.exact_monodromy() ? "exact_propagator" : "finite_differences";
+  orb.monodromy_method = map.monodromy_method();
   // Differencing floors: 1e8 × atol for angles (modal), times the highest frequency for rates.
   std::vector<bool> is_rate;
   for (const Eigen::Index c : idx) is_rate.push_back(c >= static_cast<Eigen::Index>(co.n));
@@ -300,7 +305,7 @@ PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const Periodi
   for (int it = 0;; ++it) {
     const double scale = std::max(y.cwiseAbs().maxCoeff(), floor);
     Eigen::VectorXd r;
-    if (map.exact_monodromy()) {
+    if (map.solver_monodromy()) {
       r = map.P(base, y, orb.monodromy) - y;
     } else {
       r = map.P(base, y) - y;

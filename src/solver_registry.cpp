@@ -8,8 +8,8 @@ namespace {
 
 // The one list of solvers. Order = the order names are listed in messages and help.
 const std::vector<SolverInfo> kRegistry = {
-    {SolverKind::Cvode, "cvode", "SUNDIALS CVODES (BDF or Adams, Newton, dense direct solver), restarts at load breakpoints, root finding at contact events",
-     {true, true, true, true}},
+    {SolverKind::Cvode, "cvode", "SUNDIALS CVODES (BDF or Adams, Newton, dense direct solver), restarts at load breakpoints, root finding at contact events, forward sensitivities with saltation at switches",
+     {true, true, true, true, false, true}},
     {SolverKind::Exact, "exact", "matrix exponential of the augmented (load-generating) linear system per contact/stiffness state, events located on the exact flow: the reference",
      {false, true, true, false, true, true}},
     {SolverKind::Modal, "modal", "modal superposition with classical (diagonal) modal damping, closed form per segment",

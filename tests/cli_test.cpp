@@ -768,6 +768,19 @@ TEST(CliPeriodic, StartsFromASimulateCsv) {
   EXPECT_NE(bad.err.find("no column 't_s'"), std::string::npos) << bad.err;
 }
 
+// --monodromy differences: the fallback gives the exact propagator's multipliers to its step
+// (1.5e-6 relative on this flip-unstable orbit).
+TEST(CliPeriodic, DifferencesGiveTheSolversMultipliers) {
+  const CliRun a = run_cli("periodic '" + kPair + "' --json"), b = run_cli("periodic '" + kPair + "' --json --monodromy differences");
+  ASSERT_EQ(a.status, 0) << a.err;
+  ASSERT_EQ(b.status, 0) << b.err;
+  const auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
+  EXPECT_EQ(jb["monodromy"], "finite_differences");
+  const double mu = ja["max_abs_multiplier"].get<double>();
+  EXPECT_NEAR(mu, jb["max_abs_multiplier"].get<double>(), 1e-5 * mu);
+  EXPECT_NEAR(ja["multipliers"][0][0].get<double>(), jb["multipliers"][0][0].get<double>(), 1e-5 * mu);
+}
+
 // Newton that does not converge exits 1 with the residual, and writes no orbit.
 TEST(CliPeriodic, NonConvergenceExitsOneWithTheResidual) {
   const std::string csv = temp_dir() + "/unconverged_orbit.csv";
@@ -786,11 +799,12 @@ TEST(CliPeriodic, RefusesWhatIsNotPeriodicWithOneLineAndNoFile) {
   const std::string schedule = "schedule = [[0.0, \"75 N*m\"], [2.0, 0.0], [4.0, \"75 N*m\"]]";
   angle.replace(angle.find(schedule), schedule.size(), "value = \"75 N*m\"");
   const std::string angle_model = write_model("angle_phase.toml", angle);
-  for (const std::string a : {"periodic --out '" + csv + "'",  // the paper model: a torque schedule
+  for (const std::string& a : {"periodic --out '" + csv + "'",  // the paper model: a torque schedule
                               "periodic '" + angle_model + "' --out '" + csv + "'",
                               "periodic '" + kPair + "' --period 1ms --out '" + csv + "'",
                               "periodic '" + kPair + "' --subharmonic 0 --out '" + csv + "'",
-                              "periodic '" + kPair + "' --period x --out '" + csv + "'"}) {
+                              "periodic '" + kPair + "' --period x --out '" + csv + "'",
+                              "periodic '" + kPair + "' --monodromy adjoint --out '" + csv + "'"}) {
     const CliRun r = run_cli(a);
     EXPECT_EQ(r.status, 2) << a << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

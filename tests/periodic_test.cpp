@@ -212,11 +212,11 @@ TEST(Periodic, RectangularStiffnessMonodromyIsTheProductOfExponentials) {
   RecordProperty("monodromy_vs_closed_form", sci(d));
 }
 
-// A smooth time-varying stiffness (Fourier, frequency phase; CVODE, so finite differences) without
-// damping or load: the rest state is the orbit (Newton: none), and the monodromy of the undamped
-// pair is symplectic, det M = 1 (Liouville, tr A = 0), with multipliers on the unit circle away from
-// the parametric resonance at twice the natural frequency.
-TEST(Periodic, RestOrbitOfAFourierStiffnessByDifferences) {
+// A smooth time-varying stiffness (Fourier, frequency phase; CVODE) without damping or load: the
+// rest state is the orbit (Newton: none), and the monodromy of the undamped pair is symplectic,
+// det M = 1 (Liouville, tr A = 0), with multipliers on the unit circle away from the parametric
+// resonance at twice the natural frequency. By CVODES sensitivities and by differences.
+TEST(Periodic, RestOrbitOfAFourierStiffnessBySensitivitiesAndDifferences) {
   std::string text = linear_pair();
   const std::string key = "damping_ratio = 0.05";
   text.replace(text.find(key), key.size(), "damping_ratio = 0\nmesh_phase = \"frequency\"\nmesh_frequency = \"3000 Hz\"");
@@ -224,14 +224,53 @@ TEST(Periodic, RestOrbitOfAFourierStiffnessByDifferences) {
   const Model m = load_model_string(text, "fourier.toml", {{"torque.0.value", "0"}, {"torque.0.amplitude", "0"}, {"torque.1.value", "0"},
                                                              {"simulation.rtol", "1e-12"}});
   const Coordinates co = Coordinates::from_model(m);
-  const PeriodicOrbit orb = find_periodic(m, co, PeriodicOptions{});
-  EXPECT_EQ(orb.monodromy_method, "finite_differences");
-  EXPECT_EQ(orb.solver, SolverKind::Cvode);
-  EXPECT_EQ(orb.newton_iterations, 0);
-  ASSERT_TRUE(orb.monodromy.allFinite());
-  EXPECT_NEAR(orb.monodromy.determinant(), 1.0, 1e-6);
-  EXPECT_NEAR(orb.max_abs_multiplier, 1.0, 1e-6);
-  RecordProperty("det_minus_one", sci(orb.monodromy.determinant() - 1.0));
+  for (const bool fd : {false, true}) {
+    PeriodicOptions o;
+    o.finite_differences = fd;
+    const PeriodicOrbit orb = find_periodic(m, co, o);
+    EXPECT_EQ(orb.monodromy_method, fd ? "finite_differences" : "cvodes_sensitivities");
+    EXPECT_EQ(orb.solver, SolverKind::Cvode);
+    EXPECT_EQ(orb.newton_iterations, 0);
+    ASSERT_TRUE(orb.monodromy.allFinite());
+    EXPECT_NEAR(orb.monodromy.determinant(), 1.0, 1e-6);
+    EXPECT_NEAR(orb.max_abs_multiplier, 1.0, 1e-6);
+    RecordProperty(std::string("det_minus_one_") + orb.monodromy_method, sci(orb.monodromy.determinant() - 1.0));
+  }
+}
+
+// A forced, impacting orbit under a smooth time-varying stiffness: the backlash pair with a Fourier
+// stiffness at the forcing frequency and its damper only in contact (the field jumps at every
+// impact). CVODES's monodromy (sensitivities re-initialised through the saltation matrices) against
+// central differences of independent runs; both Newton solves land on the same orbit.
+TEST(Periodic, ImpactingFourierOrbitBySensitivitiesMatchesDifferences) {
+  std::string text = slurp(kPair);
+  const std::string key = "damping_ratio = 0.05";
+  text.replace(text.find(key), key.size(), "damping_ratio = 0.05\nmesh_phase = \"frequency\"\nmesh_frequency = \"1500 Hz\"");
+  text += "\n[mesh.stiffness_variation]\nkind = \"fourier\"\nharmonics = [[1, 0.1, 0], [2, 0.03, 1.0]]\n";
+  const Model m = load_model_string(text, "impacting.toml", {{"torque.0.amplitude", "90 N*m"}, {"torque.0.frequency", "1500 Hz"},
+                                                               {"mesh.main.damping_in_clearance", "false"}, {"simulation.rtol", "1e-11"}});
+  const Coordinates co = Coordinates::from_model(m);
+  PeriodicOptions o;
+  o.transient_periods = 100;
+  const PeriodicOrbit sens = find_periodic(m, co, o);
+  ASSERT_EQ(sens.monodromy_method, "cvodes_sensitivities");
+  EXPECT_NE(sens.regime[0], ImpactRegime::None);
+  o.finite_differences = true;
+  const PeriodicOrbit fd = find_periodic(m, co, o);
+  const double dm = (sens.monodromy - fd.monodromy).cwiseAbs().maxCoeff() / fd.monodromy.cwiseAbs().maxCoeff();
+  double dx = 0.0, ref = 0.0;
+  for (const Eigen::Index j : sens.coordinates) {
+    dx = std::max(dx, std::abs(sens.x0[j] - fd.x0[j]));
+    ref = std::max(ref, std::abs(fd.x0[j]));
+  }
+  EXPECT_LT(dm, 1e-5);
+  EXPECT_LT(dx / ref, 1e-8);
+  EXPECT_NEAR(sens.max_abs_multiplier, fd.max_abs_multiplier, 1e-5);
+  RecordProperty("cvodes_vs_differences_monodromy", sci(dm));
+  RecordProperty("orbit_difference", sci(dx / ref));
+  RecordProperty("max_abs_multiplier", sci(sens.max_abs_multiplier));
+  RecordProperty("regime", regime_name(sens.regime[0]));
+  RecordProperty("newton_iterations", std::to_string(sens.newton_iterations) + " vs " + std::to_string(fd.newton_iterations));
 }
 
 // Mathieu: the undamped pair with k = k_m(1 + ε cos Ωt) obeys q̈ + ω_n²(1 + ε cos Ωt) q = 0, i.e.

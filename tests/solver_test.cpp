@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "geardyn/arkode_solver.hpp"
 #include "geardyn/cvode_solver.hpp"
@@ -300,8 +301,77 @@ TEST(FinalState, CarriesTheContactModeOfABacklashRun) {
   EXPECT_EQ(cv.final_modes[mesh], r.events.back().to);
   const Eigen::Index n = static_cast<Eigen::Index>(co.n);
   for (Eigen::Index j = 0; j < 2 * n; ++j)
-    if (!co.rigid[static_cast<std::size_t>(j % n)])
+    if (!co.rigid[static_cast<std::size_t>(j % n)]) {
       EXPECT_NEAR(r.final_state[j], rl.final_state[j], 1e-9 * rl.final_state.segment(j < n ? 0 : n, n).cwiseAbs().maxCoeff()) << j;
+    }
+}
+
+std::string sci(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3e", v);
+  return b;
+}
+
+// ∂x(t)/∂x(0) of CVODES (forward sensitivities, Ṡ = J S) against the exact propagator's. The
+// difference is measured per column relative to the column's largest entry, after balancing
+// (rates divided by the highest modal frequency), so that angle and rate entries weigh alike.
+double sensitivity_difference(const Coordinates& co, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  const Eigen::Index n = static_cast<Eigen::Index>(co.n);
+  const double w = co.omega.maxCoeff();
+  Eigen::VectorXd d = Eigen::VectorXd::Ones(2 * n);
+  d.tail(n).setConstant(1.0 / w);
+  double worst = 0.0;
+  for (Eigen::Index j = 0; j < 2 * n; ++j) {
+    const double cj = j < n ? 1.0 : w;  // the column's perturbation, balanced
+    const Eigen::VectorXd ca = d.cwiseProduct(a.col(j)) * cj, cb = d.cwiseProduct(b.col(j)) * cj;
+    worst = std::max(worst, (ca - cb).cwiseAbs().maxCoeff() / cb.cwiseAbs().maxCoeff());
+  }
+  return worst;
+}
+
+// A linear model with a torque schedule (restarts at its breakpoints): S = exp(A t).
+TEST(Sensitivity, CvodesIsTheExponentialOnALinearModel) {
+  const Model m = load_model_file(kData + "/paper2022.toml", {{"simulation.t_end", "0.05"}, {"simulation.rtol", "1e-10"}});
+  const Coordinates co = Coordinates::from_model(m);
+  SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  req.outputs.sensitivity = true;
+  req.outputs.step_loads = req.outputs.extrema = false;
+  const Response e = make_solver(SolverKind::Exact)->solve(m, co, req), c = make_solver(SolverKind::Cvode)->solve(m, co, req);
+  ASSERT_EQ(c.final_sensitivity.rows(), 2 * static_cast<Eigen::Index>(co.n));
+  const double d = sensitivity_difference(co, c.final_sensitivity, e.final_sensitivity);
+  EXPECT_LT(d, 1e-6);
+  EXPECT_GT(d, 0.0);  // two independent computations
+  RecordProperty("cvodes_vs_exponential", sci(d));
+  // Without the request nothing is computed, and ARKODE refuses it.
+  req.outputs.sensitivity = false;
+  EXPECT_EQ(make_solver(SolverKind::Cvode)->solve(m, co, req).final_sensitivity.size(), 0);
+  req.outputs.sensitivity = true;
+  EXPECT_THROW(make_solver(SolverKind::Arkode)->solve(m, co, req), InputError);
+}
+
+// The backlash pair with its damper only in contact: the field jumps at every impact and
+// separation, so S crosses each by its saltation matrix (CVODES re-initialised there).
+TEST(Sensitivity, CvodesCrossesImpactsByTheirSaltationMatrices) {
+  const Model m = load_model_file(kData + "/gear_pair_backlash.toml",
+                                  {{"torque.0.amplitude", "90 N*m"}, {"torque.0.frequency", "1500 Hz"},
+                                   {"mesh.main.damping_in_clearance", "false"}, {"simulation.t_end", "4 ms"},
+                                   {"simulation.dt", "1 ms"}, {"simulation.rtol", "1e-11"}});
+  const Coordinates co = Coordinates::from_model(m);
+  SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  req.outputs.sensitivity = true;
+  req.outputs.step_loads = req.outputs.extrema = false;
+  const Response e = make_solver(SolverKind::Exact)->solve(m, co, req);
+  const Response c = make_solver(SolverKind::Cvode)->solve(m, co, req);
+  ASSERT_GE(e.stats.events, 6);
+  ASSERT_EQ(c.stats.events, e.stats.events);
+  const double d = sensitivity_difference(co, c.final_sensitivity, e.final_sensitivity);
+  EXPECT_LT(d, 1e-5);
+  RecordProperty("events", std::to_string(e.stats.events));
+  RecordProperty("cvodes_vs_exact_propagator", sci(d));
+  // The same solver object twice (its workspace kept): the same matrix.
+  std::unique_ptr<Solver> cv = make_solver(SolverKind::Cvode);
+  cv->solve(m, co, req);
+  EXPECT_EQ(cv->solve(m, co, req).final_sensitivity, c.final_sensitivity);
 }
 
 }  // namespace

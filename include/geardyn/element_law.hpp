@@ -69,6 +69,15 @@ struct Tangent {
   double d_phase_rate = 0.0;  ///< ∂F/∂(phase rate)
 };
 
+/// The gradient of a guard in the element's state: ∂g/∂deflection, ∂g/∂phase (the reference
+/// rotor's angle), ∂g/∂rate. With the guard's rate it gives a switch's saltation matrix
+/// S = I + (f⁺ − f⁻) nᵀ / ġ (n: this gradient carried to the modal state) for sensitivities.
+struct GuardGradient {
+  double deflection = 0.0;
+  double phase = 0.0;
+  double rate = 0.0;
+};
+
 /// Direction in which a guard function must cross zero to switch modes.
 enum class Crossing { Either = 0, Rising = 1, Falling = -1 };
 
@@ -132,6 +141,9 @@ class ElementLaw {
   virtual Crossing guard_direction(int /*mode*/, int /*i*/) const { return Crossing::Either; }
   /// d(guard i)/dt along the motion at state s (s.rate = d(deflection)/dt).
   virtual double guard_rate(int /*mode*/, int /*i*/, const ElementState& /*s*/) const { return 0.0; }
+  /// ∂(guard i)/∂(deflection, phase, rate) at s. A law with guards must give it (the default
+  /// throws SolverError): sensitivity solvers need it at every switch.
+  virtual GuardGradient guard_gradient(int mode, int i, const ElementState& s) const;
   /// A guard extremum within this distance of zero (in the guard's unit) is a graze; within it a
   /// state counts as on the guard's surface.
   virtual double graze_tolerance(int /*mode*/, int /*i*/) const { return 0.0; }

@@ -129,6 +129,7 @@ class GearMeshLaw final : public ElementLaw {
   int next_mode(int mode, int i) const override;
   double jump(int from, int to, const ElementState& s) const override;
   double graze_tolerance(int mode, int i) const override;
+  GuardGradient guard_gradient(int mode, int i, const ElementState& s) const override;
   /// ±b (the drive flank for a load ≥ 0, the back flank for a negative one) plus e(φ0), φ0 the
   /// phase at t = 0 with the pinion at `reference_angle`: x = δ − e = ±b, contact at zero force.
   double contact_deflection(double load, double reference_angle) const override;

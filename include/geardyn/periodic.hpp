@@ -11,10 +11,12 @@
 // Shooting: Newton on r(y₀) = P(y₀) − y₀, P the map over one period from a solver run
 // (Response::final_state), with the Jacobian M − I, M = ∂P/∂y₀ the monodromy matrix. Where the
 // model is linear or piecewise affine M is the exact propagator's own sensitivity: products of
-// the states' exponentials and, at each event, the saltation matrix S = I + (f⁺ − f⁻) nᵀ/(nᵀ f⁻)
-// (Response::final_sensitivity). Otherwise central finite differences of P (the documented
-// fallback: CVODES forward sensitivities are not wired yet). Its eigenvalues are the Floquet multipliers: the orbit is stable when all
-// lie inside the unit circle by the stated tolerance. Non-convergence is a SolverError naming
+// the states' exponentials and, at each event, the saltation matrix S = I + (f⁺ − f⁻) nᵀ/ġ⁻
+// (Response::final_sensitivity). Otherwise (a Fourier stiffness) CVODES forward sensitivities
+// Ṡ = J S, re-initialised at every switch with the same saltation matrix. Central finite
+// differences of P are the fallback on request (PeriodicOptions::finite_differences). Its
+// eigenvalues are the Floquet multipliers: the orbit is stable when all lie inside the unit
+// circle by the stated tolerance. Non-convergence is a SolverError naming
 // the residual: never a wrong orbit.
 #pragma once
 
@@ -51,6 +53,8 @@ struct PeriodicOptions {
   double tolerance = 1e-10;   ///< converged when max |P(y) − y| ≤ tolerance · max(max |y|, floor)
   double stability_tolerance = 1e-6;  ///< stable when every |μ| < 1 − this
   int samples = 400;          ///< output samples of the returned orbit, over one orbit period
+  /// The monodromy by central differences of P even where the solver has sensitivities.
+  bool finite_differences = false;
 };
 
 /// Where a regime per mesh comes from: the contact states its law visits on the orbit.
@@ -63,7 +67,7 @@ struct PeriodicOrbit {
   Eigen::VectorXd x0;                  ///< modal state on the orbit at t = 0 (rigid angles 0)
   std::vector<Eigen::Index> coordinates;  ///< indices into x = [q, q̇] of the periodic state y
   Eigen::MatrixXd monodromy;           ///< ∂y(T)/∂y(0)
-  std::string monodromy_method;        ///< "exact_propagator" or "finite_differences"
+  std::string monodromy_method;        ///< "exact_propagator", "cvodes_sensitivities" or "finite_differences"
   Eigen::VectorXcd multipliers;        ///< eigenvalues of the monodromy, by decreasing |μ|
   double max_abs_multiplier = 0.0;
   bool stable = false;

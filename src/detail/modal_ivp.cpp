@@ -2,6 +2,7 @@
 
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -157,12 +158,49 @@ void ModalOde::jacobian(double t, const double* x, double* J) const {
   if (!laws.empty()) laws.add_jacobian(*coords, t, x, J, modes.data());
 }
 
+void ModalOde::sensitivity_rhs(double t, const double* x, int ns, const double* const* S, double* const* Sdot) const {
+  const auto N = static_cast<Eigen::Index>(2 * n);
+  jac_.resize(static_cast<std::size_t>(N * N));
+  jacobian(t, x, jac_.data());
+  const Eigen::Map<const Eigen::MatrixXd> J(jac_.data(), N, N);
+  for (int j = 0; j < ns; ++j)
+    Eigen::Map<Eigen::VectorXd>(Sdot[j], N).noalias() = J * Eigen::Map<const Eigen::VectorXd>(S[j], N);
+}
+
+void apply_saltation(ModalOde& ode, double t, const double* x, const std::vector<int>& before,
+                     const std::vector<ModeTracker::Hop>& hops, Eigen::MatrixXd& S) {
+  if (hops.empty()) return;
+  const Coordinates& co = *ode.coords;
+  const auto n = static_cast<Eigen::Index>(ode.n);
+  const std::vector<int> after = ode.modes;
+  ode.modes = before;
+  Eigen::VectorXd fm(2 * n), fp(2 * n), g(2 * n);
+  for (const ModeTracker::Hop& h : hops) {
+    if (h.guard >= 0) {
+      const ElementLaw& law = *co.elems[h.element].law;
+      const ElementState s = element_state(co, h.element, t, x, h.from);
+      const double rate = law.guard_rate(h.from, h.guard, s);
+      const GuardGradient d = law.guard_gradient(h.from, h.guard, s);
+      const auto e = static_cast<Eigen::Index>(h.element), ref = static_cast<Eigen::Index>(co.elems[h.element].reference_rotor);
+      g.head(n) = d.deflection * co.G.row(e).transpose() + d.phase * co.Psi.row(ref).transpose();
+      g.tail(n) = d.rate * co.G.row(e).transpose();
+      ode.rhs(t, x, fm.data());
+      ode.modes[h.element] = h.to;
+      ode.rhs(t, x, fp.data());
+      if (rate != 0.0) S += ((fp - fm) / rate) * (g.transpose() * S);
+    }
+    ode.modes[h.element] = h.to;
+  }
+  ode.modes = after;
+}
+
 ModeTracker::ModeTracker(ModalOde& ode) : ode_(ode), f_(static_cast<std::size_t>(2 * ode.n), 0.0) {
   found.assign(static_cast<std::size_t>(ode.root_count), 0);
   directions.assign(static_cast<std::size_t>(ode.root_count), 0);
 }
 
-void ModeTracker::record(double t, const double* x, std::size_t e, int from, int to, bool graze, Response& r, int guard) const {
+void ModeTracker::record(double t, const double* x, std::size_t e, int from, int to, bool graze, Response& r, int guard) {
+  if (track_hops && !graze) hops.push_back({e, from, to, guard});
   const ElementLaw& law = *ode_.coords->elems[e].law;
   const ElementState s = element_state(*ode_.coords, e, t, x, to);
   ModeEvent ev{t, e, from, to, s.deflection, s.rate, graze};
@@ -356,6 +394,23 @@ extern "C" int geardyn_modal_ode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, v
 
 extern "C" int geardyn_modal_ode_roots(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data) {
   return guarded(user_data, [&](const ModalOde& d) { d.roots(t, N_VGetArrayPointer(y), g); });
+}
+
+extern "C" int geardyn_modal_ode_sens(int ns, sunrealtype t, N_Vector y, N_Vector, N_Vector* yS, N_Vector* ySdot,
+                                      void* user_data, N_Vector, N_Vector) {
+  return guarded(user_data, [&](const ModalOde& d) {
+    constexpr int kMax = 64;
+    const double* S[kMax];
+    double* Sd[kMax];
+    for (int j0 = 0; j0 < ns; j0 += kMax) {
+      const int m = std::min(kMax, ns - j0);
+      for (int j = 0; j < m; ++j) {
+        S[j] = N_VGetArrayPointer(yS[j0 + j]);
+        Sd[j] = N_VGetArrayPointer(ySdot[j0 + j]);
+      }
+      d.sensitivity_rhs(t, N_VGetArrayPointer(y), m, S, Sd);
+    }
+  });
 }
 
 extern "C" int geardyn_modal_ode_jac(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user_data, N_Vector,

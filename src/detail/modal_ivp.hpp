@@ -73,6 +73,8 @@ struct ModalOde {
   /// The Jacobian at (t, x) into every entry of a column-major 2n×2n array: [[0, I], [−Λ, −Ĉ]]
   /// (constant for a linear model) plus the tangents of non-linear laws.
   void jacobian(double t, const double* x, double* J) const;
+  /// Forward sensitivities (CVODES): Ṡ_j = J(t, x) S_j for the ns columns S_j (each 2n long).
+  void sensitivity_rhs(double t, const double* x, int ns, const double* const* S, double* const* Sdot) const;
   bool linear() const { return laws.empty(); }
   /// Linear between events: every non-linear law is piecewise linear in its modes.
   bool linear_within_modes() const;
@@ -89,6 +91,7 @@ struct ModalOde {
 
  private:
   std::vector<double> u0_, s0_;  // set_segment scratch
+  mutable std::vector<double> jac_;  // sensitivity_rhs scratch (2n × 2n)
 };
 
 }  // namespace geardyn::detail
@@ -98,6 +101,9 @@ extern "C" int geardyn_modal_ode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, v
 extern "C" int geardyn_modal_ode_roots(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data);
 extern "C" int geardyn_modal_ode_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data,
                                      N_Vector, N_Vector, N_Vector);
+/// CVSensRhsFn: all ns sensitivity right-hand sides at once (ModalOde::sensitivity_rhs).
+extern "C" int geardyn_modal_ode_sens(int ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector* yS, N_Vector* ySdot,
+                                      void* user_data, N_Vector, N_Vector);
 #if SUNDIALS_VERSION_MAJOR < 7
 extern "C" void geardyn_modal_ode_err_handler(int code, const char* module, const char* function, char* msg,
                                               void* user_data);
@@ -148,6 +154,16 @@ struct LoadMap {
 /// switched, so the right-hand side never straddles a switch.
 class ModeTracker {
  public:
+  /// A switch as the sensitivities see it: element row, modes, the fired guard (−1: a switch at a
+  /// known time, whose saltation matrix is the identity).
+  struct Hop {
+    std::size_t element;
+    int from, to, guard;
+  };
+  /// With track_hops, every switch since the caller last cleared it, in order (chains of instant
+  /// switches included).
+  std::vector<Hop> hops;
+  bool track_hops = false;
   explicit ModeTracker(ModalOde& ode);
   int roots() const { return ode_.root_count; }
   /// True when some law has modes (root guards, known switch times, or both).
@@ -170,10 +186,17 @@ class ModeTracker {
 
  private:
   // Appends the event; `guard` ≥ 0 names the fired guard of `from`, whose value at x it keeps.
-  void record(double t, const double* x, std::size_t e, int from, int to, bool graze, Response& r, int guard = -1) const;
+  void record(double t, const double* x, std::size_t e, int from, int to, bool graze, Response& r, int guard = -1);
   ModalOde& ode_;
   std::vector<double> f_;  // right-hand side scratch (accelerations at a guard touching zero)
 };
+
+/// Carries the sensitivity S = ∂x/∂x0 (2n × 2n) across the switches `hops` at (t, x), starting from
+/// the modes `before`: S ← (I + (f⁺ − f⁻) nᵀ / ġ⁻) S per guard switch (n the guard's gradient in x,
+/// ġ⁻ its rate before the switch, f∓ the fields of the modes before and after); the identity for a
+/// switch at a known time or a tangential one (ġ⁻ = 0). Leaves ode.modes as it found them.
+void apply_saltation(ModalOde& ode, double t, const double* x, const std::vector<int>& before,
+                     const std::vector<ModeTracker::Hop>& hops, Eigen::MatrixXd& S);
 
 /// Throws the one-line SolverError of a failed integrator call: the function, the flag's name, the
 /// time, the integrator's own message, what the right-hand side threw, and a hint.
@@ -192,6 +215,9 @@ class ModeTracker {
 ///   bool rooted(int flag)                        flag is the root return
 ///   void last_step(double& lo, double& hi)       the last step's interval (dense output valid there)
 ///   void add_stats(SolverStats& s)               counters since the last (re)start
+///   bool sensitive()                             forward sensitivities ∂x/∂x0 are integrated; then
+///   void get_sensitivity(double t, Eigen::MatrixXd& S)   S at t on the last step's dense output
+///   void set_sensitivity(const Eigen::MatrixXd& S)       S for the next restart()
 ///   void check(int flag, const char* function, double t)   throws SolverError on flag < 0
 ///   too_much_work_flag, too_much_work_hint()                for the step-limit message
 ///   const char* evolve_name, dky_name                       for messages
@@ -250,6 +276,7 @@ class ModalIvp {
       load_bound.push_back(true);
     }
     integ.root_init(modes_.roots());
+    modes_.track_hops = integ.sensitive();
     if (modes_.active()) {
       modes_.start(0.0, x0_.data(), r_);
       integ.set_root_directions(modes_.directions.data());
@@ -268,10 +295,12 @@ class ModalIvp {
       if (s > 0) {
         integ.add_stats(r_.stats);  // a restart resets the counters
         ode_.set_segment(co_, loads_, ta);
+        begin_switches();
         if (modes_.active()) {
           const bool switched = modes_.at_time(ta, yv, r_);
           if (modes_.settle(ta, yv, r_) || switched) integ.set_root_directions(modes_.directions.data());
         }
+        carry_sensitivity(ta, yv);
         integ.restart(ta, y);
         if (load_bound[s]) ++r_.stats.restarts;
         else ++r_.stats.switch_stops;
@@ -282,6 +311,10 @@ class ModalIvp {
       if (!last && load_bound[s + 1]) r_.stats.stop_times.push_back(t);
     }
     integ.add_stats(r_.stats);
+    if (integ.sensitive()) {
+      integ.get_sensitivity(t, sens_);
+      r_.final_sensitivity = sens_;
+    }
     if (req_.progress) req_.progress(req_.t_end, req_.t_end);
     r_.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     integ_ = nullptr;
@@ -291,6 +324,21 @@ class ModalIvp {
 
  private:
   void dky(double t, int k) { integ_->check(integ_->dky(t, k, tmp_), integ_->dky_name, t); }
+
+  // Sensitivities across a restart at t: the modes before the switches there, then (after them)
+  // S at t carried through their saltation matrices and handed back for the restart.
+  void begin_switches() {
+    if (!integ_->sensitive()) return;
+    modes_.hops.clear();
+    modes_before_ = ode_.modes;
+  }
+  void carry_sensitivity(double t, const double* x) {
+    if (!integ_->sensitive()) return;
+    integ_->get_sensitivity(t, sens_);
+    apply_saltation(ode_, t, x, modes_before_, modes_.hops, sens_);
+    integ_->set_sensitivity(sens_);
+    modes_.hops.clear();
+  }
 
   // One load segment (ta, tb] step by step: element loads at every step and located extrema, output
   // samples from the dense output, contact events at root returns. Returns tb.
@@ -353,6 +401,7 @@ class ModalIvp {
     const double* yv = N_VGetArrayPointer(y);
     integ_->root_info(modes_.found.data());
     t = polish(t, y);
+    begin_switches();
     const bool switched = modes_.on_root(t, yv, modes_.found.data(), r_);
     if (t >= tb) {
       if (last) emit_outputs(tb, true, yv);
@@ -360,6 +409,7 @@ class ModalIvp {
     }
     if (switched) {
       integ_->add_stats(r_.stats);  // a restart resets the counters
+      carry_sensitivity(t, yv);
       integ_->restart(t, y);
       integ_->set_stop_time(tb);
       integ_->set_root_directions(modes_.directions.data());
@@ -512,6 +562,8 @@ class ModalIvp {
   double next_progress_ = 0.0;
   Eigen::VectorXd xs_;
   std::vector<double> dl0_, dl1_, dlm_, lv_, xr_;
+  Eigen::MatrixXd sens_;            // ∂x/∂x0 at a restart (sensitive integrators)
+  std::vector<int> modes_before_;   // the modes before a restart's switches
 };
 
 }  // namespace geardyn::detail
