@@ -8,6 +8,7 @@ add_library(geardyn_bench_problem STATIC
   integrators.cpp
   methods.cpp
   backlash_problem.cpp
+  shooting_problem.cpp
 )
 target_include_directories(geardyn_bench_problem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(geardyn_bench_problem PRIVATE
@@ -27,3 +28,6 @@ target_link_libraries(work_precision PRIVATE geardyn_bench_problem geardyn_warni
 
 add_executable(backlash_precision backlash_precision.cpp)
 target_link_libraries(backlash_precision PRIVATE geardyn_bench_problem geardyn_warnings)
+
+add_executable(bench_periodic bench_periodic.cpp)
+target_link_libraries(bench_periodic PRIVATE geardyn_bench_problem benchmark::benchmark geardyn_warnings)
