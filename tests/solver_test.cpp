@@ -374,5 +374,23 @@ TEST(Sensitivity, CvodesCrossesImpactsByTheirSaltationMatrices) {
   EXPECT_EQ(cv->solve(m, co, req).final_sensitivity, c.final_sensitivity);
 }
 
+// A rectangular stiffness under angle phase: its switches are roots of φ = z θ_pinion − bound, a
+// guard in the absolute angle (guard_gradient's phase part), and the mesh force jumps by Δk·δ there.
+TEST(Sensitivity, CvodesCrossesAngleGuardedStiffnessSwitches) {
+  const Model m = load_model_file(kData + "/paper2022_mesh_stiffness.toml",
+                                  {{"simulation.t_end", "0.06"}, {"simulation.dt", "1 ms"}, {"simulation.rtol", "1e-11"}});
+  const Coordinates co = Coordinates::from_model(m);
+  SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  req.outputs.sensitivity = true;
+  req.outputs.step_loads = req.outputs.extrema = false;
+  const Response e = make_solver(SolverKind::Exact)->solve(m, co, req), c = make_solver(SolverKind::Cvode)->solve(m, co, req);
+  ASSERT_GE(e.stats.events, 20);
+  ASSERT_EQ(c.stats.events, e.stats.events);
+  const double d = sensitivity_difference(co, c.final_sensitivity, e.final_sensitivity);
+  EXPECT_LT(d, 1e-5);
+  RecordProperty("events", std::to_string(e.stats.events));
+  RecordProperty("cvodes_vs_exact_propagator", sci(d));
+}
+
 }  // namespace
 }  // namespace geardyn
