@@ -349,6 +349,23 @@ TEST(Sensitivity, CvodesIsTheExponentialOnALinearModel) {
   EXPECT_THROW(make_solver(SolverKind::Arkode)->solve(m, co, req), InputError);
 }
 
+// CVODES's and the exact propagator's ∂x(t_end)/∂x(0) on an event model, with the event count of
+// both; the difference as sensitivity_difference().
+struct EventSensitivity {
+  long events = 0, cvode_events = 0;
+  double difference = 0.0;
+  Eigen::MatrixXd cvode;
+};
+EventSensitivity event_sensitivity(const Model& m) {
+  const Coordinates co = Coordinates::from_model(m);
+  SolveRequest req = SolveRequest::make(m, co, m.simulation);
+  req.outputs.sensitivity = true;
+  req.outputs.step_loads = req.outputs.extrema = false;
+  const Response e = make_solver(SolverKind::Exact)->solve(m, co, req), c = make_solver(SolverKind::Cvode)->solve(m, co, req);
+  return {e.stats.events, c.stats.events, sensitivity_difference(co, c.final_sensitivity, e.final_sensitivity),
+          c.final_sensitivity};
+}
+
 // The backlash pair with its damper only in contact: the field jumps at every impact and
 // separation, so S crosses each by its saltation matrix (CVODES re-initialised there).
 TEST(Sensitivity, CvodesCrossesImpactsByTheirSaltationMatrices) {
@@ -356,40 +373,32 @@ TEST(Sensitivity, CvodesCrossesImpactsByTheirSaltationMatrices) {
                                   {{"torque.0.amplitude", "90 N*m"}, {"torque.0.frequency", "1500 Hz"},
                                    {"mesh.main.damping_in_clearance", "false"}, {"simulation.t_end", "4 ms"},
                                    {"simulation.dt", "1 ms"}, {"simulation.rtol", "1e-11"}});
+  const EventSensitivity r = event_sensitivity(m);
+  ASSERT_GE(r.events, 6);
+  ASSERT_EQ(r.cvode_events, r.events);
+  EXPECT_LT(r.difference, 1e-5);
+  RecordProperty("events", std::to_string(r.events));
+  RecordProperty("cvodes_vs_exact_propagator", sci(r.difference));
+  // The same solver object twice (its workspace and sensitivity memory kept): the same matrix.
   const Coordinates co = Coordinates::from_model(m);
   SolveRequest req = SolveRequest::make(m, co, m.simulation);
   req.outputs.sensitivity = true;
   req.outputs.step_loads = req.outputs.extrema = false;
-  const Response e = make_solver(SolverKind::Exact)->solve(m, co, req);
-  const Response c = make_solver(SolverKind::Cvode)->solve(m, co, req);
-  ASSERT_GE(e.stats.events, 6);
-  ASSERT_EQ(c.stats.events, e.stats.events);
-  const double d = sensitivity_difference(co, c.final_sensitivity, e.final_sensitivity);
-  EXPECT_LT(d, 1e-5);
-  RecordProperty("events", std::to_string(e.stats.events));
-  RecordProperty("cvodes_vs_exact_propagator", sci(d));
-  // The same solver object twice (its workspace kept): the same matrix.
   std::unique_ptr<Solver> cv = make_solver(SolverKind::Cvode);
   cv->solve(m, co, req);
-  EXPECT_EQ(cv->solve(m, co, req).final_sensitivity, c.final_sensitivity);
+  EXPECT_EQ(cv->solve(m, co, req).final_sensitivity, r.cvode);
 }
 
 // A rectangular stiffness under angle phase: its switches are roots of φ = z θ_pinion − bound, a
 // guard in the absolute angle (guard_gradient's phase part), and the mesh force jumps by Δk·δ there.
 TEST(Sensitivity, CvodesCrossesAngleGuardedStiffnessSwitches) {
-  const Model m = load_model_file(kData + "/paper2022_mesh_stiffness.toml",
-                                  {{"simulation.t_end", "0.06"}, {"simulation.dt", "1 ms"}, {"simulation.rtol", "1e-11"}});
-  const Coordinates co = Coordinates::from_model(m);
-  SolveRequest req = SolveRequest::make(m, co, m.simulation);
-  req.outputs.sensitivity = true;
-  req.outputs.step_loads = req.outputs.extrema = false;
-  const Response e = make_solver(SolverKind::Exact)->solve(m, co, req), c = make_solver(SolverKind::Cvode)->solve(m, co, req);
-  ASSERT_GE(e.stats.events, 20);
-  ASSERT_EQ(c.stats.events, e.stats.events);
-  const double d = sensitivity_difference(co, c.final_sensitivity, e.final_sensitivity);
-  EXPECT_LT(d, 1e-5);
-  RecordProperty("events", std::to_string(e.stats.events));
-  RecordProperty("cvodes_vs_exact_propagator", sci(d));
+  const EventSensitivity r = event_sensitivity(load_model_file(
+      kData + "/paper2022_mesh_stiffness.toml", {{"simulation.t_end", "0.06"}, {"simulation.dt", "1 ms"}, {"simulation.rtol", "1e-11"}}));
+  ASSERT_GE(r.events, 20);
+  ASSERT_EQ(r.cvode_events, r.events);
+  EXPECT_LT(r.difference, 1e-5);
+  RecordProperty("events", std::to_string(r.events));
+  RecordProperty("cvodes_vs_exact_propagator", sci(r.difference));
 }
 
 }  // namespace

@@ -279,6 +279,7 @@ class ModalIvp {
     modes_.track_hops = integ.sensitive();
     if (modes_.active()) {
       modes_.start(0.0, x0_.data(), r_);
+      modes_.hops.clear();  // no saltation at the start: a state on a guard is taken as in its mode
       integ.set_root_directions(modes_.directions.data());
     }
     // Sample at t = 0 straight from the initial state.
@@ -313,6 +314,7 @@ class ModalIvp {
     integ.add_stats(r_.stats);
     if (integ.sensitive()) {
       integ.get_sensitivity(t, sens_);
+      apply_saltation(ode_, t, yv, modes_before_, modes_.hops, sens_);  // switches at t_end itself
       r_.final_sensitivity = sens_;
     }
     if (req_.progress) req_.progress(req_.t_end, req_.t_end);
@@ -325,12 +327,12 @@ class ModalIvp {
  private:
   void dky(double t, int k) { integ_->check(integ_->dky(t, k, tmp_), integ_->dky_name, t); }
 
-  // Sensitivities across a restart at t: the modes before the switches there, then (after them)
-  // S at t carried through their saltation matrices and handed back for the restart.
+  // Sensitivities across a restart at t: the modes before the switches there (kept while switches
+  // are pending: a root on a segment's end tb switches there, and the next segment's restart at tb
+  // carries them), then (after them) S at t carried through their saltation matrices and handed
+  // back for the restart.
   void begin_switches() {
-    if (!integ_->sensitive()) return;
-    modes_.hops.clear();
-    modes_before_ = ode_.modes;
+    if (integ_->sensitive() && modes_.hops.empty()) modes_before_ = ode_.modes;
   }
   void carry_sensitivity(double t, const double* x) {
     if (!integ_->sensitive()) return;
