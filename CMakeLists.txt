@@ -67,6 +67,7 @@ add_library(geardyn
   src/golden.cpp
   src/sweep.cpp
   src/periodic.cpp
+  src/detail/shooting.cpp
   src/plot.cpp
   src/data_dir.cpp
   src/io.cpp

@@ -19,23 +19,6 @@
 namespace geardyn::cli {
 namespace {
 
-// Max, min and RMS over the orbit of every mesh force and shaft torque (samples and extrema).
-struct Extent {
-  std::string name, unit;
-  double max, min, rms;
-};
-
-std::vector<Extent> extents(const Model& m, const Coordinates& co, const Response& r) {
-  std::vector<Extent> out;
-  const Summary s = summarize(m, co, r);
-  for (const auto* list : {&s.meshes, &s.shafts})
-    for (const SignalSummary& g : *list) {
-      const SignalSegmentStats& seg = g.segments.front();  // one segment: the orbit has no breakpoint
-      out.push_back({g.name, g.unit, seg.max, seg.min, seg.rms});
-    }
-  return out;
-}
-
 // t, θ and ω of every rotor of `m` from a CSV with a write_csv header (other columns ignored).
 Response read_rotor_states(const Model& m, const std::string& path) {
   std::ifstream in(path);
@@ -143,7 +126,7 @@ int cmd_periodic(const Args& args) {
     }
     const PeriodicOrbit orb = find_periodic(m, co, o);
     if (!out.empty()) write_file_atomically(out, [&](std::ostream& os) { write_csv(os, orb.orbit); });
-    const std::vector<Extent> ext = extents(m, co, orb.orbit);
+    const std::vector<OutputExtent> ext = output_extents(m, co, orb.orbit);
 
     if (vm.count("json")) {
       nlohmann::json j;
@@ -164,7 +147,7 @@ int cmd_periodic(const Args& args) {
       j["newton_iterations"] = orb.newton_iterations;
       j["residual"] = number(orb.residual);
       nlohmann::json outs = nlohmann::json::array();
-      for (const Extent& e : ext)
+      for (const OutputExtent& e : ext)
         outs.push_back({{"name", e.name}, {"unit", e.unit}, {"max", number(e.max)}, {"min", number(e.min)}, {"rms", number(e.rms)}});
       j["outputs"] = outs;
       j["output"] = out.empty() ? nlohmann::json(nullptr) : nlohmann::json(out);
@@ -186,7 +169,7 @@ int cmd_periodic(const Args& args) {
     for (std::size_t k = 0; k < m.meshes.size(); ++k)
       std::printf("impact regime, mesh %s: %s\n", m.meshes[k].name.c_str(), regime_name(orb.regime[k]));
     std::printf("\n%-28s %-6s %14s %14s %14s\n", "output", "unit", "max", "min", "rms");
-    for (const Extent& e : ext) std::printf("%-28s %-6s %14.6g %14.6g %14.6g\n", e.name.c_str(), e.unit.c_str(), e.max, e.min, e.rms);
+    for (const OutputExtent& e : ext) std::printf("%-28s %-6s %14.6g %14.6g %14.6g\n", e.name.c_str(), e.unit.c_str(), e.max, e.min, e.rms);
     if (start_t >= 0.0) std::printf("started from the state at t = %.10g s of %s\n", start_t, vm["from-state"].as<std::string>().c_str());
     if (!out.empty()) std::printf("orbit written to %s\n", out.c_str());
     return 0;

@@ -11,6 +11,8 @@
 #include "geardyn/loads.hpp"
 #include "geardyn/mesh_law.hpp"
 
+#include "detail/shooting.hpp"
+
 namespace geardyn {
 namespace {
 
@@ -63,148 +65,6 @@ std::vector<Periodic> excitation_parts(const Model& m, const Coordinates& co) {
 bool whole_multiple(double T, double Ti) {
   const double r = T / Ti;
   return std::abs(r - std::round(r)) <= kCommensurate * r && std::round(r) >= 1.0;
-}
-
-// The periodic state: elastic q and q̇, and rigid q̇ where a ground damper sees it.
-std::vector<Eigen::Index> periodic_coordinates(const Coordinates& co) {
-  const Eigen::Index n = static_cast<Eigen::Index>(co.n);
-  std::vector<Eigen::Index> idx;
-  for (Eigen::Index j = 0; j < n; ++j)
-    if (!co.rigid[static_cast<std::size_t>(j)]) idx.push_back(j);
-  for (Eigen::Index j = 0; j < n; ++j)
-    if (!co.rigid[static_cast<std::size_t>(j)] || !co.ground_rows.empty()) idx.push_back(n + j);
-  return idx;
-}
-
-// The solver behind P: exact where it can represent every law, else CVODE.
-SolverKind shooting_solver(const Coordinates& co, const SolveRequest& req) {
-  try {
-    check_solver_supports(SolverKind::Exact, co, req);
-    return SolverKind::Exact;
-  } catch (const InputError&) {
-    return SolverKind::Cvode;
-  }
-}
-
-// P: the modal state after `periods` · T from x (the rigid angles reset to 0 first).
-class ShootingMap {
- public:
-  ShootingMap(const Model& m, const Coordinates& co, double T, const std::vector<Eigen::Index>& idx, bool differences)
-      : m_(m), co_(co), T_(T), idx_(idx) {
-    SimulationSettings s = m.simulation;
-    s.t_end = T;
-    s.dt = T;
-    req_ = SolveRequest::make(m, co, s, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(2 * co.n)));
-    req_.outputs.step_loads = false;
-    req_.outputs.extrema = false;
-    kind_ = shooting_solver(co, req_);
-    solver_ = make_solver(kind_);
-    solver_monodromy_ = !differences && solver_info(kind_).capabilities.sensitivity;
-  }
-  SolverKind kind() const { return kind_; }
-  /// The solver gives ∂x(T)/∂x(0) itself, with saltation matrices at switches (the exact
-  /// propagator's products of exponentials, CVODES forward sensitivities).
-  bool solver_monodromy() const { return solver_monodromy_; }
-  const char* monodromy_method() const {
-    if (!solver_monodromy_) return "finite_differences";
-    return kind_ == SolverKind::Exact ? "exact_propagator" : "cvodes_sensitivities";
-  }
-  const std::vector<Eigen::Index>& idx() const { return idx_; }
-
-  /// The full modal state of y on the base state x (rigid angles 0).
-  Eigen::VectorXd state(const Eigen::VectorXd& base, const Eigen::VectorXd& y) const {
-    Eigen::VectorXd x = base;
-    for (Eigen::Index j = 0; j < static_cast<Eigen::Index>(co_.n); ++j)
-      if (co_.rigid[static_cast<std::size_t>(j)]) x[j] = 0.0;
-    for (std::size_t i = 0; i < idx_.size(); ++i) x[idx_[i]] = y[static_cast<Eigen::Index>(i)];
-    return x;
-  }
-  Eigen::VectorXd y_of(const Eigen::VectorXd& x) const {
-    Eigen::VectorXd y(static_cast<Eigen::Index>(idx_.size()));
-    for (std::size_t i = 0; i < idx_.size(); ++i) y[static_cast<Eigen::Index>(i)] = x[idx_[i]];
-    return y;
-  }
-  /// The modal state after `periods` periods from x.
-  Eigen::VectorXd after(const Eigen::VectorXd& x, int periods) {
-    SolveRequest r = req_;
-    r.x0 = x;
-    if (periods != 1) {
-      SimulationSettings s = req_.settings;
-      s.t_end = T_ * periods;
-      s.dt = T_;
-      r = SolveRequest::make(m_, co_, s, x);
-      r.outputs = req_.outputs;
-    }
-    const Response out = solver_->solve(m_, co_, r);
-    if (out.final_state.size() != x.size()) throw SolverError("periodic: the solver did not reach the end of the period");
-    return out.final_state;
-  }
-  Eigen::VectorXd P(const Eigen::VectorXd& base, const Eigen::VectorXd& y) { return y_of(after(state(base, y), 1)); }
-  /// P(y) and its monodromy ∂P/∂y from the solver's own sensitivity.
-  Eigen::VectorXd P(const Eigen::VectorXd& base, const Eigen::VectorXd& y, Eigen::MatrixXd& M) {
-    SolveRequest r = req_;
-    r.x0 = state(base, y);
-    r.outputs.sensitivity = true;
-    const Response out = solver_->solve(m_, co_, r);
-    if (out.final_state.size() != r.x0.size() || out.final_sensitivity.rows() != r.x0.size())
-      throw SolverError("periodic: the solver did not reach the end of the period");
-    const Eigen::Index N = static_cast<Eigen::Index>(idx_.size());
-    M.resize(N, N);
-    for (Eigen::Index i = 0; i < N; ++i)
-      for (Eigen::Index j = 0; j < N; ++j) M(i, j) = out.final_sensitivity(idx_[static_cast<std::size_t>(i)], idx_[static_cast<std::size_t>(j)]);
-    return y_of(out.final_state);
-  }
-
- private:
-  const Model& m_;
-  const Coordinates& co_;
-  double T_;
-  std::vector<Eigen::Index> idx_;
-  SolveRequest req_;
-  SolverKind kind_;
-  std::unique_ptr<Solver> solver_;
-  bool solver_monodromy_ = false;
-};
-
-// Central differences of P, column by column: h_j = 1e-6 of the coordinate's size or of the
-// largest coordinate of its kind (angles q, rates q̇), at least floor[kind]: far enough above the
-// integrator's atol that its error control stays relative (a rest orbit has no size at all).
-Eigen::MatrixXd monodromy_fd(ShootingMap& map, const Eigen::VectorXd& base, const Eigen::VectorXd& y,
-                             const std::vector<bool>& is_rate, const double floor[2]) {
-  const Eigen::Index N = y.size();
-  double size[2] = {0.0, 0.0};
-  for (Eigen::Index j = 0; j < N; ++j) size[is_rate[static_cast<std::size_t>(j)]] = std::max(size[is_rate[static_cast<std::size_t>(j)]], std::abs(y[j]));
-  Eigen::MatrixXd M(N, N);
-  for (Eigen::Index j = 0; j < N; ++j) {
-    const int k = is_rate[static_cast<std::size_t>(j)];
-    const double h = std::max(1e-6 * std::max(std::abs(y[j]), size[k]), floor[k]);
-    Eigen::VectorXd yp = y, ym = y;
-    yp[j] += h;
-    ym[j] -= h;
-    M.col(j) = (map.P(base, yp) - map.P(base, ym)) / (yp[j] - ym[j]);
-  }
-  return M;
-}
-
-// The contact states each mesh's law visits on the orbit (its initial mode and every event).
-std::vector<ImpactRegime> regimes(const Coordinates& co, const Response& r) {
-  std::vector<ImpactRegime> out;
-  for (std::size_t k = 0; k < co.mesh_rows.size(); ++k) {
-    const std::size_t e = co.mesh_rows[k];
-    bool apart = false, back = false;
-    auto visit = [&](int mode) {
-      const int c = GearMeshLaw::contact_state(mode);
-      apart = apart || c == GearMeshLaw::kApart;
-      back = back || c == GearMeshLaw::kBack;
-    };
-    if (dynamic_cast<const GearMeshLaw*>(co.elems[e].law.get())) {
-      if (e < r.initial_modes.size()) visit(r.initial_modes[e]);
-      for (const ModeEvent& ev : r.events)
-        if (ev.element == e) visit(ev.to);
-    }
-    out.push_back(back ? ImpactRegime::DoubleSided : apart ? ImpactRegime::SingleSided : ImpactRegime::None);
-  }
-  return out;
 }
 
 }  // namespace
@@ -287,30 +147,19 @@ PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const Periodi
   PeriodicOrbit orb;
   orb.period_s = T;
   orb.stability_tolerance = o.stability_tolerance;
-  const std::vector<Eigen::Index> idx = periodic_coordinates(co);
-  orb.coordinates = idx;
-  ShootingMap map(m, co, T, idx, o.finite_differences);
+  detail::ShootingMap map(m, co, T, o.finite_differences);
+  orb.coordinates = map.idx();
   orb.solver = map.kind();
+  orb.monodromy_method = map.monodromy_method();
   Eigen::VectorXd base = o.x0.size() ? o.x0 : co.initial_state(m);
   if (base.size() != static_cast<Eigen::Index>(2 * co.n)) throw InputError("periodic: the start state has the wrong length");
   if (!o.x0.size()) base = map.after(base, o.transient_periods);  // settle first
   Eigen::VectorXd y = map.y_of(base);
-  // A floor for the residual's scale and the differencing step: the start's own size.
+  // A floor for the residual's scale: the start's own size.
   const double floor = std::max(y.cwiseAbs().maxCoeff(), 1e-300);
-  orb.monodromy_method = map.monodromy_method();
-  // Differencing floors: 1e8 × atol for angles (modal), times the highest frequency for rates.
-  std::vector<bool> is_rate;
-  for (const Eigen::Index c : idx) is_rate.push_back(c >= static_cast<Eigen::Index>(co.n));
-  const double fd_floor[2] = {1e8 * m.simulation.atol, 1e8 * m.simulation.atol * std::max(co.omega.maxCoeff(), 1.0)};
   for (int it = 0;; ++it) {
     const double scale = std::max(y.cwiseAbs().maxCoeff(), floor);
-    Eigen::VectorXd r;
-    if (map.solver_monodromy()) {
-      r = map.P(base, y, orb.monodromy) - y;
-    } else {
-      r = map.P(base, y) - y;
-      orb.monodromy = monodromy_fd(map, base, y, is_rate, fd_floor);
-    }
+    const Eigen::VectorXd r = map.P(base, y, orb.monodromy) - y;
     orb.residual = r.cwiseAbs().maxCoeff();
     if (orb.residual <= o.tolerance * scale) {
       orb.newton_iterations = it;
@@ -327,20 +176,35 @@ PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const Periodi
     y -= lu.solve(r);
   }
   orb.x0 = map.state(base, y);
+  describe_orbit(m, co, orb, o.samples);
+  return orb;
+}
+
+void describe_orbit(const Model& m, const Coordinates& co, PeriodicOrbit& orb, int samples) {
   const Eigen::EigenSolver<Eigen::MatrixXd> es(orb.monodromy, false);
   orb.multipliers = es.eigenvalues();
   std::sort(orb.multipliers.data(), orb.multipliers.data() + orb.multipliers.size(),
             [](const std::complex<double>& a, const std::complex<double>& b) { return std::abs(a) > std::abs(b); });
   orb.max_abs_multiplier = orb.multipliers.size() ? std::abs(orb.multipliers[0]) : 0.0;
-  orb.stable = orb.max_abs_multiplier < 1.0 - o.stability_tolerance;
+  orb.stable = orb.max_abs_multiplier < 1.0 - orb.stability_tolerance;
   // The orbit's samples and peaks, from x0 over one orbit period.
   SimulationSettings s = m.simulation;
-  s.t_end = T;
-  s.dt = T / o.samples;
+  s.t_end = orb.period_s;
+  s.dt = orb.period_s / samples;
   const SolveRequest req = SolveRequest::make(m, co, s, orb.x0);
   orb.orbit = make_solver(orb.solver)->solve(m, co, req);
-  orb.regime = regimes(co, orb.orbit);
-  return orb;
+  orb.regime = detail::impact_regimes(co, orb.orbit);
+}
+
+std::vector<OutputExtent> output_extents(const Model& m, const Coordinates& co, const Response& r) {
+  std::vector<OutputExtent> out;
+  const Summary s = summarize(m, co, r);
+  for (const auto* list : {&s.meshes, &s.shafts})
+    for (const SignalSummary& sig : *list) {
+      const SignalSegmentStats& seg = sig.segments.front();  // one segment: an orbit has no breakpoint
+      out.push_back({sig.name, sig.unit, seg.max, seg.min, seg.rms});
+    }
+  return out;
 }
 
 }  // namespace geardyn

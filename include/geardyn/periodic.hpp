@@ -93,4 +93,16 @@ Eigen::VectorXd start_from_response(const Model& m, const Coordinates& co, const
 /// converge (the message carries the residual and the iterations).
 PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const PeriodicOptions& o);
 
+/// Completes an orbit whose period_s, x0, solver, stability_tolerance and monodromy are set: its
+/// multipliers (by decreasing |μ|), stability, `samples` samples over one period, and regimes.
+void describe_orbit(const Model& m, const Coordinates& co, PeriodicOrbit& orb, int samples);
+
+/// Max, min and RMS over a response of every mesh force then every shaft torque (samples and
+/// located extrema; the response must have one load segment, as an orbit has).
+struct OutputExtent {
+  std::string name, unit;
+  double max = 0.0, min = 0.0, rms = 0.0;
+};
+std::vector<OutputExtent> output_extents(const Model& m, const Coordinates& co, const Response& r);
+
 }  // namespace geardyn
