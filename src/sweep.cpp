@@ -276,6 +276,42 @@ std::vector<SolverKind> parse_sweep_solvers(const std::string& list) {
   return out;
 }
 
+SweepRange parse_sweep_range(const std::string& spec) {
+  const auto eq = spec.find('=');
+  const std::string where = "--param " + spec + ": ";
+  if (eq == std::string::npos || eq == 0) throw InputError(where + "expected KEY=START:STOP:N");
+  SweepRange r;
+  r.key = trim(spec.substr(0, eq));
+  const auto parts = split(spec.substr(eq + 1), ':');
+  if (parts.size() != 3) throw InputError(where + "a range is START:STOP:N or START:STOP:Nlog");
+  std::string ua, ub;
+  if (!split_number(parts[0], r.start, ua)) throw InputError(where + "START '" + trim(parts[0]) + "' is not a number");
+  if (!split_number(parts[1], r.stop, ub)) throw InputError(where + "STOP '" + trim(parts[1]) + "' is not a number");
+  if (ua != ub) {
+    // Convert STOP into START's unit (same dimension required).
+    try {
+      const Unit fa = ua.empty() ? Unit{} : parse_unit(ua), fb = ub.empty() ? Unit{} : parse_unit(ub);
+      if (fa.dim != fb.dim) throw InputError("");
+      r.stop = r.stop * fb.scale / fa.scale;
+    } catch (const InputError&) {
+      throw InputError(where + "START and STOP have incompatible units '" + ua + "' and '" + ub + "'");
+    }
+  }
+  std::string n = trim(parts[2]);
+  if (n.size() > 3 && n.compare(n.size() - 3, 3, "log") == 0) {
+    r.log = true;
+    n = n.substr(0, n.size() - 3);
+  }
+  const auto res = std::from_chars(n.data(), n.data() + n.size(), r.count);
+  if (res.ec != std::errc() || res.ptr != n.data() + n.size() || r.count < 1 || static_cast<std::size_t>(r.count) > kMaxPoints)
+    throw InputError(where + "N '" + trim(parts[2]) + "' must be a whole number from 1 to " + std::to_string(kMaxPoints));
+  if (r.log && !(r.start > 0 && r.stop > 0)) throw InputError(where + "a logarithmic range needs START and STOP > 0");
+  r.unit = ua;
+  return r;
+}
+
+std::string value_with_unit(double v, const std::string& unit) { return with_unit(v, unit); }
+
 SweepParameter parse_sweep_parameter(const std::string& spec) {
   const auto eq = spec.find('=');
   if (eq == std::string::npos || eq == 0) throw InputError("--param " + spec + ": expected KEY=START:STOP:N, KEY=START:STOP:Nlog or KEY=v1,v2,...");
@@ -284,39 +320,13 @@ SweepParameter parse_sweep_parameter(const std::string& spec) {
   const std::string rhs = spec.substr(eq + 1);
   const std::string where = "--param " + spec + ": ";
   if (rhs.find(':') != std::string::npos) {
-    const auto parts = split(rhs, ':');
-    if (parts.size() != 3) throw InputError(where + "a range is START:STOP:N or START:STOP:Nlog");
-    double a = 0, b = 0;
-    std::string ua, ub;
-    if (!split_number(parts[0], a, ua)) throw InputError(where + "START '" + trim(parts[0]) + "' is not a number");
-    if (!split_number(parts[1], b, ub)) throw InputError(where + "STOP '" + trim(parts[1]) + "' is not a number");
-    if (ua != ub) {
-      // Convert STOP into START's unit (same dimension required).
-      try {
-        const Unit fa = ua.empty() ? Unit{} : parse_unit(ua), fb = ub.empty() ? Unit{} : parse_unit(ub);
-        if (fa.dim != fb.dim) throw InputError("");
-        b = b * fb.scale / fa.scale;
-      } catch (const InputError&) {
-        throw InputError(where + "START and STOP have incompatible units '" + ua + "' and '" + ub + "'");
-      }
-    }
-    std::string n = trim(parts[2]);
-    bool log = false;
-    if (n.size() > 3 && n.compare(n.size() - 3, 3, "log") == 0) {
-      log = true;
-      n = n.substr(0, n.size() - 3);
-    }
-    long count = 0;
-    const auto res = std::from_chars(n.data(), n.data() + n.size(), count);
-    if (res.ec != std::errc() || res.ptr != n.data() + n.size() || count < 1 || static_cast<std::size_t>(count) > kMaxPoints)
-      throw InputError(where + "N '" + trim(parts[2]) + "' must be a whole number from 1 to " + std::to_string(kMaxPoints));
-    if (log && !(a > 0 && b > 0)) throw InputError(where + "a logarithmic range needs START and STOP > 0");
-    p.unit = ua;
-    for (long i = 0; i < count; ++i) {
-      const double f = count == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(count - 1);
-      double v = log ? a * std::pow(b / a, f) : a + (b - a) * f;
-      if (i == count - 1) v = b;  // hit STOP exactly
-      p.values.push_back(with_unit(v, ua));
+    const SweepRange r = parse_sweep_range(spec);
+    p.unit = r.unit;
+    for (long i = 0; i < r.count; ++i) {
+      const double f = r.count == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(r.count - 1);
+      double v = r.log ? r.start * std::pow(r.stop / r.start, f) : r.start + (r.stop - r.start) * f;
+      if (i == r.count - 1) v = r.stop;  // hit STOP exactly
+      p.values.push_back(with_unit(v, r.unit));
     }
     return p;
   }

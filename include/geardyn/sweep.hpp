@@ -42,6 +42,18 @@ std::vector<SolverKind> parse_sweep_solvers(const std::string& list);
 /// cvode when one is not (Fourier mesh stiffness), which exact and modal cannot solve.
 std::vector<SolverKind> default_sweep_solvers(const Model& m);
 
+/// A range KEY=START:STOP:N[log]: START and STOP in `unit` (STOP converted to START's unit).
+struct SweepRange {
+  std::string key, unit;
+  double start = 0.0, stop = 0.0;
+  long count = 0;
+  bool log = false;
+};
+/// Parses the range form of parse_sweep_parameter(). Throws InputError naming the spec.
+SweepRange parse_sweep_range(const std::string& spec);
+/// A value as --set takes it: the shortest round-trip number, then the unit if any.
+std::string value_with_unit(double v, const std::string& unit);
+
 /// Parses KEY=START:STOP:N (linear, N ≥ 1), KEY=START:STOP:Nlog (logarithmic; START, STOP > 0),
 /// or KEY=v1,v2,… (list). START/STOP/v may carry a unit ("12 mm:16 mm:5"); STOP is converted to
 /// START's unit. Throws InputError naming the spec.
