@@ -39,10 +39,10 @@ int cmd_plot(const Args& args) {
     po::options_description opts("geardyn plot options");
     po::positional_options_description pos;
     opts.add_options()
-        ("kind", po::value<std::string>(), "modes | response | compare | contact | runup | stiffness | sweep | work-precision")
-        ("input", po::value<std::string>(), "modes/response/compare: MODEL.toml (default: bundled); sweep, work-precision: the CSV")
+        ("kind", po::value<std::string>(), "modes | response | compare | contact | runup | stiffness | sweep | work-precision | frc | stability")
+        ("input", po::value<std::string>(), "modes/response/compare: MODEL.toml (default: bundled); sweep, work-precision, frc, stability: the CSV")
         ("out", po::value<std::string>(), "output prefix: writes PREFIX.svg and PREFIX.png (and PREFIX.csv when the plot makes its data)")
-        ("csv", po::value<std::string>(), "response: a response CSV from 'geardyn simulate --out' (default: run the exact solver)")
+        ("csv", po::value<std::string>(), "response: a response CSV from 'geardyn simulate --out' (default: run the exact solver); frc, stability: the CSV of 'geardyn frc'")
         ("zoom", po::value<double>()->default_value(0.02), "response: half-width of the zoom windows, s")
         ("from", po::value<double>(), "contact: start of the window, s (default 0)")
         ("to", po::value<double>(), "contact: end of the window, s (default t_end)")
@@ -51,6 +51,8 @@ int cmd_plot(const Args& args) {
         ("x", po::value<std::string>(), "sweep: parameter on the x axis (default: the first swept)")
         ("y", po::value<std::string>(), "sweep: parameter on the y axis (default: the second swept)")
         ("error-column", po::value<std::string>()->default_value("mesh_force_error"), "work-precision: error column")
+        ("output", po::value<std::string>(), "frc: the output to draw, e.g. mesh_force_main_N (default: the first OUTPUT_max column's)")
+        ("measure", po::value<std::string>()->default_value("max"), "frc: max | min | rms | p2p (half peak-to-peak, (max - min)/2)")
         ("set", po::value<std::vector<std::string>>()->composing(), "override a model value, KEY=VALUE (repeatable)");
     pos.add("kind", 1).add("input", 1);
     po::variables_map vm;
@@ -62,11 +64,14 @@ int cmd_plot(const Args& args) {
                     "       geardyn plot runup [MODEL] [--csv RESPONSE.csv] [--window S] --out PREFIX   (peak force vs mesh frequency)\n"
                     "       geardyn plot stiffness --csv RESPONSE.csv [MODEL] --from T0 --to T1 --out PREFIX   (mesh stiffness trace)\n"
                     "       geardyn plot sweep SWEEP.csv --metric NAME [--x KEY] [--y KEY] --out PREFIX\n"
-                    "       geardyn plot work-precision BENCH.csv [--error-column NAME] --out PREFIX\n\n"
+                    "       geardyn plot work-precision BENCH.csv [--error-column NAME] --out PREFIX\n"
+                    "       geardyn plot frc --csv FRC.csv [--output NAME] [--measure max|min|rms|p2p] --out PREFIX\n"
+                    "            (frequency-response curves: continuation solid/dashed = stable/unstable, sweeps, bifurcations)\n"
+                    "       geardyn plot stability --csv FRC.csv --out PREFIX   (heat map of max |mu| over a kind=chart grid)\n\n"
                     "Figures are rendered by gnuplot (Debian package gnuplot-nox); the CSV is always the source of truth.",
                     opts, pos, vm))
       return 0;
-    if (!vm.count("kind")) throw InputError("which plot? modes, response, compare, contact, sweep or work-precision (see geardyn plot --help)");
+    if (!vm.count("kind")) throw InputError("which plot? modes, response, compare, contact, runup, stiffness, sweep, work-precision, frc or stability (see geardyn plot --help)");
     if (!vm.count("out")) throw InputError("--out PREFIX is required (writes PREFIX.svg and PREFIX.png)");
     const std::string kind = vm["kind"].as<std::string>(), out = vm["out"].as<std::string>();
     check_writable(out);
@@ -142,8 +147,20 @@ int cmd_plot(const Args& args) {
     } else if (kind == "work-precision") {
       if (!vm.count("input")) throw InputError("plot work-precision needs the benchmark CSV");
       plot_work_precision(vm["input"].as<std::string>(), out, vm["error-column"].as<std::string>());
+    } else if (kind == "frc" || kind == "stability") {
+      // The CSV of 'geardyn frc', as --csv or positionally.
+      if (vm.count("csv") && vm.count("input")) throw InputError("plot " + kind + ": give the frc CSV once (--csv or positionally)");
+      if (!vm.count("csv") && !vm.count("input")) throw InputError("plot " + kind + " needs --csv FRC.csv (written by 'geardyn frc')");
+      const std::string csv = vm.count("csv") ? vm["csv"].as<std::string>() : vm["input"].as<std::string>();
+      if (kind == "frc") {
+        const FrcMeasure measure = parse_frc_measure(vm["measure"].as<std::string>());
+        plot_frc(csv, out, vm.count("output") ? vm["output"].as<std::string>() : "", measure);
+      } else {
+        if (vm.count("output") || !vm["measure"].defaulted()) throw InputError("plot stability draws max |mu|: --output and --measure are for plot frc");
+        plot_stability(csv, out);
+      }
     } else {
-      throw InputError("unknown plot '" + kind + "' (known: modes, response, compare, contact, runup, stiffness, sweep, work-precision)");
+      throw InputError("unknown plot '" + kind + "' (known: modes, response, compare, contact, runup, stiffness, sweep, work-precision, frc, stability)");
     }
     std::cerr << "geardyn plot: wrote " << out << ".svg and " << out << ".png\n";
     return 0;

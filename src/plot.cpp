@@ -9,9 +9,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "geardyn/io.hpp"
 #include "geardyn/loads.hpp"
@@ -119,6 +121,22 @@ void render(const std::string& prefix, const std::string& body, int width, int h
   svg_tmp.keep();
   if (std::rename(png_tmp.path().c_str(), (prefix + ".png").c_str()) != 0) throw Error(prefix + ": cannot rename the figures into place");
   png_tmp.keep();
+}
+
+// One cell per distinct value of a grid axis, bounded by the midpoints to its neighbours (works
+// for linear and logarithmic grids alike; edge cells extend by half the neighbouring spacing).
+std::map<double, std::pair<double, double>> cell_bounds(const std::vector<double>& values) {
+  std::set<double> u;
+  for (double x : values)
+    if (!std::isnan(x)) u.insert(x);
+  std::vector<double> v(u.begin(), u.end());
+  std::map<double, std::pair<double, double>> cell;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const double lo = i > 0 ? 0.5 * (v[i - 1] + v[i]) : (v.size() > 1 ? v[0] - 0.5 * (v[1] - v[0]) : v[0] - 0.5 * std::max(std::abs(v[0]), 1e-300));
+    const double hi = i + 1 < v.size() ? 0.5 * (v[i] + v[i + 1]) : (v.size() > 1 ? v[i] + 0.5 * (v[i] - v[i - 1]) : v[0] + 0.5 * std::max(std::abs(v[0]), 1e-300));
+    cell[v[i]] = {lo, hi};
+  }
+  return cell;
 }
 
 std::string breakpoint_arrows(const std::vector<double>& bps) {
@@ -328,27 +346,20 @@ void plot_sweep(const std::string& csv, const std::string& metric, const std::st
   };
   const std::size_t xi = param_index(x_key, 0) + 1, yi = param_index(y_key, 1) + 1;
   const std::size_t mi = column_of(h, metric, csv) - 1;
-  // One filled cell per grid point, bounded by the midpoints to its neighbours (works for
-  // linear and logarithmic grids alike; edge cells extend by half the neighbouring spacing).
+  // One filled cell per grid point (cell_bounds).
   std::vector<std::array<double, 3>> pts;
   for (const auto& r : rows) {
     if (r.size() != h.size()) continue;
     const auto val = [&](std::size_t c) { return r[c].empty() ? std::nan("") : std::strtod(r[c].c_str(), nullptr); };
-    pts.push_back({val(xi), val(yi), val(mi)});
+    if (!std::isnan(val(xi)) && !std::isnan(val(yi))) pts.push_back({val(xi), val(yi), val(mi)});  // a cell needs its place
   }
-  auto edges = [&](int k) {
-    std::set<double> u;
-    for (const auto& p : pts) u.insert(p[static_cast<std::size_t>(k)]);
-    std::vector<double> v(u.begin(), u.end());
-    std::map<double, std::pair<double, double>> cell;
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      const double lo = i > 0 ? 0.5 * (v[i - 1] + v[i]) : (v.size() > 1 ? v[0] - 0.5 * (v[1] - v[0]) : v[0] - 0.5 * std::max(std::abs(v[0]), 1e-300));
-      const double hi = i + 1 < v.size() ? 0.5 * (v[i] + v[i + 1]) : (v.size() > 1 ? v[i] + 0.5 * (v[i] - v[i - 1]) : v[0] + 0.5 * std::max(std::abs(v[0]), 1e-300));
-      cell[v[i]] = {lo, hi};
-    }
-    return cell;
-  };
-  const auto cx = edges(0), cy = edges(1);
+  std::vector<double> xs, ys;
+  for (const auto& p : pts) {
+    xs.push_back(p[0]);
+    ys.push_back(p[1]);
+  }
+  if (pts.empty()) throw InputError(csv + ": no sweep row has both parameters");
+  const auto cx = cell_bounds(xs), cy = cell_bounds(ys);
   std::ostringstream data;
   data << "x,y,x_lo,x_hi,y_lo,y_hi," << metric << "\n";
   for (const auto& p : pts)
@@ -479,6 +490,329 @@ void plot_stiffness(const std::string& response_csv, const std::string& mesh, co
     << "set ylabel 'mesh force (N)'\nplot " << d << " using 1:" << cf << " with linespoints ls 2 pt 7 ps 0.4\n"
     << "unset multiplot\n";
   render(prefix, g.str(), 1100, 700);
+}
+
+namespace {
+
+// A `geardyn frc` CSV: the header, its parameter columns (between kind and branch) and the rows
+// with their line numbers, each checked for its field count and kind.
+struct FrcTable {
+  struct Row {
+    int line = 0;
+    std::vector<std::string> f;
+  };
+  std::string csv;
+  std::vector<std::string> header;
+  std::size_t n_params = 0;  // parameter columns 1..n_params (0-based), "KEY (unit)"
+  std::vector<Row> rows;
+
+  std::size_t col(const std::string& name) const { return column_of(header, name, csv) - 1; }
+  std::string where(const Row& r, std::size_t c) const { return csv + ":" + std::to_string(r.line) + ": column '" + header[c] + "'"; }
+  // A numeric field; empty means not applicable (NaN).
+  double number(const Row& r, std::size_t c) const {
+    const std::string& v = r.f[c];
+    if (v.empty()) return std::nan("");
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (end != v.c_str() + v.size()) throw InputError(where(r, c) + ": '" + v + "' is not a number");
+    return x;
+  }
+  // stable, settled: 1 or 0.
+  bool flag(const Row& r, std::size_t c) const {
+    if (r.f[c] != "0" && r.f[c] != "1") throw InputError(where(r, c) + ": '" + r.f[c] + "' is not 1 or 0");
+    return r.f[c] == "1";
+  }
+};
+
+FrcTable read_frc_csv(const std::string& csv) {
+  std::ifstream in(csv);
+  if (!in) throw InputError(csv + ": cannot open the frc CSV");
+  FrcTable t;
+  t.csv = csv;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    if (t.header.empty()) {
+      t.header = split_csv_line(line);
+      if (t.header[0] != "kind") throw InputError(csv + ": not a geardyn frc CSV (its first column is '" + t.header[0] + "', not 'kind')");
+      continue;
+    }
+    FrcTable::Row r{n, split_csv_line(line)};
+    const std::string at = csv + ":" + std::to_string(n) + ": ";
+    if (r.f.size() != t.header.size())
+      throw InputError(at + std::to_string(r.f.size()) + " fields, the header has " + std::to_string(t.header.size()));
+    static const std::set<std::string> kinds{"continuation", "sweep_up", "sweep_down", "chart", "bifurcation"};
+    if (!kinds.count(r.f[0])) throw InputError(at + "unknown kind '" + r.f[0] + "' (continuation, sweep_up, sweep_down, chart or bifurcation)");
+    t.rows.push_back(std::move(r));
+  }
+  if (t.header.empty()) throw InputError(csv + ": empty file (no CSV header)");
+  t.n_params = t.col("branch") - 1;
+  if (t.n_params == 0) throw InputError(csv + ": no parameter column between 'kind' and 'branch'");
+  for (const char* c : {"type", "stable", "max_abs_multiplier", "period_multiple", "settled"}) t.col(c);
+  if (t.rows.empty()) throw InputError(csv + ": no rows");
+  return t;
+}
+
+// A parameter column's header as an axis label: "KEY (unit)", a dimensionless "KEY ()" as "KEY (1)".
+std::string parameter_label(const std::string& field) {
+  if (field.size() > 3 && field.compare(field.size() - 3, 3, " ()") == 0) return field.substr(0, field.size() - 3) + " (1)";
+  return field;
+}
+
+// An output's name without its unit suffix, and the unit: mesh_force_main_N -> {mesh_force_main, N}.
+std::pair<std::string, std::string> split_unit(const std::string& output) {
+  static const std::pair<std::string, std::string> kSuffixes[] = {
+      {"_N_m", "N m"}, {"_Nm", "N m"}, {"_rad_s", "rad/s"}, {"_m_s", "m/s"}, {"_N", "N"}, {"_rad", "rad"}, {"_m", "m"}};
+  for (const auto& [suffix, unit] : kSuffixes)
+    if (output.size() > suffix.size() && output.compare(output.size() - suffix.size(), suffix.size(), suffix) == 0)
+      return {output.substr(0, output.size() - suffix.size()), unit};
+  return {output, ""};
+}
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() > tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// A number for a gnuplot data block: non-finite values are missing ('NaN', kStyles).
+std::string datum(double v) { return std::isfinite(v) ? num(v) : "NaN"; }
+
+// Whitespace-separated inline data blocks ($d0, $d1, ...) for a gnuplot script.
+class DataBlocks {
+ public:
+  std::string add(const std::vector<std::vector<double>>& rows) {
+    const std::string name = "$d" + std::to_string(n_++);
+    text_ << name << " << EOD\n";
+    for (const auto& r : rows) {
+      for (std::size_t i = 0; i < r.size(); ++i) text_ << (i ? " " : "") << datum(r[i]);
+      text_ << "\n";
+    }
+    text_ << "EOD\n";
+    return name;
+  }
+  std::string text() const { return text_.str(); }
+
+ private:
+  int n_ = 0;
+  std::ostringstream text_;
+};
+
+std::string join_plot(const std::vector<std::string>& series) {
+  std::string p;
+  for (const std::string& s : series) p += (p.empty() ? "plot " : ", ") + s;
+  return p + "\n";
+}
+
+}  // namespace
+
+FrcMeasure parse_frc_measure(const std::string& name) {
+  if (name == "max") return FrcMeasure::Max;
+  if (name == "min") return FrcMeasure::Min;
+  if (name == "rms") return FrcMeasure::Rms;
+  if (name == "p2p") return FrcMeasure::HalfPeakToPeak;
+  throw InputError("unknown measure '" + name + "' (max, min, rms or p2p)");
+}
+
+void plot_frc(const std::string& csv, const std::string& prefix, const std::string& output, FrcMeasure measure) {
+  const FrcTable t = read_frc_csv(csv);
+  if (std::all_of(t.rows.begin(), t.rows.end(), [](const FrcTable::Row& r) { return r.f[0] == "chart"; }))
+    throw InputError(csv + ": only stability-chart rows (kind=chart): plot them with 'geardyn plot stability'");
+  // Outputs: every OUTPUT_max column; a name given with its measure's suffix is taken too.
+  std::vector<std::string> outputs;
+  for (const std::string& c : t.header)
+    if (ends_with(c, "_max")) outputs.push_back(c.substr(0, c.size() - 4));
+  if (outputs.empty()) throw InputError(csv + ": no output columns (OUTPUT_max, OUTPUT_min, OUTPUT_rms)");
+  std::string out = output.empty() ? outputs.front() : output;
+  if (std::find(outputs.begin(), outputs.end(), out) == outputs.end()) {
+    for (const char* m : {"_max", "_min", "_rms"})
+      if (ends_with(out, m) && std::find(outputs.begin(), outputs.end(), out.substr(0, out.size() - 4)) != outputs.end()) {
+        out = out.substr(0, out.size() - 4);
+        break;
+      }
+    if (std::find(outputs.begin(), outputs.end(), out) == outputs.end()) {
+      std::string list;
+      for (const std::string& o : outputs) list += (list.empty() ? "" : ", ") + o;
+      throw InputError(csv + ": no output '" + output + "' (outputs: " + list + ")");
+    }
+  }
+  const std::size_t ca = t.col(out + (measure == FrcMeasure::Min ? "_min" : measure == FrcMeasure::Rms ? "_rms" : "_max"));
+  const std::size_t cb = measure == FrcMeasure::HalfPeakToPeak ? t.col(out + "_min") : ca;
+  const std::size_t cbranch = t.col("branch"), ctype = t.col("type"), cstable = t.col("stable"), csettled = t.col("settled");
+  auto value = [&](const FrcTable::Row& r) {
+    return measure == FrcMeasure::HalfPeakToPeak ? 0.5 * (t.number(r, ca) - t.number(r, cb)) : t.number(r, ca);
+  };
+
+  // Continuation: each branch in the file's row order, split into runs of equal stability.
+  std::vector<std::string> branch_ids;
+  std::map<std::string, std::vector<std::vector<double>>> branch_pts;  // x, y, stable
+  std::vector<std::vector<double>> up, down, unsettled;
+  struct Bifurcation {
+    const char* type;
+    const char* title;
+    const char* tag;
+    int pt, outline;
+    const char* colour;
+  };
+  static const Bifurcation kBifurcations[] = {{"fold", "fold (F)", "F", 5, 4, "#CC79A7"},
+                                              {"flip", "flip, period doubling (PD)", "PD", 13, 12, "#E69F00"},
+                                              {"neimark_sacker", "Neimark-Sacker (NS)", "NS", 7, 6, "#56B4E9"},
+                                              {"grazing", "grazing (G)", "G", 15, 14, "#009E73"}};
+  std::map<std::string, std::vector<std::vector<double>>> bifurcations;
+  for (const FrcTable::Row& r : t.rows) {
+    const std::string& kind = r.f[0];
+    const double x = t.number(r, 1);
+    if (kind == "continuation") {
+      const std::string& b = r.f[cbranch];
+      const double id = t.number(r, cbranch);
+      if (!(std::isfinite(id) && id == std::floor(id))) throw InputError(t.where(r, cbranch) + ": a continuation row needs an integer branch id");
+      if (!branch_pts.count(b)) branch_ids.push_back(b);
+      branch_pts[b].push_back({x, value(r), t.flag(r, cstable) ? 1.0 : 0.0});
+    } else if (kind == "sweep_up" || kind == "sweep_down") {
+      (!t.flag(r, csettled) ? unsettled : kind == "sweep_up" ? up : down).push_back({x, value(r)});
+    } else if (kind == "bifurcation") {
+      const std::string& type = r.f[ctype];
+      if (std::none_of(std::begin(kBifurcations), std::end(kBifurcations), [&](const Bifurcation& b) { return type == b.type; }))
+        throw InputError(t.where(r, ctype) + ": unknown bifurcation type '" + type + "' (fold, flip, neimark_sacker or grazing)");
+      bifurcations[type].push_back({x, value(r)});
+    }
+  }
+
+  DataBlocks data;
+  std::vector<std::string> series;
+  for (std::size_t k = 0; k < branch_ids.size(); ++k) {
+    const auto& pts = branch_pts[branch_ids[k]];
+    const std::string ls = std::to_string(k % 8 + 1);
+    bool titled[2] = {false, false};
+    for (std::size_t s = 0; s < pts.size();) {
+      std::size_t e = s;
+      while (e < pts.size() && pts[e][2] == pts[s][2]) ++e;
+      // The run and the next run's first point: the branch stays connected where stability changes.
+      std::vector<std::vector<double>> run;
+      for (std::size_t i = s; i < std::min(e + 1, pts.size()); ++i) run.push_back({pts[i][0], pts[i][1]});
+      const bool stable = pts[s][2] != 0.0;
+      const std::string title =
+          titled[stable] ? std::string("notitle") : "title 'branch " + branch_ids[k] + (stable ? ", stable'" : ", unstable'");
+      titled[stable] = true;
+      series.push_back(data.add(run) + " using 1:2 with " + (run.size() > 1 ? "lines" : "points pt 7 ps 0.6") + " ls " + ls + " dt " +
+                       (stable ? "1" : "2") + " lw 2 " + title);
+      s = e;
+    }
+  }
+  if (!up.empty()) series.push_back(data.add(up) + " using 1:2 with points pt 8 ps 1.2 lw 1.2 lc rgb '#000000' title 'sweep up'");
+  if (!down.empty()) series.push_back(data.add(down) + " using 1:2 with points pt 10 ps 1.2 lw 1.2 lc rgb '#D55E00' title 'sweep down'");
+  if (!unsettled.empty())
+    series.push_back(data.add(unsettled) + " using 1:2 with points pt 2 ps 1.3 lw 1.5 lc rgb '#666666' title 'sweep, not settled'");
+  for (const Bifurcation& b : kBifurcations) {
+    const auto it = bifurcations.find(b.type);
+    if (it == bifurcations.end()) continue;
+    const std::string d = data.add(it->second);
+    series.push_back(d + " using 1:2 with points pt " + std::to_string(b.pt) + " ps 1.7 lc rgb '" + b.colour + "' title '" + b.title + "'");
+    series.push_back(d + " using 1:2 with points pt " + std::to_string(b.outline) + " ps 1.7 lc rgb '#000000' notitle");
+    series.push_back(d + " using 1:2:('" + b.tag + "') with labels offset char 1.3,0.9 font ',9' tc rgb '#333333' notitle");
+  }
+
+  const auto [name, unit] = split_unit(out);
+  const std::string what = measure == FrcMeasure::Max   ? "max"
+                           : measure == FrcMeasure::Min ? "min"
+                           : measure == FrcMeasure::Rms ? "RMS"
+                                                        : "half peak-to-peak (max - min)/2";
+  std::ostringstream g;
+  g << "set datafile separator whitespace\n" << data.text()
+    << "set title \"" << label(csv.substr(csv.find_last_of('/') + 1)) << ": frequency response, " << label(name) << " " << what
+    << (branch_ids.empty() ? "" : "; solid: stable, dashed: unstable") << "\" noenhanced\n"
+    << "set xlabel \"" << label(parameter_label(t.header[1])) << "\" noenhanced\n"
+    << "set ylabel \"" << label(name) << " " << what << (unit.empty() ? "" : " (" + unit + ")") << "\" noenhanced\n"
+    << "set key outside right top vertical\n"
+    << join_plot(series);
+  render(prefix, g.str(), 1200, 700);
+}
+
+void plot_stability(const std::string& csv, const std::string& prefix) {
+  const FrcTable t = read_frc_csv(csv);
+  std::vector<const FrcTable::Row*> chart;
+  for (const FrcTable::Row& r : t.rows)
+    if (r.f[0] == "chart") chart.push_back(&r);
+  if (chart.empty()) throw InputError(csv + ": no stability-chart rows (kind=chart); frequency-response curves are drawn by 'geardyn plot frc'");
+  if (t.n_params < 2) throw InputError(csv + ": a stability chart needs two parameter columns, the file has " + std::to_string(t.n_params));
+  const std::size_t cmu = t.col("max_abs_multiplier"), cstable = t.col("stable");
+  struct Point {
+    double x, y, mu;
+    bool unstable;
+  };
+  std::vector<Point> pts;
+  std::vector<double> xs, ys;
+  for (const FrcTable::Row* r : chart) {
+    const double x = t.number(*r, 1), y = t.number(*r, 2);
+    if (std::isnan(x) || std::isnan(y)) throw InputError(csv + ":" + std::to_string(r->line) + ": a chart row needs both parameter values");
+    pts.push_back({x, y, t.number(*r, cmu), !r->f[cstable].empty() && !t.flag(*r, cstable)});
+    xs.push_back(x);
+    ys.push_back(y);
+  }
+  const auto cx = cell_bounds(xs), cy = cell_bounds(ys);
+  // The |μ| = 1 contour needs the complete grid (every x with every y once, all finite) and a
+  // value on each side of 1.
+  std::set<std::pair<double, double>> at;
+  bool finite = true;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const Point& p : pts) {
+    at.insert({p.x, p.y});
+    finite = finite && std::isfinite(p.mu);
+    if (std::isfinite(p.mu)) {
+      lo = std::min(lo, p.mu);
+      hi = std::max(hi, p.mu);
+    }
+  }
+  const bool complete = finite && cx.size() >= 2 && cy.size() >= 2 && at.size() == pts.size() && pts.size() == cx.size() * cy.size();
+  const bool contour = complete && lo < 1.0 && hi > 1.0;
+  const bool mark = pts.size() <= 400 || !complete;
+
+  DataBlocks data;
+  std::vector<std::vector<double>> cells, unstable;
+  for (const Point& p : pts) {
+    cells.push_back({p.x, p.y, cx.at(p.x).first, cx.at(p.x).second, cy.at(p.y).first, cy.at(p.y).second, p.mu});
+    if (p.unstable) unstable.push_back({p.x, p.y});
+  }
+  const std::string dcells = data.add(cells), dunstable = mark && !unstable.empty() ? data.add(unstable) : "";
+  std::ostringstream g;
+  g << "set datafile separator whitespace\n";
+  if (contour) {
+    // gnuplot's grid format: one block per x (y ascending), blocks separated by a blank line.
+    std::vector<Point> sorted = pts;
+    std::sort(sorted.begin(), sorted.end(), [](const Point& a, const Point& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+    g << "$grid << EOD\n";
+    for (std::size_t i = 0; i < sorted.size(); ++i)
+      g << (i > 0 && sorted[i].x != sorted[i - 1].x ? "\n" : "") << num(sorted[i].x) << " " << num(sorted[i].y) << " " << num(sorted[i].mu) << "\n";
+    g << "EOD\nset contour base\nset cntrparam linear\nset cntrparam levels discrete 1\nunset surface\nset table $contour\n"
+      << "splot $grid using 1:2:3 with lines notitle\nunset table\nunset contour\nset surface\n";
+  }
+  // Diverging colours, white at |μ| = 1: blue stable, red unstable (the colour box always
+  // reaches 1). A multiplier that grows by orders of magnitude gets a logarithmic colour scale,
+  // else every stable cell would be one colour; the palette's positions are then log10 |μ|.
+  if (!(lo <= hi)) lo = hi = 1.0;  // no finite value: every cell blank
+  const double cb_lo = std::min(lo, 1.0), cb_hi = std::max(hi, 1.0);
+  const bool log_cb = cb_lo > 0.0 && cb_hi > 100.0 * cb_lo;
+  const auto pos = [&](double v) { return num(log_cb ? std::log10(v) : v); };
+  std::string palette = "set palette defined (";
+  if (cb_lo < 1.0) palette += pos(cb_lo) + " '#2166AC', ";
+  palette += pos(1.0) + " '#F7F7F7'";
+  if (cb_hi > 1.0) palette += ", " + pos(cb_hi) + " '#B2182B'";
+  if (cb_lo == cb_hi) palette += ", " + pos(1.5) + " '#B2182B'";  // one value, 1: a range to draw it in
+  g << data.text() << palette << ")\n" << (log_cb ? "set logscale cb\n" : "")
+    << "set cbrange [" << num(cb_lo) << ":" << num(cb_lo == cb_hi ? 1.5 : cb_hi) << "]\n"
+    << "set title \"" << label(csv.substr(csv.find_last_of('/') + 1)) << ": stability chart, largest Floquet multiplier modulus max |μ| (unstable where > 1"
+    << (contour ? "; line: |μ| = 1" : "") << (finite ? "" : "; no value: blank") << ")\" noenhanced\n"
+    << "set xlabel \"" << label(parameter_label(t.header[1])) << "\" noenhanced\nset ylabel \"" << label(parameter_label(t.header[2]))
+    << "\" noenhanced\nset cblabel \"max |μ|\" noenhanced\nset key outside bottom center horizontal\nset bmargin 5\nset tics out\nunset grid\n"
+    << "set xrange [" << num(cx.begin()->second.first) << ":" << num(cx.rbegin()->second.second) << "]\n"
+    << "set yrange [" << num(cy.begin()->second.first) << ":" << num(cy.rbegin()->second.second) << "]\n";
+  std::vector<std::string> series{dcells + " using 1:2:3:4:5:6:7 with boxxyerror fs solid 1.0 noborder lc palette notitle"};
+  if (pts.size() <= 120)
+    series.push_back(dcells + " using 1:2:(sprintf('%.3g', column(7))) with labels offset char 0,0.8 font ',9' tc rgb '#404040' notitle");
+  if (contour) series.push_back("$contour using 1:2 with lines lc rgb '#000000' lw 2.5 title '|μ| = 1'");
+  if (!dunstable.empty())
+    series.push_back(dunstable + " using 1:2 with points pt 2 ps 1.2 lw 1.5 lc rgb '#000000' title 'unstable (stable = 0)'");
+  g << join_plot(series);
+  render(prefix, g.str(), 1000, 800);
 }
 
 }  // namespace geardyn

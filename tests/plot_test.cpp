@@ -1,12 +1,16 @@
-// Figures: every plot kind renders a well-formed SVG and a valid PNG from bundled data; a missing
-// gnuplot is reported as ToolMissing while the data files are still written.
+// Figures: every plot kind renders a well-formed SVG and a valid PNG from bundled data (frc and
+// stability from CSVs built here); a missing gnuplot is reported as ToolMissing while the data
+// files are still written; malformed frc CSVs are refused with one line naming file and column.
 #include "geardyn/plot.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
+#include <set>
 #include <sstream>
 
 #include "geardyn/coordinates.hpp"
@@ -187,6 +191,205 @@ TEST(PlotTool, MissingGnuplotIsToolMissingAndDataIsWritten) {
   setenv("PATH", saved.c_str(), 1);
   EXPECT_FALSE(slurp(prefix + ".csv").empty());
   EXPECT_FALSE(std::ifstream(prefix + ".svg").good());
+}
+
+// `geardyn frc` CSVs (one header row; empty field = not applicable), built here so each test says
+// what its file holds. Branch 1 is an S-shaped curve f = 100 + 30 (s³ − s) Hz, F = 500 + 300 s N:
+// stable, unstable between its two folds (s = ±1/√3), stable again; branch 2 a period-2 arc between
+// two flips, unstable at its ends. Sweeps follow the outer roots of the S; two sweep points did
+// not settle (period_multiple 0), one settled on period 2.
+const char* kFrcHeader =
+    "kind,torque.0.frequency (Hz),branch,type,stable,max_abs_multiplier,period_multiple,settled,"
+    "mesh_force_main_N_max,mesh_force_main_N_min,mesh_force_main_N_rms,shaft_torque_I_Nm_max,shaft_torque_I_Nm_min,"
+    "shaft_torque_I_Nm_rms,regime_main\n";
+
+std::string frc_row(const std::string& kind, double f, const std::string& branch, const std::string& type, int stable, double mu,
+                    int period, int settled, double force) {
+  std::ostringstream r;
+  r << kind << "," << f << "," << branch << "," << type << "," << stable << "," << mu << "," << period << "," << settled << "," << force
+    << "," << 0.2 * force << "," << 0.7 * force << "," << 0.05 * force << "," << 0.01 * force << "," << 0.03 * force << ","
+    << (force > 800 ? "single_sided" : "none") << "\n";
+  return r.str();
+}
+
+// The largest (from > 0) or smallest (from < 0) root s of s³ − s = c, by Newton's method.
+double s_curve_root(double c, double from) {
+  double s = from;
+  for (int i = 0; i < 60; ++i) s -= (s * s * s - s - c) / (3 * s * s - 1);
+  return s;
+}
+
+std::string frc_curves_csv(bool continuation, bool sweeps, bool bifurcations) {
+  std::string csv = kFrcHeader;
+  const double fold = 1.0 / std::sqrt(3.0);
+  auto f_of = [](double s) { return 100 + 30 * (s * s * s - s); };
+  if (continuation) {
+    for (int i = 0; i <= 48; ++i) {
+      const double s = -1.2 + 2.4 * i / 48;
+      const bool stable = std::abs(s) > fold;
+      csv += frc_row("continuation", f_of(s), "1", "", stable, stable ? 0.9 : 1.4, 1, 1, 500 + 300 * s);
+    }
+    for (int i = 0; i <= 20; ++i) {
+      const double f = 110 + i;
+      const bool stable = i >= 4 && i <= 16;
+      csv += frc_row("continuation", f, "2", "", stable, stable ? 0.95 : 1.2, 2, 1, 900 - 2 * (f - 120) * (f - 120));
+    }
+  }
+  if (sweeps) {
+    for (int i = 0; i <= 16; ++i) {
+      const double f = 62 + 5 * i;
+      const int settled = i == 7 ? 0 : 1;
+      csv += frc_row("sweep_up", f, "", "", 1, 0.9, settled ? (i == 9 ? 2 : 1) : 0, settled, 500 + 300 * s_curve_root((f - 100) / 30, 2.0));
+      csv += frc_row("sweep_down", f + 2.5, "", "", 1, 0.9, i == 4 ? 0 : 1, i == 4 ? 0 : 1,
+                     500 + 300 * s_curve_root((f + 2.5 - 100) / 30, -2.0));
+    }
+  }
+  if (bifurcations) {
+    csv += frc_row("bifurcation", f_of(fold), "1", "fold", 0, 1, 1, 1, 500 + 300 * fold);
+    csv += frc_row("bifurcation", f_of(-fold), "1", "fold", 0, 1, 1, 1, 500 - 300 * fold);
+    csv += frc_row("bifurcation", 114, "2", "flip", 0, 1, 2, 1, 900 - 2 * 36);
+    csv += frc_row("bifurcation", 126, "2", "flip", 0, 1, 2, 1, 900 - 2 * 36);
+    csv += frc_row("bifurcation", f_of(1.0), "1", "neimark_sacker", 0, 1, 1, 1, 800);
+    csv += frc_row("bifurcation", f_of(-0.9), "1", "grazing", 1, 0.9, 1, 1, 500 - 270);
+  }
+  return csv;
+}
+
+// A 5 × 4 stability chart: max |μ| = 0.85 + 3 a exp(−((f − 150)/40)²), unstable above 1.
+std::string frc_chart_csv() {
+  std::ostringstream csv;
+  csv << "kind,mesh.main.mesh_frequency (Hz),mesh.main.stiffness_variation.amplitude (),branch,type,stable,max_abs_multiplier,"
+         "period_multiple,settled,mesh_force_main_N_max,mesh_force_main_N_min,mesh_force_main_N_rms,regime_main\n";
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 4; ++j) {
+      const double f = 100 + 25 * i, a = 0.1 * j, mu = 0.85 + 3 * a * std::exp(-std::pow((f - 150) / 40, 2));
+      csv << "chart," << f << "," << a << ",,," << (mu < 1 ? 1 : 0) << "," << mu << ",1,1,1000,100,600,none\n";
+    }
+  return csv.str();
+}
+
+// The distinct stroke-dasharray values of an SVG.
+std::set<std::string> dash_patterns(const std::string& svg) {
+  std::set<std::string> out;
+  for (std::size_t i = svg.find("stroke-dasharray="); i != std::string::npos; i = svg.find("stroke-dasharray=", i + 1)) {
+    const std::size_t open = i + 17, close = svg.find(svg[open], open + 1);
+    out.insert(svg.substr(open + 1, close - open - 1));
+  }
+  return out;
+}
+
+std::string write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST_F(Plot, FrcCurvesSweepsAndBifurcations) {
+  const std::string csv = write_text(dir_ + "/frc.csv", frc_curves_csv(true, true, true));
+  plot_frc(csv, dir_ + "/frc");  // the CSV's own stem: only the figures are written
+  expect_figure(dir_ + "/frc");
+  EXPECT_EQ(slurp(csv), frc_curves_csv(true, true, true));
+  const std::string svg = slurp(dir_ + "/frc.svg");
+  for (const char* text : {"torque.0.frequency (Hz)", "mesh_force_main max (N)", "branch 1, stable", "branch 1, unstable",
+                           "branch 2, stable", "branch 2, unstable", "sweep up", "sweep down", "sweep, not settled", "fold (F)",
+                           "flip, period doubling (PD)", "Neimark-Sacker (NS)", "grazing (G)", "solid: stable, dashed: unstable"})
+    EXPECT_NE(svg.find(text), std::string::npos) << text;
+  // Dashes: the grid's pattern and the unstable runs' (dt 2); the sweeps-only figure has the grid's.
+  EXPECT_EQ(dash_patterns(svg).size(), 2u);
+}
+
+TEST_F(Plot, FrcOtherOutputAndMeasures) {
+  const std::string csv = write_text(dir_ + "/frc_m.csv", frc_curves_csv(true, false, true));
+  plot_frc(csv, dir_ + "/frc_p2p", "shaft_torque_I_Nm", FrcMeasure::HalfPeakToPeak);
+  expect_figure(dir_ + "/frc_p2p");
+  const std::string svg = slurp(dir_ + "/frc_p2p.svg");
+  EXPECT_NE(svg.find("shaft_torque_I half peak-to-peak (max - min)/2 (N m)"), std::string::npos);
+  EXPECT_EQ(svg.find("sweep up"), std::string::npos);
+  plot_frc(csv, dir_ + "/frc_rms", "mesh_force_main_N_rms", parse_frc_measure("rms"));  // a column name is taken too
+  EXPECT_NE(slurp(dir_ + "/frc_rms.svg").find("mesh_force_main RMS (N)"), std::string::npos);
+}
+
+TEST_F(Plot, FrcSweepsOnly) {
+  const std::string csv = write_text(dir_ + "/frc_sweeps.csv", frc_curves_csv(false, true, false));
+  plot_frc(csv, dir_ + "/frc_sweeps", "", FrcMeasure::Min);
+  expect_figure(dir_ + "/frc_sweeps");
+  const std::string svg = slurp(dir_ + "/frc_sweeps.svg");
+  EXPECT_NE(svg.find("sweep down"), std::string::npos);
+  EXPECT_NE(svg.find("mesh_force_main min (N)"), std::string::npos);
+  EXPECT_EQ(svg.find("branch 1"), std::string::npos);
+  EXPECT_EQ(svg.find("dashed: unstable"), std::string::npos);
+  EXPECT_EQ(dash_patterns(svg).size(), 1u);  // the grid's only
+}
+
+TEST_F(Plot, StabilityChart) {
+  const std::string csv = write_text(dir_ + "/chart.csv", frc_chart_csv());
+  plot_stability(csv, dir_ + "/chart");
+  expect_figure(dir_ + "/chart");
+  const std::string svg = slurp(dir_ + "/chart.svg");
+  for (const char* text : {"mesh.main.mesh_frequency (Hz)", "mesh.main.stiffness_variation.amplitude (1)", "max |μ|", "|μ| = 1",
+                           "unstable (stable = 0)", "1.75"})  // 1.75: the cell (150 Hz, 0.3)
+    EXPECT_NE(svg.find(text), std::string::npos) << text;
+  // Without the complete grid there is no contour, the unstable cells are still marked.
+  std::string gappy = frc_chart_csv();
+  gappy.erase(gappy.find("chart,100,0,"), gappy.find('\n', gappy.find("chart,100,0,")) - gappy.find("chart,100,0,") + 1);
+  plot_stability(write_text(dir_ + "/chart_gappy.csv", gappy), dir_ + "/chart_gappy");
+  expect_figure(dir_ + "/chart_gappy");
+  const std::string svg2 = slurp(dir_ + "/chart_gappy.svg");
+  EXPECT_EQ(svg2.find("|μ| = 1"), std::string::npos);
+  EXPECT_NE(svg2.find("unstable (stable = 0)"), std::string::npos);
+}
+
+// Refusals come before gnuplot is looked for: one line naming the file and what is wrong.
+void expect_input_error(const std::function<void()>& f, const std::string& part) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception, expected one containing: " << part;
+  } catch (const ToolMissing& e) {
+    ADD_FAILURE() << "ToolMissing instead of the input check: " << e.what();
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(part), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+}
+
+TEST(PlotFrcInput, Refusals) {
+  const std::string dir = testing::TempDir(), out = dir + "/refused";
+  const std::string chart = write_text(dir + "/r_chart.csv", frc_chart_csv());
+  const std::string curves = write_text(dir + "/r_curves.csv", frc_curves_csv(true, true, true));
+  expect_input_error([&] { plot_frc(chart, out); }, "r_chart.csv: only stability-chart rows (kind=chart): plot them with 'geardyn plot stability'");
+  expect_input_error([&] { plot_stability(curves, out); }, "r_curves.csv: no stability-chart rows (kind=chart)");
+  expect_input_error([&] { plot_frc(curves, out, "no_such_N"); }, "r_curves.csv: no output 'no_such_N' (outputs: mesh_force_main_N, shaft_torque_I_Nm)");
+  // A missing column: the measure's, or one every frc CSV has.
+  std::string text = frc_curves_csv(true, false, false);
+  const std::string no_min = write_text(dir + "/r_nomin.csv", text.replace(text.find("mesh_force_main_N_min"), 21, "mesh_force_main_N_low"));
+  expect_input_error([&] { plot_frc(no_min, out, "", FrcMeasure::HalfPeakToPeak); }, "r_nomin.csv: no column 'mesh_force_main_N_min'");
+  text = frc_curves_csv(true, false, false);
+  const std::string no_stable = write_text(dir + "/r_nostable.csv", text.replace(text.find(",stable,"), 8, ",stab,"));
+  expect_input_error([&] { plot_frc(no_stable, out); }, "r_nostable.csv: no column 'stable'");
+  expect_input_error([&] { plot_frc(write_text(dir + "/r_kind.csv", std::string(kFrcHeader) + "sweep_sideways,1,,,1,0.5,1,1,1,1,1,1,1,1,none\n"), out); },
+                     "r_kind.csv:2: unknown kind 'sweep_sideways'");
+  expect_input_error([&] { plot_frc(write_text(dir + "/r_short.csv", std::string(kFrcHeader) + "sweep_up,1,,,1\n"), out); },
+                     "r_short.csv:2: 5 fields, the header has 15");
+  expect_input_error([&] { plot_frc(write_text(dir + "/r_type.csv", std::string(kFrcHeader) + "bifurcation,1,1,cusp,0,1,1,1,1,1,1,1,1,1,none\n"), out); },
+                     "r_type.csv:2: column 'type': unknown bifurcation type 'cusp'");
+  expect_input_error([&] { plot_frc(write_text(dir + "/r_num.csv", std::string(kFrcHeader) + "sweep_up,fast,,,1,0.5,1,1,1,1,1,1,1,1,none\n"), out); },
+                     "r_num.csv:2: column 'torque.0.frequency (Hz)': 'fast' is not a number");
+  expect_input_error([&] { plot_frc(write_text(dir + "/r_resp.csv", "t_s,omega_I_rad_s\n0,1\n"), out); }, "r_resp.csv: not a geardyn frc CSV");
+  expect_input_error([&] { plot_frc(dir + "/r_absent.csv", out); }, "r_absent.csv: cannot open");
+  expect_input_error([&] { parse_frc_measure("peak"); }, "unknown measure 'peak' (max, min, rms or p2p)");
+  EXPECT_FALSE(std::ifstream(out + ".svg").good());
+}
+
+TEST(PlotTool, FrcWithoutGnuplotIsToolMissing) {
+  const std::string csv = write_text(testing::TempDir() + "/frc_nognuplot.csv", frc_curves_csv(true, true, true));
+  const char* old = std::getenv("PATH");
+  const std::string saved = old ? old : "";
+  setenv("PATH", "/nonexistent-dir", 1);
+  EXPECT_THROW(plot_frc(csv, testing::TempDir() + "/frc_nognuplot"), ToolMissing);
+  EXPECT_THROW(plot_stability(write_text(testing::TempDir() + "/chart_nognuplot.csv", frc_chart_csv()), testing::TempDir() + "/chart_nognuplot"),
+               ToolMissing);
+  setenv("PATH", saved.c_str(), 1);
+  EXPECT_FALSE(std::ifstream(testing::TempDir() + "/frc_nognuplot.svg").good());
 }
 
 TEST(PlotSvgChecker, RejectsMalformed) {

@@ -1,8 +1,8 @@
 // geardyn — figures rendered with gnuplot (Debian package gnuplot-nox).
 //
 // Every figure is written as PREFIX.svg and PREFIX.png from a CSV that is the source of truth:
-// either a file the user already has (a `simulate` response, a `sweep` table, a benchmark table)
-// or PREFIX.csv written first by the function that needs it (modes, compare). Outputs appear
+// either a file the user already has (a `simulate` response, a `sweep` or `frc` table, a benchmark
+// table) or PREFIX.csv written first by the function that needs it (modes, compare). Outputs appear
 // atomically (gnuplot renders to temporary names that are renamed); every temporary file and the
 // running gnuplot are registered for remove_temporary_files() (io.hpp), so a signal handler that
 // calls it leaves none behind. Line styles differ in dash
@@ -46,8 +46,6 @@ void plot_response(const Model& m, const std::string& response_csv, const std::s
 /// rotor speeds. `solvers` are responses on the reference's grid. Writes PREFIX.csv too.
 void plot_compare(const Response& exact, const std::vector<Response>& solvers, const std::string& prefix);
 
-/// Mesh force of `mesh` from a linear run and a backlash run (response CSVs on any grids), and the
-/// backlash run's contact state (mesh_contact_MESH), over [t0, t1] s: PREFIX.svg/.png.
 /// A run-up (response CSV): the peak |mesh force| of each `window_s` window against the window's
 /// mean mesh frequency z_p ω_pinion / 2π, with the mesh mode `mode_hz` and twice it marked.
 /// Writes PREFIX.csv (the windows) and PREFIX.svg/.png.
@@ -57,6 +55,8 @@ void plot_runup(const std::string& response_csv, const std::string& pinion, int 
 /// The mesh stiffness (mesh_stiffness_MESH_N_m) and force of a response CSV over [t0, t1] s.
 void plot_stiffness(const std::string& response_csv, const std::string& mesh, const std::string& prefix, double t0, double t1);
 
+/// Mesh force of `mesh` from a linear run and a backlash run (response CSVs on any grids), and the
+/// backlash run's contact state (mesh_contact_MESH), over [t0, t1] s: PREFIX.svg/.png.
 void plot_contact(const std::string& linear_csv, const std::string& backlash_csv, const std::string& mesh, const std::string& prefix,
                   double t0, double t1);
 
@@ -68,5 +68,35 @@ void plot_sweep(const std::string& sweep_csv, const std::string& metric, const s
 /// Error against time per method from a work–precision CSV with columns method, median_s and an
 /// error column (default "mesh_force_error").
 void plot_work_precision(const std::string& csv, const std::string& prefix, const std::string& error_column = "mesh_force_error");
+
+/// What `plot_frc` draws of an output: its max, min or RMS over the orbit, or half its peak-to-peak
+/// (max − min)/2, the amplitude about the mean.
+enum class FrcMeasure { Max, Min, Rms, HalfPeakToPeak };
+
+/// "max", "min", "rms" or "p2p"; anything else is an InputError naming the value.
+FrcMeasure parse_frc_measure(const std::string& name);
+
+/// Frequency-response curves from a `geardyn frc` CSV (columns kind, one parameter "KEY (unit)",
+/// branch, type, stable, max_abs_multiplier, period_multiple, settled, OUTPUT_max/_min/_rms per
+/// output, regime_MESH per mesh): `measure` of `output` (default: the first OUTPUT_max column's
+/// output; its unit from the name's suffix, e.g. _N, _Nm) against the parameter. Continuation rows:
+/// one line per branch in the file's row order, solid where stable and dashed where unstable (each
+/// run drawn up to the next run's first point, so a branch stays connected). sweep_up / sweep_down
+/// rows: up / down triangles, points that did not settle (settled = 0) as grey crosses.
+/// Bifurcation rows: one marker per type (fold, flip, neimark_sacker, grazing), labelled F, PD,
+/// NS, G. Any subset of these kinds may be present; a file of kind=chart rows only is refused
+/// (see plot_stability). The series are regrouped into the gnuplot script: only PREFIX.svg and
+/// PREFIX.png are written, so PREFIX may be the CSV's own stem.
+void plot_frc(const std::string& frc_csv, const std::string& prefix, const std::string& output = "",
+              FrcMeasure measure = FrcMeasure::Max);
+
+/// Stability chart from the kind=chart rows of a `geardyn frc` CSV (two parameter columns): a heat
+/// map of max_abs_multiplier (max |μ| of the Floquet multipliers) over the grid, one cell per
+/// point bounded by the midpoints to its neighbours (as plot_sweep), with the |μ| = 1 contour when
+/// the grid is complete (every x with every y, all finite) and crosses 1, and the unstable points
+/// (stable = 0) marked on grids of up to 400 points (or incomplete grids). Colours diverge from white
+/// at |μ| = 1 (blue stable, red unstable), on a logarithmic scale when max |μ| spans more than a
+/// factor of 100. A file without chart rows is refused. Writes PREFIX.svg and PREFIX.png only.
+void plot_stability(const std::string& frc_csv, const std::string& prefix);
 
 }  // namespace geardyn
