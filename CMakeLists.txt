@@ -68,6 +68,9 @@ add_library(geardyn
   src/sweep.cpp
   src/periodic.cpp
   src/detail/shooting.cpp
+  src/frc.cpp
+  src/detail/frc_family.cpp
+  src/detail/continuation.cpp
   src/plot.cpp
   src/data_dir.cpp
   src/io.cpp
@@ -105,6 +108,7 @@ add_executable(geardyn_cli
   cli/cmd_frf.cpp
   cli/cmd_sweep.cpp
   cli/cmd_periodic.cpp
+  cli/cmd_frc.cpp
   cli/cmd_plot.cpp
 )
 set_target_properties(geardyn_cli PROPERTIES OUTPUT_NAME geardyn)

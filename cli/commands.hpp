@@ -17,5 +17,6 @@ int cmd_sweep(const Args& args);
 int cmd_merge(const Args& args);
 int cmd_plot(const Args& args);
 int cmd_periodic(const Args& args);
+int cmd_frc(const Args& args);
 
 }  // namespace geardyn::cli

@@ -28,14 +28,9 @@ std::string g(double v) {
   return b;
 }
 
-struct Periodic {
-  std::string what;  ///< e.g. "the harmonic torque on motor (50 Hz)"
-  double period;     ///< s
-};
+}  // namespace
 
-// Everything in the model that repeats in time, each with its period; InputError for what does
-// not repeat.
-std::vector<Periodic> excitation_parts(const Model& m, const Coordinates& co) {
+std::vector<ExcitationPart> excitation_parts(const Model& m, const Coordinates& co) {
   const LoadSet loads(m);
   const std::vector<double> bps = loads.breakpoints(std::numeric_limits<double>::max());
   if (!bps.empty())
@@ -47,7 +42,7 @@ std::vector<Periodic> excitation_parts(const Model& m, const Coordinates& co) {
     if (slope[r] != 0.0)
       throw InputError("periodic: the torque on " + m.rotors[static_cast<std::size_t>(r)].name + " ramps (" +
                        g(slope[r]) + " N*m/s): a steady state needs a periodic excitation");
-  std::vector<Periodic> parts;
+  std::vector<ExcitationPart> parts;
   for (const Harmonic& h : loads.harmonics())
     if (h.omega > 0.0 && h.amplitude != 0.0)
       parts.push_back({"the harmonic torque on " + m.rotors[h.rotor].name + " (" + g(h.omega / kTwoPi) + " Hz)",
@@ -61,6 +56,8 @@ std::vector<Periodic> excitation_parts(const Model& m, const Coordinates& co) {
   }
   return parts;
 }
+
+namespace {
 
 bool whole_multiple(double T, double Ti) {
   const double r = T / Ti;
@@ -79,19 +76,19 @@ const char* regime_name(ImpactRegime r) {
 }
 
 double excitation_period(const Model& m, const Coordinates& co) {
-  const std::vector<Periodic> parts = excitation_parts(m, co);
+  const std::vector<ExcitationPart> parts = excitation_parts(m, co);
   if (parts.empty())
     throw InputError("periodic: nothing in the model is periodic in time (no harmonic torque, no frequency-phase mesh "
                      "law): there is no period to look for");
   double slowest = 0.0;
-  for (const Periodic& p : parts) slowest = std::max(slowest, p.period);
+  for (const ExcitationPart& p : parts) slowest = std::max(slowest, p.period);
   for (int k = 1; k <= kMaxCycles; ++k) {
     const double T = slowest * k;
-    if (std::all_of(parts.begin(), parts.end(), [&](const Periodic& p) { return whole_multiple(T, p.period); }))
+    if (std::all_of(parts.begin(), parts.end(), [&](const ExcitationPart& p) { return whole_multiple(T, p.period); }))
       return T;
   }
   std::string list;
-  for (const Periodic& p : parts) list += (list.empty() ? "" : ", ") + p.what;
+  for (const ExcitationPart& p : parts) list += (list.empty() ? "" : ", ") + p.what;
   throw InputError("periodic: the excitation has no common period within " + std::to_string(kMaxCycles) +
                    " cycles of the slowest (" + list + "): give --period");
 }
@@ -99,7 +96,7 @@ double excitation_period(const Model& m, const Coordinates& co) {
 void check_period(const Model& m, const Coordinates& co, double period) {
   if (!(period > 0.0) || !std::isfinite(period))
     throw InputError("periodic: --period = " + g(period) + ": must be a positive time");
-  for (const Periodic& p : excitation_parts(m, co))
+  for (const ExcitationPart& p : excitation_parts(m, co))
     if (!whole_multiple(period, p.period))
       throw InputError("periodic: --period = " + g(period) + " s is not a whole multiple of the period of " + p.what +
                        " (" + g(p.period) + " s)");
@@ -181,12 +178,12 @@ PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const Periodi
 }
 
 void describe_orbit(const Model& m, const Coordinates& co, PeriodicOrbit& orb, int samples) {
-  const Eigen::EigenSolver<Eigen::MatrixXd> es(orb.monodromy, false);
-  orb.multipliers = es.eigenvalues();
+  orb.multipliers.resize(0);
+  if (orb.monodromy.size()) orb.multipliers = Eigen::EigenSolver<Eigen::MatrixXd>(orb.monodromy, false).eigenvalues();
   std::sort(orb.multipliers.data(), orb.multipliers.data() + orb.multipliers.size(),
             [](const std::complex<double>& a, const std::complex<double>& b) { return std::abs(a) > std::abs(b); });
   orb.max_abs_multiplier = orb.multipliers.size() ? std::abs(orb.multipliers[0]) : 0.0;
-  orb.stable = orb.max_abs_multiplier < 1.0 - orb.stability_tolerance;
+  orb.stable = orb.monodromy.size() && orb.max_abs_multiplier < 1.0 - orb.stability_tolerance;
   // The orbit's samples and peaks, from x0 over one orbit period.
   SimulationSettings s = m.simulation;
   s.t_end = orb.period_s;

@@ -33,6 +33,16 @@
 
 namespace geardyn {
 
+/// One part of the excitation that repeats in time.
+struct ExcitationPart {
+  std::string what;  ///< e.g. "the harmonic torque on motor (50 Hz)"
+  double period;     ///< s
+};
+/// Everything in the model that repeats in time (harmonic torques with an amplitude, laws with a
+/// time_period), each with its period. Throws InputError (one line) for what does not repeat: a
+/// torque schedule or ramp, a law phased by a rotor angle.
+std::vector<ExcitationPart> excitation_parts(const Model& m, const Coordinates& co);
+
 /// The period of the model's excitation, s: the common period of every harmonic torque and every
 /// element law's time pattern (ElementLaw::time_period). Throws InputError, one line, when the
 /// excitation is not periodic in time: a torque schedule or ramp (breakpoints, slopes), a law
@@ -94,7 +104,8 @@ Eigen::VectorXd start_from_response(const Model& m, const Coordinates& co, const
 PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const PeriodicOptions& o);
 
 /// Completes an orbit whose period_s, x0, solver, stability_tolerance and monodromy are set: its
-/// multipliers (by decreasing |μ|), stability, `samples` samples over one period, and regimes.
+/// multipliers (by decreasing |μ|), stability, `samples` samples over one period, and regimes. An
+/// empty monodromy (an orbit that did not close) gives no multipliers and stable = false.
 void describe_orbit(const Model& m, const Coordinates& co, PeriodicOrbit& orb, int samples);
 
 /// Max, min and RMS over a response of every mesh force then every shaft torque (samples and

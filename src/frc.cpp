@@ -1,0 +1,302 @@
+// geardyn — frequency-response curves, sweeps and stability charts (frc.hpp).
+#include "geardyn/frc.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <mutex>
+#include <ostream>
+#include <thread>
+
+#include "detail/continuation.hpp"
+#include "detail/frc_family.hpp"
+#include "detail/shooting.hpp"
+#include "geardyn/error.hpp"
+#include "geardyn/sweep.hpp"
+
+namespace geardyn {
+namespace {
+
+constexpr int kSettleBlock = 50;    // periods per solve while settling
+constexpr std::size_t kPoincare = 20;  // marks kept for an unsettled point
+constexpr double kJumpShare = 0.1, kJumpMedian = 3.0;
+
+// The loads and mesh deflections at each period mark of r (row 0 is the start: skipped).
+void push_marks(const Response& r, std::deque<std::vector<double>>& marks, std::size_t keep) {
+  for (Eigen::Index k = 1; k < r.t.size(); ++k) {
+    std::vector<double> s;
+    for (const Eigen::MatrixXd* m : {&r.mesh_force, &r.mesh_deflection, &r.shaft_torque})
+      for (Eigen::Index j = 0; j < m->cols(); ++j) s.push_back((*m)(k, j));
+    marks.push_back(std::move(s));
+    if (marks.size() > keep) marks.pop_front();
+  }
+}
+
+// The smallest m ≤ max_m whose last 2m marks repeat with period m (to tol of the marks' size), else 0.
+int repeating(const std::deque<std::vector<double>>& marks, int max_m, double tol) {
+  double scale = 0.0;
+  for (const auto& s : marks)
+    for (double v : s) scale = std::max(scale, std::abs(v));
+  for (int m = 1; m <= max_m; ++m) {
+    const auto need = static_cast<std::size_t>(2 * m);
+    if (marks.size() < need + 1) break;
+    double d = 0.0;
+    for (std::size_t k = marks.size() - need; k < marks.size(); ++k)
+      for (std::size_t j = 0; j < marks[k].size(); ++j) d = std::max(d, std::abs(marks[k][j] - marks[k - m][j]));
+    if (d <= tol * scale) return m;
+  }
+  return 0;
+}
+
+// One sweep point: integrate from x (updated to the final state) until the marks repeat.
+FrcPoint settle_point(detail::Family::Member& mem, Eigen::VectorXd& x, const FrcOptions& o, const char* kind) {
+  std::unique_ptr<Solver> solver = make_solver(mem.map->kind());
+  std::deque<std::vector<double>> marks;
+  const std::size_t keep = std::max<std::size_t>(2 * static_cast<std::size_t>(o.max_subharmonic) + 1, kPoincare);
+  int multiple = 0;
+  for (int done = 0; done < o.max_settle_periods && multiple == 0; done += kSettleBlock) {
+    SimulationSettings s = mem.model.simulation;
+    s.dt = mem.period;
+    s.t_end = mem.period * kSettleBlock;
+    SolveRequest req = SolveRequest::make(mem.model, mem.co, s, x);
+    req.outputs.step_loads = req.outputs.extrema = false;
+    const Response r = solver->solve(mem.model, mem.co, req);
+    x = r.final_state;
+    push_marks(r, marks, keep);
+    multiple = repeating(marks, o.max_subharmonic, o.settle_tolerance);
+  }
+  FrcPoint fp;
+  fp.kind = kind;
+  fp.params = {mem.lambda};
+  fp.period_multiple = multiple;
+  fp.settled = multiple > 0;
+  PeriodicOrbit orb;
+  orb.period_s = mem.period * std::max(multiple, 1);
+  orb.x0 = x;
+  orb.solver = mem.map->kind();
+  orb.stability_tolerance = PeriodicOptions{}.stability_tolerance;
+  if (fp.settled) {
+    detail::ShootingMap map(mem.model, mem.co, orb.period_s, o.finite_differences);
+    map.P(x, map.y_of(x), orb.monodromy);
+  } else {
+    orb.monodromy.resize(0, 0);
+    for (std::size_t k = marks.size() > kPoincare ? marks.size() - kPoincare : 0; k < marks.size(); ++k) {
+      const auto loads = static_cast<std::ptrdiff_t>(mem.co.mesh_rows.size());
+      std::vector<double> l(marks[k].begin(), marks[k].begin() + loads);  // mesh forces
+      l.insert(l.end(), marks[k].end() - static_cast<std::ptrdiff_t>(mem.co.shaft_rows.size()), marks[k].end());
+      fp.poincare.push_back(std::move(l));
+    }
+  }
+  describe_orbit(mem.model, mem.co, orb, o.samples);
+  fp.stable = fp.settled && orb.stable;
+  fp.max_abs_multiplier = fp.settled ? orb.max_abs_multiplier : std::numeric_limits<double>::quiet_NaN();
+  fp.outputs = output_extents(mem.model, mem.co, orb.orbit);
+  fp.regime = orb.regime;
+  return fp;
+}
+
+std::vector<FrcPoint> sweep(detail::Family& fam, const FrcOptions& o, bool up) {
+  const FrcParameter& p = fam.parameter();
+  const char* kind = up ? "sweep_up" : "sweep_down";
+  std::vector<FrcPoint> out;
+  Eigen::VectorXd x;
+  double prev = 0.0;
+  for (int i = 0; i < p.points; ++i) {
+    const int k = up ? i : p.points - 1 - i;
+    const double lambda = k == p.points - 1 ? p.to : p.from + (p.to - p.from) * k / (p.points - 1);
+    detail::Family::Member& mem = fam.at(lambda);
+    x = i == 0 ? mem.co.initial_state(mem.model) : fam.transfer(x, prev, lambda);
+    out.push_back(settle_point(mem, x, o, kind));
+    prev = lambda;
+    if (o.progress) o.progress(kind, static_cast<double>(i + 1) / p.points);
+  }
+  return out;
+}
+
+void find_jumps(const std::vector<FrcPoint>& pts, FrcResult& r) {
+  if (pts.size() < 3 || pts[0].outputs.empty()) return;
+  std::vector<double> a, d;
+  for (const FrcPoint& p : pts) a.push_back(p.outputs[0].max);
+  for (std::size_t i = 1; i < a.size(); ++i) d.push_back(std::abs(a[i] - a[i - 1]));
+  std::vector<double> sorted = d;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  const double range = *std::max_element(a.begin(), a.end()) - *std::min_element(a.begin(), a.end());
+  for (std::size_t i = 0; i < d.size(); ++i)
+    if (d[i] > kJumpShare * range && d[i] > kJumpMedian * median)
+      r.jumps.push_back({pts[i].kind, pts[i].params[0], pts[i + 1].params[0], a[i], a[i + 1]});
+}
+
+// The scale of each coordinate of u: the largest |u| of its kind (angles, rates), 1 where none.
+Eigen::VectorXd scales(detail::Family& fam, const Eigen::VectorXd& u) {
+  double size[2] = {0.0, 0.0};
+  for (Eigen::Index i = 0; i < u.size(); ++i) size[fam.is_rate(i)] = std::max(size[fam.is_rate(i)], std::abs(u[i]));
+  Eigen::VectorXd w(u.size());
+  for (Eigen::Index i = 0; i < u.size(); ++i) w[i] = size[fam.is_rate(i)] > 0.0 ? size[fam.is_rate(i)] : 1.0;
+  return w;
+}
+
+// Branches from the orbits at both ends of the range (each after a transient from the model's
+// initial state), the first followed up the range, the second down it.
+void continuation(detail::Family& fam, const FrcOptions& o, FrcResult& r) {
+  const FrcParameter& p = fam.parameter();
+  PeriodicOptions po;
+  po.transient_periods = o.transient_periods;
+  po.finite_differences = o.finite_differences;
+  std::vector<detail::Continuation::Start> starts;
+  Eigen::VectorXd w;
+  for (const double lambda : {p.from, p.to}) {
+    detail::Family::Member& m = fam.at(lambda);
+    const PeriodicOrbit orb = find_periodic(m.model, m.co, po);
+    r.monodromy_method = orb.monodromy_method;
+    starts.push_back({fam.u_of(orb.x0, lambda), lambda, lambda == p.from ? p.to > p.from : p.to < p.from});
+    if (!w.size()) w = scales(fam, starts.back().u0);
+  }
+  detail::Continuation c(fam, o, w);
+  c.run(starts, r);
+}
+
+std::vector<FrcPoint> chart(const std::string& text, const std::string& path, const std::vector<FrcParameter>& ps,
+                            const FrcOptions& o) {
+  const int n0 = ps[0].points, n1 = ps[1].points;
+  auto value = [](const FrcParameter& p, int k) { return k == p.points - 1 ? p.to : p.from + (p.to - p.from) * k / (p.points - 1); };
+  std::vector<FrcPoint> cells(static_cast<std::size_t>(n0 * n1));
+  std::atomic<int> next{0}, done{0};
+  std::mutex err_mu;
+  std::string error;
+  auto work = [&] {
+    for (int c; (c = next++) < n0 * n1;) {
+      try {
+        const double a = value(ps[0], c / n1), b = value(ps[1], c % n1);
+        std::vector<Override> ov = o.base_overrides;
+        ov.emplace_back(ps[0].key, value_with_unit(a, ps[0].unit), "--param");
+        ov.emplace_back(ps[1].key, value_with_unit(b, ps[1].unit), "--param");
+        const Model m = load_model_string(text, path, ov);
+        const Coordinates co = Coordinates::from_model(m);
+        PeriodicOptions po;
+        po.x0 = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(2 * co.n));
+        po.samples = o.samples;
+        po.finite_differences = o.finite_differences;
+        const PeriodicOrbit orb = find_periodic(m, co, po);
+        FrcPoint& fp = cells[static_cast<std::size_t>(c)];
+        fp.kind = "chart";
+        fp.params = {a, b};
+        fp.stable = orb.stable;
+        fp.max_abs_multiplier = orb.max_abs_multiplier;
+        fp.outputs = output_extents(m, co, orb.orbit);
+        fp.regime = orb.regime;
+      } catch (const std::exception& e) {
+        const std::lock_guard<std::mutex> lock(err_mu);
+        if (error.empty()) error = e.what();
+        next = n0 * n1;
+      }
+      if (o.progress) o.progress("chart", static_cast<double>(++done) / (n0 * n1));
+    }
+  };
+  const unsigned t = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::thread> pool;
+  for (unsigned i = 1; i < t; ++i) pool.emplace_back(work);
+  work();
+  for (std::thread& th : pool) th.join();
+  if (!error.empty()) throw SolverError("frc chart: " + error);
+  return cells;
+}
+
+}  // namespace
+
+FrcParameter parse_frc_parameter(const std::string& spec) {
+  const SweepRange r = parse_sweep_range(spec);
+  if (r.log) throw InputError("--param " + spec + ": a curve's range is linear (START:STOP:N)");
+  if (r.count < 2) throw InputError("--param " + spec + ": N must be at least 2");
+  if (!(r.stop != r.start)) throw InputError("--param " + spec + ": START and STOP must differ");
+  return {r.key, r.unit, r.start, r.stop, static_cast<int>(r.count)};
+}
+
+FrcMethod parse_frc_method(const std::string& name) {
+  if (name == "continuation") return FrcMethod::Continuation;
+  if (name == "sweep-up") return FrcMethod::SweepUp;
+  if (name == "sweep-down") return FrcMethod::SweepDown;
+  if (name == "all") return FrcMethod::All;
+  throw InputError("--method = " + name + ": one of continuation, sweep-up, sweep-down, all");
+}
+
+FrcResult run_frc(const std::string& text, const std::string& path, const std::vector<FrcParameter>& params,
+                  const FrcOptions& o) {
+  if (params.empty() || params.size() > 2) throw InputError("frc: give one --param (a curve) or two (a stability chart)");
+  FrcResult r;
+  r.parameters = params;
+  {
+    const Model m = load_model_string(text, path, o.base_overrides);
+    for (const Mesh& me : m.meshes) r.meshes.push_back(me.name);
+  }
+  if (params.size() == 2) {
+    if (params[0].key == params[1].key) throw InputError("frc: --param " + params[0].key + " is given twice");
+    r.points = chart(text, path, params, o);
+    if (!r.points.empty() && !r.points[0].outputs.empty()) r.output = r.points[0].outputs[0].name;
+    return r;
+  }
+  const bool cont = o.method == FrcMethod::Continuation || o.method == FrcMethod::All;
+  const bool up = o.method == FrcMethod::SweepUp || o.method == FrcMethod::All;
+  const bool down = o.method == FrcMethod::SweepDown || o.method == FrcMethod::All;
+  detail::Family fam(text, path, o.base_overrides, params[0], o.finite_differences);
+  // The sweeps run beside the continuation when threads allow, each with its own family.
+  std::vector<FrcPoint> ups, downs;
+  std::string error;
+  std::mutex mu;
+  auto run_sweep = [&](bool dir, std::vector<FrcPoint>& out) {
+    try {
+      detail::Family own(text, path, o.base_overrides, params[0], o.finite_differences);
+      out = sweep(own, o, dir);
+    } catch (const std::exception& e) {
+      const std::lock_guard<std::mutex> lock(mu);
+      if (error.empty()) error = e.what();
+    }
+  };
+  const unsigned t = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::thread> pool;
+  if (t > 1 && up) pool.emplace_back(run_sweep, true, std::ref(ups));
+  if (t > 2 && down) pool.emplace_back(run_sweep, false, std::ref(downs));
+  if (cont) {
+    try {
+      continuation(fam, o, r);
+    } catch (...) {
+      for (std::thread& th : pool) th.join();
+      throw;
+    }
+  }
+  if (t <= 1 && up) run_sweep(true, ups);
+  if (t <= 2 && down) run_sweep(false, downs);
+  for (std::thread& th : pool) th.join();
+  if (!error.empty()) throw SolverError("frc sweep: " + error);
+  for (auto* s : {&ups, &downs}) {
+    find_jumps(*s, r);
+    r.points.insert(r.points.end(), s->begin(), s->end());
+  }
+  if (!r.points.empty() && !r.points[0].outputs.empty()) r.output = r.points[0].outputs[0].name;
+  return r;
+}
+
+void write_frc_csv(std::ostream& os, const FrcResult& r) {
+  auto num = [](double v) { return std::isfinite(v) ? value_with_unit(v, "") : std::string(); };
+  os << "kind";
+  for (const FrcParameter& p : r.parameters) os << ',' << p.key << " (" << p.unit << ')';
+  os << ",branch,type,stable,max_abs_multiplier,period_multiple,settled";
+  const std::vector<OutputExtent>* names = r.points.empty() ? nullptr : &r.points[0].outputs;
+  if (names)
+    for (const OutputExtent& e : *names) os << ',' << e.name << "_max," << e.name << "_min," << e.name << "_rms";
+  for (const std::string& m : r.meshes) os << ",regime_" << m;
+  os << '\n';
+  for (const FrcPoint& p : r.points) {
+    os << p.kind;
+    for (double v : p.params) os << ',' << num(v);
+    os << ',' << (p.branch >= 0 ? std::to_string(p.branch) : "") << ',' << p.type << ',' << (p.stable ? 1 : 0) << ','
+       << num(p.max_abs_multiplier) << ',' << p.period_multiple << ',' << (p.settled ? 1 : 0);
+    for (const OutputExtent& e : p.outputs) os << ',' << num(e.max) << ',' << num(e.min) << ',' << num(e.rms);
+    for (std::size_t k = 0; k < r.meshes.size(); ++k) os << ',' << (k < p.regime.size() ? regime_name(p.regime[k]) : "");
+    os << '\n';
+  }
+}
+
+}  // namespace geardyn
