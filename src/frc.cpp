@@ -92,6 +92,7 @@ FrcPoint settle_point(detail::Family::Member& mem, Eigen::VectorXd& x, const Frc
   describe_orbit(mem.model, mem.co, orb, o.samples);
   fp.stable = fp.settled && orb.stable;
   fp.max_abs_multiplier = fp.settled ? orb.max_abs_multiplier : std::numeric_limits<double>::quiet_NaN();
+  fp.multipliers = orb.multipliers;
   fp.outputs = output_extents(mem.model, mem.co, orb.orbit);
   fp.regime = orb.regime;
   return fp;
@@ -185,6 +186,7 @@ std::vector<FrcPoint> chart(const std::string& text, const std::string& path, co
         fp.params = {a, b};
         fp.stable = orb.stable;
         fp.max_abs_multiplier = orb.max_abs_multiplier;
+        fp.multipliers = orb.multipliers;
         fp.outputs = output_extents(m, co, orb.orbit);
         fp.regime = orb.regime;
       } catch (const std::exception& e) {

@@ -1083,24 +1083,49 @@ toml::node_view<toml::node> parsed_value(toml::table& holder, const std::string&
   return holder["v"];
 }
 
-// The table parts[from .. size−2] names inside t, each level created when the file has none: the
-// table a dotted --set key such as simulation.initial_deflection.mesh.main ends in.
-toml::table* nested_table(toml::table* t, const std::vector<std::string>& parts, std::size_t from, const std::string& origin) {
-  for (std::size_t i = from; i + 1 < parts.size(); ++i) {
-    toml::node* n = t->get(parts[i]);
-    if (!n) {
-      t->insert(parts[i], toml::table{});
-      n = t->get(parts[i]);
-    }
-    t = n->as_table();
-    if (!t) throw InputError(origin + ": '" + parts[i] + "' is not a table in the model file");
+// A 0-based array position in a --set key (harmonics.0.1), or InputError.
+std::size_t array_index(const std::string& part, const toml::array& a, const std::string& origin) {
+  std::size_t idx = 0, used = 0;
+  try {
+    idx = std::stoul(part, &used);
+  } catch (const std::exception&) {
+    used = 0;
   }
-  return t;
+  if (used == 0 || used != part.size())
+    throw InputError(origin + ": '" + part + "' must be a 0-based position in an array of " + std::to_string(a.size()));
+  if (idx >= a.size())
+    throw InputError(origin + ": position " + part + " is past the end of an array of " + std::to_string(a.size()));
+  return idx;
+}
+
+// The table or array parts[from .. size−2] names inside t, each table level created when the file
+// has none: the container a dotted --set key such as simulation.initial_deflection.mesh.main or
+// mesh.main.stiffness_variation.harmonics.0.1 ends in. Arrays are entered by 0-based position.
+toml::node* nested_table(toml::table* t, const std::vector<std::string>& parts, std::size_t from, const std::string& origin) {
+  toml::node* cur = t;
+  for (std::size_t i = from; i + 1 < parts.size(); ++i) {
+    if (toml::array* a = cur->as_array()) {
+      cur = &(*a)[array_index(parts[i], *a, origin)];
+      continue;
+    }
+    toml::table* tt = cur->as_table();
+    if (!tt) throw InputError(origin + ": '" + parts[i - 1] + "' is not a table or array in the model file");
+    toml::node* n = tt->get(parts[i]);
+    if (!n) {
+      tt->insert(parts[i], toml::table{});
+      n = tt->get(parts[i]);
+    }
+    if (!n->as_table() && !n->as_array()) throw InputError(origin + ": '" + parts[i] + "' is not a table in the model file");
+    cur = n;
+  }
+  if (!cur->as_table() && !cur->as_array())
+    throw InputError(origin + ": '" + parts[parts.size() - 2] + "' is not a table or array in the model file");
+  return cur;
 }
 
 // The table simulation.KEY / model.KEY (or a nested one: simulation.initial_speed.ROTOR,
 // simulation.initial_deflection.mesh.NAME) addresses, created when the file has none.
-toml::table* section_target(toml::table& root, const std::vector<std::string>& parts, const std::string& origin) {
+toml::node* section_target(toml::table& root, const std::vector<std::string>& parts, const std::string& origin) {
   const std::string& kind = parts[0];
   if (parts.size() < 2 || (parts.size() > 2 && kind != "simulation"))
     throw InputError(origin + ": malformed key (expected " + kind + ".KEY" +
@@ -1155,14 +1180,22 @@ void apply_override(Reader& rd, toml::table& root, const Override& o) {
   for (const auto& p : parts)
     if (p.empty()) throw InputError(origin + ": malformed key (expected KIND.NAME.KEY, simulation.KEY or model.KEY)");
   const std::string& kind = parts[0];
-  std::vector<toml::table*> targets;
+  std::vector<toml::node*> targets;
   if (kind == "simulation" || kind == "model") targets.push_back(section_target(root, parts, origin));
   else if (kind == "rotor" || kind == "shaft" || kind == "mesh" || kind == "ground" || kind == "torque")
     for (toml::table* t : element_targets(root, parts, origin)) targets.push_back(nested_table(t, parts, 2, origin));
   else throw InputError(origin + ": unknown kind '" + kind + "' (known: rotor, shaft, mesh, ground, torque, simulation, model)");
 
   const std::string& key = parts.back();
-  for (toml::table* t : targets) {
+  for (toml::node* target : targets) {
+    toml::table holder;
+    auto v = parsed_value(holder, o.value);
+    if (toml::array* a = target->as_array()) {  // an array element: harmonics.0.1
+      const std::size_t idx = array_index(key, *a, origin);
+      a->replace(a->cbegin() + static_cast<std::ptrdiff_t>(idx), *v.node());
+      continue;
+    }
+    toml::table* t = target->as_table();
     // A value that is otherwise derived replaces its derivation.
     auto drop = [&](const Keys& ks) {
       for (const auto& k : ks) t->erase(k);
@@ -1171,8 +1204,6 @@ void apply_override(Reader& rd, toml::table& root, const Override& o) {
     if (kind == "mesh" && key == "stiffness") drop(kMeshStiffnessModel);
     if (key == "damping") t->erase("damping_ratio");
     if (key == "damping_ratio") t->erase("damping");
-    toml::table holder;
-    auto v = parsed_value(holder, o.value);
     t->insert_or_assign(key, *v.node());
     rd.origin[{t, key}] = origin;
   }

@@ -97,6 +97,11 @@ TEST(ModelFile, SetOverridesOneElementOrAll) {
   EXPECT_NEAR(sp.simulation.initial_speed.at("motor"), 100 * 2 * kPi / 60, 1e-12);
   const Model arr = load_model_file(p, {parse_override("torque.0.schedule=[[0, 10], [1, 0]]")});
   EXPECT_EQ(arr.torques[0].schedule.size(), 2u);
+  // An array element by its 0-based position: the schedule's second point's torque.
+  const Model el = load_model_file(p, {parse_override("torque.0.schedule.1.1=12 N*m")});
+  ASSERT_EQ(el.torques[0].schedule.size(), base.torques[0].schedule.size());
+  EXPECT_EQ(el.torques[0].schedule[1].second, 12.0);
+  EXPECT_EQ(el.torques[0].schedule[0], base.torques[0].schedule[0]);
 }
 
 TEST(ModelFile, SetErrorsNameTheOption) {
@@ -117,6 +122,9 @@ TEST(ModelFile, SetErrorsNameTheOption) {
             std::string::npos) << err("shaft.I.stifness=1");
   EXPECT_NE(err("shaft.I.stiffness=5 N*m").find("--set shaft.I.stiffness=5 N*m: shaft.I.stiffness = \"5 N*m\""),
             std::string::npos) << err("shaft.I.stiffness=5 N*m");
+  EXPECT_NE(err("torque.0.schedule.9.1=1").find("position 9 is past the end of an array of"), std::string::npos);
+  EXPECT_NE(err("torque.0.schedule.x.1=1").find("'x' must be a 0-based position"), std::string::npos);
+  EXPECT_NE(err("torque.0.schedule.0.1.2=1").find("'1' is not a table or array"), std::string::npos) << err("torque.0.schedule.0.1.2=1");
   EXPECT_THROW(parse_override("novalue"), InputError);
   EXPECT_THROW(parse_override("=3"), InputError);
 }

@@ -85,6 +85,7 @@ struct FrcPoint {
   std::string type;            ///< bifurcation points: fold, flip, neimark_sacker, grazing
   bool stable = false;
   double max_abs_multiplier = 0.0;
+  Eigen::VectorXcd multipliers;  ///< Floquet multipliers by decreasing |μ| (empty: not settled)
   int period_multiple = 1;     ///< sweeps: the settled period in excitation periods; 0 = not settled
   bool settled = true;
   std::vector<OutputExtent> outputs;

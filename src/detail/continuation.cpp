@@ -143,6 +143,7 @@ FrcPoint Continuation::describe(const ArcPoint& p, const char* kind, int id, con
   fp.type = type;
   fp.stable = orb.stable;
   fp.max_abs_multiplier = orb.max_abs_multiplier;
+  fp.multipliers = orb.multipliers;
   fp.outputs = output_extents(m.model, m.co, orb.orbit);
   fp.regime = orb.regime;
   return fp;
