@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <set>
@@ -642,10 +643,37 @@ void plot_frc(const std::string& csv, const std::string& prefix, const std::stri
     return measure == FrcMeasure::HalfPeakToPeak ? 0.5 * (t.number(r, ca) - t.number(r, cb)) : t.number(r, ca);
   };
 
-  // Continuation: each branch in the file's row order, split into runs of equal stability.
+  // The impact regime of the first mesh (regime_MESH), when the file has one: it colours the
+  // continuation lines and the sweep markers; without it each branch has its own colour.
+  std::size_t cregime = 0;
+  std::string regime_mesh;
+  for (std::size_t c = 0; c < t.header.size(); ++c)
+    if (t.header[c].rfind("regime_", 0) == 0 && t.header[c].size() > 7) {
+      cregime = c;
+      regime_mesh = t.header[c].substr(7);
+      break;
+    }
+  const bool by_regime = cregime != 0;
+  struct Regime {
+    const char* name;
+    const char* title;
+    const char* colour;
+  };
+  static const Regime kRegimes[] = {{"none", "no impact", "#000000"},
+                                    {"single_sided", "single-sided impacts", "#E69F00"},
+                                    {"double_sided", "double-sided impacts", "#0072B2"},
+                                    {"", "impact regime not given", "#999999"}};
+  auto regime_of = [&](const FrcTable::Row& r) -> double {
+    if (!by_regime) return 0;
+    for (std::size_t k = 0; k < std::size(kRegimes); ++k)
+      if (r.f[cregime] == kRegimes[k].name) return static_cast<double>(k);
+    throw InputError(t.where(r, cregime) + ": unknown impact regime '" + r.f[cregime] + "' (none, single_sided or double_sided)");
+  };
+
+  // Continuation: each branch in the file's row order, split into runs of equal (regime, stability).
   std::vector<std::string> branch_ids;
-  std::map<std::string, std::vector<std::vector<double>>> branch_pts;  // x, y, stable
-  std::vector<std::vector<double>> up, down, unsettled;
+  std::map<std::string, std::vector<std::vector<double>>> branch_pts;  // x, y, stable, regime
+  std::vector<std::vector<double>> up, down, unsettled;                // x, y, regime
   struct Bifurcation {
     const char* type;
     const char* title;
@@ -666,9 +694,9 @@ void plot_frc(const std::string& csv, const std::string& prefix, const std::stri
       const double id = t.number(r, cbranch);
       if (!(std::isfinite(id) && id == std::floor(id))) throw InputError(t.where(r, cbranch) + ": a continuation row needs an integer branch id");
       if (!branch_pts.count(b)) branch_ids.push_back(b);
-      branch_pts[b].push_back({x, value(r), t.flag(r, cstable) ? 1.0 : 0.0});
+      branch_pts[b].push_back({x, value(r), t.flag(r, cstable) ? 1.0 : 0.0, regime_of(r)});
     } else if (kind == "sweep_up" || kind == "sweep_down") {
-      (!t.flag(r, csettled) ? unsettled : kind == "sweep_up" ? up : down).push_back({x, value(r)});
+      (!t.flag(r, csettled) ? unsettled : kind == "sweep_up" ? up : down).push_back({x, value(r), regime_of(r)});
     } else if (kind == "bifurcation") {
       const std::string& type = r.f[ctype];
       if (std::none_of(std::begin(kBifurcations), std::end(kBifurcations), [&](const Bifurcation& b) { return type == b.type; }))
@@ -679,27 +707,72 @@ void plot_frc(const std::string& csv, const std::string& prefix, const std::stri
 
   DataBlocks data;
   std::vector<std::string> series;
-  for (std::size_t k = 0; k < branch_ids.size(); ++k) {
-    const auto& pts = branch_pts[branch_ids[k]];
-    const std::string ls = std::to_string(k % 8 + 1);
-    bool titled[2] = {false, false};
-    for (std::size_t s = 0; s < pts.size();) {
-      std::size_t e = s;
-      while (e < pts.size() && pts[e][2] == pts[s][2]) ++e;
-      // The run and the next run's first point: the branch stays connected where stability changes.
-      std::vector<std::vector<double>> run;
-      for (std::size_t i = s; i < std::min(e + 1, pts.size()); ++i) run.push_back({pts[i][0], pts[i][1]});
-      const bool stable = pts[s][2] != 0.0;
-      const std::string title =
-          titled[stable] ? std::string("notitle") : "title 'branch " + branch_ids[k] + (stable ? ", stable'" : ", unstable'");
-      titled[stable] = true;
-      series.push_back(data.add(run) + " using 1:2 with " + (run.size() > 1 ? "lines" : "points pt 7 ps 0.6") + " ls " + ls + " dt " +
-                       (stable ? "1" : "2") + " lw 2 " + title);
-      s = e;
+  if (by_regime) {
+    // One data block per (regime, stability): its runs, each up to the next run's first point (so a
+    // branch stays continuous where regime or stability changes), separated by blank lines so no
+    // run is joined to another, least of all across branches. One legend entry per block.
+    std::vector<std::vector<std::vector<double>>> runs(2 * std::size(kRegimes));  // [2 regime + unstable]
+    std::vector<std::vector<std::vector<double>>> lone(runs.size());             // one-point branches
+    for (const std::string& b : branch_ids) {
+      const auto& pts = branch_pts[b];
+      if (pts.size() == 1) lone[2 * static_cast<std::size_t>(pts[0][3]) + (pts[0][2] != 0.0 ? 0 : 1)].push_back({pts[0][0], pts[0][1]});
+      for (std::size_t s = 0; s < pts.size();) {
+        std::size_t e = s;
+        while (e < pts.size() && pts[e][2] == pts[s][2] && pts[e][3] == pts[s][3]) ++e;
+        auto& block = runs[2 * static_cast<std::size_t>(pts[s][3]) + (pts[s][2] != 0.0 ? 0 : 1)];
+        if (!block.empty()) block.push_back({});  // a blank line: a new polyline
+        for (std::size_t i = s; i < std::min(e + 1, pts.size()); ++i) block.push_back({pts[i][0], pts[i][1]});
+        s = e;
+      }
+    }
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      if (runs[k].empty()) continue;
+      const Regime& g = kRegimes[k / 2];
+      const bool stable = k % 2 == 0;
+      const std::string style = std::string(" lc rgb '") + g.colour + "'";
+      series.push_back(data.add(runs[k]) + " using 1:2 with lines" + style + " dt " + (stable ? "1" : "2") + " lw 2 title '" + g.title +
+                       (stable ? ", stable'" : ", unstable'"));
+      if (!lone[k].empty()) series.push_back(data.add(lone[k]) + " using 1:2 with points pt 7 ps 0.6" + style + " notitle");
+    }
+  } else {
+    for (std::size_t k = 0; k < branch_ids.size(); ++k) {
+      const auto& pts = branch_pts[branch_ids[k]];
+      const std::string ls = std::to_string(k % 8 + 1);
+      bool titled[2] = {false, false};
+      for (std::size_t s = 0; s < pts.size();) {
+        std::size_t e = s;
+        while (e < pts.size() && pts[e][2] == pts[s][2]) ++e;
+        // The run and the next run's first point: the branch stays connected where stability changes.
+        std::vector<std::vector<double>> run;
+        for (std::size_t i = s; i < std::min(e + 1, pts.size()); ++i) run.push_back({pts[i][0], pts[i][1]});
+        const bool stable = pts[s][2] != 0.0;
+        const std::string title =
+            titled[stable] ? std::string("notitle") : "title 'branch " + branch_ids[k] + (stable ? ", stable'" : ", unstable'");
+        titled[stable] = true;
+        series.push_back(data.add(run) + " using 1:2 with " + (run.size() > 1 ? "lines" : "points pt 7 ps 0.6") + " ls " + ls + " dt " +
+                         (stable ? "1" : "2") + " lw 2 " + title);
+        s = e;
+      }
     }
   }
-  if (!up.empty()) series.push_back(data.add(up) + " using 1:2 with points pt 8 ps 1.2 lw 1.2 lc rgb '#000000' title 'sweep up'");
-  if (!down.empty()) series.push_back(data.add(down) + " using 1:2 with points pt 10 ps 1.2 lw 1.2 lc rgb '#D55E00' title 'sweep down'");
+  // Sweeps: up / down triangles; with a regime column each outlined in its point's regime colour
+  // (the legend's triangles grey), else black / vermilion.
+  auto sweep = [&](const std::vector<std::vector<double>>& pts, const std::string& how, const char* colour, const char* title) {
+    if (pts.empty()) return;
+    if (!by_regime) {
+      series.push_back(data.add(pts) + " using 1:2 with points " + how + " lc rgb '" + colour + "' title '" + title + "'");
+      return;
+    }
+    series.push_back("keyentry with points " + how + " lc rgb '#666666' title '" + title + "'");
+    for (std::size_t k = 0; k < std::size(kRegimes); ++k) {
+      std::vector<std::vector<double>> of;
+      for (const auto& p : pts)
+        if (p[2] == static_cast<double>(k)) of.push_back({p[0], p[1]});
+      if (!of.empty()) series.push_back(data.add(of) + " using 1:2 with points " + how + " lc rgb '" + kRegimes[k].colour + "' notitle");
+    }
+  };
+  sweep(up, "pt 8 ps 1.2 lw 1.2", "#000000", "sweep up");
+  sweep(down, "pt 10 ps 1.2 lw 1.2", "#D55E00", "sweep down");
   if (!unsettled.empty())
     series.push_back(data.add(unsettled) + " using 1:2 with points pt 2 ps 1.3 lw 1.5 lc rgb '#666666' title 'sweep, not settled'");
   for (const Bifurcation& b : kBifurcations) {
@@ -719,6 +792,7 @@ void plot_frc(const std::string& csv, const std::string& prefix, const std::stri
   std::ostringstream g;
   g << "set datafile separator whitespace\n" << data.text()
     << "set title \"" << label(csv.substr(csv.find_last_of('/') + 1)) << ": frequency response, " << label(name) << " " << what
+    << (by_regime && (!branch_ids.empty() || !up.empty() || !down.empty()) ? "; colour: impact regime at mesh '" + label(regime_mesh) + "'" : "")
     << (branch_ids.empty() ? "" : "; solid: stable, dashed: unstable") << "\" noenhanced\n"
     << "set xlabel \"" << label(parameter_label(t.header[1])) << "\" noenhanced\n"
     << "set ylabel \"" << label(name) << " " << what << (unit.empty() ? "" : " (" + unit + ")") << "\" noenhanced\n"

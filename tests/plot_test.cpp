@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -197,7 +198,9 @@ TEST(PlotTool, MissingGnuplotIsToolMissingAndDataIsWritten) {
 // what its file holds. Branch 1 is an S-shaped curve f = 100 + 30 (s³ − s) Hz, F = 500 + 300 s N:
 // stable, unstable between its two folds (s = ±1/√3), stable again; branch 2 a period-2 arc between
 // two flips, unstable at its ends. Sweeps follow the outer roots of the S; two sweep points did
-// not settle (period_multiple 0), one settled on period 2.
+// not settle (period_multiple 0), one settled on period 2. The impact regime follows the force:
+// none below 400 N, single-sided up to 800 N, double-sided above, so every (regime, stability)
+// pair occurs, and double-sided stable on both branches.
 const char* kFrcHeader =
     "kind,torque.0.frequency (Hz),branch,type,stable,max_abs_multiplier,period_multiple,settled,"
     "mesh_force_main_N_max,mesh_force_main_N_min,mesh_force_main_N_rms,shaft_torque_I_Nm_max,shaft_torque_I_Nm_min,"
@@ -208,7 +211,7 @@ std::string frc_row(const std::string& kind, double f, const std::string& branch
   std::ostringstream r;
   r << kind << "," << f << "," << branch << "," << type << "," << stable << "," << mu << "," << period << "," << settled << "," << force
     << "," << 0.2 * force << "," << 0.7 * force << "," << 0.05 * force << "," << 0.01 * force << "," << 0.03 * force << ","
-    << (force > 800 ? "single_sided" : "none") << "\n";
+    << (force > 800 ? "double_sided" : force >= 400 ? "single_sided" : "none") << "\n";
   return r.str();
 }
 
@@ -278,6 +281,23 @@ std::set<std::string> dash_patterns(const std::string& svg) {
   return out;
 }
 
+// The number of polylines (moveto's) in the path of the series titled `title`, its legend sample
+// included.
+int polylines(const std::string& svg, const std::string& title) {
+  const std::size_t g = svg.find("<title>" + title + "</title>");
+  if (g == std::string::npos) return 0;
+  const std::size_t d = svg.find(" d='", svg.find("<path", g)), end = svg.find('\'', d + 4);
+  return static_cast<int>(std::count(svg.begin() + static_cast<std::ptrdiff_t>(d), svg.begin() + static_cast<std::ptrdiff_t>(end), 'M'));
+}
+
+// The CSV without its last column (regime_main): a file of a model without meshes.
+std::string without_regime(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string out, line;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
 std::string write_text(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
   return path;
@@ -289,12 +309,41 @@ TEST_F(Plot, FrcCurvesSweepsAndBifurcations) {
   expect_figure(dir_ + "/frc");
   EXPECT_EQ(slurp(csv), frc_curves_csv(true, true, true));
   const std::string svg = slurp(dir_ + "/frc.svg");
-  for (const char* text : {"torque.0.frequency (Hz)", "mesh_force_main max (N)", "branch 1, stable", "branch 1, unstable",
-                           "branch 2, stable", "branch 2, unstable", "sweep up", "sweep down", "sweep, not settled", "fold (F)",
-                           "flip, period doubling (PD)", "Neimark-Sacker (NS)", "grazing (G)", "solid: stable, dashed: unstable"})
+  for (const char* text : {"torque.0.frequency (Hz)", "mesh_force_main max (N)", "no impact, stable", "no impact, unstable",
+                           "single-sided impacts, stable", "single-sided impacts, unstable", "double-sided impacts, stable",
+                           "double-sided impacts, unstable", "sweep up", "sweep down", "sweep, not settled", "fold (F)",
+                           "flip, period doubling (PD)", "Neimark-Sacker (NS)", "grazing (G)", "solid: stable, dashed: unstable",
+                           "colour: impact regime at mesh 'main'"})
     EXPECT_NE(svg.find(text), std::string::npos) << text;
+  // One legend entry per (regime, stability), none per branch; a colour per regime.
+  EXPECT_EQ(svg.find("branch 1"), std::string::npos);
+  EXPECT_EQ(svg.find("impact regime not given"), std::string::npos);
+  for (const char* colour : {"rgb(  0,   0,   0)", "rgb(230, 159,   0)", "rgb(  0, 114, 178)"})
+    EXPECT_NE(svg.find(colour), std::string::npos) << colour;
   // Dashes: the grid's pattern and the unstable runs' (dt 2); the sweeps-only figure has the grid's.
   EXPECT_EQ(dash_patterns(svg).size(), 2u);
+  // Double-sided stable: one run on each branch, drawn apart (plus the legend's sample); double-sided
+  // unstable: the two ends of branch 2, apart.
+  EXPECT_EQ(polylines(svg, "double-sided impacts, stable"), 3);
+  EXPECT_EQ(polylines(svg, "double-sided impacts, unstable"), 3);
+}
+
+TEST_F(Plot, FrcWithoutRegimeColoursBranches) {
+  const std::string csv = write_text(dir_ + "/frc_nomesh.csv", without_regime(frc_curves_csv(true, true, true)));
+  plot_frc(csv, dir_ + "/frc_nomesh");
+  expect_figure(dir_ + "/frc_nomesh");
+  const std::string svg = slurp(dir_ + "/frc_nomesh.svg");
+  for (const char* text : {"branch 1, stable", "branch 1, unstable", "branch 2, stable", "branch 2, unstable", "sweep up", "sweep down",
+                           "solid: stable, dashed: unstable"})
+    EXPECT_NE(svg.find(text), std::string::npos) << text;
+  EXPECT_EQ(svg.find("impact"), std::string::npos);
+  EXPECT_EQ(dash_patterns(svg).size(), 2u);
+  // An empty regime field: its own grey entry.
+  std::string text = frc_curves_csv(true, false, false);
+  const std::size_t row = text.find("continuation,"), eol = text.find('\n', row);
+  text.erase(text.rfind(',', eol) + 1, eol - text.rfind(',', eol) - 1);
+  plot_frc(write_text(dir_ + "/frc_gap.csv", text), dir_ + "/frc_gap");
+  EXPECT_NE(slurp(dir_ + "/frc_gap.svg").find("impact regime not given, stable"), std::string::npos);
 }
 
 TEST_F(Plot, FrcOtherOutputAndMeasures) {
@@ -372,6 +421,8 @@ TEST(PlotFrcInput, Refusals) {
                      "r_short.csv:2: 5 fields, the header has 15");
   expect_input_error([&] { plot_frc(write_text(dir + "/r_type.csv", std::string(kFrcHeader) + "bifurcation,1,1,cusp,0,1,1,1,1,1,1,1,1,1,none\n"), out); },
                      "r_type.csv:2: column 'type': unknown bifurcation type 'cusp'");
+  expect_input_error([&] { plot_frc(write_text(dir + "/r_regime.csv", std::string(kFrcHeader) + "continuation,1,0,,1,0.5,1,1,1,1,1,1,1,1,sideways\n"), out); },
+                     "r_regime.csv:2: column 'regime_main': unknown impact regime 'sideways' (none, single_sided or double_sided)");
   expect_input_error([&] { plot_frc(write_text(dir + "/r_num.csv", std::string(kFrcHeader) + "sweep_up,fast,,,1,0.5,1,1,1,1,1,1,1,1,none\n"), out); },
                      "r_num.csv:2: column 'torque.0.frequency (Hz)': 'fast' is not a number");
   expect_input_error([&] { plot_frc(write_text(dir + "/r_resp.csv", "t_s,omega_I_rad_s\n0,1\n"), out); }, "r_resp.csv: not a geardyn frc CSV");

@@ -80,9 +80,14 @@ FrcMeasure parse_frc_measure(const std::string& name);
 /// branch, type, stable, max_abs_multiplier, period_multiple, settled, OUTPUT_max/_min/_rms per
 /// output, regime_MESH per mesh): `measure` of `output` (default: the first OUTPUT_max column's
 /// output; its unit from the name's suffix, e.g. _N, _Nm) against the parameter. Continuation rows:
-/// one line per branch in the file's row order, solid where stable and dashed where unstable (each
-/// run drawn up to the next run's first point, so a branch stays connected). sweep_up / sweep_down
-/// rows: up / down triangles, points that did not settle (settled = 0) as grey crosses.
+/// each branch in the file's row order its own polyline (branches are never joined), solid where
+/// stable and dashed where unstable, coloured by the impact regime of the first mesh (its
+/// regime_MESH column: none black, single_sided orange, double_sided blue, empty grey), each run of
+/// equal regime and stability drawn up to the next run's first point so a branch stays continuous;
+/// one legend entry per (regime, stability) present ("no impact, stable", "single-sided impacts,
+/// unstable", ...). Without a regime column each branch has its own colour ("branch 1, stable").
+/// sweep_up / sweep_down rows: up / down triangles, outlined in their regime's colour (black /
+/// vermilion without a regime column), points that did not settle (settled = 0) as grey crosses.
 /// Bifurcation rows: one marker per type (fold, flip, neimark_sacker, grazing), labelled F, PD,
 /// NS, G. Any subset of these kinds may be present; a file of kind=chart rows only is refused
 /// (see plot_stability). The series are regrouped into the gnuplot script: only PREFIX.svg and
