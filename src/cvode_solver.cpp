@@ -218,7 +218,6 @@ void start_sensitivities(CvodeWorkspace::Impl& ws, CvodeIntegrator& integ, int N
   if (ws.yS.count != N) {
     ws.yS.make(ws.h.y.get(), N);
     ws.abstolS.make(ws.h.y.get(), N);
-    if (ws.sens_init) throw SolverError("CVODES: the sensitivity count changed on live memory");
   }
   for (int j = 0; j < N; ++j) {
     double* s = N_VGetArrayPointer(ws.yS.v[j]);
@@ -228,12 +227,13 @@ void start_sensitivities(CvodeWorkspace::Impl& ws, CvodeIntegrator& integ, int N
       a[i] = rtol * atol[static_cast<std::size_t>(i)] / atol[static_cast<std::size_t>(j)];
     }
   }
-  if (!ws.sens_init) {
-    integ.check(CVodeSensInit(cv, N, CV_STAGGERED, geardyn_modal_ode_sens, ws.yS.v), "CVodeSensInit", 0.0);
-    ws.sens_init = true;
-  } else {
-    integ.check(CVodeSensReInit(cv, CV_STAGGERED, ws.yS.v), "CVodeSensReInit", 0.0);
-  }
+  // CVodeSensInit takes the sensitivity right-hand side's user data from CVodeSetUserData at that
+  // moment and CVodeSensReInit keeps it (SUNDIALS 6.4 cvodes.c: cv_fS_data): on a reused memory it
+  // would still point at the previous solve's ModalOde. So the sensitivities are set up afresh.
+  if (ws.sens_init) CVodeSensFree(cv);
+  ws.sens_init = false;
+  integ.check(CVodeSensInit(cv, N, CV_STAGGERED, geardyn_modal_ode_sens, ws.yS.v), "CVodeSensInit", 0.0);
+  ws.sens_init = true;
   integ.check(CVodeSensSVtolerances(cv, rtol, ws.abstolS.v), "CVodeSensSVtolerances", 0.0);
   integ.check(CVodeSetSensErrCon(cv, SUNTRUE), "CVodeSetSensErrCon", 0.0);
   integ.yS = ws.yS.v;
@@ -285,7 +285,10 @@ Response run_cvode(const Model& m, const Coordinates& co, const SolveRequest& re
   integ.check(CVodeSVtolerances(cv, opt.rtol, ws.h.abstol.get()), "CVodeSVtolerances", 0.0);
   integ.check(CVodeSetMaxNumSteps(cv, opt.max_steps), "CVodeSetMaxNumSteps", 0.0);
   if (req.outputs.sensitivity) start_sensitivities(ws, integ, static_cast<int>(N), opt.rtol, atol);
-  else if (ws.sens_init) integ.check(CVodeSensToggleOff(cv), "CVodeSensToggleOff", 0.0);
+  else if (ws.sens_init) {
+    CVodeSensFree(cv);
+    ws.sens_init = false;
+  }
   double h_max = opt.max_step;
   if (h_max < 0.0) h_max = opt.method == CvodeMethod::Bdf ? cvode_auto_max_step(co, opt.max_order) : 0.0;
   integ.check(CVodeSetMaxStep(cv, h_max > 0.0 ? h_max : 0.0), "CVodeSetMaxStep", 0.0);  // 0 = no limit
