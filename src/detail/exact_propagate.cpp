@@ -48,7 +48,11 @@ void Propagator<S>::run() {
     const SegmentLoad sl = segment_load(t0d);
     peaks_.restart();
     segment(sl, t1, cur);
-    if (t1 == inf) break;
+    if (t1 == inf) {
+      // The scan compares sub-step starts: close its last sub-step at the end of the run.
+      if (peaks_.scanning()) peaks_.point(sys_.augment(x_, sl, cur.t), cur.t, S(0));
+      break;
+    }
     breakpoint(sl, t1, cur);
   }
 }
