@@ -31,3 +31,4 @@ target_link_libraries(backlash_precision PRIVATE geardyn_bench_problem geardyn_w
 
 add_executable(bench_periodic bench_periodic.cpp)
 target_link_libraries(bench_periodic PRIVATE geardyn_bench_problem benchmark::benchmark geardyn_warnings)
+target_compile_definitions(bench_periodic PRIVATE GEARDYN_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

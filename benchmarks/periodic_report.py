@@ -30,6 +30,8 @@ def main() -> int:
     print()
     print("| case | method | µs per iteration | monodromy error | steps | × reference method |")
     print("|---|---|---:|---:|---:|---:|")
+    curves = {k: v for k, v in rows.items() if k.startswith("frc_continuation/")}
+    rows = {k: v for k, v in rows.items() if k not in curves}
     for name, b in rows.items():
         case, method = name.split("/", 1)
         us = b["real_time"] * scale[b["time_unit"]]
@@ -37,6 +39,18 @@ def main() -> int:
         ref = rows.get(base)
         ratio = us / (ref["real_time"] * scale[ref["time_unit"]]) if ref else float("nan")
         print(f"| {case} | {method} | {us:.0f} | {b['monodromy_error']:.1e} | {b['steps']:.0f} | {ratio:.1f} |")
+    if curves:
+        print()
+        print("## Frequency-response curve by continuation (`frc_continuation`)")
+        print()
+        print("Ω/ω_n = 0.5 … 1.5 (1067.6 … 3203 Hz), N = 50, one thread; target ≤ 2 s with folds refined to 1e-8.")
+        print()
+        print("| torque amplitude | s (median) | points | branches | folds | largest fold refinement / f |")
+        print("|---|---:|---:|---:|---:|---:|")
+        for name, b in curves.items():
+            s_ = b["real_time"] * scale[b["time_unit"]] * 1e-6
+            print(f"| {name.split('=', 1)[1].replace('/real_time', '')} | {s_:.3f} | {b['points']:.0f} | {b['branches']:.0f} | {b['folds']:.0f} | "
+                  f"{b['fold_refinement_rel']:.1e} |")
     return 0
 
 

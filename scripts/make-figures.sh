@@ -27,4 +27,14 @@ fi
   --out "$out/sweep.csv"
 "$GEARDYN" plot sweep "$out/sweep.csv" --metric modal_error_mesh_force --out "$out/sweep_modal_error"
 "$GEARDYN" plot sweep "$out/sweep.csv" --metric peak_mesh_force_main_N --out "$out/sweep_peak_mesh_force"
+"$GEARDYN" frc data/gear_pair_backlash.toml --set 'torque.0.amplitude=35 N*m' --param 'torque.0.frequency=1067.6 Hz:3203 Hz:100' \
+  --method all --threads 2 --out "$out/frc_pair.csv" >/dev/null
+"$GEARDYN" plot frc --csv "$out/frc_pair.csv" --out "$out/frc_pair"
+for cr in 1.3 1.8; do
+  tag=${cr/./}
+  "$GEARDYN" frc data/gear_pair_parametric.toml --set "mesh.main.stiffness_variation.contact_ratio=$cr" \
+    --param 'mesh.main.mesh_frequency=1000 Hz:5000 Hz:81' --param 'mesh.main.stiffness_variation.amplitude=0:0.6:31' \
+    --threads 2 --out "$out/stability_cr$tag.csv" >/dev/null
+  "$GEARDYN" plot stability --csv "$out/stability_cr$tag.csv" --out "$out/stability_cr$tag"
+done
 echo "make-figures: wrote $out/*.png" >&2

@@ -130,15 +130,6 @@ void find_jumps(const std::vector<FrcPoint>& pts, FrcResult& r) {
       r.jumps.push_back({pts[i].kind, pts[i].params[0], pts[i + 1].params[0], a[i], a[i + 1]});
 }
 
-// The scale of each coordinate of u: the largest |u| of its kind (angles, rates), 1 where none.
-Eigen::VectorXd scales(detail::Family& fam, const Eigen::VectorXd& u) {
-  double size[2] = {0.0, 0.0};
-  for (Eigen::Index i = 0; i < u.size(); ++i) size[fam.is_rate(i)] = std::max(size[fam.is_rate(i)], std::abs(u[i]));
-  Eigen::VectorXd w(u.size());
-  for (Eigen::Index i = 0; i < u.size(); ++i) w[i] = size[fam.is_rate(i)] > 0.0 ? size[fam.is_rate(i)] : 1.0;
-  return w;
-}
-
 // Branches from the orbits at both ends of the range (each after a transient from the model's
 // initial state), the first followed up the range, the second down it.
 void continuation(detail::Family& fam, const FrcOptions& o, FrcResult& r) {
@@ -147,15 +138,13 @@ void continuation(detail::Family& fam, const FrcOptions& o, FrcResult& r) {
   po.transient_periods = o.transient_periods;
   po.finite_differences = o.finite_differences;
   std::vector<detail::Continuation::Start> starts;
-  Eigen::VectorXd w;
   for (const double lambda : {p.from, p.to}) {
     detail::Family::Member& m = fam.at(lambda);
     const PeriodicOrbit orb = find_periodic(m.model, m.co, po);
     r.monodromy_method = orb.monodromy_method;
     starts.push_back({fam.u_of(orb.x0, lambda), lambda, lambda == p.from ? p.to > p.from : p.to < p.from});
-    if (!w.size()) w = scales(fam, starts.back().u0);
   }
-  detail::Continuation c(fam, o, w);
+  detail::Continuation c(fam, o, starts.front().u0);
   c.run(starts, r);
 }
 

@@ -30,6 +30,7 @@ set(GEARDYN_TESTS
   mesh_law_test
   exact_events_test
   periodic_test
+  frc_test
   data_dir_test
 )
 

@@ -490,6 +490,7 @@ TEST(CliJson, EveryJsonOutputHasSchemaVersion) {
       {"frf", "frf --json --points 20"},
       {"sweep", "sweep --json --solver exact --param mesh.main.damping_ratio=0.03,0.17" + brief},
       {"periodic", "periodic '" + kData + "/gear_pair_backlash.toml' --json --samples 20"},
+      {"frc", "frc '" + kData + "/gear_pair_backlash.toml' --param 'torque.0.frequency=1800 Hz:2200 Hz:4' --json"},
   };
   const CliRun help = run_cli("--help");
   ASSERT_EQ(help.status, 0);
@@ -805,6 +806,70 @@ TEST(CliPeriodic, RefusesWhatIsNotPeriodicWithOneLineAndNoFile) {
                               "periodic '" + kPair + "' --subharmonic 0 --out '" + csv + "'",
                               "periodic '" + kPair + "' --period x --out '" + csv + "'",
                               "periodic '" + kPair + "' --monodromy adjoint --out '" + csv + "'"}) {
+    const CliRun r = run_cli(a);
+    EXPECT_EQ(r.status, 2) << a << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::ifstream(csv).good()) << a;
+  }
+}
+
+}  // namespace
+
+// --- frequency-response curves (issue 17) ------------------------------------------------
+namespace {
+
+// The text of one CSV column (by header name).
+std::vector<std::string> csv_words(const std::string& path, const std::string& name) {
+  std::istringstream in(slurp(path));
+  std::string line, cell;
+  std::getline(in, line);
+  std::istringstream header(line);
+  int col = -1;
+  for (int i = 0; std::getline(header, cell, ','); ++i)
+    if (cell == name) col = i;
+  std::vector<std::string> v;
+  while (col >= 0 && std::getline(in, line)) {
+    std::istringstream row(line);
+    for (int i = 0; std::getline(row, cell, ','); ++i)
+      if (i == col) v.push_back(cell);
+  }
+  return v;
+}
+
+// --json: points with their parameter, stability and regime; bifurcations with type, param and
+// branch; sweeps with their jumps; the CSV beside it.
+TEST(CliFrc, JsonFieldsAndTheCsv) {
+  const std::string csv = temp_dir() + "/frc.csv";
+  const CliRun r = run_cli("frc '" + kPair + "' --set 'torque.0.amplitude=10 N*m' --param 'torque.0.frequency=1067.6 Hz:3203 Hz:50' "
+                           "--method all --threads 2 --json --out '" + csv + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"points", "bifurcations", "sweeps", "parameters", "branches", "monodromy"}) EXPECT_TRUE(j.contains(key)) << key;
+  int folds = 0;
+  for (const auto& b : j["bifurcations"]) {
+    for (const char* key : {"type", "param", "branch"}) EXPECT_TRUE(b.contains(key)) << key;
+    folds += b["type"] == "fold";
+  }
+  EXPECT_EQ(folds, 2);
+  EXPECT_EQ(j["sweeps"]["sweep_up"]["jumps"].size(), 1u);
+  EXPECT_EQ(j["sweeps"]["sweep_down"]["jumps"].size(), 1u);
+  const auto& p0 = j["points"][0];
+  for (const char* key : {"kind", "params", "branch", "stable", "max_abs_multiplier", "regime", "outputs"}) EXPECT_TRUE(p0.contains(key)) << key;
+  EXPECT_TRUE(p0["params"].contains("torque.0.frequency"));
+  EXPECT_EQ(csv_words(csv, "kind").size(), j["points"].size() + j["bifurcations"].size());
+  EXPECT_EQ(csv_words(csv, "regime_main").size(), csv_words(csv, "kind").size());
+}
+
+TEST(CliFrc, RefusesWithOneLineAndNoFile) {
+  const std::string csv = temp_dir() + "/refused_frc.csv";
+  for (const std::string& a : {"frc '" + kPair + "' --out '" + csv + "'",  // no --param
+                               "frc '" + kPair + "' --param 'torque.0.frequency=1000:2000:1' --out '" + csv + "'",
+                               "frc '" + kPair + "' --param 'torque.0.frequency=1000:2000:10log' --out '" + csv + "'",
+                               "frc '" + kPair + "' --param 'torque.0.frequency=1000:2000:10' --method bisect --out '" + csv + "'",
+                               "frc '" + kPair + "' --param 'torque.0.frequency=1000:2000:10' --monodromy adjoint --out '" + csv + "'",
+                               "frc '" + kPair + "' --param 'torque.0.frequency=1000:2000:4' --param 'torque.0.value=1:2:2' "
+                               "--param 'torque.1.value=1:2:2' --out '" + csv + "'",
+                               "frc --param 'torque.0.frequency=1000:2000:10' --out '" + csv + "'"}) {  // the paper model: a schedule
     const CliRun r = run_cli(a);
     EXPECT_EQ(r.status, 2) << a << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

@@ -62,7 +62,7 @@ struct FrcOptions {
   std::vector<Override> base_overrides;  ///< --set applied before the parameters
   FrcMethod method = FrcMethod::Continuation;
   unsigned threads = 1;                  ///< sweeps and chart cells run in parallel (0: all cores)
-  double tolerance = 1e-10;              ///< corrector: max |P(y) − y| ≤ tolerance · scale
+  double tolerance = 1e-12;              ///< corrector: max |P(y) − y| ≤ tolerance · scale (integrators: ≥ 10 rtol)
   int max_corrector_iterations = 8;
   int max_points_per_branch = 4000;
   int max_branches = 8;

@@ -19,6 +19,7 @@
 #include "geardyn/modal_solver.hpp"
 #include "geardyn/model.hpp"
 #include "geardyn/model_file.hpp"
+#include "geardyn/frc.hpp"
 #include "geardyn/periodic.hpp"
 #include "geardyn/plot.hpp"
 #include "geardyn/response.hpp"

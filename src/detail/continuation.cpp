@@ -18,7 +18,10 @@ constexpr double kGrow = 1.5, kShrink = 0.5, kSlow = 0.7;
 constexpr int kEasy = 2, kHard = 5;                 // corrector iterations that grow / slow the step
 constexpr int kMaxRefine = 60;
 constexpr double kJoin = 0.05;   // distance to a chord, over its length, at which a point lies on it
-constexpr double kRadius = 3.0;  // a corrector iterate further than this × the step from its predictor fails
+constexpr double kRadius = 3.0;
+constexpr double kIntegratorFactor = 10.0;  // corrector tolerance over the integrator's rtol
+// The state's scale follows the orbit: rescaled when the largest scaled coordinate leaves this band.
+constexpr double kRescaleHigh = 2.0, kRescaleLow = 0.5;  // a corrector iterate further than this × the step from its predictor fails
 
 double flip_test(const Eigen::MatrixXd& M) {
   return (M + Eigen::MatrixXd::Identity(M.rows(), M.cols())).determinant();
@@ -48,12 +51,15 @@ std::string num(double v) {
 
 }  // namespace
 
-Continuation::Continuation(Family& f, const FrcOptions& o, Eigen::VectorXd w) : f_(f), o_(o), w_(std::move(w)) {
+Continuation::Continuation(Family& f, const FrcOptions& o, const Eigen::VectorXd& u0) : f_(f), o_(o), w_(scales(f, u0)) {
   const FrcParameter& p = f.parameter();
   L_ = std::abs(p.to - p.from);
   h0_ = 1.0 / p.points;
   hmax_ = 2.0 / p.points;
   N_ = w_.size();
+  // An integrator's P is only as good as its tolerance: the corrector asks for ten times that.
+  Family::Member& a = f.at(p.from);
+  tol_ = a.map->kind() == SolverKind::Exact ? o.tolerance : std::max(o.tolerance, kIntegratorFactor * a.model.simulation.rtol);
 }
 
 Continuation::Eval Continuation::evaluate(const Eigen::VectorXd& z) {
@@ -85,7 +91,7 @@ bool Continuation::correct(const Eigen::VectorXd& zp, const Eigen::VectorXd& tau
     for (int it = 0; it <= o_.max_corrector_iterations; ++it) {
       const Eval e = evaluate(z);
       if (!e.G.allFinite()) return false;
-      if (e.G.cwiseAbs().maxCoeff() <= o_.tolerance) {
+      if (e.G.cwiseAbs().maxCoeff() <= tol_) {
         p.z = z;
         p.M = e.M;
         p.tangent = tangent(e.J, tau);
@@ -198,9 +204,11 @@ void Continuation::refine(const ArcPoint& a, double h, double fa, double fb, Tes
   out.points.push_back(std::move(fp));
 }
 
-void Continuation::refine_grazing(const ArcPoint& a, double h, const std::vector<ImpactRegime>& ra, int id, FrcResult& out) {
-  double sa = 0.0, sb = h, la = a.lambda, lb = la;
+void Continuation::refine_grazing(const ArcPoint& a, const ArcPoint& b, double h, const std::vector<ImpactRegime>& ra, int id,
+                                  FrcResult& out, ArcPoint& past) {
+  double sa = 0.0, sb = h, la = a.lambda, lb = b.lambda;
   ArcPoint q, last = a;
+  past = b;
   for (int it = 0; it < kMaxRefine; ++it) {
     const double s = 0.5 * (sa + sb);
     if (!at_arclength(a, s, q)) break;
@@ -211,15 +219,21 @@ void Continuation::refine_grazing(const ArcPoint& a, double h, const std::vector
     } else {
       sb = s;
       lb = q.lambda;
+      past = q;
     }
-    if (lb != la && std::abs(lb - la) <= o_.bifurcation_tolerance * std::abs(la)) break;
+    if (std::abs(lb - la) <= o_.bifurcation_tolerance * std::abs(la)) break;
+  }
+  // The branch ends on the last orbit before the regime changes; the grazing point is that orbit.
+  if (last.lambda != a.lambda) {
+    out.points.push_back(describe(last, "continuation", id));
+    remember(id, last);
   }
   FrcPoint fp = describe(last, "bifurcation", id, "grazing");
   fp.refinement = std::abs(lb - la);
   out.points.push_back(std::move(fp));
 }
 
-void Continuation::detect(const ArcPoint& a, const ArcPoint& b, double h, int id, FrcResult& out, bool& grazed) {
+void Continuation::detect(const ArcPoint& a, const ArcPoint& b, double h, int id, FrcResult& out, bool& grazed, ArcPoint& past) {
   const double ta = a.tangent[N_], tb = b.tangent[N_];
   if (ta * tb < 0.0) refine(a, h, ta, tb, [&](const ArcPoint& q) { return q.tangent[N_]; }, "fold", id, out);
   const double pa = flip_test(a.M), pb = flip_test(b.M);
@@ -231,18 +245,54 @@ void Continuation::detect(const ArcPoint& a, const ArcPoint& b, double h, int id
     refine(a, h, na, nb, [](const ArcPoint& q) { return ns_test(q.M); }, "neimark_sacker", id, out, complex_pair_on_circle);
   const std::vector<ImpactRegime> ra = regimes(a), rb = regimes(b);
   if (ra != rb) {
-    refine_grazing(a, h, ra, id, out);
+    refine_grazing(a, b, h, ra, id, out, past);
     grazed = true;
   }
 }
 
+Eigen::VectorXd Continuation::scaled(const Eigen::VectorXd& v) const {
+  Eigen::VectorXd z(N_ + 1);
+  z.head(N_) = v.head(N_).cwiseQuotient(w_);
+  z[N_] = v[N_] / L_;
+  return z;
+}
+
+void Continuation::remember(int id, const ArcPoint& p) {
+  Eigen::VectorXd v(N_ + 1);
+  v.head(N_) = p.u;
+  v[N_] = p.lambda;
+  visited_.emplace_back(id, v);
+}
+
+Eigen::VectorXd Continuation::scales(Family& f, const Eigen::VectorXd& u) {
+  const double omega = std::max(f.at(f.parameter().from).co.omega.maxCoeff(), 1.0);
+  double size = 0.0;
+  for (Eigen::Index i = 0; i < u.size(); ++i) size = std::max(size, std::abs(u[i]) / (f.is_rate(i) ? omega : 1.0));
+  if (!(size > 0.0)) size = 1.0;
+  Eigen::VectorXd w(u.size());
+  for (Eigen::Index i = 0; i < u.size(); ++i) w[i] = f.is_rate(i) ? omega * size : size;
+  return w;
+}
+
+void Continuation::rescale(ArcPoint& p) {
+  const double big = p.z.head(N_).cwiseAbs().maxCoeff();
+  if (big < kRescaleHigh && big > kRescaleLow) return;
+  const Eigen::VectorXd w = scales(f_, p.u);
+  Eigen::VectorXd t = p.tangent;
+  t.head(N_) = t.head(N_).cwiseProduct(w_).cwiseQuotient(w);
+  w_ = w;
+  p.z.head(N_) = p.u.cwiseQuotient(w_);
+  p.tangent = t.normalized();
+}
+
 int Continuation::joins(const Eigen::VectorXd& z, int id) const {
   for (std::size_t k = 0; k < visited_.size(); ++k) {
-    const auto& [b, v] = visited_[k];
+    const int b = visited_[k].first;
     if (b == id) continue;
+    const Eigen::VectorXd v = scaled(visited_[k].second);
     if ((v - z).norm() < 1e-9) return b;
     if (k + 1 == visited_.size() || visited_[k + 1].first != b) continue;
-    const Eigen::VectorXd c = visited_[k + 1].second - v;  // the chord to the branch's next point
+    const Eigen::VectorXd c = scaled(visited_[k + 1].second) - v;  // the chord to the branch's next point
     const double len = c.norm(), t = std::clamp((z - v).dot(c) / (len * len), 0.0, 1.0);
     if ((v + t * c - z).norm() < kJoin * len) return b;
   }
@@ -253,7 +303,7 @@ bool Continuation::branch(ArcPoint p, int id, FrcResult& out, ArcPoint& restart)
   const FrcParameter& par = f_.parameter();
   const double lo = std::min(par.from, par.to), hi = std::max(par.from, par.to), slack = 1e-12 * L_;
   out.points.push_back(describe(p, "continuation", id));
-  visited_.emplace_back(id, p.z);
+  remember(id, p);
   double h = h0_;
   for (int count = 0;; ++count) {
     if (count >= o_.max_points_per_branch) {
@@ -274,20 +324,22 @@ bool Continuation::branch(ArcPoint p, int id, FrcResult& out, ArcPoint& restart)
       ArcPoint e;
       if (at_lambda(p, q.lambda < lo ? lo : hi, e)) {
         bool grazed = false;
-        detect(p, e, (e.z - p.z).norm(), id, out, grazed);
+        ArcPoint past;
+        detect(p, e, (e.z - p.z).norm(), id, out, grazed, past);
         out.points.push_back(describe(e, "continuation", id));
-        visited_.emplace_back(id, e.z);
+        remember(id, e);
       }
       return false;
     }
     bool grazed = false;
-    detect(p, q, h, id, out, grazed);
-    if (grazed) {
-      restart = q;
+    ArcPoint past;
+    detect(p, q, h, id, out, grazed, past);
+    if (grazed) {  // the next branch starts on the first orbit past the grazing point
+      restart = past;
       return true;
     }
     out.points.push_back(describe(q, "continuation", id));
-    visited_.emplace_back(id, q.z);
+    remember(id, q);
     if (const int other = joins(q.z, id); other >= 0) {
       out.notes.push_back("branch " + std::to_string(id) + " joins branch " + std::to_string(other) + " at " + par.key +
                           " = " + value_with_unit(q.lambda, par.unit));
@@ -295,6 +347,7 @@ bool Continuation::branch(ArcPoint p, int id, FrcResult& out, ArcPoint& restart)
     }
     if (o_.progress) o_.progress("continuation", std::abs(q.lambda - par.from) / L_);
     p = q;
+    rescale(p);
     if (q.iterations <= kEasy) h = std::min(h * kGrow, hmax_);
     else if (q.iterations >= kHard) h *= kSlow;
   }

@@ -23,8 +23,13 @@ struct ArcPoint {
 
 class Continuation {
  public:
-  /// w: the scale of each coordinate of u; every point goes to `out` (branch numbers from 0).
-  Continuation(Family& f, const FrcOptions& o, Eigen::VectorXd w);
+  /// The state's scale starts from the orbit u0 (scales()) and follows the branch.
+  Continuation(Family& f, const FrcOptions& o, const Eigen::VectorXd& u0);
+  /// The scale of each coordinate of u, in balanced units: one size s for the state, the largest
+  /// of |angle| and |rate|/ω (ω the highest modal frequency), angles scaled by s and rates by ω·s;
+  /// 1 for a rest orbit. So a rate that is small beside its angle's static part does not dominate
+  /// the arclength.
+  static Eigen::VectorXd scales(Family& f, const Eigen::VectorXd& u);
   /// A start: the orbit u0 at λ0, followed towards larger λ (up) or smaller.
   struct Start {
     Eigen::VectorXd u0;
@@ -53,25 +58,35 @@ class Continuation {
   /// or false when the branch ends otherwise.
   bool branch(ArcPoint p, int id, FrcResult& out, ArcPoint& restart);
   /// Bifurcations between a and b (b at arclength h from a); appends them.
-  void detect(const ArcPoint& a, const ArcPoint& b, double h, int id, FrcResult& out, bool& grazed);
+  /// grazed: the impact regime changed between a and b; past is then the first orbit past it.
+  void detect(const ArcPoint& a, const ArcPoint& b, double h, int id, FrcResult& out, bool& grazed, ArcPoint& past);
   /// The root of test(q) along the arclength in (0, h) by the Illinois method, pushed as a
   /// bifurcation point of `type` unless accept(M) says otherwise.
   template <class Test>
   void refine(const ArcPoint& a, double h, double fa, double fb, Test&& test, const char* type, int id, FrcResult& out,
               bool (*accept)(const Eigen::MatrixXd&) = nullptr);
-  void refine_grazing(const ArcPoint& a, double h, const std::vector<ImpactRegime>& ra, int id, FrcResult& out);
+  /// Bisection on the regime between a (regime ra) and b: appends the last orbit before the change
+  /// (a continuation point) and the grazing point; past = the first orbit after it.
+  void refine_grazing(const ArcPoint& a, const ArcPoint& b, double h, const std::vector<ImpactRegime>& ra, int id,
+                      FrcResult& out, ArcPoint& past);
   FrcPoint describe(const ArcPoint& p, const char* kind, int id, const char* type = "");
   std::vector<ImpactRegime> regimes(const ArcPoint& p);
   double lambda_of(const Eigen::VectorXd& z) const { return z[z.size() - 1] * L_; }
   /// The branch (other than `id`) that z lies on: within kJoin of one of its chords, relative to
   /// the chord's length; −1 if none.
   int joins(const Eigen::VectorXd& z, int id) const;
-  std::vector<std::pair<int, Eigen::VectorXd>> visited_;  // every accepted point: branch, z
+  /// [u; λ] in the current scaled coordinates.
+  Eigen::VectorXd scaled(const Eigen::VectorXd& v) const;
+  void remember(int id, const ArcPoint& p);
+  /// New scales from p's orbit when its scaled size left [kRescaleLow, kRescaleHigh]: p's z and
+  /// tangent follow.
+  void rescale(ArcPoint& p);
+  std::vector<std::pair<int, Eigen::VectorXd>> visited_;  // every accepted point: branch, [u; λ]
 
   Family& f_;
   const FrcOptions& o_;
   Eigen::VectorXd w_;
-  double L_, h0_, hmax_;
+  double L_, h0_, hmax_, tol_;
   Eigen::Index N_;
 };
 

@@ -61,7 +61,11 @@ std::unique_ptr<Family::Member> Family::build(double lambda) const {
 // Every excitation part's period must scale alike between two values of λ.
 void Family::check_commensurate() {
   const double mid = p_.from + 0.3819660112501051 * (p_.to - p_.from);  // not a rational point
-  const std::unique_ptr<Member> other = build(mid);
+  std::vector<Override> o = base_;
+  o.emplace_back(p_.key, value_with_unit(mid, p_.unit), "--param");
+  auto other = std::make_unique<Member>();
+  other->model = load_model_string(text_, path_, o);
+  other->co = Coordinates::from_model(other->model);
   const std::vector<ExcitationPart> a = excitation_parts(ref_->model, ref_->co), b = excitation_parts(other->model, other->co);
   if (a.size() != b.size())
     throw InputError("frc: " + p_.key + " changes which parts of the excitation repeat; the curve needs the same excitation throughout");
