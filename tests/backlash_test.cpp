@@ -7,6 +7,8 @@
 // never geardyn's coordinates.
 #include <gtest/gtest.h>
 
+#include "test_text.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -118,11 +120,7 @@ std::vector<ModeEvent> switches(const Response& r) {
 double max_abs(const Eigen::VectorXd& v) { return v.cwiseAbs().maxCoeff(); }
 
 // A measured figure for the test's XML/JSON report (--gtest_output).
-std::string sci(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3e", v);
-  return b;
-}
+using test::sci;
 
 // ---------------------------------------------------------------------------------------------
 TEST(GearMeshLaw, LoadsGuardsAndJumpsOfEachContactState) {

@@ -1,5 +1,7 @@
 // The command-line program itself: help, version, modes on bundled data, exit statuses, messages.
 #include <gtest/gtest.h>
+
+#include "test_text.hpp"
 #include <sys/wait.h>
 
 #include <cmath>
@@ -21,10 +23,7 @@ struct CliRun {
   std::string err;  // stderr
 };
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using geardyn::test::slurp;
 
 std::string temp_dir() {
   static std::string dir = [] {
@@ -621,8 +620,8 @@ TEST(CliBacklash, SweepDefaultsToExactAndComparesCvodeAgainstIt) {
 // --- time-varying mesh stiffness and transmission error (issue 14) ---------------------------
 const std::string kMeshStiffness = kData + "/paper2022_mesh_stiffness.toml";
 
-// The values of one CSV column (by header name).
-std::vector<double> csv_column(const std::string& path, const std::string& name) {
+// The text of one CSV column (by header name).
+std::vector<std::string> csv_words(const std::string& path, const std::string& name) {
   std::istringstream in(slurp(path));
   std::string line, cell;
   std::getline(in, line);
@@ -630,13 +629,19 @@ std::vector<double> csv_column(const std::string& path, const std::string& name)
   int col = -1;
   for (int i = 0; std::getline(header, cell, ','); ++i)
     if (cell == name) col = i;
-  std::vector<double> v;
-  if (col < 0) return v;
-  while (std::getline(in, line)) {
+  std::vector<std::string> v;
+  while (col >= 0 && std::getline(in, line)) {
     std::istringstream row(line);
     for (int i = 0; std::getline(row, cell, ','); ++i)
-      if (i == col) v.push_back(std::stod(cell));
+      if (i == col) v.push_back(cell);
   }
+  return v;
+}
+
+// The values of one CSV column (by header name).
+std::vector<double> csv_column(const std::string& path, const std::string& name) {
+  std::vector<double> v;
+  for (const std::string& w : csv_words(path, name)) v.push_back(std::stod(w));
   return v;
 }
 
@@ -817,24 +822,6 @@ TEST(CliPeriodic, RefusesWhatIsNotPeriodicWithOneLineAndNoFile) {
 
 // --- frequency-response curves (issue 17) ------------------------------------------------
 namespace {
-
-// The text of one CSV column (by header name).
-std::vector<std::string> csv_words(const std::string& path, const std::string& name) {
-  std::istringstream in(slurp(path));
-  std::string line, cell;
-  std::getline(in, line);
-  std::istringstream header(line);
-  int col = -1;
-  for (int i = 0; std::getline(header, cell, ','); ++i)
-    if (cell == name) col = i;
-  std::vector<std::string> v;
-  while (col >= 0 && std::getline(in, line)) {
-    std::istringstream row(line);
-    for (int i = 0; std::getline(row, cell, ','); ++i)
-      if (i == col) v.push_back(cell);
-  }
-  return v;
-}
 
 // --json: points with their parameter, stability and regime; bifurcations with type, param and
 // branch; sweeps with their jumps; the CSV beside it.

@@ -5,6 +5,8 @@
 // are in backlash_test.cpp, the rectangular-stiffness monodromy in mesh_law_test.cpp.
 #include <gtest/gtest.h>
 
+#include "test_text.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -25,11 +27,7 @@ namespace {
 
 const std::string kBacklash = std::string(GEARDYN_DATA_DIR) + "/paper2022_backlash.toml";
 
-std::string sci(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3e", v);
-  return b;
-}
+using test::sci;
 
 struct ExactRun {
   Model m;

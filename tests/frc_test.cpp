@@ -3,6 +3,8 @@
 // the Mathieu instability tongues from Hill's matrices.
 #include <gtest/gtest.h>
 
+#include "test_text.hpp"
+
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -21,16 +23,9 @@ namespace {
 
 const std::string kPair = std::string(GEARDYN_DATA_DIR) + "/gear_pair_backlash.toml";
 
-std::string sci(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3e", v);
-  return b;
-}
+using test::sci;
 
-std::string slurp(const std::string& p) {
-  std::ifstream in(p);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
-}
+using test::slurp;
 
 std::string erase_line(std::string t, const std::string& key) {
   const std::size_t at = t.find(key);

@@ -6,6 +6,8 @@
 // quasi-static limit of a transmission error, and the law's tangents against finite differences.
 #include <gtest/gtest.h>
 
+#include "test_text.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -74,11 +76,7 @@ Solved solve_pair(const Pair& p) {
   return s;
 }
 
-std::string sci(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3e", v);
-  return b;
-}
+using test::sci;
 
 // e^{A t} of ẍ + 2ζω ẋ + ω² x = 0 (underdamped), A = [[0, 1], [−ω², −2ζω]].
 std::array<double, 4> oscillator_exp(double w2, double c_over_m, double t) {

@@ -2,6 +2,8 @@
 // amplitude for a linear model, a long transient's converged end for the forced backlash pair.
 #include <gtest/gtest.h>
 
+#include "test_text.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -22,16 +24,9 @@ namespace {
 
 const std::string kPair = std::string(GEARDYN_DATA_DIR) + "/gear_pair_backlash.toml";
 
-std::string sci(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3e", v);
-  return b;
-}
+using test::sci;
 
-std::string slurp(const std::string& p) {
-  std::ifstream in(p);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
-}
+using test::slurp;
 
 // The bundled Kahraman-Singh pair without its clearance: a linear pair under T_m + T_a sin(Ωt).
 std::string linear_pair() {

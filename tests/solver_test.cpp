@@ -7,6 +7,8 @@
 //  - the request is built from the one settings value; solvers keep their workspaces.
 #include <gtest/gtest.h>
 
+#include "test_text.hpp"
+
 #include <cmath>
 #include <cstdio>
 
@@ -306,11 +308,7 @@ TEST(FinalState, CarriesTheContactModeOfABacklashRun) {
     }
 }
 
-std::string sci(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3e", v);
-  return b;
-}
+using test::sci;
 
 // ∂x(t)/∂x(0) of CVODES (forward sensitivities, Ṡ = J S) against the exact propagator's. The
 // difference is measured per column relative to the column's largest entry, after balancing
