@@ -266,7 +266,7 @@ Response run_cvode(const Model& m, const Coordinates& co, const SolveRequest& re
   const std::vector<double> atol = cvode_absolute_tolerances(co, opt.atol);
   std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(ws.h.abstol.get()));
   void* cv = ws.mem.get();
-  CvodeIntegrator integ{cv, d, 0};
+  CvodeIntegrator integ{cv, d};
 
 #if SUNDIALS_VERSION_MAJOR < 7
   integ.check(CVodeSetErrHandlerFn(cv, geardyn_modal_ode_err_handler, &d), "CVodeSetErrHandlerFn", 0.0);

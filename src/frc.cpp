@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <deque>
+#include <exception>
 #include <limits>
 #include <mutex>
 #include <ostream>
@@ -34,18 +35,20 @@ void push_marks(const Response& r, std::deque<std::vector<double>>& marks, std::
   }
 }
 
-// The smallest m ≤ max_m whose last 2m marks repeat with period m (to tol of the marks' size), else 0.
+// The smallest m ≤ max_m whose last 2m marks each repeat the mark m before (to tol of each
+// channel's size over the kept marks), else 0. Needs 3m marks.
 int repeating(const std::deque<std::vector<double>>& marks, int max_m, double tol) {
-  double scale = 0.0;
+  if (marks.empty()) return 0;
+  std::vector<double> scale(marks.back().size(), 0.0);
   for (const auto& s : marks)
-    for (double v : s) scale = std::max(scale, std::abs(v));
+    for (std::size_t j = 0; j < s.size(); ++j) scale[j] = std::max(scale[j], std::abs(s[j]));
   for (int m = 1; m <= max_m; ++m) {
-    const auto need = static_cast<std::size_t>(2 * m);
-    if (marks.size() < need + 1) break;
-    double d = 0.0;
-    for (std::size_t k = marks.size() - need; k < marks.size(); ++k)
-      for (std::size_t j = 0; j < marks[k].size(); ++j) d = std::max(d, std::abs(marks[k][j] - marks[k - m][j]));
-    if (d <= tol * scale) return m;
+    const auto need = static_cast<std::size_t>(2 * m), mm = static_cast<std::size_t>(m);
+    if (marks.size() < need + mm) break;
+    bool same = true;
+    for (std::size_t k = marks.size() - need; k < marks.size() && same; ++k)
+      for (std::size_t j = 0; j < marks[k].size() && same; ++j) same = std::abs(marks[k][j] - marks[k - mm][j]) <= tol * scale[j];
+    if (same) return m;
   }
   return 0;
 }
@@ -54,7 +57,7 @@ int repeating(const std::deque<std::vector<double>>& marks, int max_m, double to
 FrcPoint settle_point(detail::Family::Member& mem, Eigen::VectorXd& x, const FrcOptions& o, const char* kind) {
   std::unique_ptr<Solver> solver = make_solver(mem.map->kind());
   std::deque<std::vector<double>> marks;
-  const std::size_t keep = std::max<std::size_t>(2 * static_cast<std::size_t>(o.max_subharmonic) + 1, kPoincare);
+  const std::size_t keep = std::max<std::size_t>(3 * static_cast<std::size_t>(o.max_subharmonic), kPoincare);
   int multiple = 0;
   for (int done = 0; done < o.max_settle_periods && multiple == 0; done += kSettleBlock) {
     SimulationSettings s = mem.model.simulation;
@@ -119,14 +122,20 @@ std::vector<FrcPoint> sweep(detail::Family& fam, const FrcOptions& o, bool up) {
 void find_jumps(const std::vector<FrcPoint>& pts, FrcResult& r) {
   if (pts.size() < 3 || pts[0].outputs.empty()) return;
   std::vector<double> a, d;
-  for (const FrcPoint& p : pts) a.push_back(p.outputs[0].max);
+  for (const FrcPoint& p : pts) a.push_back(p.outputs.empty() ? std::nan("") : p.outputs[0].max);
   for (std::size_t i = 1; i < a.size(); ++i) d.push_back(std::abs(a[i] - a[i - 1]));
-  std::vector<double> sorted = d;
+  std::vector<double> sorted;
+  for (const double v : d)
+    if (std::isfinite(v)) sorted.push_back(v);
+  if (sorted.empty()) return;
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
   const double median = sorted[sorted.size() / 2];
-  const double range = *std::max_element(a.begin(), a.end()) - *std::min_element(a.begin(), a.end());
+  double top = -HUGE_VAL, bottom = HUGE_VAL;
+  for (const double v : a)
+    if (std::isfinite(v)) top = std::max(top, v), bottom = std::min(bottom, v);
+  const double range = top - bottom;
   for (std::size_t i = 0; i < d.size(); ++i)
-    if (d[i] > kJumpShare * range && d[i] > kJumpMedian * median)
+    if (std::isfinite(d[i]) && d[i] > kJumpShare * range && d[i] > kJumpMedian * median)
       r.jumps.push_back({pts[i].kind, pts[i].params[0], pts[i + 1].params[0], a[i], a[i + 1]});
 }
 
@@ -140,12 +149,37 @@ void continuation(detail::Family& fam, const FrcOptions& o, FrcResult& r) {
   std::vector<detail::Continuation::Start> starts;
   for (const double lambda : {p.from, p.to}) {
     detail::Family::Member& m = fam.at(lambda);
-    const PeriodicOrbit orb = find_periodic(m.model, m.co, po);
+    PeriodicOrbit orb;
+    try {
+      orb = find_periodic(m.model, m.co, po);
+    } catch (const SolverError& e) {
+      if (lambda == p.from) throw;  // no curve without a first orbit
+      r.notes.push_back(std::string("no branch from the range's end: ") + e.what());
+      break;
+    }
     r.monodromy_method = orb.monodromy_method;
     starts.push_back({fam.u_of(orb.x0, lambda), lambda, lambda == p.from ? p.to > p.from : p.to < p.from});
   }
   detail::Continuation c(fam, o, starts.front().u0);
   c.run(starts, r);
+}
+
+// Runs work() on min(threads, jobs) threads (0: all cores), this one included; joins them all
+// even when starting one fails.
+template <class Work>
+void run_workers(unsigned threads, unsigned jobs, Work& work) {
+  unsigned t = threads ? threads : std::max(1u, std::thread::hardware_concurrency());
+  t = std::max(1u, std::min(t, jobs));
+  std::vector<std::thread> pool;
+  struct Joiner {
+    std::vector<std::thread>& p;
+    ~Joiner() {
+      for (std::thread& th : p)
+        if (th.joinable()) th.join();
+    }
+  } joiner{pool};
+  for (unsigned i = 1; i < t; ++i) pool.emplace_back(std::ref(work));
+  work();
 }
 
 std::vector<FrcPoint> chart(const std::string& text, const std::string& path, const std::vector<FrcParameter>& ps,
@@ -155,7 +189,7 @@ std::vector<FrcPoint> chart(const std::string& text, const std::string& path, co
   std::vector<FrcPoint> cells(static_cast<std::size_t>(n0 * n1));
   std::atomic<int> next{0}, done{0};
   std::mutex err_mu;
-  std::string error;
+  std::exception_ptr error;
   auto work = [&] {
     for (int c; (c = next++) < n0 * n1;) {
       try {
@@ -178,20 +212,16 @@ std::vector<FrcPoint> chart(const std::string& text, const std::string& path, co
         fp.multipliers = orb.multipliers;
         fp.outputs = output_extents(m, co, orb.orbit);
         fp.regime = orb.regime;
-      } catch (const std::exception& e) {
+        if (o.progress) o.progress("chart", static_cast<double>(++done) / (n0 * n1));
+      } catch (...) {  // the first failure, with its type (an InputError stays one: exit 2)
         const std::lock_guard<std::mutex> lock(err_mu);
-        if (error.empty()) error = e.what();
+        if (!error) error = std::current_exception();
         next = n0 * n1;
       }
-      if (o.progress) o.progress("chart", static_cast<double>(++done) / (n0 * n1));
     }
   };
-  const unsigned t = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
-  std::vector<std::thread> pool;
-  for (unsigned i = 1; i < t; ++i) pool.emplace_back(work);
-  work();
-  for (std::thread& th : pool) th.join();
-  if (!error.empty()) throw SolverError("frc chart: " + error);
+  run_workers(o.threads, static_cast<unsigned>(n0 * n1), work);
+  if (error) std::rethrow_exception(error);
   return cells;
 }
 
@@ -216,6 +246,10 @@ FrcMethod parse_frc_method(const std::string& name) {
 FrcResult run_frc(const std::string& text, const std::string& path, const std::vector<FrcParameter>& params,
                   const FrcOptions& o) {
   if (params.empty() || params.size() > 2) throw InputError("frc: give one --param (a curve) or two (a stability chart)");
+  if (!(o.tolerance > 0.0) || o.max_corrector_iterations < 1 || o.max_points_per_branch < 1 || o.max_branches < 1 ||
+      !(o.bifurcation_tolerance > 0.0) || !(o.settle_tolerance > 0.0) || o.max_settle_periods < 1 || o.max_subharmonic < 1 ||
+      o.max_subharmonic > 64 || o.transient_periods < 0 || o.samples < 2)
+    throw InputError("frc: bad options (tolerances > 0, counts >= 1, max_subharmonic 1..64, samples >= 2)");
   FrcResult r;
   r.parameters = params;
   {
@@ -234,33 +268,34 @@ FrcResult run_frc(const std::string& text, const std::string& path, const std::v
   detail::Family fam(text, path, o.base_overrides, params[0], o.finite_differences);
   // The sweeps run beside the continuation when threads allow, each with its own family.
   std::vector<FrcPoint> ups, downs;
-  std::string error;
+  std::exception_ptr error;
   std::mutex mu;
   auto run_sweep = [&](bool dir, std::vector<FrcPoint>& out) {
     try {
       detail::Family own(text, path, o.base_overrides, params[0], o.finite_differences);
       out = sweep(own, o, dir);
-    } catch (const std::exception& e) {
+    } catch (...) {
       const std::lock_guard<std::mutex> lock(mu);
-      if (error.empty()) error = e.what();
+      if (!error) error = std::current_exception();
     }
   };
   const unsigned t = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
-  std::vector<std::thread> pool;
-  if (t > 1 && up) pool.emplace_back(run_sweep, true, std::ref(ups));
-  if (t > 2 && down) pool.emplace_back(run_sweep, false, std::ref(downs));
-  if (cont) {
-    try {
-      continuation(fam, o, r);
-    } catch (...) {
-      for (std::thread& th : pool) th.join();
-      throw;
-    }
+  {
+    std::vector<std::thread> pool;
+    struct Joiner {
+      std::vector<std::thread>& p;
+      ~Joiner() {
+        for (std::thread& th : p)
+          if (th.joinable()) th.join();
+      }
+    } joiner{pool};
+    if (t > 1 && up) pool.emplace_back(run_sweep, true, std::ref(ups));
+    if (t > 2 && down) pool.emplace_back(run_sweep, false, std::ref(downs));
+    if (cont) continuation(fam, o, r);
+    if (t <= 1 && up) run_sweep(true, ups);
+    if (t <= 2 && down) run_sweep(false, downs);
   }
-  if (t <= 1 && up) run_sweep(true, ups);
-  if (t <= 2 && down) run_sweep(false, downs);
-  for (std::thread& th : pool) th.join();
-  if (!error.empty()) throw SolverError("frc sweep: " + error);
+  if (error) std::rethrow_exception(error);
   for (auto* s : {&ups, &downs}) {
     find_jumps(*s, r);
     r.points.insert(r.points.end(), s->begin(), s->end());
@@ -284,7 +319,10 @@ void write_frc_csv(std::ostream& os, const FrcResult& r) {
     for (double v : p.params) os << ',' << num(v);
     os << ',' << (p.branch >= 0 ? std::to_string(p.branch) : "") << ',' << p.type << ',' << (p.stable ? 1 : 0) << ','
        << num(p.max_abs_multiplier) << ',' << p.period_multiple << ',' << (p.settled ? 1 : 0);
-    for (const OutputExtent& e : p.outputs) os << ',' << num(e.max) << ',' << num(e.min) << ',' << num(e.rms);
+    for (std::size_t k = 0; k < (names ? names->size() : 0); ++k) {  // the header's outputs, empty where missing
+      if (k < p.outputs.size()) os << ',' << num(p.outputs[k].max) << ',' << num(p.outputs[k].min) << ',' << num(p.outputs[k].rms);
+      else os << ",,,";
+    }
     for (std::size_t k = 0; k < r.meshes.size(); ++k) os << ',' << (k < p.regime.size() ? regime_name(p.regime[k]) : "");
     os << '\n';
   }

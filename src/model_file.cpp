@@ -1115,7 +1115,7 @@ toml::node* nested_table(toml::table* t, const std::vector<std::string>& parts, 
       tt->insert(parts[i], toml::table{});
       n = tt->get(parts[i]);
     }
-    if (!n->as_table() && !n->as_array()) throw InputError(origin + ": '" + parts[i] + "' is not a table in the model file");
+    if (!n->as_table() && !n->as_array()) throw InputError(origin + ": '" + parts[i] + "' is not a table or array in the model file");
     cur = n;
   }
   if (!cur->as_table() && !cur->as_array())

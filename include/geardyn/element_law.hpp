@@ -141,8 +141,9 @@ class ElementLaw {
   virtual Crossing guard_direction(int /*mode*/, int /*i*/) const { return Crossing::Either; }
   /// d(guard i)/dt along the motion at state s (s.rate = d(deflection)/dt).
   virtual double guard_rate(int /*mode*/, int /*i*/, const ElementState& /*s*/) const { return 0.0; }
-  /// ∂(guard i)/∂(deflection, phase, rate) at s. A law with guards must give it (the default
-  /// throws SolverError): sensitivity solvers need it at every switch.
+  /// ∂(guard i)/∂(deflection, phase, rate) at s: sensitivity solvers need it at every switch. The
+  /// default takes it from guard_affine(); a law whose guards are not affine must override it
+  /// (otherwise the default throws SolverError).
   virtual GuardGradient guard_gradient(int mode, int i, const ElementState& s) const;
   /// A guard extremum within this distance of zero (in the guard's unit) is a graze; within it a
   /// state counts as on the guard's surface.

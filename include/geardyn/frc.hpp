@@ -19,9 +19,10 @@
 //   grazing point; a new branch starts from the first orbit past it, in the same direction.
 // - Sweeps up and down over the N values A … B, as an experiment runs them: each point starts
 //   from the previous point's final state (at A from the model's initial state) and integrates
-//   whole periods until the state at the period marks repeats (`settled`): max over the last m
-//   marks of |s_k − s_{k−m}| ≤ settle_tolerance · max |s| for the element loads and rotor speeds
-//   s, for m = 1 … max_subharmonic (the smallest such m is `period_multiple`). Points that do not
+//   whole periods, in blocks of 50, until the state at the period marks repeats (`settled`):
+//   |s_k − s_{k−m}| ≤ settle_tolerance · max |s| for each of the last 2m marks and each channel s
+//   (mesh forces, mesh deflections, shaft torques; the max over the kept marks), for m = 1 …
+//   max_subharmonic (the smallest such m is `period_multiple`). Points that do not
 //   settle within max_settle_periods are marked and carry their last Poincaré samples. A jump is a
 //   step between consecutive sweep points whose change in the first output's maximum exceeds
 //   10 % of its range over the sweep and 3× the median step.

@@ -62,6 +62,14 @@ Continuation::Continuation(Family& f, const FrcOptions& o, const Eigen::VectorXd
   tol_ = a.map->kind() == SolverKind::Exact ? o.tolerance : std::max(o.tolerance, kIntegratorFactor * a.model.simulation.rtol);
 }
 
+double Continuation::lambda_of(const Eigen::VectorXd& z) const {
+  const FrcParameter& p = f_.parameter();
+  const double lambda = z[z.size() - 1] * L_, snap = 1e-12 * L_;
+  for (const double bound : {p.from, p.to})
+    if (std::abs(lambda - bound) <= snap) return bound;
+  return lambda;
+}
+
 Continuation::Eval Continuation::evaluate(const Eigen::VectorXd& z) {
   const Eigen::VectorXd u = z.head(N_).cwiseProduct(w_);
   const double lambda = lambda_of(z);
@@ -199,55 +207,66 @@ void Continuation::refine(const ArcPoint& a, double h, double fa, double fb, Tes
   if (accept && !accept(best.M)) return;
   FrcPoint fp = describe(best, "bifurcation", id, type);
   fp.refinement = std::abs(lb - la);
-  if (fp.refinement > o_.bifurcation_tolerance * std::max(std::abs(best.lambda), 1e-300))
+  if (fp.refinement > o_.bifurcation_tolerance * reference(best.lambda))
     out.notes.push_back(std::string(type) + " at " + num(best.lambda) + ": refined only to " + num(fp.refinement));
   out.points.push_back(std::move(fp));
 }
 
-void Continuation::refine_grazing(const ArcPoint& a, const ArcPoint& b, double h, const std::vector<ImpactRegime>& ra, int id,
-                                  FrcResult& out, ArcPoint& past) {
-  double sa = 0.0, sb = h, la = a.lambda, lb = b.lambda;
-  ArcPoint q, last = a;
-  past = b;
+Continuation::Graze Continuation::refine_grazing(const ArcPoint& a, const ArcPoint& b, double h,
+                                                  const std::vector<ImpactRegime>& ra) {
+  Graze g;
+  double sb = h, la = a.lambda, lb = b.lambda;
+  ArcPoint q;
+  g.last = a;
+  g.past = b;
   for (int it = 0; it < kMaxRefine; ++it) {
-    const double s = 0.5 * (sa + sb);
+    const double s = 0.5 * (g.s_last + sb);
     if (!at_arclength(a, s, q)) break;
     if (regimes(q) == ra) {
-      sa = s;
+      g.s_last = s;
       la = q.lambda;
-      last = q;
+      g.last = q;
     } else {
       sb = s;
       lb = q.lambda;
-      past = q;
+      g.past = q;
     }
-    if (std::abs(lb - la) <= o_.bifurcation_tolerance * std::abs(la)) break;
+    if (std::abs(lb - la) <= o_.bifurcation_tolerance * reference(la)) break;
   }
-  // The branch ends on the last orbit before the regime changes; the grazing point is that orbit.
-  if (last.lambda != a.lambda) {
-    out.points.push_back(describe(last, "continuation", id));
-    remember(id, last);
-  }
-  FrcPoint fp = describe(last, "bifurcation", id, "grazing");
-  fp.refinement = std::abs(lb - la);
-  out.points.push_back(std::move(fp));
+  g.refinement = std::abs(lb - la);
+  return g;
 }
 
 void Continuation::detect(const ArcPoint& a, const ArcPoint& b, double h, int id, FrcResult& out, bool& grazed, ArcPoint& past) {
-  const double ta = a.tangent[N_], tb = b.tangent[N_];
-  if (ta * tb < 0.0) refine(a, h, ta, tb, [&](const ArcPoint& q) { return q.tangent[N_]; }, "fold", id, out);
-  const double pa = flip_test(a.M), pb = flip_test(b.M);
-  if (pa * pb < 0.0) refine(a, h, pa, pb, [](const ArcPoint& q) { return flip_test(q.M); }, "flip", id, out);
-  const double na = ns_test(a.M), nb = ns_test(b.M);
-  // A product μ_i μ_j = 1 of two real multipliers (a neutral saddle) is no bifurcation: the refined
-  // point must have a complex pair on the unit circle.
-  if (na * nb < 0.0)
-    refine(a, h, na, nb, [](const ArcPoint& q) { return ns_test(q.M); }, "neimark_sacker", id, out, complex_pair_on_circle);
+  // A grazing point first: across it M jumps (the damper acts only in contact), so the smooth
+  // tests look only at the stretch before it, and the branch past it takes over from there.
   const std::vector<ImpactRegime> ra = regimes(a), rb = regimes(b);
-  if (ra != rb) {
-    refine_grazing(a, b, h, ra, id, out, past);
-    grazed = true;
+  grazed = ra != rb;
+  Graze g;
+  if (grazed) g = refine_grazing(a, b, h, ra);
+  const ArcPoint& e = grazed ? g.last : b;
+  const double he = grazed ? g.s_last : h;
+  if (he > 0.0) {
+    const double ta = a.tangent[N_], tb = e.tangent[N_];
+    if (ta * tb < 0.0) refine(a, he, ta, tb, [&](const ArcPoint& q) { return q.tangent[N_]; }, "fold", id, out);
+    const double pa = flip_test(a.M), pb = flip_test(e.M);
+    if (pa * pb < 0.0) refine(a, he, pa, pb, [](const ArcPoint& q) { return flip_test(q.M); }, "flip", id, out);
+    const double na = ns_test(a.M), nb = ns_test(e.M);
+    // A product μ_i μ_j = 1 of two real multipliers (a neutral saddle) is no bifurcation: the
+    // refined point must have a complex pair on the unit circle.
+    if (na * nb < 0.0)
+      refine(a, he, na, nb, [](const ArcPoint& q) { return ns_test(q.M); }, "neimark_sacker", id, out, complex_pair_on_circle);
   }
+  if (!grazed) return;
+  // The branch ends on the last orbit before the regime changes; the grazing point is that orbit.
+  if (g.last.lambda != a.lambda) {
+    out.points.push_back(describe(g.last, "continuation", id));
+    remember(id, g.last);
+  }
+  FrcPoint fp = describe(g.last, "bifurcation", id, "grazing");
+  fp.refinement = g.refinement;
+  out.points.push_back(std::move(fp));
+  past = g.past;
 }
 
 Eigen::VectorXd Continuation::scaled(const Eigen::VectorXd& v) const {
@@ -325,7 +344,7 @@ bool Continuation::branch(ArcPoint p, int id, FrcResult& out, ArcPoint& restart)
       if (at_lambda(p, q.lambda < lo ? lo : hi, e)) {
         bool grazed = false;
         ArcPoint past;
-        detect(p, e, (e.z - p.z).norm(), id, out, grazed, past);
+        detect(p, e, p.tangent.dot(e.z - p.z), id, out, grazed, past);
         out.points.push_back(describe(e, "continuation", id));
         remember(id, e);
       }
@@ -364,9 +383,13 @@ void Continuation::run(const std::vector<Start>& starts, FrcResult& out) {
     Eigen::VectorXd dir = Eigen::VectorXd::Zero(N_ + 1);
     dir[N_] = st.up ? 1.0 : -1.0;
     ArcPoint p;
-    if (!correct(z0, dir, p, std::numeric_limits<double>::infinity()))
-      throw SolverError("frc: the start orbit at " + par.key + " = " + value_with_unit(st.lambda0, par.unit) +
-                        " does not converge under the continuation's corrector");
+    if (!correct(z0, dir, p, std::numeric_limits<double>::infinity())) {
+      const std::string what = "the start orbit at " + par.key + " = " + value_with_unit(st.lambda0, par.unit) +
+                               " does not converge under the continuation's corrector";
+      if (&st == &starts.front()) throw SolverError("frc: " + what);
+      out.notes.push_back(what + ": no branch from there");  // the first start's branches stand
+      continue;
+    }
     for (; id < o_.max_branches;) {
       ArcPoint next;
       const bool more = branch(p, id++, out, next);

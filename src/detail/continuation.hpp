@@ -65,13 +65,21 @@ class Continuation {
   template <class Test>
   void refine(const ArcPoint& a, double h, double fa, double fb, Test&& test, const char* type, int id, FrcResult& out,
               bool (*accept)(const Eigen::MatrixXd&) = nullptr);
-  /// Bisection on the regime between a (regime ra) and b: appends the last orbit before the change
-  /// (a continuation point) and the grazing point; past = the first orbit after it.
-  void refine_grazing(const ArcPoint& a, const ArcPoint& b, double h, const std::vector<ImpactRegime>& ra, int id,
-                      FrcResult& out, ArcPoint& past);
+  /// A grazing point between a (regime ra) and b (arclength h from a), by bisection on the regime:
+  /// the last orbit before the change (at arclength s_last), the first after it, and the final
+  /// bracket in λ.
+  struct Graze {
+    ArcPoint last, past;
+    double s_last = 0.0, refinement = 0.0;
+  };
+  Graze refine_grazing(const ArcPoint& a, const ArcPoint& b, double h, const std::vector<ImpactRegime>& ra);
   FrcPoint describe(const ArcPoint& p, const char* kind, int id, const char* type = "");
   std::vector<ImpactRegime> regimes(const ArcPoint& p);
-  double lambda_of(const Eigen::VectorXd& z) const { return z[z.size() - 1] * L_; }
+  /// λ of z, snapped onto the range's bounds within 1e-12 of the range (z holds λ/L, and a bound
+  /// that comes back an ulp outside may be a value the model refuses: a contact ratio of 2 + ulp).
+  double lambda_of(const Eigen::VectorXd& z) const;
+  /// What "relative in λ" is relative to: |λ|, or the range where λ is next to 0.
+  double reference(double lambda) const { return std::abs(lambda) > 1e-6 * L_ ? std::abs(lambda) : L_; }
   /// The branch (other than `id`) that z lies on: within kJoin of one of its chords, relative to
   /// the chord's length; −1 if none.
   int joins(const Eigen::VectorXd& z, int id) const;

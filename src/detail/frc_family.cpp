@@ -108,7 +108,8 @@ Eigen::VectorXd Family::u_of(const Eigen::VectorXd& x, double lambda) {
 }
 
 Eigen::VectorXd Family::transfer(const Eigen::VectorXd& x, double from, double to) {
-  const Eigen::MatrixXd R = basis_change(at(from).co, at(to).co);
+  const Coordinates a = at(from).co;  // a copy: looking up `to` may evict `from` from the cache
+  const Eigen::MatrixXd R = basis_change(a, at(to).co);
   return R.size() ? Eigen::VectorXd(R * x) : x;
 }
 
@@ -132,7 +133,12 @@ Eigen::VectorXd Family::F(const Eigen::VectorXd& u, double lambda, Eigen::Matrix
 }
 
 Eigen::VectorXd Family::F_lambda(const Eigen::VectorXd& u, double lambda) {
+  // Central, or one-sided at a bound of the range (which may be a limit of the model's values:
+  // a damping of 0, a contact ratio of 2).
   const double h = 1e-6 * std::abs(p_.to - p_.from);
+  const double lo = std::min(p_.from, p_.to), hi = std::max(p_.from, p_.to);
+  if (lambda + h > hi) return (F(u, lambda) - F(u, lambda - h)) / h;
+  if (lambda - h < lo) return (F(u, lambda + h) - F(u, lambda)) / h;
   return (F(u, lambda + h) - F(u, lambda - h)) / (2.0 * h);
 }
 
