@@ -164,21 +164,24 @@ void continuation(detail::Family& fam, const FrcOptions& o, FrcResult& r) {
   c.run(starts, r);
 }
 
-// Runs work() on min(threads, jobs) threads (0: all cores), this one included; joins them all
-// even when starting one fails.
+// The threads to use: FrcOptions::threads, 0 for all cores.
+unsigned thread_count(unsigned threads) { return threads ? threads : std::max(1u, std::thread::hardware_concurrency()); }
+
+// Started threads, all joined on destruction (also when starting one throws).
+struct Threads {
+  std::vector<std::thread> pool;
+  ~Threads() {
+    for (std::thread& th : pool)
+      if (th.joinable()) th.join();
+  }
+};
+
+// Runs work() on min(threads, jobs) threads, this one included.
 template <class Work>
 void run_workers(unsigned threads, unsigned jobs, Work& work) {
-  unsigned t = threads ? threads : std::max(1u, std::thread::hardware_concurrency());
-  t = std::max(1u, std::min(t, jobs));
-  std::vector<std::thread> pool;
-  struct Joiner {
-    std::vector<std::thread>& p;
-    ~Joiner() {
-      for (std::thread& th : p)
-        if (th.joinable()) th.join();
-    }
-  } joiner{pool};
-  for (unsigned i = 1; i < t; ++i) pool.emplace_back(std::ref(work));
+  const unsigned t = std::max(1u, std::min(thread_count(threads), jobs));
+  Threads th;
+  for (unsigned i = 1; i < t; ++i) th.pool.emplace_back(std::ref(work));
   work();
 }
 
@@ -279,18 +282,11 @@ FrcResult run_frc(const std::string& text, const std::string& path, const std::v
       if (!error) error = std::current_exception();
     }
   };
-  const unsigned t = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  const unsigned t = thread_count(o.threads);
   {
-    std::vector<std::thread> pool;
-    struct Joiner {
-      std::vector<std::thread>& p;
-      ~Joiner() {
-        for (std::thread& th : p)
-          if (th.joinable()) th.join();
-      }
-    } joiner{pool};
-    if (t > 1 && up) pool.emplace_back(run_sweep, true, std::ref(ups));
-    if (t > 2 && down) pool.emplace_back(run_sweep, false, std::ref(downs));
+    Threads th;
+    if (t > 1 && up) th.pool.emplace_back(run_sweep, true, std::ref(ups));
+    if (t > 2 && down) th.pool.emplace_back(run_sweep, false, std::ref(downs));
     if (cont) continuation(fam, o, r);
     if (t <= 1 && up) run_sweep(true, ups);
     if (t <= 2 && down) run_sweep(false, downs);
