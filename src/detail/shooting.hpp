@@ -33,7 +33,6 @@ class ShootingMap {
   /// solver has sensitivities. m and co must outlive the map.
   ShootingMap(const Model& m, const Coordinates& co, double T, bool differences);
   SolverKind kind() const { return kind_; }
-  double period() const { return T_; }
   /// "exact_propagator", "cvodes_sensitivities" or "finite_differences".
   const char* monodromy_method() const;
   /// Indices into x = [q, q̇] of the periodic state y (periodic_coordinates).
