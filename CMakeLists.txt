@@ -44,6 +44,7 @@ add_library(geardyn
   src/settings.cpp
   src/element_law.cpp
   src/mesh_law.cpp
+  src/damping.cpp
   src/model.cpp
   src/model_file.cpp
   src/loads.cpp

@@ -31,13 +31,26 @@ Coordinates Coordinates::from(const Model& m, const Matrices& mats, const ModalA
   bool frame_damper = false;
   for (const Element& e : co.elems) frame_damper = frame_damper || (e.kind == Element::Kind::Ground && e.damping != 0.0);
   // A model-level damping model (model.hpp) may damp the rigid-body mode (e.g. mass-proportional
-  // damping): its C is used as it is.
-  if (!frame_damper && !m.damping_model)
+  // damping on every mode): its C is then used as it is. The ones of damping.hpp are built on the
+  // elastic modes (or are element dampers), so what they leave there is round-off too.
+  if (!frame_damper && !(m.damping_model && m.damping_model->damps_rigid_modes()))
     for (Eigen::Index r = 0; r < n; ++r)
       if (modes.rigid[static_cast<std::size_t>(r)]) {
         co.Chat.row(r).setZero();
         co.Chat.col(r).setZero();
       }
+  bool hysteretic = false;
+  for (const Element& e : co.elems) hysteretic = hysteretic || e.loss_factor != 0.0;
+  if (hysteretic) {
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+    for (const Element& e : co.elems) H.noalias() += e.loss_factor * e.stiffness * e.g * e.g.transpose();
+    co.Hhat = s.asDiagonal() * (Phi.transpose() * H * Phi) * s.cwiseInverse().asDiagonal();
+    for (Eigen::Index r = 0; r < n; ++r)  // H = Σ η k gᵀg vanishes on rigid modes, as K does
+      if (modes.rigid[static_cast<std::size_t>(r)]) {
+        co.Hhat.row(r).setZero();
+        co.Hhat.col(r).setZero();
+      }
+  }
   co.B = s.asDiagonal() * Phi.transpose();
   const Eigen::Index ne = static_cast<Eigen::Index>(co.elems.size());
   co.G.resize(ne, n);

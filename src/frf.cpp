@@ -20,9 +20,12 @@ Eigen::VectorXcd loads_of(const Coordinates& co, const Eigen::VectorXcd& Q, doub
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const Index e = static_cast<Index>(rows[k]);
     const cd defl = co.G.row(e).cast<cd>().dot(Q);  // dot() conjugates its first argument: G is real
-    // The linear law k·δ + c·δ̇ under δ = δ̂ e^{iωt} (frequency_response refuses other laws).
-    const LinearPart lin = co.elems[rows[k]].law->linear();
-    out[static_cast<Index>(k)] = cd(lin.stiffness, w * lin.damping) * defl;
+    // The linear law k·δ + c·δ̇ under δ = δ̂ e^{iωt} (frequency_response refuses other laws); with
+    // hysteretic damping the complex stiffness k(1 + iη) instead.
+    const Element& el = co.elems[rows[k]];
+    const LinearPart lin = el.law->linear();
+    out[static_cast<Index>(k)] =
+        (co.Hhat.size() > 0 ? cd(lin.stiffness, el.loss_factor * lin.stiffness) : cd(lin.stiffness, w * lin.damping)) * defl;
   }
   return out;
 }
@@ -35,7 +38,8 @@ Eigen::VectorXcd direct_impl(const Coordinates& co, const Eigen::MatrixXd& Chat,
   const Index n = static_cast<Index>(co.n);
   Eigen::MatrixXcd D(n, n);
   for (Index i = 0; i < n; ++i)
-    for (Index j = 0; j < n; ++j) D(i, j) = cd(i == j ? co.omega2[i] - w * w : 0.0, w * Chat(i, j));
+    for (Index j = 0; j < n; ++j)
+      D(i, j) = cd(i == j ? co.omega2[i] - w * w : 0.0, co.Hhat.size() > 0 ? co.Hhat(i, j) : w * Chat(i, j));
   const Eigen::VectorXcd rhs = co.B.col(static_cast<Index>(rotor)).cast<cd>();
   const Eigen::VectorXcd Q = D.fullPivLu().solve(rhs);
   if (!Q.allFinite()) throw SolverError("frf: singular dynamic stiffness at omega = " + std::to_string(w) + " rad/s");
@@ -46,7 +50,7 @@ Eigen::VectorXcd modal_impl(const Coordinates& co, const Eigen::MatrixXd& Chat, 
   const Index n = static_cast<Index>(co.n);
   Eigen::VectorXcd Q(n);
   for (Index j = 0; j < n; ++j) {
-    const cd d(co.omega2[j] - w * w, w * Chat(j, j));
+    const cd d(co.omega2[j] - w * w, co.Hhat.size() > 0 ? co.Hhat(j, j) : w * Chat(j, j));
     Q[j] = co.B(j, static_cast<Index>(rotor)) / d;
   }
   if (!Q.allFinite()) throw SolverError("frf: singular modal dynamic stiffness at omega = " + std::to_string(w) + " rad/s");

@@ -9,56 +9,65 @@
 
 namespace geardyn {
 
-ModalAnalysis analyze_modes(const Model& model, const Matrices& mats) {
-  const Eigen::Index n = mats.M.rows();
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  if (n == 0) throw InputError(model.source + ": the model has no rotors");
-  if (!mats.M.allFinite() || !mats.K.allFinite() || !mats.C.allFinite())
-    throw InputError(model.source + ": the assembled matrices contain non-finite values");
-
+ModalBasis undamped_modes(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const std::string& where) {
+  const Eigen::Index n = M.rows();
+  if (n == 0) throw InputError(where + ": the model has no rotors");
+  if (!M.allFinite() || !K.allFinite()) throw InputError(where + ": the assembled matrices contain non-finite values");
   // Eigen 3.4's GeneralizedSelfAdjointEigenSolver does not check M > 0: factorise it ourselves.
-  Eigen::LLT<Eigen::MatrixXd> llt(mats.M);
+  Eigen::LLT<Eigen::MatrixXd> llt(M);
   if (llt.info() != Eigen::Success)
-    throw InputError(model.source + ": the mass matrix is not positive definite (check every rotor inertia)");
+    throw InputError(where + ": the mass matrix is not positive definite (check every rotor inertia)");
   const Eigen::MatrixXd L = llt.matrixL();
   // A = L⁻¹ K L⁻ᵀ: symmetric, same eigenvalues as M⁻¹K.
-  Eigen::MatrixXd A = L.triangularView<Eigen::Lower>().solve(mats.K);
+  Eigen::MatrixXd A = L.triangularView<Eigen::Lower>().solve(K);
   A = L.triangularView<Eigen::Lower>().solve(A.transpose()).transpose();
   A = 0.5 * (A + A.transpose());
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
-  if (es.info() != Eigen::Success) throw SolverError(model.source + ": eigenvalue solver did not converge");
+  if (es.info() != Eigen::Success) throw SolverError(where + ": eigenvalue solver did not converge");
   const Eigen::VectorXd lambda = es.eigenvalues();  // ascending
   const double lmax = lambda.cwiseAbs().maxCoeff();
   const double thresh = kRigidTolerance * lmax;
   if (lambda[0] < -thresh) {
     std::ostringstream s;
-    s << model.source << ": the stiffness matrix is indefinite (eigenvalue " << lambda[0] << " 1/s^2)";
+    s << where << ": the stiffness matrix is indefinite (eigenvalue " << lambda[0] << " 1/s^2)";
     throw InputError(s.str());
   }
+  ModalBasis b;
+  b.omega_rad_s.resize(n);
+  b.rigid.assign(static_cast<std::size_t>(n), false);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const bool rigid = lmax == 0.0 || lambda[j] <= thresh;
+    b.rigid[static_cast<std::size_t>(j)] = rigid;
+    b.rigid_count += rigid ? 1 : 0;
+    b.omega_rad_s[j] = rigid ? 0.0 : std::sqrt(lambda[j]);
+  }
+  // Φ = L⁻ᵀ V: ΦᵀMΦ = VᵀV = I.
+  b.Phi = L.transpose().triangularView<Eigen::Upper>().solve(es.eigenvectors());
+  for (Eigen::Index j = 0; j < n; ++j) {
+    Eigen::Index imax = 0;
+    b.Phi.col(j).cwiseAbs().maxCoeff(&imax);
+    if (b.Phi(imax, j) < 0.0) b.Phi.col(j) = -b.Phi.col(j);
+  }
+  return b;
+}
+
+ModalAnalysis analyze_modes(const Model& model, const Matrices& mats) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (mats.M.rows() > 0 && !mats.C.allFinite())
+    throw InputError(model.source + ": the assembled matrices contain non-finite values");
+  ModalBasis basis = undamped_modes(mats.M, mats.K, model.source);
+  const Eigen::Index n = mats.M.rows();
 
   ModalAnalysis r;
   for (const Rotor& ro : model.rotors) r.dofs.push_back(ro.name);
   const std::vector<Element> elems = elements(model);
   for (const Element& e : elems) r.element_names.push_back(std::string(e.kind_name()) + " " + e.name);
 
-  r.omega_rad_s.resize(n);
-  r.frequency_hz.resize(n);
-  r.rigid.assign(static_cast<std::size_t>(n), false);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const bool rigid = lmax == 0.0 || lambda[j] <= thresh;
-    r.rigid[static_cast<std::size_t>(j)] = rigid;
-    r.rigid_count += rigid ? 1 : 0;
-    r.omega_rad_s[j] = rigid ? 0.0 : std::sqrt(lambda[j]);
-    r.frequency_hz[j] = r.omega_rad_s[j] / (2.0 * kPi);
-  }
-
-  // Φ = L⁻ᵀ V: ΦᵀMΦ = VᵀV = I.
-  Eigen::MatrixXd Phi = L.transpose().triangularView<Eigen::Upper>().solve(es.eigenvectors());
-  for (Eigen::Index j = 0; j < n; ++j) {
-    Eigen::Index imax = 0;
-    Phi.col(j).cwiseAbs().maxCoeff(&imax);
-    if (Phi(imax, j) < 0.0) Phi.col(j) = -Phi.col(j);
-  }
+  r.omega_rad_s = basis.omega_rad_s;
+  r.frequency_hz = r.omega_rad_s / (2.0 * kPi);
+  r.rigid = basis.rigid;
+  r.rigid_count = basis.rigid_count;
+  const Eigen::MatrixXd Phi = std::move(basis.Phi);
   r.shapes_mass_normalized = Phi;
   r.shapes = Phi;
   for (Eigen::Index j = 0; j < n; ++j) r.shapes.col(j).normalize();

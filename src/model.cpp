@@ -74,7 +74,10 @@ Element make_element(Element::Kind kind, const std::string& name, std::size_t i,
 
 }  // namespace
 
-std::vector<Element> elements(const Model& m) {
+namespace {
+
+// The elements with their own laws, as the file gives them.
+std::vector<Element> given_elements(const Model& m) {
   const Eigen::Index n = ix(m.dofs());
   std::vector<Element> out;
   for (std::size_t i = 0; i < m.shafts.size(); ++i) {
@@ -100,15 +103,32 @@ std::vector<Element> elements(const Model& m) {
   return out;
 }
 
+}  // namespace
+
+std::vector<Element> elements(const Model& m) {
+  std::vector<Element> out = given_elements(m);
+  if (!m.damping_model) return out;
+  // validate() refuses nonlinear laws under a model-level damping model: every law is linear here.
+  for (Element& e : out) {
+    e.damping = m.damping_model->element_damping(e.stiffness, e.damping, e.kind_name(), e.name);
+    e.loss_factor = m.damping_model->element_loss_factor(e.kind_name(), e.name);
+    e.law = std::make_shared<LinearLaw>(e.stiffness, e.damping);
+  }
+  return out;
+}
+
 Matrices assemble(const Model& m) {
   const Eigen::Index n = ix(m.dofs());
   Matrices r{Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n)};
   for (std::size_t i = 0; i < m.rotors.size(); ++i) r.M(ix(i), ix(i)) = m.rotors[i].inertia;
-  for (const Element& e : elements(m)) {
+  for (const Element& e : given_elements(m)) {
     r.K.noalias() += e.stiffness * e.g * e.g.transpose();
     r.C.noalias() += e.damping * e.g * e.g.transpose();
   }
-  if (m.damping_model) {
+  if (m.damping_model && m.damping_model->element_dampers_only()) {
+    r.C.setZero();
+    for (const Element& e : elements(m)) r.C.noalias() += e.damping * e.g * e.g.transpose();
+  } else if (m.damping_model) {
     r.C = m.damping_model->damping_matrix(r.M, r.K, r.C);
     if (r.C.rows() != n || r.C.cols() != n || !r.C.allFinite())
       throw InputError("damping model '" + m.damping_model->name() + "' returned a " + std::to_string(r.C.rows()) + "x" +
@@ -165,6 +185,10 @@ void validate(const Model& m) {
   require(lost.empty(), std::string(lost_count == 1 ? "rotor " : "rotors ") + lost +
                             (lost_count == 1 ? " is" : " are") + " not connected to rotor '" + m.rotors[0].name +
                             "' by any shaft, mesh or ground");
+  if (m.damping_model)
+    for (const Element& e : given_elements(m))
+      require(e.law->is_linear(), "damping.model = \"" + m.damping_model->name() + "\": " + e.label() + " has the law '" +
+                                      e.law->name() + "'; nonlinear elements keep their element dampers (damping.model = \"elements\")");
 }
 
 double shaft_damping_from_ratio(double ratio, double k, double ja, double jb) {

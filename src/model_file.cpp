@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <toml++/toml.h>
 
+#include "geardyn/damping.hpp"
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/solver.hpp"
@@ -1030,6 +1031,137 @@ void read_simulation(const Reader& rd, const toml::table& root, Model& m) {
                      std::to_string(s.max_samples));
 }
 
+
+// ---- [damping] -----------------------------------------------------------------------------
+
+const Keys kDampingKeys{"model", "alpha", "beta", "fit_modes", "ratios", "eta", "equivalent_at"};
+
+// The keys each damping model takes (besides `model`).
+const Keys& damping_keys_of(DampingKind k) {
+  static const Keys none, rayleigh{"alpha", "beta", "fit_modes", "ratios"}, modal{"ratios"}, hysteretic{"eta", "equivalent_at"};
+  switch (k) {
+    case DampingKind::Rayleigh: return rayleigh;
+    case DampingKind::Modal: return modal;
+    case DampingKind::Hysteretic: return hysteretic;
+    default: return none;
+  }
+}
+
+std::vector<double> ratio_list(const Reader& rd, const toml::table& t) {
+  const toml::node* n = t.get("ratios");
+  std::vector<double> out;
+  if (const toml::array* a = n->as_array()) {
+    if (a->empty()) rd.fail(t, "ratios", "damping.ratios", "expected a damping ratio or a non-empty array of them");
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      toml::table item;
+      item.insert("r", *a->get(i));
+      const double r = rd.quantity(item, "r", "damping.ratios", Quantity::Dimensionless);
+      if (r < 0.0) rd.fail(t, "ratios", "damping.ratios", "entry " + std::to_string(i) + " is negative");
+      out.push_back(r);
+    }
+  } else {
+    out.push_back(rd.non_negative(t, "ratios", "damping.ratios", Quantity::Dimensionless));
+  }
+  return out;
+}
+
+std::vector<int> mode_list(const Reader& rd, const toml::table& t) {
+  const toml::array* a = t.get("fit_modes")->as_array();
+  if (!a || a->size() < 2) rd.fail(t, "fit_modes", "damping.fit_modes", "expected an array of at least two mode numbers (as `geardyn modes` prints them)");
+  std::vector<int> out;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const auto v = (*a)[i].value<std::int64_t>();
+    if (!v || !(*a)[i].is_integer() || *v < 1 || *v > 100000)
+      rd.fail(t, "fit_modes", "damping.fit_modes", "entry " + std::to_string(i) + " is not a mode number (an integer >= 1)");
+    out.push_back(static_cast<int>(*v));
+  }
+  return out;
+}
+
+// eta = 0.02 (every element) or eta = { mesh = { main = 0.05 }, shaft = { I = 0.01 } } (the rest 0).
+void read_loss_factors(const Reader& rd, const toml::table& t, const Model& m, DampingSpec& s) {
+  const toml::table* kinds = t.get("eta")->as_table();
+  if (!kinds) {
+    s.eta = rd.non_negative(t, "eta", "damping.eta", Quantity::Dimensionless);
+    return;
+  }
+  rd.check_keys(*kinds, Keys{"shaft", "mesh", "ground"}, "damping.eta.");
+  for (auto&& [kk, kv] : *kinds) {
+    const std::string kind(kk.str());
+    const toml::table* names = kv.as_table();
+    if (!names) rd.fail(*kinds, kind, "damping.eta." + kind, "expected a table of loss factors by " + kind + " name");
+    Keys known;
+    if (kind == "shaft") for (const Shaft& x : m.shafts) known.insert(x.name);
+    if (kind == "mesh") for (const Mesh& x : m.meshes) known.insert(x.name);
+    if (kind == "ground") for (const Ground& x : m.grounds) known.insert(x.name);
+    rd.check_keys(*names, known, "damping.eta." + kind + ".");
+    for (auto&& [nk, nv] : *names) {
+      const std::string name(nk.str());
+      s.element_eta[{kind, name}] = rd.non_negative(*names, name, "damping.eta." + kind + "." + name, Quantity::Dimensionless);
+    }
+  }
+}
+
+// The [damping] table as a spec (kind Elements when there is none).
+DampingSpec read_damping_spec(const Reader& rd, const toml::table& root, const Model& m) {
+  DampingSpec s;
+  const toml::node* n = root.get("damping");
+  if (!n) return s;
+  const toml::table* tp = n->as_table();
+  if (!tp) rd.fail_at(n, "'damping' must be a [damping] table");
+  const toml::table& t = *tp;
+  rd.check_keys(t, kDampingKeys, "damping.");
+  s.source = rd.location(&t);
+  for (auto&& [k, v] : t) {
+    const auto o = rd.origin.find({&t, std::string(k.str())});
+    s.key_source[std::string(k.str())] = o != rd.origin.end() ? o->second : rd.location(&v);
+  }
+  if (rd.has(t, "model")) {
+    const std::string name = rd.string(t, "model", "damping.model");
+    std::string known;
+    bool found = false;
+    for (const auto& [nm, kind] : damping_kinds()) {
+      known += (known.empty() ? "" : ", ") + nm;
+      if (nm == name) { s.kind = kind; found = true; }
+    }
+    if (!found) rd.fail(t, "model", "damping.model", "unknown damping model (known: " + known + ")");
+  }
+  const Keys& allowed = damping_keys_of(s.kind);
+  for (const std::string& k : kDampingKeys)
+    if (k != "model" && rd.has(t, k) && !allowed.count(k))
+      rd.fail(t, k, "damping." + k, "does not apply to damping.model = \"" + damping_kind_name(s.kind) + "\"");
+  switch (s.kind) {
+    case DampingKind::Rayleigh:
+      if (rd.has(t, "fit_modes")) {
+        if (rd.has(t, "alpha") || rd.has(t, "beta"))
+          rd.fail(t, rd.has(t, "alpha") ? "alpha" : "beta", rd.has(t, "alpha") ? "damping.alpha" : "damping.beta",
+                  "give alpha and beta, or fit_modes (with or without ratios), not both");
+        s.fit_modes = mode_list(rd, t);
+        if (rd.has(t, "ratios")) s.ratios = ratio_list(rd, t);
+      } else {
+        if (rd.has(t, "ratios")) rd.fail(t, "ratios", "damping.ratios", "ratios of a Rayleigh model need fit_modes (the modes they belong to)");
+        if (!rd.has(t, "alpha") && !rd.has(t, "beta"))
+          rd.fail(t, "alpha", "damping.alpha", "missing: a Rayleigh model needs alpha (1/s) and beta (s), or fit_modes");
+        s.alpha = rd.has(t, "alpha") ? rd.non_negative(t, "alpha", "damping.alpha", Quantity::InverseTime) : 0.0;
+        s.beta = rd.has(t, "beta") ? rd.non_negative(t, "beta", "damping.beta", Quantity::Time) : 0.0;
+      }
+      break;
+    case DampingKind::Modal:
+      if (!rd.has(t, "ratios")) rd.fail(t, "ratios", "damping.ratios", "missing: a modal model needs the damping ratio of every elastic mode (one value or one per elastic mode)");
+      s.ratios = ratio_list(rd, t);
+      break;
+    case DampingKind::Hysteretic:
+      if (!rd.has(t, "eta")) rd.fail(t, "eta", "damping.eta", "missing: a hysteretic model needs the loss factor eta (one value, or a table by element)");
+      read_loss_factors(rd, t, m, s);
+      if (rd.has(t, "equivalent_at")) s.equivalent_at_hz = rd.positive(t, "equivalent_at", "damping.equivalent_at", Quantity::Frequency);
+      break;
+    default: break;
+  }
+  return s;
+}
+
+void read_no_section(const Reader&, const toml::table&, Model&) {}  // [damping]: read after validate()
+
 // ---- the file ------------------------------------------------------------------------------
 
 // The sections in reading order (a section may use what earlier ones read: rotors first).
@@ -1041,7 +1173,7 @@ struct Section {
 const Section kSections[] = {
     {"model", &kModelKeys, read_model_table}, {"rotor", &kRotorKeys, read_rotors},    {"shaft", &kShaftKeys, read_shafts},
     {"mesh", &kMeshKeys, read_meshes},        {"ground", &kGroundKeys, read_grounds}, {"torque", &kTorqueKeys, read_torques},
-    {"simulation", &kSimulationKeys, read_simulation},
+    {"simulation", &kSimulationKeys, read_simulation}, {"damping", &kDampingKeys, read_no_section},
 };
 
 const Keys kRootKeys = [] {
@@ -1062,10 +1194,18 @@ Model read_model(const Reader& rd, const toml::table& root) {
   m.source = rd.file();
   rd.check_keys(root, kRootKeys, "");
   for (const Section& s : kSections) s.read(rd, root, m);
-  try {
-    validate(m);
-  } catch (const InputError& e) {
-    throw InputError(rd.file() + ": " + e.what());
+  auto checked = [&] {
+    try {
+      validate(m);
+    } catch (const InputError& e) {
+      throw InputError(rd.file() + ": " + e.what());
+    }
+  };
+  checked();
+  const DampingSpec damping = read_damping_spec(rd, root, m);
+  if (damping.kind != DampingKind::Elements) {
+    m.damping_model = make_damping_model(damping, m);
+    checked();  // nonlinear laws refuse a model-level damping model
   }
   return m;
 }
@@ -1127,7 +1267,7 @@ toml::node* nested_table(toml::table* t, const std::vector<std::string>& parts, 
 // simulation.initial_deflection.mesh.NAME) addresses, created when the file has none.
 toml::node* section_target(toml::table& root, const std::vector<std::string>& parts, const std::string& origin) {
   const std::string& kind = parts[0];
-  if (parts.size() < 2 || (parts.size() > 2 && kind != "simulation"))
+  if (parts.size() < 2 || (parts.size() > 2 && kind != "simulation" && kind != "damping"))
     throw InputError(origin + ": malformed key (expected " + kind + ".KEY" +
                      (kind == "simulation" ? ", simulation.initial_speed.ROTOR or simulation.initial_deflection.KIND.NAME" : "") + ")");
   toml::table* t = root.get_as<toml::table>(kind);
@@ -1178,13 +1318,13 @@ void apply_override(Reader& rd, toml::table& root, const Override& o) {
     else parts.back() += c;
   }
   for (const auto& p : parts)
-    if (p.empty()) throw InputError(origin + ": malformed key (expected KIND.NAME.KEY, simulation.KEY or model.KEY)");
+    if (p.empty()) throw InputError(origin + ": malformed key (expected KIND.NAME.KEY, simulation.KEY, model.KEY or damping.KEY)");
   const std::string& kind = parts[0];
   std::vector<toml::node*> targets;
-  if (kind == "simulation" || kind == "model") targets.push_back(section_target(root, parts, origin));
+  if (kind == "simulation" || kind == "model" || kind == "damping") targets.push_back(section_target(root, parts, origin));
   else if (kind == "rotor" || kind == "shaft" || kind == "mesh" || kind == "ground" || kind == "torque")
     for (toml::table* t : element_targets(root, parts, origin)) targets.push_back(nested_table(t, parts, 2, origin));
-  else throw InputError(origin + ": unknown kind '" + kind + "' (known: rotor, shaft, mesh, ground, torque, simulation, model)");
+  else throw InputError(origin + ": unknown kind '" + kind + "' (known: rotor, shaft, mesh, ground, torque, simulation, model, damping)");
 
   const std::string& key = parts.back();
   for (toml::node* target : targets) {
@@ -1202,6 +1342,15 @@ void apply_override(Reader& rd, toml::table& root, const Override& o) {
     };
     if (kind == "shaft" && key == "stiffness") drop(kShaftGeometry);
     if (kind == "mesh" && key == "stiffness") drop(kMeshStiffnessModel);
+    if (kind == "damping" && parts.size() == 2) {  // a new model drops the keys it does not take
+      if (key == "alpha" || key == "beta") drop({"fit_modes", "ratios"});
+      if (key == "fit_modes") drop({"alpha", "beta"});
+      if (key == "model")
+        for (const auto& [name, k] : damping_kinds())
+          if (v.node()->value<std::string>() == name)
+            for (const std::string& dk : kDampingKeys)
+              if (dk != "model" && !damping_keys_of(k).count(dk)) t->erase(dk);
+    }
     if (key == "damping") t->erase("damping_ratio");
     if (key == "damping_ratio") t->erase("damping");
     t->insert_or_assign(key, *v.node());
@@ -1289,7 +1438,7 @@ void check_override_key(const std::string& toml_text, const std::string& source_
     else parts.back() += c;
   }
   const std::string& kind = parts[0];
-  const bool section = kind == "simulation" || kind == "model";
+  const bool section = kind == "simulation" || kind == "model" || kind == "damping";
   const std::string& last = parts[std::min(parts.size() - 1, std::size_t(section ? 1 : 2))];
   const Keys* allowed = section_keys(kind);
   if (allowed && !allowed->count(last))

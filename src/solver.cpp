@@ -2,6 +2,8 @@
 // The names and capabilities: solver_registry.cpp.
 #include "geardyn/solver.hpp"
 
+#include "geardyn/damping.hpp"
+
 #include "geardyn/arkode_solver.hpp"
 #include "geardyn/cvode_solver.hpp"
 #include "geardyn/element_loads.hpp"
@@ -56,6 +58,7 @@ void Solver::check_supports(const Coordinates& co, const SolveRequest& req) cons
 }
 
 Response Solver::solve(const Model& m, const Coordinates& co, const SolveRequest& req) {
+  require_time_domain_damping(m);
   check_supports(co, req);
   Response r = run(m, co, req);
   r.breakpoints = req.breakpoints;

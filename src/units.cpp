@@ -81,6 +81,7 @@ Dimension dimension_of(Quantity q) {
     case Quantity::Frequency: return dim(0, 0, -1, 0);
     case Quantity::AngularVelocity: return dim(0, 0, -1, 1);
     case Quantity::Velocity: return dim(0, 1, -1, 0);
+    case Quantity::InverseTime: return dim(0, 0, -1, 0);
   }
   return dim(0, 0, 0, 0);
 }
@@ -101,6 +102,7 @@ std::string si_unit_name(Quantity q) {
     case Quantity::Frequency: return "Hz";
     case Quantity::AngularVelocity: return "rad/s";
     case Quantity::Velocity: return "m/s";
+    case Quantity::InverseTime: return "1/s";
   }
   return "?";
 }
@@ -121,6 +123,7 @@ std::string quantity_name(Quantity q) {
     case Quantity::Frequency: return "frequency";
     case Quantity::AngularVelocity: return "angular velocity";
     case Quantity::Velocity: return "velocity";
+    case Quantity::InverseTime: return "rate constant";
   }
   return "quantity";
 }

@@ -32,6 +32,7 @@ set(GEARDYN_TESTS
   periodic_test
   frc_test
   data_dir_test
+  damping_test
 )
 
 foreach(t IN LISTS GEARDYN_TESTS)

@@ -36,6 +36,10 @@ struct Coordinates {
   Eigen::VectorXd omega;       ///< ω_j, rad/s (0 for rigid)
   Eigen::VectorXd omega2;      ///< Λ diagonal, 1/s² (0 for rigid)
   Eigen::MatrixXd Chat;        ///< n×n, 1/s; rigid-mode rows/columns exactly 0 unless a ground damper exists
+  /// Hysteretic damping's imaginary stiffness H = Σ η_e k_e g_eᵀg_e (Element::loss_factor) in the
+  /// same scaled modal coordinates, 1/s² (the frequency response uses i·Ĥ in place of iωĈ); empty
+  /// (0×0) when no element has a loss factor.
+  Eigen::MatrixXd Hhat;
   Eigen::MatrixXd B;           ///< n×n, maps rotor torques (N·m) to q̈ (rad/s²)
   std::vector<bool> rigid;     ///< per mode
   std::vector<Element> elems;  ///< shafts, meshes, grounds (model order), each with its law

@@ -12,6 +12,8 @@
 //           numerical trap). Element loads use the elastic columns G only.
 //   modal   classical damping: Q_j = (B e_r)_j / (ω_j² − ω² + iω Ĉ_jj), the diagonal of Ĉ only.
 // Where they differ, the classical-damping assumption is wrong for this model.
+// Hysteretic damping (damping.hpp): the complex stiffness K + iH, H = Σ η_e k_e g_eᵀg_e, takes the
+// place of iωC (i·Ĥ in the modal form, its diagonal for `modal`), and element loads are k(1 + iη)·δ.
 #pragma once
 
 #include <complex>

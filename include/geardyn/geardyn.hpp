@@ -6,6 +6,7 @@
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/cvode_solver.hpp"
+#include "geardyn/damping.hpp"
 #include "geardyn/data_dir.hpp"
 #include "geardyn/element_law.hpp"
 #include "geardyn/element_loads.hpp"

@@ -47,6 +47,17 @@ struct ModalAnalysis {
   Eigen::MatrixXd strain_energy_share;     ///< elements × modes, fractions summing to 1 per elastic mode; NaN for rigid
 };
 
+/// The undamped modes of (M, K) alone, as above: ω (rad/s, 0 for rigid), the rigid flags and the
+/// mass-normalised shapes Φ. What analyze_modes starts from; damping models use it. Throws
+/// InputError "WHERE: …" like analyze_modes.
+struct ModalBasis {
+  Eigen::VectorXd omega_rad_s;
+  std::vector<bool> rigid;
+  std::size_t rigid_count = 0;
+  Eigen::MatrixXd Phi;  ///< ΦᵀMΦ = I
+};
+ModalBasis undamped_modes(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const std::string& where);
+
 /// Throws InputError if M is not positive definite or K is indefinite (an eigenvalue below
 /// −kRigidTolerance·λ_max).
 ModalAnalysis analyze_modes(const Model& model, const Matrices& mats);

@@ -92,17 +92,37 @@ struct TorqueLoad {
 };
 
 /// Where the damping matrix C comes from. By default (Model::damping_model null) C is the sum of
-/// the element dampers, Σ c_e g_eᵀ g_e. A model-level damping model (Rayleigh, modal damping
-/// ratios: a later issue) replaces that sum in the equations of motion; assemble() asks it, and
-/// nothing else builds C. Element loads still report their own law (k·δ + c·δ̇ for LinearLaw).
+/// the element dampers, Σ c_e g_eᵀ g_e. A model-level damping model (damping.hpp: Rayleigh, modal
+/// ratios, classical, hysteretic; or one written in code) replaces that sum in the equations of
+/// motion; assemble() asks it, and nothing else builds C. It also says which damper each element
+/// reports in its load k·δ + c·δ̇ (element_damping) and, for hysteretic damping, each element's
+/// loss factor, from which the frequency response builds the complex stiffness (coordinates.hpp Ĥ).
 class DampingModel {
  public:
   virtual ~DampingModel() = default;
   virtual std::string name() const = 0;
+  /// One line for the tools' headers ("rayleigh: alpha = 1.96 1/s, beta = 5.69e-06 s"); default name().
+  virtual std::string describe() const { return name(); }
   /// C (N·m·s/rad, symmetric, positive semi-definite) from M (kg·m²), K (N·m/rad) and the sum of
   /// the element dampers C_elements (N·m·s/rad).
   virtual Eigen::MatrixXd damping_matrix(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
                                          const Eigen::MatrixXd& C_elements) const = 0;
+  /// The damper an element with stiffness k and damper c (its law's linear part) reports in its
+  /// load (N·m·s/rad or N·s/m). Default: its own c.
+  virtual double element_damping(double /*k*/, double c, const std::string& /*kind*/, const std::string& /*name*/) const {
+    return c;
+  }
+  /// The element's loss factor η (frequency response: load k(1 + iη)·δ); default 0.
+  virtual double element_loss_factor(const std::string& /*kind*/, const std::string& /*name*/) const { return 0.0; }
+  /// True when C is the sum of the dampers element_damping attributes (hysteretic damping's
+  /// equivalent viscous dampers): assemble() builds it so, and damping_matrix is not asked.
+  virtual bool element_dampers_only() const { return false; }
+  /// False when C is built on the elastic modes only (C·φ_rigid = 0 by construction): its rigid-mode
+  /// entries are then round-off and are dropped like the element dampers' (coordinates.cpp).
+  virtual bool damps_rigid_modes() const { return true; }
+  /// "" when the time-domain tools can use damping_matrix as it is, else why not (a hysteretic
+  /// model without the frequency of its equivalent viscous dampers).
+  virtual std::string time_domain_problem() const { return ""; }
 };
 
 struct Model {
@@ -134,6 +154,7 @@ struct Element {
   double damping = 0.0;   ///< the law's linear part: builds C (N·m·s/rad or N·s/m)
   LawPtr law;             ///< never null
   std::size_t reference_rotor = 0;  ///< whose absolute angle is the law's phase (mesh: pinion)
+  double loss_factor = 0.0;         ///< η of hysteretic damping (frequency response only; damping.hpp)
   /// "shaft", "mesh" or "ground".
   const char* kind_name() const;
   /// "mesh 'main'", for messages.
@@ -143,7 +164,8 @@ struct Element {
   bool internal() const { return kind != Kind::Ground; }
 };
 
-/// Shafts, then meshes, then grounds, in file order.
+/// Shafts, then meshes, then grounds, in file order. Under a model-level damping model each
+/// element's damper (and linear law) is the one the model attributes to it (element_damping).
 std::vector<Element> elements(const Model& m);
 
 struct Matrices {

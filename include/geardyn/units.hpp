@@ -47,6 +47,7 @@ enum class Quantity {
   Frequency,            // Hz; "rad/s" and "rpm" are converted to Hz
   AngularVelocity,      // rad/s; "Hz" (rev/s) and "rpm" are converted to rad/s
   Velocity,             // m/s
+  InverseTime,          // 1/s (a rate constant such as Rayleigh's alpha; not a frequency: "rad/s" is refused)
 };
 
 Dimension dimension_of(Quantity q);
