@@ -131,6 +131,7 @@ int cmd_periodic(const Args& args) {
     if (vm.count("json")) {
       nlohmann::json j;
       j["model"] = {{"name", m.name}, {"source", m.source}};
+      j["damping"] = damping_text(hysteretic_at_excitation(m));
       j["period_s"] = orb.period_s;
       j["subharmonic"] = o.subharmonic;
       j["solver"] = solver_info(orb.solver).name;
@@ -155,8 +156,9 @@ int cmd_periodic(const Args& args) {
       print_json(j);
       return 0;
     }
-    std::printf("model: %s (%s)\nperiodic orbit: period %.10g s (%d x the base period), %s solver, monodromy from %s\n",
-                m.name.c_str(), m.source.c_str(), orb.period_s, o.subharmonic, solver_info(orb.solver).name,
+    std::printf("model: %s (%s)\n", m.name.c_str(), m.source.c_str());
+    if (m.damping_model) std::printf("damping: %s\n", damping_text(hysteretic_at_excitation(m)).c_str());
+    std::printf("periodic orbit: period %.10g s (%d x the base period), %s solver, monodromy from %s\n", orb.period_s, o.subharmonic, solver_info(orb.solver).name,
                 orb.monodromy_method == "exact_propagator"       ? "the exact propagator (saltation matrices at events)"
                 : orb.monodromy_method == "cvodes_sensitivities" ? "CVODES forward sensitivities (saltation matrices at events)"
                                                                  : "central finite differences");

@@ -69,8 +69,9 @@ nlohmann::json signal_json(const SignalSummary& s, bool mesh) {
 }
 
 void print_summary(const Model& m, const Response& r, const Summary& sum, const std::string& out) {
-  std::printf("model: %s (%s)\nsolver: %s, %ld output samples 0..%g s, solve %.3f s (excluding I/O)\n", m.name.c_str(),
-              m.source.c_str(), r.solver.c_str(), static_cast<long>(r.t.size()), r.t.size() ? r.t[r.t.size() - 1] : 0.0,
+  std::printf("model: %s (%s)\n", m.name.c_str(), m.source.c_str());
+  if (m.damping_model) std::printf("damping: %s\n", damping_text(m).c_str());
+  std::printf("solver: %s, %ld output samples 0..%g s, solve %.3f s (excluding I/O)\n", r.solver.c_str(), static_cast<long>(r.t.size()), r.t.size() ? r.t[r.t.size() - 1] : 0.0,
               r.solve_seconds);
   const SolverStats& s = r.stats;
   if (s.steps > 0)
@@ -171,6 +172,7 @@ int cmd_simulate(const Args& args) {
     }
     nlohmann::json j;
     j["model"] = {{"name", m.name}, {"source", m.source}};
+    j["damping"] = damping_text(m);
     j["solver"] = r.solver;
     j["grid"] = {{"t_end_s", m.simulation.t_end}, {"dt_s", m.simulation.dt}, {"samples", r.t.size()}};
     if (solver.capabilities.adaptive)

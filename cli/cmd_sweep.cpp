@@ -42,6 +42,7 @@ int cmd_sweep(const Args& args) {
          "swept parameter (repeatable; Cartesian product, last varies fastest): KEY=START:STOP:N, "
          "KEY=START:STOP:Nlog or KEY=v1,v2,...; KEY as for --set, values may carry units")
         ("points", po::value<std::string>(), "CSV file with one parameter set per row (header: KEYs) instead of --param")
+        ("damping-model", po::value<std::string>(), "run the grid under each damping model of this list, e.g. elements,classical,rayleigh,modal (damping.model varies slowest)")
         ("solver", po::value<std::string>(), ("solvers to run, comma-separated: any of " + solver_names() + " (exact is the reference; default exact,modal for a linear model, exact for backlash and rectangular stiffness, cvode for Fourier stiffness)").c_str())
         ("threads", po::value<unsigned>()->default_value(0), "worker threads (0 = all cores)")
         ("shard", po::value<std::string>(), "run shard I/N: every N-th point starting at I (for job arrays)")
@@ -50,7 +51,7 @@ int cmd_sweep(const Args& args) {
         ("timings", "add wall-time columns (they make the CSV non-deterministic)");
     po::variables_map vm;
     if (!parse_args(args,
-                    "usage: geardyn sweep [MODEL.toml] --param KEY=START:STOP:N [--param ...] [--solver exact,modal,...]\n"
+                    "usage: geardyn sweep [MODEL.toml] --param KEY=START:STOP:N [--param ...] [--damping-model LIST] [--solver exact,modal,...]\n"
                     "                     [--threads N] [--shard I/N] [--out FILE.csv] [--json] [--timings] [--set KEY=VALUE ...]",
                     opts, pos, vm))
       return 0;
@@ -67,11 +68,14 @@ int cmd_sweep(const Args& args) {
     if (vm.count("points")) {
       grid = SweepGrid::from_csv_file(vm["points"].as<std::string>());
     } else {
-      if (!vm.count("param")) throw InputError("nothing to sweep: give --param KEY=START:STOP:N or --points FILE.csv");
+      if (!vm.count("param") && !vm.count("damping-model"))
+        throw InputError("nothing to sweep: give --param KEY=START:STOP:N, --points FILE.csv or --damping-model LIST");
       std::vector<SweepParameter> params;
-      for (const auto& s : vm["param"].as<std::vector<std::string>>()) params.push_back(parse_sweep_parameter(s));
+      if (vm.count("param"))
+        for (const auto& s : vm["param"].as<std::vector<std::string>>()) params.push_back(parse_sweep_parameter(s));
       grid = SweepGrid::cartesian(params);
     }
+    if (vm.count("damping-model")) grid = with_damping_models(grid, vm["damping-model"].as<std::string>());
     const std::string out_path = vm.count("out") ? vm["out"].as<std::string>() : "";
     if (!out_path.empty()) check_writable(out_path);
     const std::string text = read_model_text(path);

@@ -59,6 +59,10 @@ void install_signal_handlers();
 /// JSON of a double: NaN/inf become null.
 nlohmann::json number(double v);
 
+/// The model's damping in one line (DampingModel::describe; "elements: the element dampers" when it
+/// has no model-level one), for the text header ("damping: …") and the JSON key "damping".
+std::string damping_text(const Model& m);
+
 /// Version of the layout of every --json output, the "schema_version" key of each object. Raise it
 /// when a key is removed or renamed or changes meaning; adding a key does not change it.
 constexpr int kJsonSchemaVersion = 1;

@@ -64,19 +64,39 @@ Eigen::MatrixXd on_elastic_modes(const Eigen::MatrixXd& M, const Elastic& e, con
 // The spec with a fitted Rayleigh model's α, β solved on the model's own elements.
 DampingSpec resolved(DampingSpec s, const Model& m) {
   const bool modal = s.kind == DampingKind::Modal;
-  if (!modal && (s.kind != DampingKind::Rayleigh || s.fit_modes.empty())) return s;
+  const bool rayleigh_default = s.kind == DampingKind::Rayleigh && s.fit_modes.empty() && !s.given_coefficients;
+  if (!modal && (s.kind != DampingKind::Rayleigh || (s.fit_modes.empty() && !rayleigh_default))) return s;
   Model given = m;
   given.damping_model = nullptr;
   const Matrices mats = assemble(given);
   const ModalBasis b = undamped_modes(mats.M, mats.K, s.source);
   const Index n = static_cast<Index>(b.rigid.size());
+  std::vector<int> lowest;  // the two lowest elastic modes, 1-based
+  for (Index j = 0; j < n && lowest.size() < 2; ++j)
+    if (!b.rigid[static_cast<std::size_t>(j)]) lowest.push_back(static_cast<int>(j + 1));
+  auto element_ratio = [&](int j) {
+    const Eigen::VectorXd phi = b.Phi.col(j - 1);
+    return phi.dot(mats.C * phi) / (2.0 * b.omega_rad_s[j - 1]);
+  };
   if (modal) {
     const std::size_t ne = b.rigid.size() - b.rigid_count;
-    if (s.ratios.empty()) fail(s, "ratios", "[]", "missing (one damping ratio for every elastic mode, or one per elastic mode)");
+    if (s.ratios.empty()) {  // the mean of the element dampers' ratios of the two lowest elastic modes
+      double sum = 0.0;
+      for (int j : lowest) sum += element_ratio(j);
+      s.ratios = {lowest.empty() ? 0.0 : sum / static_cast<double>(lowest.size())};
+      s.defaulted = true;
+    }
     if (s.ratios.size() != 1 && s.ratios.size() != ne)
       fail(s, "ratios", list(s.ratios), std::to_string(s.ratios.size()) + " ratios for " + std::to_string(ne) +
                                             " elastic modes (give one for all, or one per elastic mode)");
     return s;
+  }
+  if (rayleigh_default) {
+    if (lowest.size() < 2)
+      fail(s, "model", "\"rayleigh\"", "a Rayleigh fit needs two elastic modes (the model has " + std::to_string(lowest.size()) +
+                                           "): give alpha and beta");
+    s.fit_modes = lowest;
+    s.defaulted = true;
   }
   const std::string modes = list(s.fit_modes);
   std::vector<double> omega, ratios;
@@ -89,10 +109,7 @@ DampingSpec resolved(DampingSpec s, const Model& m) {
     omega.push_back(b.omega_rad_s[j - 1]);
   }
   if (s.ratios.empty()) {  // the element dampers' modal ratios of those modes
-    for (int j : s.fit_modes) {
-      const Eigen::VectorXd phi = b.Phi.col(j - 1);
-      ratios.push_back(phi.dot(mats.C * phi) / (2.0 * b.omega_rad_s[j - 1]));
-    }
+    for (int j : s.fit_modes) ratios.push_back(element_ratio(j));
   } else {
     if (s.ratios.size() != s.fit_modes.size())
       fail(s, "ratios", list(s.ratios), std::to_string(s.ratios.size()) + " ratios for " + std::to_string(s.fit_modes.size()) + " fit_modes");
@@ -139,7 +156,8 @@ std::string SpecDamping::describe() const {
       return d;
     }
     case DampingKind::Modal:
-      return "modal: damping ratio " + (s.ratios.size() == 1 ? num(s.ratios[0]) + " on every elastic mode" : list(s.ratios) + " of the elastic modes");
+      return "modal: damping ratio " + (s.ratios.size() == 1 ? num(s.ratios[0]) + " on every elastic mode" : list(s.ratios) + " of the elastic modes") +
+             (s.defaulted ? " (the mean of the element dampers' ratios of the two lowest elastic modes)" : "");
     case DampingKind::Classical: return "classical: the element dampers' modal damping with the modal coupling dropped";
     case DampingKind::Hysteretic: {
       std::string d = "hysteretic: loss factor " + num(s.eta);

@@ -14,6 +14,7 @@
 #include "detail/continuation.hpp"
 #include "detail/frc_family.hpp"
 #include "detail/shooting.hpp"
+#include "geardyn/damping.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/sweep.hpp"
 
@@ -258,6 +259,8 @@ FrcResult run_frc(const std::string& text, const std::string& path, const std::v
   {
     const Model m = load_model_string(text, path, o.base_overrides);
     for (const Mesh& me : m.meshes) r.meshes.push_back(me.name);
+    if (damping_spec(m).kind == DampingKind::Hysteretic)
+      r.notes.push_back("hysteretic damping: each orbit takes the equivalent viscous dampers eta*k/omega at its own excitation frequency");
   }
   if (params.size() == 2) {
     if (params[0].key == params[1].key) throw InputError("frc: --param " + params[0].key + " is given twice");

@@ -1140,15 +1140,13 @@ DampingSpec read_damping_spec(const Reader& rd, const toml::table& root, const M
         if (rd.has(t, "ratios")) s.ratios = ratio_list(rd, t);
       } else {
         if (rd.has(t, "ratios")) rd.fail(t, "ratios", "damping.ratios", "ratios of a Rayleigh model need fit_modes (the modes they belong to)");
-        if (!rd.has(t, "alpha") && !rd.has(t, "beta"))
-          rd.fail(t, "alpha", "damping.alpha", "missing: a Rayleigh model needs alpha (1/s) and beta (s), or fit_modes");
+        s.given_coefficients = rd.has(t, "alpha") || rd.has(t, "beta");  // neither: the default fit (damping.hpp)
         s.alpha = rd.has(t, "alpha") ? rd.non_negative(t, "alpha", "damping.alpha", Quantity::InverseTime) : 0.0;
         s.beta = rd.has(t, "beta") ? rd.non_negative(t, "beta", "damping.beta", Quantity::Time) : 0.0;
       }
       break;
     case DampingKind::Modal:
-      if (!rd.has(t, "ratios")) rd.fail(t, "ratios", "damping.ratios", "missing: a modal model needs the damping ratio of every elastic mode (one value or one per elastic mode)");
-      s.ratios = ratio_list(rd, t);
+      if (rd.has(t, "ratios")) s.ratios = ratio_list(rd, t);  // none: the default (damping.hpp)
       break;
     case DampingKind::Hysteretic:
       if (!rd.has(t, "eta")) rd.fail(t, "eta", "damping.eta", "missing: a hysteretic model needs the loss factor eta (one value, or a table by element)");

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "geardyn/damping.hpp"
 #include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
@@ -133,7 +134,20 @@ Eigen::VectorXd start_from_response(const Model& m, const Coordinates& co, const
   return x;
 }
 
+Model hysteretic_at_excitation(const Model& m) {
+  if (damping_spec(m).kind != DampingKind::Hysteretic) return m;
+  return with_equivalent_frequency(m, 1.0 / excitation_period(m, Coordinates::from_model(m)));
+}
+
 PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const PeriodicOptions& o) {
+  const DampingSpec spec = damping_spec(m);
+  if (spec.kind == DampingKind::Hysteretic) {
+    const double f = 1.0 / excitation_period(m, co);
+    if (spec.equivalent_at_hz != f) {
+      const Model h = with_equivalent_frequency(m, f);
+      return find_periodic(h, Coordinates::from_model(h), o);
+    }
+  }
   if (o.subharmonic < 1) throw InputError("periodic: --subharmonic = " + std::to_string(o.subharmonic) + ": must be >= 1");
   if (o.max_iterations < 1 || !(o.tolerance > 0.0) || !(o.stability_tolerance >= 0.0) || o.samples < 2)
     throw InputError("periodic: bad shooting options (iterations >= 1, tolerance > 0, samples >= 2)");

@@ -18,6 +18,7 @@
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/element_loads.hpp"
+#include "geardyn/damping.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/io.hpp"
 #include "geardyn/modal.hpp"
@@ -339,6 +340,40 @@ SweepParameter parse_sweep_parameter(const std::string& spec) {
   std::string u;
   if (split_number(p.values[0], x, u)) p.unit = u;
   return p;
+}
+
+SweepGrid with_damping_models(const SweepGrid& g, const std::string& list) {
+  std::vector<std::string> names;
+  std::string known;
+  for (const auto& [name, kind] : damping_kinds()) known += (known.empty() ? "" : ", ") + name;
+  std::stringstream ss(list);
+  for (std::string item; std::getline(ss, item, ',');) {
+    item.erase(0, item.find_first_not_of(' '));
+    item.erase(item.find_last_not_of(' ') + 1);
+    bool found = false;
+    for (const auto& [name, kind] : damping_kinds()) found = found || name == item;
+    if (!found) throw InputError("--damping-model " + list + ": unknown damping model '" + item + "' (known: " + known + ")");
+    if (std::find(names.begin(), names.end(), item) != names.end())
+      throw InputError("--damping-model " + list + ": '" + item + "' is given twice");
+    names.push_back(item);
+  }
+  if (names.empty()) throw InputError("--damping-model: empty list (known: " + known + ")");
+  if (std::find(g.keys.begin(), g.keys.end(), "damping.model") != g.keys.end())
+    throw InputError("--damping-model: the grid already sweeps damping.model");
+  if (static_cast<double>(g.size()) * static_cast<double>(names.size()) > static_cast<double>(kMaxPoints))
+    throw InputError("the grid has " + std::to_string(g.size() * names.size()) + " points, more than " + std::to_string(kMaxPoints));
+  SweepGrid out;
+  out.keys.push_back("damping.model");
+  out.units.push_back("");
+  out.keys.insert(out.keys.end(), g.keys.begin(), g.keys.end());
+  out.units.insert(out.units.end(), g.units.begin(), g.units.end());
+  for (const std::string& n : names)
+    for (const auto& pt : g.points) {
+      std::vector<std::string> row{n};
+      row.insert(row.end(), pt.begin(), pt.end());
+      out.points.push_back(std::move(row));
+    }
+  return out;
 }
 
 SweepGrid SweepGrid::cartesian(const std::vector<SweepParameter>& params) {

@@ -14,6 +14,7 @@
 #include "geardyn/modal.hpp"
 #include "geardyn/modal_solver.hpp"
 #include "geardyn/model_file.hpp"
+#include "geardyn/periodic.hpp"
 #include "geardyn/units.hpp"
 
 namespace geardyn {
@@ -85,6 +86,16 @@ TEST(Damping, RayleighFittedToTheElementDampersMatchesTheirModalRatios) {
   EXPECT_NEAR(a.damping_ratio[2] / ref.damping_ratio[2], 1.0, 1e-12);
   // The mesh mode is not fitted: it gets what the two lowest imply, not the element dampers' 0.100.
   EXPECT_GT(std::abs(a.damping_ratio[3] - ref.damping_ratio[3]), 0.01);
+}
+
+TEST(Damping, WithoutCoefficientsRayleighAndModalTakeTheTwoLowestElasticModesElementRatios) {
+  const ModalAnalysis ref = analyze_modes(paper({}));
+  const ModalAnalysis r = analyze_modes(paper({{"damping.model", "rayleigh"}}));
+  EXPECT_NEAR(r.damping_ratio[1] / ref.damping_ratio[1], 1.0, 1e-12);
+  EXPECT_NEAR(r.damping_ratio[2] / ref.damping_ratio[2], 1.0, 1e-12);
+  const ModalAnalysis u = analyze_modes(paper({{"damping.model", "modal"}}));
+  const double mean = 0.5 * (ref.damping_ratio[1] + ref.damping_ratio[2]);
+  for (int j = 1; j < 4; ++j) EXPECT_NEAR(u.damping_ratio[j] / mean, 1.0, 1e-12) << j;
 }
 
 TEST(Damping, RayleighLeastSquaresRecoversCoefficientsFromConsistentRatios) {
@@ -222,6 +233,23 @@ TEST(Damping, HystereticInTheTimeDomainIsTheEquivalentViscousDamperAtTheStatedFr
   EXPECT_EQ(with_equivalent_frequency(h, 80.0).damping_model->element_damping(k, 0.0, "shaft", "s"), eta * k / (2 * kPi * 80.0));
 }
 
+// A harmonic torque on a hysteretic network: the periodic orbit takes the equivalent dampers at the
+// excitation frequency, which makes its amplitude the hysteretic FRF's (amplitude 1 N·m).
+TEST(Damping, HystereticPeriodicOrbitAtTheExcitationFrequencyMatchesTheFrf) {
+  for (double f : {20.0, 47.0, 90.0}) {
+    const std::string freq = std::to_string(f) + " Hz";
+    Model m = load_model_string(kPair, "pair.toml",
+                                {{"damping.model", "hysteretic"}, {"damping.eta", "0.04"}, {"torque.1.amplitude", "0"},
+                                 {"torque.0.frequency", freq}, {"simulation.initial_speed.a", "0"}, {"simulation.initial_speed.b", "0"}});
+    const Coordinates co = Coordinates::from_model(m);
+    const double expected = std::abs(frf_direct(m, co, 0, 2 * kPi * f)[0]);
+    const PeriodicOrbit orb = find_periodic(m, co, PeriodicOptions{});
+    const std::vector<OutputExtent> ext = output_extents(m, co, orb.orbit);
+    ASSERT_EQ(ext[0].name, "shaft_torque_s_Nm");
+    EXPECT_NEAR(0.5 * (ext[0].max - ext[0].min) / expected, 1.0, 1e-9) << f;  // the orbit's extrema are located
+  }
+}
+
 TEST(Damping, ElementLoadsReportTheDamperTheModelAttributes) {
   const Model r = paper({{"damping.model", "rayleigh"}, {"damping.alpha", "2"}, {"damping.beta", "1e-6"}});
   for (const Element& e : elements(r)) EXPECT_DOUBLE_EQ(e.damping, 1e-6 * e.stiffness) << e.label();
@@ -247,14 +275,12 @@ TEST(Damping, BadInputIsOneLineNamingTheKey) {
       {{{"damping.model", "viscous"}}, "unknown damping model (known: elements, rayleigh, modal, classical, hysteretic)"},
       {{{"damping.model", "modal"}, {"damping.ratios", "-0.1"}}, "damping.ratios = -0.1: must be >= 0"},
       {{{"damping.model", "modal"}, {"damping.ratios", "[0.1, -0.1, 0.1]"}}, "entry 1 is negative"},
-      {{{"damping.model", "modal"}}, "damping.ratios"},
       {{{"damping.model", "modal"}, {"damping.ratios", "[0.1, 0.2]"}}, "2 ratios for 3 elastic modes"},
       {{{"damping.model", "rayleigh"}, {"damping.fit_modes", "[1, 3]"}}, "mode 1 is a rigid-body mode"},
       {{{"damping.model", "rayleigh"}, {"damping.fit_modes", "[3, 3]"}}, "mode 3 is listed twice"},
       {{{"damping.model", "rayleigh"}, {"damping.fit_modes", "[2, 9]"}}, "mode 9 is not one of the model's modes 1..4"},
       {{{"damping.model", "rayleigh"}, {"damping.fit_modes", "[2]"}}, "at least two mode numbers"},
       {{{"damping.model", "rayleigh"}, {"damping.fit_modes", "[2, 3]"}, {"damping.ratios", "[0.1]"}}, "1 ratios for 2 fit_modes"},
-      {{{"damping.model", "rayleigh"}}, "a Rayleigh model needs alpha (1/s) and beta (s), or fit_modes"},
       {{{"damping.model", "rayleigh"}, {"damping.alpha", "-1"}}, "damping.alpha = -1: must be >= 0"},
       {{{"damping.model", "rayleigh"}, {"damping.alpha", "3 rad/s"}}, "damping.alpha"},
       {{{"damping.model", "rayleigh"}, {"damping.fit_modes", "[2, 3]"}, {"damping.ratios", "[0.2, 0.001]"}}, "negative damping ratio"},
@@ -268,7 +294,9 @@ TEST(Damping, BadInputIsOneLineNamingTheKey) {
     EXPECT_NE(e.find(c.expect), std::string::npos) << c.o.back().key << " -> " << e;
     EXPECT_EQ(e.find('\n'), std::string::npos) << e;
     // Every key here came from --set, and the message says so (a missing key names the file).
-    if (e.find("missing") == std::string::npos) EXPECT_EQ(e.rfind("--set ", 0), 0u) << e;
+    if (e.find("missing") == std::string::npos) {
+      EXPECT_EQ(e.rfind("--set ", 0), 0u) << e;
+    }
   }
 }
 

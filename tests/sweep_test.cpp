@@ -131,6 +131,28 @@ TEST(Sweep, MetricsMatchADirectRun) {
   EXPECT_NEAR(col("damping_ratio_mode4"), 0.17, 0.01);
 }
 
+// --damping-model: every point under each model, models in blocks; classical and Rayleigh damping are
+// what the modal solver assumes, so its error against the exact solver drops to round-off there,
+// while the element dampers (non-proportionality 0.49) keep it at the 1e-3 level.
+TEST(Sweep, DampingModelsRunEachPointUnderEachAssumption) {
+  const SweepGrid base = SweepGrid::cartesian({parse_sweep_parameter("mesh.main.damping_ratio=0.05,0.1")});
+  const SweepGrid g = with_damping_models(base, "elements, classical,rayleigh");
+  ASSERT_EQ(g.size(), 6u);
+  EXPECT_EQ(g.keys[0], "damping.model");
+  EXPECT_EQ(g.points[2][0], "classical");
+  EXPECT_EQ(g.points[3][1], g.points[1][1]);
+  const SweepResult r = run_sweep(slurp(kModel), kModel, g, short_run());
+  ASSERT_EQ(r.failures, 0u);
+  const auto it = std::find(r.metric_names.begin(), r.metric_names.end(), "modal_error_mesh_force");
+  ASSERT_NE(it, r.metric_names.end());
+  const auto c = static_cast<std::size_t>(it - r.metric_names.begin());
+  for (std::size_t p = 0; p < 2; ++p) EXPECT_GT(r.rows[p].metrics[c], 1e-4) << p;
+  for (std::size_t p = 2; p < 6; ++p) EXPECT_LT(r.rows[p].metrics[c], 1e-9) << p;
+  EXPECT_THROW(with_damping_models(base, "elements,viscous"), InputError);
+  EXPECT_THROW(with_damping_models(base, "modal,modal"), InputError);
+  EXPECT_THROW(with_damping_models(g, "modal"), InputError);
+}
+
 TEST(Sweep, ShardsMergeToTheFullSweep) {
   const std::string text = slurp(kModel);
   const SweepGrid g = damping_grid();

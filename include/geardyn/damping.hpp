@@ -6,7 +6,11 @@
 //               damped by a modelling choice. Elastic mode j gets ζ_j = α/(2ω_j) + β ω_j/2. α and β
 //               are given, or fitted to the ratios of listed modes (two modes: exactly; more: least
 //               squares); the ratios are given or are the element dampers' modal ratios of those modes.
-//   modal       C = M Φ_e diag(2 ζ_j ω_j) Φ_eᵀ M: the given ratio on every elastic mode.
+//               With none of α, β, fit_modes: fitted to the element dampers' ratios of the two
+//               lowest elastic modes.
+//   modal       C = M Φ_e diag(2 ζ_j ω_j) Φ_eᵀ M: the given ratio on every elastic mode (one value
+//               for all, or one per elastic mode); none given: one ratio for all, the mean of the
+//               element dampers' ratios of the two lowest elastic modes.
 //   classical   C = M Φ diag(Ĉ_jj) Φᵀ M with Ĉ = Φᵀ C_elements Φ: the element dampers with their
 //               modal coupling dropped — what `--solver modal` assumes, as a full C every solver runs.
 //   hysteretic  a complex stiffness k_e(1 + iη_e) per element. The frequency response uses it as it
@@ -47,6 +51,8 @@ struct DampingSpec {
   // rayleigh
   double alpha = 0.0;            ///< 1/s
   double beta = 0.0;             ///< s
+  bool given_coefficients = false;  ///< alpha or beta given (else fitted)
+  bool defaulted = false;        ///< set by make_damping_model when the defaults below were taken
   std::vector<int> fit_modes;    ///< 1-based mode numbers; empty: α, β given
   // rayleigh (ratios of fit_modes; empty: the element dampers') and modal (one per elastic mode, or one for all)
   std::vector<double> ratios;

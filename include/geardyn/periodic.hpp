@@ -103,6 +103,11 @@ Eigen::VectorXd start_from_response(const Model& m, const Coordinates& co, const
 /// converge (the message carries the residual and the iterations).
 PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const PeriodicOptions& o);
 
+/// `m` with hysteretic damping (damping.hpp) taken as its equivalent viscous dampers at the
+/// excitation frequency 1/excitation_period (exact for a harmonic excitation); any other model as it
+/// is. find_periodic and frc do this for every orbit.
+Model hysteretic_at_excitation(const Model& m);
+
 /// Completes an orbit whose period_s, x0, solver, stability_tolerance and monodromy are set: its
 /// multipliers (by decreasing |μ|), stability, `samples` samples over one period, and regimes. An
 /// empty monodromy (an orbit that did not close) gives no multipliers and stable = false.

@@ -72,6 +72,13 @@ struct SweepGrid {
   std::size_t size() const { return points.size(); }
 };
 
+/// `g` run under each damping model of `list` ("elements,classical,rayleigh,modal"; damping.hpp's
+/// names, each at most once): the key damping.model comes first and varies slowest, so each model's
+/// points are one block. A model's values not given in the file or by --set take its defaults
+/// (rayleigh and modal: from the element dampers' two lowest elastic modes). Throws InputError
+/// naming an unknown or repeated name, or a grid that already sweeps damping.model.
+SweepGrid with_damping_models(const SweepGrid& g, const std::string& list);
+
 struct SweepOptions {
   std::vector<Override> base_overrides;  ///< --set applied to every point before its parameters
   /// Solvers run at every point (solver.hpp's registry; each at most once). exact is the reference

@@ -37,7 +37,7 @@ std::unique_ptr<Family::Member> Family::build(double lambda) const {
   m->lambda = lambda;
   std::vector<Override> o = base_;
   o.emplace_back(p_.key, value_with_unit(lambda, p_.unit), "--param");
-  m->model = load_model_string(text_, path_, o);
+  m->model = hysteretic_at_excitation(load_model_string(text_, path_, o));
   m->co = Coordinates::from_model(m->model);
   m->period = excitation_period(m->model, m->co);
   m->map = std::make_unique<ShootingMap>(m->model, m->co, m->period, differences_);
