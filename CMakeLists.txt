@@ -45,6 +45,7 @@ add_library(geardyn
   src/element_law.cpp
   src/mesh_law.cpp
   src/damping.cpp
+  src/damping_report.cpp
   src/model.cpp
   src/model_file.cpp
   src/loads.cpp
@@ -110,6 +111,7 @@ add_executable(geardyn_cli
   cli/cmd_sweep.cpp
   cli/cmd_periodic.cpp
   cli/cmd_frc.cpp
+  cli/cmd_damping.cpp
   cli/cmd_plot.cpp
 )
 set_target_properties(geardyn_cli PROPERTIES OUTPUT_NAME geardyn)

@@ -22,6 +22,7 @@ const Command kCommands[] = {
     {"sweep", geardyn::cli::cmd_sweep, "run a model over a parameter grid on all cores (shardable)"},
     {"periodic", geardyn::cli::cmd_periodic, "periodic steady state by shooting: Floquet multipliers, stability, impact regime"},
     {"frc", geardyn::cli::cmd_frc, "frequency-response curves: continuation with bifurcations, sweeps up and down, stability charts"},
+    {"damping", geardyn::cli::cmd_damping, "the damping-assumption report: damping models side by side against the element dampers"},
     {"merge", geardyn::cli::cmd_merge, "reassemble the shard files of a sweep into one CSV"},
     {"plot", geardyn::cli::cmd_plot, "figures (SVG + PNG, gnuplot): modes, response, compare, sweep, work-precision"},
 };

@@ -414,6 +414,34 @@ void plot_work_precision(const std::string& csv, const std::string& prefix, cons
   render(prefix, g.str(), 1100, 700);
 }
 
+void plot_damping(const DampingReport& r, const std::string& prefix) {
+  const std::string frf = prefix + "_frf.csv", peaks = prefix + "_peaks.csv";
+  const std::size_t na = r.assumptions.size(), no = r.outputs.size();
+  std::ostringstream g;
+  g << "set multiplot layout " << no << ",1 title \"" << label(r.model_name) << ": FRF per unit torque at rotor '" << label(r.input_rotor)
+    << "' under each damping assumption\" noenhanced\n"
+    << "set logscale xy\nset format y '10^{%L}'\nset xlabel 'frequency (Hz)'\nset key outside right top\nset lmargin 12\nset rmargin 22\n";
+  for (std::size_t o = 0; o < no; ++o) {
+    g << "set ylabel \"|" << label(r.outputs[o]) << "| (" << r.frf_units[o] << ")\" noenhanced\nplot ";
+    for (std::size_t k = 0; k < na; ++k)
+      g << (k ? ", " : "") << q(frf) << " skip 1 using 1:" << 2 + o * na + k << " with lines ls " << k + 1 << " title '"
+        << r.assumptions[k].name << "'";
+    g << "\n";
+  }
+  g << "unset multiplot\n";
+  render(prefix + "_frf", g.str(), 1200, 320 * static_cast<int>(no) + 80);
+  if (na < 2 || !r.assumptions[0].time_domain) return;
+  std::ostringstream b;
+  b << "set title \"" << label(r.model_name) << ": peak |load| over the time scenario, error against the element dampers (%)\" noenhanced\n"
+    << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border lc rgb '#333333'\nset boxwidth 0.9\n"
+    << "set ylabel 'peak-load error (%)'\nset xtics noenhanced\nset key outside right top\nset yzeroaxis\nplot ";
+  for (std::size_t k = 1; k < na; ++k)
+    b << (k > 1 ? ", " : "") << q(peaks) << " skip 1 using " << 3 + k << (k == 1 ? ":xtic(1)" : "") << " ls " << k + 1 << " dt solid title '"
+      << r.assumptions[k].name << "'";
+  b << "\n";
+  render(prefix + "_peaks", b.str(), 1100, 600);
+}
+
 void plot_contact(const std::string& linear_csv, const std::string& backlash_csv, const std::string& mesh, const std::string& prefix,
                   double t0, double t1) {
   const std::vector<std::string> hl = read_header(linear_csv), hb = read_header(backlash_csv);

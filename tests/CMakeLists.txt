@@ -33,6 +33,7 @@ set(GEARDYN_TESTS
   frc_test
   data_dir_test
   damping_test
+  damping_report_test
 )
 
 foreach(t IN LISTS GEARDYN_TESTS)

@@ -490,6 +490,7 @@ TEST(CliJson, EveryJsonOutputHasSchemaVersion) {
       {"sweep", "sweep --json --solver exact --param mesh.main.damping_ratio=0.03,0.17" + brief},
       {"periodic", "periodic '" + kData + "/gear_pair_backlash.toml' --json --samples 20"},
       {"frc", "frc '" + kData + "/gear_pair_backlash.toml' --param 'torque.0.frequency=1800 Hz:2200 Hz:4' --json"},
+      {"damping", "damping --json --no-time --points 20"},
   };
   const CliRun help = run_cli("--help");
   ASSERT_EQ(help.status, 0);
@@ -861,6 +862,37 @@ TEST(CliFrc, RefusesWithOneLineAndNoFile) {
     EXPECT_EQ(r.status, 2) << a << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(std::ifstream(csv).good()) << a;
+  }
+}
+
+TEST(CliDamping, ReportTableJsonAndFigures) {
+  const CliRun t = run_cli("damping --set simulation.t_end=0.5");
+  ASSERT_EQ(t.status, 0) << t.err;
+  for (const char* s : {"elements", "classical", "rayleigh", "modal", "FRF peaks of mesh_force_main [N/(N*m)]", "time scenario 0..0.5 s"})
+    EXPECT_NE(t.out.find(s), std::string::npos) << s;
+  const std::string prefix = temp_dir() + "/damping_report";
+  const CliRun j = run_cli("damping --json --set simulation.t_end=0.5 --out '" + prefix + "'");
+  ASSERT_EQ(j.status, 0) << j.err;
+  const auto doc = nlohmann::json::parse(j.out);
+  ASSERT_EQ(doc["assumptions"].size(), 4u);
+  EXPECT_EQ(doc["assumptions"][0]["name"], "elements");
+  EXPECT_EQ(doc["assumptions"][2]["damping_ratios"].size(), 3u);
+  EXPECT_EQ(doc["assumptions"][0]["time_scenario"][0]["peak_error"], 0.0);
+  for (const char* f : {"_frf.csv", "_peaks.csv", "_frf.svg", "_frf.png", "_peaks.svg", "_peaks.png"})
+    EXPECT_TRUE(std::ifstream(prefix + f).good()) << f;
+}
+
+TEST(CliDamping, BadDampingInputIsOneLineExitTwo) {
+  const std::string prefix = temp_dir() + "/refused_damping";
+  for (const std::string& a : {"damping '" + kData + "/paper2022_backlash.toml' --out '" + prefix + "'",
+                               "damping --set damping.model=viscous --out '" + prefix + "'",
+                               "damping --set damping.model=modal --set 'damping.ratios=[0.1, 0.2]' --out '" + prefix + "'",
+                               "simulate --set damping.model=hysteretic --set damping.eta=0.02 --out '" + prefix + "_frf.csv'",
+                               "simulate --set damping.model=rayleigh --set 'damping.fit_modes=[1, 2]' --out '" + prefix + "_frf.csv'"}) {
+    const CliRun r = run_cli(a);
+    EXPECT_EQ(r.status, 2) << a << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::ifstream(prefix + "_frf.csv").good()) << a;
   }
 }
 

@@ -7,6 +7,7 @@
 #include "geardyn/coordinates.hpp"
 #include "geardyn/cvode_solver.hpp"
 #include "geardyn/damping.hpp"
+#include "geardyn/damping_report.hpp"
 #include "geardyn/data_dir.hpp"
 #include "geardyn/element_law.hpp"
 #include "geardyn/element_loads.hpp"

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "geardyn/error.hpp"
+#include "geardyn/damping_report.hpp"
 #include "geardyn/modal.hpp"
 #include "geardyn/model.hpp"
 #include "geardyn/response.hpp"
@@ -27,6 +28,12 @@ class ToolMissing : public InputError {
  public:
   using InputError::InputError;
 };
+
+/// The damping report's figures from PREFIX_frf.csv and PREFIX_peaks.csv (damping_report.hpp): PREFIX_frf.svg/.png, |H| of
+/// every output against frequency, one panel per output and one line per assumption (log-log);
+/// PREFIX_peaks.svg/.png, each assumption's error in every output's peak |load| against the
+/// reference (bars, %).
+void plot_damping(const DampingReport& r, const std::string& prefix);
 
 /// Full path of gnuplot on PATH, or "" if there is none.
 std::string find_gnuplot();
