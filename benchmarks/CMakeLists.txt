@@ -32,3 +32,7 @@ target_link_libraries(backlash_precision PRIVATE geardyn_bench_problem geardyn_w
 add_executable(bench_periodic bench_periodic.cpp)
 target_link_libraries(bench_periodic PRIVATE geardyn_bench_problem benchmark::benchmark geardyn_warnings)
 target_compile_definitions(bench_periodic PRIVATE GEARDYN_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+
+add_executable(bench_damping bench_damping.cpp)
+target_link_libraries(bench_damping PRIVATE geardyn::geardyn benchmark::benchmark geardyn_warnings)
+target_compile_definitions(bench_damping PRIVATE GEARDYN_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

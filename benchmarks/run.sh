@@ -41,7 +41,7 @@ fi
 log "configure + build (Release) in $build"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DGEARDYN_BUILD_BENCHMARKS=ON \
       -DGEARDYN_BUILD_TESTS=OFF >"$work/cmake.log" 2>&1 || { cat "$work/cmake.log"; exit 1; }
-cmake --build "$build" -j "$jobs" --target work_precision backlash_precision bench_solvers bench_sweep bench_periodic geardyn_cli >"$work/build.log" 2>&1 ||
+cmake --build "$build" -j "$jobs" --target work_precision backlash_precision bench_solvers bench_sweep bench_periodic bench_damping geardyn_cli >"$work/build.log" 2>&1 ||
   { tail -50 "$work/build.log"; exit 1; }
 bin="$build/benchmarks"
 
@@ -148,6 +148,12 @@ log "shooting cost per Newton iteration"
 "$bin/bench_periodic" --benchmark_min_time=$pbt --benchmark_repetitions=$pbr --benchmark_report_aggregates_only=true \
   --benchmark_out="$raw/bench_periodic.json" --benchmark_out_format=json >"$work/bench_periodic.txt" 2>&1
 
+# --- 5f. the damping workbench on the paper model: `geardyn damping`'s report (and, from the fit
+# issue on, `geardyn fit` of the three damping ratios to the 8 s response) --------------------------
+log "damping workbench"
+"$bin/bench_damping" --benchmark_min_time=$pbt --benchmark_repetitions=$pbr --benchmark_report_aggregates_only=true \
+  --benchmark_out="$raw/bench_damping.json" --benchmark_out_format=json >"$work/bench_damping.txt" 2>&1
+
 # --- 6. Google Benchmark cross-check (same methods, other timing machinery) --------------------
 if [ "$quick" = 1 ]; then gbt=0.05; else gbt=0.3; fi
 log "Google Benchmark executables"
@@ -169,6 +175,7 @@ echo "Wall time of this run: $(( $(date +%s) - t_start )) s" >>"$raw/machine.txt
   --scipy-status "$ms_scipy_status" --full "$raw/mesh_stiffness_full.csv" >>"$results/$date.md"
 { echo; "$py" "$here/exact_events_report.py" --raw "$raw/exact_events"; } >>"$results/$date.md"
 { echo; "$py" "$here/periodic_report.py" "$raw/bench_periodic.json"; } >>"$results/$date.md"
+{ echo; echo '## Damping workbench (median of repeats; targets: report <= 1 s, fit <= 2 s)'; echo; echo '```text'; grep -v '^\*\*\*' "$work/bench_damping.txt"; echo '```'; } >>"$results/$date.md"
 { echo; echo '## Google Benchmark cross-check'; echo; echo '```text'; cat "$work/bench_solvers.txt" "$work/bench_sweep.txt" | grep -v '^\*\*\*'; echo '```'; } >>"$results/$date.md"
 # The same work-precision data as a PNG through geardyn's own plotting (gnuplot pngcairo), one
 # series per method family, scipy included.

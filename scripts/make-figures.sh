@@ -37,4 +37,6 @@ for cr in 1.3 1.8; do
     --threads 2 --out "$out/stability_cr$tag.csv" >/dev/null
   "$GEARDYN" plot stability --csv "$out/stability_cr$tag.csv" --out "$out/stability_cr$tag"
 done
+"$GEARDYN" damping --out "$out/damping_paper" >/dev/null
+rm -f "$out/damping_paper_frf.csv" "$out/damping_paper_peaks.csv"
 echo "make-figures: wrote $out/*.png" >&2
