@@ -103,6 +103,7 @@ int cmd_frf(const Args& args) {
     if (vm.count("json")) {
       nlohmann::json j;
       j["model"] = {{"name", m.name}, {"source", m.source}};
+      j["damping"] = damping_text(m);
       j["input_rotor"] = r.input_rotor;
       j["linearised_about"] = linearised ? nlohmann::json("drive-flank contact at the mean stiffness (backlash, stiffness variation and transmission error ignored)") : nlohmann::json(nullptr);
       j["frequency_hz"] = std::vector<double>(r.frequency_hz.data(), r.frequency_hz.data() + r.frequency_hz.size());
@@ -134,6 +135,7 @@ int cmd_frf(const Args& args) {
       return 0;
     }
     write_file_atomically(vm["out"].as<std::string>(), [&](std::ostream& os) { write_frf_csv(os, r); });
+    if (m.damping_model) std::printf("damping: %s\n", damping_text(m).c_str());
     std::printf("frequency response per unit torque at rotor '%s', %d points %g..%g Hz -> %s\n", r.input_rotor.c_str(),
                 o.points, o.f_min_hz, o.f_max_hz, vm["out"].as<std::string>().c_str());
     std::printf("resonance peaks on the grid (|H|; direct = full damping matrix, modal = classical damping):\n");

@@ -39,6 +39,7 @@ void print_table(const Model& m, const Matrices& mats, const ModalAnalysis& a) {
   const Eigen::Index n = a.omega_rad_s.size();
   std::printf("model: %s (%s)\n", m.name.c_str(), m.source.c_str());
   if (!m.description.empty()) std::printf("%s\n", m.description.substr(0, m.description.find('\n')).c_str());
+  if (m.damping_model) std::printf("damping: %s\n", damping_text(m).c_str());
   std::printf("%zu degrees of freedom (rotor angles, rad):", a.dofs.size());
   for (const auto& d : a.dofs) std::printf(" %s", d.c_str());
   std::printf("\n\n%4s  %16s  %16s  %5s  %13s\n", "mode", "frequency_hz", "omega_rad_s", "rigid", "damping_ratio");
@@ -123,6 +124,7 @@ int cmd_modes(const Args& args) {
     }
     nlohmann::json j;
     j["model"] = {{"name", m.name}, {"description", m.description}, {"source", m.source}};
+    j["damping"] = damping_text(m);
     if (has_mesh_law(file_model)) {
       j["contact_state"] = contact;
       nlohmann::json ms = nlohmann::json::array();
