@@ -1296,6 +1296,105 @@ void check_override_key(const std::string& toml_text, const std::string& source_
     throw InputError(where + "unknown key '" + key + "'" + suggestion(last, *allowed));
 }
 
+std::optional<double> model_value(const std::string& toml_text, const std::string& source_name, const std::string& key,
+                                  const std::string& label, std::string* si_unit) {
+  // The quantity of every numeric key the readers above know ("" where it depends on the law or
+  // has none: law_parameters are SI numbers, harmonics rows mix units).
+  static const std::map<std::string, Quantity> kQuantity{
+      {"rotor.inertia", Quantity::Inertia},
+      {"shaft.stiffness", Quantity::TorsionalStiffness}, {"shaft.damping", Quantity::TorsionalDamping},
+      {"shaft.damping_ratio", Quantity::Dimensionless}, {"shaft.diameter", Quantity::Length},
+      {"shaft.length", Quantity::Length}, {"shaft.shear_modulus", Quantity::Pressure},
+      {"mesh.stiffness", Quantity::LinearStiffness}, {"mesh.damping", Quantity::LinearDamping},
+      {"mesh.damping_ratio", Quantity::Dimensionless}, {"mesh.base_radius_pinion", Quantity::Length},
+      {"mesh.base_radius_wheel", Quantity::Length}, {"mesh.module", Quantity::Length},
+      {"mesh.pressure_angle", Quantity::Angle}, {"mesh.operating_pressure_angle", Quantity::Angle},
+      {"mesh.helix_angle", Quantity::Angle}, {"mesh.pitch_diameter_pinion", Quantity::Length},
+      {"mesh.youngs_modulus", Quantity::Pressure}, {"mesh.youngs_modulus_pinion", Quantity::Pressure},
+      {"mesh.youngs_modulus_wheel", Quantity::Pressure}, {"mesh.poisson_ratio", Quantity::Dimensionless},
+      {"mesh.poisson_ratio_pinion", Quantity::Dimensionless}, {"mesh.poisson_ratio_wheel", Quantity::Dimensionless},
+      {"mesh.ratio", Quantity::Dimensionless}, {"mesh.teeth_pinion", Quantity::Dimensionless},
+      {"mesh.teeth_wheel", Quantity::Dimensionless}, {"mesh.backlash", Quantity::Length},
+      {"mesh.mesh_frequency", Quantity::Frequency}, {"mesh.phase_offset", Quantity::Angle},
+      {"mesh.stiffness_variation.amplitude", Quantity::Dimensionless},
+      {"mesh.stiffness_variation.contact_ratio", Quantity::Dimensionless},
+      {"mesh.stiffness_variation.addendum", Quantity::Dimensionless},
+      {"ground.stiffness", Quantity::TorsionalStiffness}, {"ground.damping", Quantity::TorsionalDamping},
+      {"ground.damping_ratio", Quantity::Dimensionless},
+      {"torque.value", Quantity::Torque}, {"torque.amplitude", Quantity::Torque},
+      {"torque.frequency", Quantity::Frequency}, {"torque.phase", Quantity::Angle},
+  };
+  if (si_unit) si_unit->clear();
+  if (toml_text.size() > kMaxFileBytes || unsafe_non_ascii_line(toml_text)) load_model_string(toml_text, source_name);
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error&) {
+    load_model_string(toml_text, source_name);  // reports the syntax error as every reader does
+  }
+  const std::string origin = label + " " + key;
+  std::vector<std::string> parts{""};
+  for (char c : key) {
+    if (c == '.') parts.emplace_back();
+    else parts.back() += c;
+  }
+  for (const auto& p : parts)
+    if (p.empty()) throw InputError(origin + ": malformed key (expected KIND.NAME.KEY, simulation.KEY or model.KEY)");
+  const std::string& kind = parts[0];
+  std::vector<toml::node*> containers;
+  std::string generic;  // KIND.KEY…: the key without the element's name
+  if (kind == "simulation" || kind == "model") {
+    containers.push_back(section_target(root, parts, origin));
+    generic = key;
+  } else if (kind == "rotor" || kind == "shaft" || kind == "mesh" || kind == "ground" || kind == "torque") {
+    for (toml::table* t : element_targets(root, parts, origin)) containers.push_back(nested_table(t, parts, 2, origin));
+    generic = kind;
+    for (std::size_t i = 2; i < parts.size(); ++i) generic += "." + parts[i];
+  } else {
+    throw InputError(origin + ": unknown kind '" + kind + "' (known: rotor, shaft, mesh, ground, torque, simulation, model)");
+  }
+  std::optional<Quantity> q;
+  if (auto it = kQuantity.find(generic); it != kQuantity.end()) q = it->second;
+  for (const SimulationRow& row : kSimulationRows)
+    if (row.member && generic == std::string("simulation.") + row.key) q = row.quantity;
+  if (generic.rfind("simulation.initial_speed.", 0) == 0) q = Quantity::AngularVelocity;
+  if (si_unit && q) *si_unit = si_unit_name(*q);
+
+  std::vector<double> values;
+  std::size_t absent = 0;
+  for (toml::node* c : containers) {
+    const toml::node* n = nullptr;
+    if (toml::array* a = c->as_array()) n = &(*a)[array_index(parts.back(), *a, origin)];
+    else n = c->as_table()->get(parts.back());
+    if (!n) {
+      ++absent;
+      continue;
+    }
+    double v = 0.0;
+    if (auto i = n->as_integer()) v = static_cast<double>(i->get());
+    else if (auto f = n->as_floating_point()) v = f->get();
+    else if (auto s = n->as_string(); s && q) {
+      try {
+        v = parse_quantity(s->get(), *q);
+      } catch (const InputError& e) {
+        throw InputError(origin + ": the model's value " + render(n) + ": " + e.what());
+      }
+    } else {
+      throw InputError(origin + ": the model's value " + render(n) + " is not a number" +
+                       (n->as_string() ? " this reader can convert (give the value as a number, SI)" : ""));
+    }
+    if (!std::isfinite(v)) throw InputError(origin + ": the model's value " + render(n) + " is not finite");
+    values.push_back(v);
+  }
+  if (values.empty()) return std::nullopt;
+  if (absent > 0) throw InputError(origin + ": only some of the " + std::to_string(containers.size()) + " matches give a value");
+  for (double v : values)
+    if (v != values.front())
+      throw InputError(origin + ": the matches hold different values (" + format_number(values.front()) + ", " +
+                       format_number(v) + ")");
+  return values.front();
+}
+
 Model load_model_string(const std::string& toml_text, const std::string& source_name,
                         const std::vector<Override>& overrides) {
   if (toml_text.size() > kMaxFileBytes) throw InputError(source_name + ": model text over 16 MiB");
