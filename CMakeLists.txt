@@ -22,6 +22,7 @@ find_package(Boost REQUIRED COMPONENTS program_options)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Ceres REQUIRED)  # geardyn fit: nonlinear least squares (Debian libceres-dev)
 include(GNUInstallDirs)
 
 # Warnings for our own targets only.
@@ -71,6 +72,10 @@ add_library(geardyn
   src/frc.cpp
   src/detail/frc_family.cpp
   src/detail/continuation.cpp
+  src/fit.cpp
+  src/detail/fit_measurement.cpp
+  src/detail/fit_model.cpp
+  src/detail/fit_least_squares.cpp
   src/plot.cpp
   src/data_dir.cpp
   src/io.cpp
@@ -95,6 +100,7 @@ target_link_libraries(geardyn
   PRIVATE tomlplusplus::tomlplusplus
           SUNDIALS::cvodes_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
+          Ceres::ceres
           ${CMAKE_DL_LIBS}
           $<BUILD_INTERFACE:geardyn_warnings>)
 

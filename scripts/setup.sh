@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(cmake g++ make libsundials-dev libeigen3-dev libboost-program-options-dev libboost-dev
-          googletest libgtest-dev libbenchmark-dev libtomlplusplus-dev nlohmann-json3-dev gnuplot-nox
+          googletest libgtest-dev libbenchmark-dev libtomlplusplus-dev nlohmann-json3-dev libceres-dev gnuplot-nox
           clang libclang-rt-14-dev)  # clang + compiler-rt: the fuzzers (fuzz/run.sh)
 missing=()
 for p in "${packages[@]}"; do

@@ -11,6 +11,7 @@
 #include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/exact_solver.hpp"
+#include "geardyn/fit.hpp"
 #include "geardyn/frf.hpp"
 #include "geardyn/golden.hpp"
 #include "geardyn/io.hpp"
