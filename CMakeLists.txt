@@ -115,6 +115,7 @@ add_executable(geardyn_cli
   cli/cmd_sweep.cpp
   cli/cmd_periodic.cpp
   cli/cmd_frc.cpp
+  cli/cmd_fit.cpp
   cli/cmd_plot.cpp
 )
 set_target_properties(geardyn_cli PROPERTIES OUTPUT_NAME geardyn)

@@ -18,5 +18,6 @@ int cmd_merge(const Args& args);
 int cmd_plot(const Args& args);
 int cmd_periodic(const Args& args);
 int cmd_frc(const Args& args);
+int cmd_fit(const Args& args);
 
 }  // namespace geardyn::cli

@@ -22,6 +22,7 @@ const Command kCommands[] = {
     {"sweep", geardyn::cli::cmd_sweep, "run a model over a parameter grid on all cores (shardable)"},
     {"periodic", geardyn::cli::cmd_periodic, "periodic steady state by shooting: Floquet multipliers, stability, impact regime"},
     {"frc", geardyn::cli::cmd_frc, "frequency-response curves: continuation with bifurcations, sweeps up and down, stability charts"},
+    {"fit", geardyn::cli::cmd_fit, "estimate model values (e.g. damping) from a measured response by nonlinear least squares"},
     {"merge", geardyn::cli::cmd_merge, "reassemble the shard files of a sweep into one CSV"},
     {"plot", geardyn::cli::cmd_plot, "figures (SVG + PNG, gnuplot): modes, response, compare, sweep, work-precision"},
 };

@@ -1,0 +1,186 @@
+// geardyn fit — estimate model values from a measured response (time history or FRF) by
+// nonlinear least squares: estimates, standard errors, 95 % intervals, residuals per column.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "geardyn/error.hpp"
+#include "geardyn/fit.hpp"
+#include "geardyn/io.hpp"
+#include "geardyn/model_file.hpp"
+
+namespace geardyn::cli {
+namespace {
+
+std::pair<std::string, double> parse_sigma(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw InputError("--sigma " + text + ": expected COL=VALUE (e.g. mesh_force_main_N=20, in the column's unit)");
+  std::string col = text.substr(0, eq);
+  while (!col.empty() && col.back() == ' ') col.pop_back();
+  const std::string v = text.substr(eq + 1);
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  while (end && *end == ' ') ++end;
+  if (end == v.c_str() || (end && *end != '\0'))
+    throw InputError("--sigma " + text + ": '" + v + "' is not a number (sigma is in the column's own unit)");
+  return {col, x};
+}
+
+const char* kind_name(MeasurementKind k) { return k == MeasurementKind::TimeHistory ? "time history" : "frequency response"; }
+
+std::string unit_or_si(const std::string& u) { return u.empty() ? "(SI)" : u; }
+
+std::string covariance_note(const FitResult& r) {
+  char b[160];
+  if (r.covariance_scaled)
+    std::snprintf(b, sizeof b, "(J^T J)^-1 scaled by the reduced chi2 = RSS/(N-p) = %.6g (not every column has an explicit --sigma)",
+                  r.reduced_chi2);
+  else std::snprintf(b, sizeof b, "(J^T J)^-1, not scaled: every column has an explicit --sigma (reduced chi2 = %.6g)", r.reduced_chi2);
+  return b;
+}
+
+const char* kIntervalNote =
+    "95 % intervals: estimate +- 1.96 SE; log-space values: exp(log x +- 1.96 SE(log x)), SE(x) = x SE(log x) (delta method)";
+
+void print_table(const Model& m, const Measurement& data, const FitResult& r, const std::string& out) {
+  std::printf("model: %s (%s)\n", m.name.c_str(), m.source.c_str());
+  std::printf("data: %s, %s, %ld %s %g..%g %s, %zu column%s\n", data.source.c_str(), kind_name(data.kind), static_cast<long>(data.rows()),
+              data.kind == MeasurementKind::TimeHistory ? "samples" : "frequencies", data.grid[0], data.grid[data.rows() - 1],
+              data.kind == MeasurementKind::TimeHistory ? "s" : "Hz", data.columns.size(), data.columns.size() == 1 ? "" : "s");
+  std::printf("fit: Levenberg-Marquardt (Ceres), forward differences; %d iterations, %d residual + %d Jacobian evaluations, "
+              "%ld model solves, %.3f s\n", r.iterations, r.residual_evaluations, r.jacobian_evaluations, r.model_solves, r.seconds);
+  std::printf("termination: %s\n\n", r.termination.c_str());
+  std::printf("%-30s %-10s %13s %13s %12s %13s %13s  %s\n", "parameter", "unit", "guess", "estimate", "std_error", "lower_95",
+              "upper_95", "space");
+  for (const FitEstimate& e : r.parameters) {
+    if (e.identified)
+      std::printf("%-30s %-10s %13.6g %13.8g %12.4g %13.8g %13.8g  %s%s\n", e.key.c_str(), unit_or_si(e.unit).c_str(), e.guess, e.value,
+                  e.standard_error, e.lower95, e.upper95, e.log_space ? "log" : "linear", e.at_bound ? " (at a bound)" : "");
+    else
+      std::printf("%-30s %-10s %13.6g %13.8g %12s %13s %13s  %s (not identified)\n", e.key.c_str(), unit_or_si(e.unit).c_str(), e.guess,
+                  e.value, "-", "-", "-", e.log_space ? "log" : "linear");
+  }
+  std::printf("\n%-38s %-10s %13s %-8s %14s %14s\n", "column", "unit", "sigma", "from", "rms_measured", "rms_residual");
+  for (const FitColumn& c : r.columns)
+    std::printf("%-38s %-10s %13.6g %-8s %14.6g %14.6g\n", c.name.c_str(), c.unit.c_str(), c.sigma, c.sigma_given ? "--sigma" : "rms",
+                c.rms_measured, c.rms_residual);
+  std::printf("\nweighted residuals (dimensionless): N = %ld, RSS = %.6g (at the guess %.6g), rms = %.6g, AIC = N ln(RSS/N) + 2p = %.6g\n",
+              r.residuals, r.rss, r.rss_initial, r.rms_weighted, r.aic);
+  std::printf("covariance: %s\n%s\n", covariance_note(r).c_str(), kIntervalNote);
+  for (const auto& n : r.notes) std::printf("note: %s\n", n.c_str());
+  if (!out.empty()) std::printf("fitted response written to %s\n", out.c_str());
+}
+
+nlohmann::json result_json(const Model& m, const Measurement& data, const FitResult& r, const std::string& out) {
+  nlohmann::json j;
+  j["model"] = {{"name", m.name}, {"source", m.source}};
+  j["data"] = {{"source", data.source},
+               {"kind", data.kind == MeasurementKind::TimeHistory ? "time_history" : "frequency_response"},
+               {"rows", data.rows()},
+               {"grid_unit", data.kind == MeasurementKind::TimeHistory ? "s" : "Hz"},
+               {"columns", data.columns}};
+  j["method"] = "Levenberg-Marquardt (Ceres Solver), Jacobian by forward differences in the fitted space";
+  j["converged"] = r.converged;
+  j["termination"] = r.termination;
+  j["iterations"] = r.iterations;
+  j["residual_evaluations"] = r.residual_evaluations;
+  j["jacobian_evaluations"] = r.jacobian_evaluations;
+  j["model_solves"] = r.model_solves;
+  j["seconds"] = r.seconds;
+  nlohmann::json ps = nlohmann::json::array();
+  for (const FitEstimate& e : r.parameters)
+    ps.push_back({{"key", e.key},
+                  {"unit", e.unit.empty() ? nlohmann::json(nullptr) : nlohmann::json(e.unit)},
+                  {"guess", e.guess},
+                  {"estimate", e.value},
+                  {"standard_error", number(e.standard_error)},
+                  {"lower_95", number(e.lower95)},
+                  {"upper_95", number(e.upper95)},
+                  {"space", e.log_space ? "log" : "linear"},
+                  {"identified", e.identified},
+                  {"at_bound", e.at_bound}});
+  j["parameters"] = ps;
+  nlohmann::json cs = nlohmann::json::array();
+  for (const FitColumn& c : r.columns)
+    cs.push_back({{"name", c.name},
+                  {"unit", c.unit},
+                  {"sigma", c.sigma},
+                  {"sigma_from", c.sigma_given ? "--sigma" : "rms"},
+                  {"rms_measured", c.rms_measured},
+                  {"rms_residual", c.rms_residual}});
+  j["columns"] = cs;
+  j["residuals"] = r.residuals;
+  j["rss"] = number(r.rss);
+  j["rss_at_guess"] = number(r.rss_initial);
+  j["rms_weighted"] = number(r.rms_weighted);
+  j["reduced_chi2"] = number(r.reduced_chi2);
+  j["covariance_scaled"] = r.covariance_scaled;
+  j["covariance"] = covariance_note(r);
+  j["intervals"] = kIntervalNote;
+  j["aic"] = number(r.aic);
+  j["notes"] = r.notes;
+  j["output"] = out.empty() ? nlohmann::json(nullptr) : nlohmann::json(out);
+  return j;
+}
+
+}  // namespace
+
+int cmd_fit(const Args& args) {
+  return run("fit", [&] {
+    po::options_description opts("geardyn fit options");
+    po::positional_options_description pos;
+    add_model_options(opts, pos);
+    opts.add_options()
+        ("measured", po::value<std::string>(), "the measured response CSV: t_s + geardyn output columns, or geardyn frf's columns")
+        ("param", po::value<std::vector<std::string>>()->composing(),
+         "fitted value (repeatable): KEY[=GUESS][@LO:HI], KEY as for --set ('*' = one value for every match); "
+         "GUESS defaults to the model's value; numbers SI or with a unit")
+        ("sigma", po::value<std::vector<std::string>>()->composing(),
+         "measurement error of a column, COL=VALUE in the column's unit (repeatable; default: weigh each column by its RMS)")
+        ("rotor", po::value<std::string>(), "FRF data: the rotor the unit torque acts on (default: the first rotor, as geardyn frf)")
+        ("max-iterations", po::value<int>()->default_value(100), "Levenberg-Marquardt iterations (>= 1); not converged: exit 1")
+        ("out", po::value<std::string>(), "write the fitted response here (atomically), in the data's own columns and grid")
+        ("json", "print the result as one JSON object");
+    po::variables_map vm;
+    if (!parse_args(args,
+                    "usage: geardyn fit [MODEL.toml] --measured DATA.csv --param KEY[=GUESS][@LO:HI] [--param ...]\n"
+                    "                   [--sigma COL=VALUE ...] [--rotor NAME] [--max-iterations N] [--out FILE.csv] [--json]\n"
+                    "                   [--set KEY=VALUE ...]\n\n"
+                    "Fits model values to a measured time history (the exact solver on the data's grid) or FRF (geardyn frf's\n"
+                    "direct columns) by weighted nonlinear least squares; prints estimates, standard errors and 95 % intervals.",
+                    opts, pos, vm))
+      return 0;
+    const std::string path = vm.count("model") ? vm["model"].as<std::string>() : default_model_path();
+    if (!vm.count("measured")) throw InputError("give the measured response: --measured DATA.csv");
+    FitOptions o;
+    if (vm.count("set"))
+      for (const auto& s : vm["set"].as<std::vector<std::string>>()) o.overrides.push_back(parse_override(s));
+    if (vm.count("param"))
+      for (const auto& s : vm["param"].as<std::vector<std::string>>()) o.parameters.push_back(parse_fit_parameter(s));
+    if (vm.count("sigma"))
+      for (const auto& s : vm["sigma"].as<std::vector<std::string>>()) o.sigma.push_back(parse_sigma(s));
+    if (vm.count("rotor")) o.rotor = vm["rotor"].as<std::string>();
+    o.max_iterations = vm["max-iterations"].as<int>();
+    const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
+    if (!out.empty()) check_writable(out);
+    const std::string text = read_model_text(path);
+    const Model m = load_model_string(text, path, o.overrides);
+    const Measurement data = read_measurement(vm["measured"].as<std::string>());
+    for (const auto& n : data.notes) std::fprintf(stderr, "geardyn fit: note: %s: %s\n", data.source.c_str(), n.c_str());
+
+    const FitResult r = fit(text, path, data, o);
+    if (!r.converged) {
+      std::fprintf(stderr, "geardyn fit: did not converge after %d iterations: %s\n", r.iterations, r.termination.c_str());
+      return static_cast<int>(kFailure);
+    }
+    if (!out.empty()) write_file_atomically(out, [&](std::ostream& os) { write_measurement_csv(os, r.fitted); });
+    if (vm.count("json")) print_json(result_json(m, data, r, out));
+    else print_table(m, data, r, out);
+    return 0;
+  });
+}
+
+}  // namespace geardyn::cli
