@@ -45,6 +45,8 @@ add_library(geardyn
   src/settings.cpp
   src/element_law.cpp
   src/mesh_law.cpp
+  src/damping.cpp
+  src/damping_report.cpp
   src/model.cpp
   src/model_file.cpp
   src/loads.cpp
@@ -115,6 +117,7 @@ add_executable(geardyn_cli
   cli/cmd_sweep.cpp
   cli/cmd_periodic.cpp
   cli/cmd_frc.cpp
+  cli/cmd_damping.cpp
   cli/cmd_fit.cpp
   cli/cmd_plot.cpp
 )
