@@ -78,6 +78,7 @@ add_library(geardyn
   src/detail/fit_measurement.cpp
   src/detail/fit_model.cpp
   src/detail/fit_least_squares.cpp
+  src/detail/fit_compare.cpp
   src/plot.cpp
   src/data_dir.cpp
   src/io.cpp

@@ -126,6 +126,49 @@ nlohmann::json result_json(const Model& m, const Measurement& data, const FitRes
   return j;
 }
 
+std::string overrides_text(const std::vector<Override>& o) {
+  std::string s;
+  for (const Override& x : o) s += (s.empty() ? "" : " ") + x.key + "=" + x.value;
+  return s;
+}
+
+void print_comparison(const Model& m, const Measurement& data, const std::vector<DampingModelFit>& fits, int best) {
+  std::printf("model: %s (%s)\n", m.name.c_str(), m.source.c_str());
+  std::printf("data: %s, %s, %ld rows, %zu column%s; every damping model fitted to it with the same weights\n\n", data.source.c_str(),
+              kind_name(data.kind), static_cast<long>(data.rows()), data.columns.size(), data.columns.size() == 1 ? "" : "s");
+  std::printf("%-18s %2s %-9s %14s %14s %14s", "damping model", "p", "converged", "RSS", "rms_weighted", "AIC");
+  for (const auto& c : data.columns) std::printf(" %24s", ("rms " + c).c_str());
+  std::printf("\n%-18s %2s %-9s %14s %14s %14s", "", "", "", "(1)", "(1)", "(1)");
+  for (const auto& u : data.units) std::printf(" %24s", ("(" + u + ")").c_str());
+  std::printf("\n");
+  for (std::size_t i = 0; i < fits.size(); ++i) {
+    const DampingModelFit& f = fits[i];
+    if (!f.fitted) {
+      std::printf("%-18s %2zu %-9s not fitted: %s\n", f.name.c_str(), f.parameters.size(), "-", f.message.c_str());
+      continue;
+    }
+    const FitResult& r = f.result;
+    std::printf("%-18s %2zu %-9s %14.6g %14.6g %14.6g", f.name.c_str(), f.parameters.size(), r.converged ? "yes" : "no", r.rss,
+                r.rms_weighted, r.aic);
+    for (const FitColumn& c : r.columns) std::printf(" %24.6g", c.rms_residual);
+    std::printf("%s\n", static_cast<int>(i) == best ? "  <- lowest AIC" : "");
+  }
+  std::printf("\nestimates (SE; 95 %% interval):\n");
+  for (const DampingModelFit& f : fits) {
+    if (!f.fitted) continue;
+    std::printf("%s (--set %s):\n", f.name.c_str(), overrides_text(f.overrides).c_str());
+    for (const FitEstimate& e : f.result.parameters) {
+      if (e.identified)
+        std::printf("  %-28s %13.8g %-4s (SE %.3g; %.6g .. %.6g)%s\n", e.key.c_str(), e.value, unit_or_si(e.unit).c_str(), e.standard_error,
+                    e.lower95, e.upper95, e.at_bound ? " at a bound" : "");
+      else std::printf("  %-28s %13.8g %-4s (not identified)\n", e.key.c_str(), e.value, unit_or_si(e.unit).c_str());
+    }
+    if (!f.result.converged) std::printf("  did not converge: %s\n", f.result.termination.c_str());
+  }
+  std::printf("\nAIC = N ln(RSS/N) + 2p over the N weighted residuals (lower is better; a difference above ~10 is decisive)\n");
+  if (!fits.empty() && fits[0].fitted) std::printf("covariance: %s\n", covariance_note(fits[0].result).c_str());
+}
+
 }  // namespace
 
 int cmd_fit(const Args& args) {
@@ -143,12 +186,15 @@ int cmd_fit(const Args& args) {
         ("rotor", po::value<std::string>(), "FRF data: the rotor the unit torque acts on (default: the first rotor, as geardyn frf)")
         ("max-iterations", po::value<int>()->default_value(100), "Levenberg-Marquardt iterations (>= 1); not converged: exit 1")
         ("out", po::value<std::string>(), "write the fitted response here (atomically), in the data's own columns and grid")
+        ("compare-models", "fit the data under each damping model (elements, rayleigh, uniform modal, per-mode modal) "
+                           "and list residuals, parameters and AIC side by side (no --param)")
         ("json", "print the result as one JSON object");
     po::variables_map vm;
     if (!parse_args(args,
                     "usage: geardyn fit [MODEL.toml] --measured DATA.csv --param KEY[=GUESS][@LO:HI] [--param ...]\n"
                     "                   [--sigma COL=VALUE ...] [--rotor NAME] [--max-iterations N] [--out FILE.csv] [--json]\n"
-                    "                   [--set KEY=VALUE ...]\n\n"
+                    "                   [--set KEY=VALUE ...]\n"
+                    "       geardyn fit [MODEL.toml] --measured DATA.csv --compare-models [--sigma ...] [--json] [--set ...]\n\n"
                     "Fits model values to a measured time history (the exact solver on the data's grid) or FRF (geardyn frf's\n"
                     "direct columns) by weighted nonlinear least squares; prints estimates, standard errors and 95 % intervals.",
                     opts, pos, vm))
@@ -171,6 +217,43 @@ int cmd_fit(const Args& args) {
     const Measurement data = read_measurement(vm["measured"].as<std::string>());
     for (const auto& n : data.notes) std::fprintf(stderr, "geardyn fit: note: %s: %s\n", data.source.c_str(), n.c_str());
 
+    if (vm.count("compare-models")) {
+      if (!o.parameters.empty()) throw InputError("--compare-models chooses the parameters itself: give no --param");
+      if (!out.empty()) throw InputError("--out writes one fitted response: it is not used with --compare-models");
+      const std::vector<DampingModelFit> fits = compare_damping_models(text, path, data, o);
+      int best = -1;
+      bool all_converged = true;
+      for (std::size_t i = 0; i < fits.size(); ++i) {
+        if (!fits[i].fitted) continue;
+        all_converged = all_converged && fits[i].result.converged;
+        if (best < 0 || fits[i].result.aic < fits[static_cast<std::size_t>(best)].result.aic) best = static_cast<int>(i);
+      }
+      if (vm.count("json")) {
+        nlohmann::json j;
+        j["model"] = {{"name", m.name}, {"source", m.source}};
+        nlohmann::json arr = nlohmann::json::array();
+        for (const DampingModelFit& f : fits) {
+          nlohmann::json x = f.fitted ? result_json(m, data, f.result, "") : nlohmann::json::object();
+          x["damping_model"] = f.name;
+          x["set"] = overrides_text(f.overrides);
+          x["fitted"] = f.fitted;
+          x["message"] = f.fitted ? nlohmann::json(nullptr) : nlohmann::json(f.message);
+          x.erase("model");
+          x.erase("output");
+          arr.push_back(x);
+        }
+        j["models"] = arr;
+        j["lowest_aic"] = best < 0 ? nlohmann::json(nullptr) : nlohmann::json(fits[static_cast<std::size_t>(best)].name);
+        print_json(j);
+      } else {
+        print_comparison(m, data, fits, best);
+      }
+      for (const DampingModelFit& f : fits)
+        if (f.fitted && !f.result.converged)
+          std::fprintf(stderr, "geardyn fit: %s did not converge after %d iterations: %s\n", f.name.c_str(), f.result.iterations,
+                       f.result.termination.c_str());
+      return static_cast<int>(all_converged && best >= 0 ? kOk : kFailure);
+    }
     const FitResult r = fit(text, path, data, o);
     if (!r.converged) {
       std::fprintf(stderr, "geardyn fit: did not converge after %d iterations: %s\n", r.iterations, r.termination.c_str());

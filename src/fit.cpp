@@ -36,7 +36,7 @@ double parse_value(const std::string& text, const std::string& si_unit, const st
   std::string rest(e);
   rest.erase(0, rest.find_first_not_of(" \t"));
   if (rest.empty()) return v;
-  for (int q = 0; q <= static_cast<int>(Quantity::Velocity); ++q)
+  for (int q = 0; q <= static_cast<int>(Quantity::InverseTime); ++q)
     if (!si_unit.empty() && si_unit_name(static_cast<Quantity>(q)) == si_unit) {
       try {
         return parse_quantity(text, static_cast<Quantity>(q));
@@ -58,7 +58,7 @@ std::vector<FitEstimate> prepare_parameters(const std::string& text, const std::
       if (e.key == p.key) throw InputError(where + "given twice");
     FitEstimate e;
     e.key = p.key;
-    const std::optional<double> current = model_value(text, source, p.key, "--param", &e.unit);
+    const std::optional<double> current = model_value(text, source, p.key, "--param", opt.overrides, &e.unit);
     detail::FitVariable v;
     if (!p.lower_text.empty()) v.lower = parse_value(p.lower_text, e.unit, where);
     else if (p.lower) v.lower = *p.lower;

@@ -1444,7 +1444,7 @@ void check_override_key(const std::string& toml_text, const std::string& source_
 }
 
 std::optional<double> model_value(const std::string& toml_text, const std::string& source_name, const std::string& key,
-                                  const std::string& label, std::string* si_unit) {
+                                  const std::string& label, const std::vector<Override>& overrides, std::string* si_unit) {
   // The quantity of every numeric key the readers above know ("" where it depends on the law or
   // has none: law_parameters are SI numbers, harmonics rows mix units).
   static const std::map<std::string, Quantity> kQuantity{
@@ -1479,6 +1479,8 @@ std::optional<double> model_value(const std::string& toml_text, const std::strin
   } catch (const toml::parse_error&) {
     load_model_string(toml_text, source_name);  // reports the syntax error as every reader does
   }
+  Reader rd(source_name);
+  for (const Override& o : overrides) apply_override(rd, root, o);
   const std::string origin = label + " " + key;
   std::vector<std::string> parts{""};
   for (char c : key) {
@@ -1486,11 +1488,11 @@ std::optional<double> model_value(const std::string& toml_text, const std::strin
     else parts.back() += c;
   }
   for (const auto& p : parts)
-    if (p.empty()) throw InputError(origin + ": malformed key (expected KIND.NAME.KEY, simulation.KEY or model.KEY)");
+    if (p.empty()) throw InputError(origin + ": malformed key (expected KIND.NAME.KEY, simulation.KEY, model.KEY or damping.KEY)");
   const std::string& kind = parts[0];
   std::vector<toml::node*> containers;
   std::string generic;  // KIND.KEY…: the key without the element's name
-  if (kind == "simulation" || kind == "model") {
+  if (kind == "simulation" || kind == "model" || kind == "damping") {
     containers.push_back(section_target(root, parts, origin));
     generic = key;
   } else if (kind == "rotor" || kind == "shaft" || kind == "mesh" || kind == "ground" || kind == "torque") {
@@ -1498,13 +1500,17 @@ std::optional<double> model_value(const std::string& toml_text, const std::strin
     generic = kind;
     for (std::size_t i = 2; i < parts.size(); ++i) generic += "." + parts[i];
   } else {
-    throw InputError(origin + ": unknown kind '" + kind + "' (known: rotor, shaft, mesh, ground, torque, simulation, model)");
+    throw InputError(origin + ": unknown kind '" + kind + "' (known: rotor, shaft, mesh, ground, torque, simulation, model, damping)");
   }
   std::optional<Quantity> q;
   if (auto it = kQuantity.find(generic); it != kQuantity.end()) q = it->second;
   for (const SimulationRow& row : kSimulationRows)
     if (row.member && generic == std::string("simulation.") + row.key) q = row.quantity;
   if (generic.rfind("simulation.initial_speed.", 0) == 0) q = Quantity::AngularVelocity;
+  if (generic == "damping.alpha") q = Quantity::InverseTime;
+  if (generic == "damping.beta") q = Quantity::Time;
+  if (generic == "damping.equivalent_at") q = Quantity::Frequency;
+  if (generic.rfind("damping.ratios", 0) == 0 || generic.rfind("damping.eta", 0) == 0) q = Quantity::Dimensionless;
   if (si_unit && q) *si_unit = si_unit_name(*q);
 
   std::vector<double> values;

@@ -34,6 +34,7 @@ set(GEARDYN_TESTS
   data_dir_test
   damping_test
   damping_report_test
+  fit_test
 )
 
 foreach(t IN LISTS GEARDYN_TESTS)
@@ -49,6 +50,7 @@ endforeach()
 # cli_test runs the real executable: it must be built first.
 add_dependencies(cli_test geardyn_cli)
 add_dependencies(bad_input_test geardyn_cli)
+add_dependencies(fit_test geardyn_cli)
 
 # The installed package: install this build to a scratch prefix, build examples/ against it with
 # find_package(geardyn), run it and the installed CLI (tests/install_test.cmake). In sanitizer

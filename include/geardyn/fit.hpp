@@ -162,4 +162,31 @@ struct FitResult {
 /// returns converged = false with Ceres' reason in `termination`.
 FitResult fit(const std::string& toml_text, const std::string& source, const Measurement& data, const FitOptions& opt);
 
+/// One damping model of compare_damping_models.
+struct DampingModelFit {
+  std::string name;                 ///< "elements", "rayleigh", "modal (uniform)", "modal (per mode)"
+  std::vector<Override> overrides;  ///< what selects it (damping.model=…, damping.ratios=[…]), after FitOptions::overrides
+  std::vector<FitParameter> parameters;  ///< what was fitted, with the guesses
+  bool fitted = false;              ///< false: refused or failed (message)
+  std::string message;              ///< why it was not fitted
+  FitResult result;                 ///< when fitted (check result.converged)
+};
+
+/// Fits `data` under each damping model (damping.hpp), the same data, weights and options:
+///   elements          damping.model = "elements": shaft.NAME.damping_ratio and mesh.NAME.damping_ratio
+///                     of every shaft and mesh, ground.ROTOR.damping_ratio of every ground with a
+///                     damper (ground.ROTOR.damping, N·m·s/rad, where it has no stiffness);
+///   rayleigh          damping.model = "rayleigh": damping.alpha (1/s), damping.beta (s);
+///   modal (uniform)   damping.model = "modal": damping.ratios, one ratio for every elastic mode;
+///   modal (per mode)  damping.model = "modal", damping.ratios = [ζ_1, …, ζ_E] over the elastic
+///                     modes in ascending frequency: damping.ratios.0 … damping.ratios.(E−1).
+/// Guesses come from the element dampers (the model with damping.model = "elements"): each
+/// element's own ratio; the elastic modes' ratios ζ_j of analyze_modes (uniform: their mean,
+/// per mode: each); Rayleigh's α, β solving ζ_j = α/(2ω_j) + β ω_j/2 on the two lowest elastic
+/// modes, each kept ≥ 1e-3 of what it would be alone. A ratio of 0 is guessed as the modes' mean.
+/// opt.parameters must be empty. A model the data cannot fit (InputError, SolverError) is returned
+/// with fitted = false and its message; one that stops early has result.converged = false.
+std::vector<DampingModelFit> compare_damping_models(const std::string& toml_text, const std::string& source,
+                                                    const Measurement& data, const FitOptions& opt);
+
 }  // namespace geardyn

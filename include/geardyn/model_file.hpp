@@ -41,16 +41,17 @@ Override parse_override(const std::string& text);
 void check_override_key(const std::string& toml_text, const std::string& source_name, const std::string& key,
                         const std::string& label);
 
-/// The number the model in `toml_text` holds at an override KEY (as check_override_key takes it),
-/// in SI: a bare number as it is, a "value unit" string converted with the key's quantity where
-/// the reader knows it (the numeric keys of rotors, shafts, meshes, grounds, torques and
-/// [simulation]). With `*` every match must hold the same value. Returns nothing when the key is
-/// valid but the file gives no value there (mesh.main.damping where the file gives damping_ratio).
-/// `si_unit` (if not null) receives the SI unit of the key's quantity ("1" for a ratio, "" where
-/// it is not known). Throws InputError "LABEL KEY: what is wrong" (a key that matches nothing, a
-/// value that is not a number, values that differ between `*` matches).
+/// The number the model in `toml_text`, with `overrides` applied, holds at an override KEY (as
+/// check_override_key takes it), in SI: a bare number as it is, a "value unit" string converted
+/// with the key's quantity where the reader knows it (the numeric keys of rotors, shafts, meshes,
+/// grounds, torques, [simulation] and [damping]). With `*` every match must hold the same value.
+/// Returns nothing when the key is valid but no value is given there (mesh.main.damping where the
+/// file gives damping_ratio). `si_unit` (if not null) receives the SI unit of the key's quantity
+/// ("1" for a ratio, "" where it is not known). Throws InputError "LABEL KEY: what is wrong" (a key
+/// that matches nothing, a value that is not a number, values that differ between `*` matches).
 std::optional<double> model_value(const std::string& toml_text, const std::string& source_name, const std::string& key,
-                                  const std::string& label, std::string* si_unit = nullptr);
+                                  const std::string& label, const std::vector<Override>& overrides = {},
+                                  std::string* si_unit = nullptr);
 
 /// The text of a model file, with the checks every reader of model files makes: InputError
 /// "PATH: is a directory, not a model file", "cannot open the model file", "the model file is N

@@ -27,10 +27,11 @@ std::string trim(const std::string& s) {
   return s.substr(a, s.find_last_not_of(" \t\r") - a + 1);
 }
 
+/// A value for a message (10 significant digits: 1e-4 reads 0.0001).
 std::string shortest(double v) {
   char b[32];
-  const auto r = std::to_chars(b, b + sizeof b, v);
-  return std::string(b, r.ptr);
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
 }
 
 /// The whole of `text` as a double, or false.
