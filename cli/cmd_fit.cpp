@@ -169,6 +169,25 @@ void print_comparison(const Model& m, const Measurement& data, const std::vector
   if (!fits.empty() && fits[0].fitted) std::printf("covariance: %s\n", covariance_note(fits[0].result).c_str());
 }
 
+nlohmann::json comparison_json(const Model& m, const Measurement& data, const std::vector<DampingModelFit>& fits, int best) {
+  nlohmann::json j;
+  j["model"] = {{"name", m.name}, {"source", m.source}};
+  nlohmann::json arr = nlohmann::json::array();
+  for (const DampingModelFit& f : fits) {
+    nlohmann::json x = f.fitted ? result_json(m, data, f.result, "") : nlohmann::json::object();
+    x["damping_model"] = f.name;
+    x["set"] = overrides_text(f.overrides);
+    x["fitted"] = f.fitted;
+    x["message"] = f.fitted ? nlohmann::json(nullptr) : nlohmann::json(f.message);
+    x.erase("model");
+    x.erase("output");
+    arr.push_back(x);
+  }
+  j["models"] = arr;
+  j["lowest_aic"] = best < 0 ? nlohmann::json(nullptr) : nlohmann::json(fits[static_cast<std::size_t>(best)].name);
+  return j;
+}
+
 }  // namespace
 
 int cmd_fit(const Args& args) {
@@ -228,26 +247,8 @@ int cmd_fit(const Args& args) {
         all_converged = all_converged && fits[i].result.converged;
         if (best < 0 || fits[i].result.aic < fits[static_cast<std::size_t>(best)].result.aic) best = static_cast<int>(i);
       }
-      if (vm.count("json")) {
-        nlohmann::json j;
-        j["model"] = {{"name", m.name}, {"source", m.source}};
-        nlohmann::json arr = nlohmann::json::array();
-        for (const DampingModelFit& f : fits) {
-          nlohmann::json x = f.fitted ? result_json(m, data, f.result, "") : nlohmann::json::object();
-          x["damping_model"] = f.name;
-          x["set"] = overrides_text(f.overrides);
-          x["fitted"] = f.fitted;
-          x["message"] = f.fitted ? nlohmann::json(nullptr) : nlohmann::json(f.message);
-          x.erase("model");
-          x.erase("output");
-          arr.push_back(x);
-        }
-        j["models"] = arr;
-        j["lowest_aic"] = best < 0 ? nlohmann::json(nullptr) : nlohmann::json(fits[static_cast<std::size_t>(best)].name);
-        print_json(j);
-      } else {
-        print_comparison(m, data, fits, best);
-      }
+      if (vm.count("json")) print_json(comparison_json(m, data, fits, best));
+      else print_comparison(m, data, fits, best);
       for (const DampingModelFit& f : fits)
         if (f.fitted && !f.result.converged)
           std::fprintf(stderr, "geardyn fit: %s did not converge after %d iterations: %s\n", f.name.c_str(), f.result.iterations,

@@ -482,6 +482,8 @@ namespace {
 // one helper). Every command whose --help offers --json must be in this list.
 TEST(CliJson, EveryJsonOutputHasSchemaVersion) {
   const std::string brief = " --set simulation.t_end=0.2 --set simulation.dt=1e-3";
+  const std::string frf = temp_dir() + "/fit_measured_frf.csv";  // a measurement for geardyn fit
+  ASSERT_EQ(run_cli("frf --points 30 --out '" + frf + "'").status, 0);
   const std::map<std::string, std::string> json_runs = {
       {"modes", "modes --json"},
       {"simulate", "simulate --json --solver exact" + brief},
@@ -491,6 +493,7 @@ TEST(CliJson, EveryJsonOutputHasSchemaVersion) {
       {"periodic", "periodic '" + kData + "/gear_pair_backlash.toml' --json --samples 20"},
       {"frc", "frc '" + kData + "/gear_pair_backlash.toml' --param 'torque.0.frequency=1800 Hz:2200 Hz:4' --json"},
       {"damping", "damping --json --no-time --points 20"},
+      {"fit", "fit --measured '" + frf + "' --param mesh.main.damping_ratio=0.05 --json"},
   };
   const CliRun help = run_cli("--help");
   ASSERT_EQ(help.status, 0);

@@ -312,6 +312,15 @@ TEST(FitCli, FrfDataGivesTheMeshDampingRatio) {
   EXPECT_EQ(j["columns"].size(), 3u);  // mesh_force_main, shaft_torque_I, shaft_torque_II
   // The CSV's shortest round-trip digits carry |H| and the phase in degrees to ~1e-16.
   EXPECT_NEAR(j["parameters"][0]["estimate"].get<double>(), kMeshRatio, kExactRel * kMeshRatio);
+  // The torque at another rotor: --rotor as in geardyn frf.
+  const std::string wheel = temp_dir() + "/frf_wheel.csv";
+  ASSERT_EQ(cli("frf --rotor wheel --points 100 --out '" + wheel + "'").status, 0);
+  const CliRun w = cli("fit --measured '" + wheel + "' --rotor wheel --param 'shaft.*.damping_ratio=0.003' --json");
+  ASSERT_EQ(w.status, 0) << w.err;
+  EXPECT_NEAR(nlohmann::json::parse(w.out)["parameters"][0]["estimate"].get<double>(), kShaftRatio, kExactRel * kShaftRatio);
+  const CliRun bad = cli("fit --measured '" + wheel + "' --rotor nobody --param mesh.main.damping_ratio");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--rotor nobody: no rotor named 'nobody'"), std::string::npos) << bad.err;
 }
 
 // Noise-free data from the element dampers (non-proportionality index 0.49): a model-level
