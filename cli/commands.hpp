@@ -19,5 +19,6 @@ int cmd_plot(const Args& args);
 int cmd_periodic(const Args& args);
 int cmd_frc(const Args& args);
 int cmd_damping(const Args& args);
+int cmd_fit(const Args& args);
 
 }  // namespace geardyn::cli
