@@ -16,6 +16,7 @@ add_library(geardyn_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/src/element_law.cpp
   ${PROJECT_SOURCE_DIR}/src/mesh_law.cpp
   ${PROJECT_SOURCE_DIR}/src/solver_registry.cpp
+  ${PROJECT_SOURCE_DIR}/src/damping.cpp
   ${PROJECT_SOURCE_DIR}/src/model.cpp
   ${PROJECT_SOURCE_DIR}/src/model_file.cpp
   ${PROJECT_SOURCE_DIR}/src/loads.cpp
