@@ -69,6 +69,7 @@ nlohmann::json report_json(const DampingReport& r) {
     as.push_back(x);
   }
   j["assumptions"] = as;
+  j["notes"] = r.notes;
   return j;
 }
 
@@ -141,6 +142,7 @@ void print_text(const DampingReport& r) {
   std::printf("%-11s %-30s %s\n", "assumption", "run it with", "damping");
   for (const DampingAssumption& a : r.assumptions)
     std::printf("%-11s %-30s %s\n", a.name.c_str(), a.set.empty() ? "(the file's [damping])" : ("--set " + a.set).c_str(), a.description.c_str());
+  for (const std::string& n : r.notes) std::printf("note: %s\n", n.c_str());
   print_ratios(r);
   print_peaks(r);
   print_loads(r);

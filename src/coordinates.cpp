@@ -33,6 +33,7 @@ Coordinates Coordinates::from(const Model& m, const Matrices& mats, const ModalA
   // A model-level damping model (model.hpp) may damp the rigid-body mode (e.g. mass-proportional
   // damping on every mode): its C is then used as it is. The ones of damping.hpp are built on the
   // elastic modes (or are element dampers), so what they leave there is round-off too.
+  if (m.damping_model && m.damping_model->diagonal_in_modes()) co.Chat = Eigen::MatrixXd(co.Chat.diagonal().asDiagonal());
   if (!frame_damper && !(m.damping_model && m.damping_model->damps_rigid_modes()))
     for (Eigen::Index r = 0; r < n; ++r)
       if (modes.rigid[static_cast<std::size_t>(r)]) {

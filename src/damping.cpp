@@ -120,8 +120,10 @@ DampingSpec resolved(DampingSpec s, const Model& m) {
     if (b.rigid[static_cast<std::size_t>(j)]) continue;
     const double w = b.omega_rad_s[j], z = s.alpha / (2.0 * w) + s.beta * w / 2.0;
     if (!(z >= 0.0))
-      fail(s, "fit_modes", modes, "the fit (alpha = " + num(s.alpha) + " 1/s, beta = " + num(s.beta) + " s) gives mode " +
-                                      std::to_string(j + 1) + " the negative damping ratio " + num(z));
+      fail(s, s.defaulted ? "model" : "fit_modes", s.defaulted ? "\"rayleigh\"" : modes,
+           std::string(s.defaulted ? "the default fit to the element dampers' ratios of modes " + modes : "the fit") + " (alpha = " +
+               num(s.alpha) + " 1/s, beta = " + num(s.beta) + " s) gives mode " + std::to_string(j + 1) +
+               " the negative damping ratio " + num(z) + (s.defaulted ? "; give alpha and beta, or fit_modes" : ""));
   }
   return s;
 }
@@ -138,6 +140,9 @@ class SpecDamping final : public DampingModel {
   double element_loss_factor(const std::string& kind, const std::string& name) const override;
   bool element_dampers_only() const override { return spec_.kind == DampingKind::Hysteretic; }
   bool damps_rigid_modes() const override { return false; }
+  bool diagonal_in_modes() const override {
+    return spec_.kind == DampingKind::Rayleigh || spec_.kind == DampingKind::Modal || spec_.kind == DampingKind::Classical;
+  }
   std::string time_domain_problem() const override;
 
  private:

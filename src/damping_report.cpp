@@ -27,7 +27,7 @@ struct Candidate {
 };
 
 // The report's assumptions on model `m` (its own [damping] last, when it has one).
-std::vector<Candidate> candidates(const Model& m) {
+std::vector<Candidate> candidates(const Model& m, std::vector<std::string>& notes) {
   Model ref = m;
   ref.damping_model = nullptr;
   auto with = [&](DampingKind k) {
@@ -41,8 +41,16 @@ std::vector<Candidate> candidates(const Model& m) {
   const ModalAnalysis a = analyze_modes(ref);
   std::vector<Candidate> out{{"elements", "damping.model=elements", ref},
                              {"classical", "damping.model=classical", with(DampingKind::Classical)}};
-  // A Rayleigh fit needs two elastic modes.
-  if (a.rigid.size() - a.rigid_count >= 2) out.push_back({"rayleigh", "damping.model=rayleigh", with(DampingKind::Rayleigh)});
+  // A Rayleigh fit needs two elastic modes, and ratios it can fit without damping another mode negatively.
+  if (a.rigid.size() - a.rigid_count < 2) {
+    notes.push_back("rayleigh left out: the model has one elastic mode");
+  } else {
+    try {
+      out.push_back({"rayleigh", "damping.model=rayleigh", with(DampingKind::Rayleigh)});
+    } catch (const InputError& e) {
+      notes.push_back(std::string("rayleigh left out: ") + e.what());
+    }
+  }
   out.push_back({"modal", "damping.model=modal", with(DampingKind::Modal)});
   if (m.damping_model) out.push_back({"file", "", m});
   return out;
@@ -92,7 +100,11 @@ std::vector<std::vector<FrfPeak>> frf_peaks(const Model& m, const Coordinates& c
     std::vector<Eigen::VectorXd> h(kScan);
     for (int i = 0; i < kScan; ++i) {
       f[static_cast<std::size_t>(i)] = lo * std::pow(hi / lo, static_cast<double>(i) / (kScan - 1));
-      h[static_cast<std::size_t>(i)] = frf_abs(m, co, rotor, f[static_cast<std::size_t>(i)]);
+      try {
+        h[static_cast<std::size_t>(i)] = frf_abs(m, co, rotor, f[static_cast<std::size_t>(i)]);
+      } catch (const SolverError&) {  // exactly on an undamped resonance: no finite peak there
+        h[static_cast<std::size_t>(i)] = Eigen::VectorXd::Constant(outputs, kNaN);
+      }
     }
     for (Index o = 0; o < outputs; ++o) peaks[static_cast<std::size_t>(o)][j] = locate_peak(m, co, rotor, o, f, h);
   }
@@ -197,16 +209,18 @@ DampingReport damping_report(const std::string& text, const std::string& path, c
   rep.t_end_s = m.simulation.t_end;
   const Index no = static_cast<Index>(rep.outputs.size());
   Eigen::MatrixXd reference;
-  for (Candidate& c : candidates(m)) {
+  for (Candidate& c : candidates(m, rep.notes)) {
     DampingAssumption as;
     as.name = c.name;
     as.set = c.set;
     as.description = c.model.damping_model ? c.model.damping_model->describe() : "elements: the element dampers (the reference)";
     const ModalAnalysis a = analyze_modes(c.model);
-    for (Index j = 0; j < a.damping_ratio.size(); ++j)
-      if (!a.rigid[static_cast<std::size_t>(j)]) as.ratios.push_back(a.damping_ratio[j]);
-    as.non_proportionality = a.non_proportionality_index;
     const Coordinates co = Coordinates::from(c.model, assemble(c.model), a);
+    // Hysteretic damping: the ratio at resonance, η_j/2 = Ĥ_jj/(2ω_j²), not its viscous equivalent's.
+    for (Index j = 0; j < a.damping_ratio.size(); ++j)
+      if (!a.rigid[static_cast<std::size_t>(j)])
+        as.ratios.push_back(co.Hhat.size() > 0 ? co.Hhat(j, j) / (2.0 * co.omega2[j]) : a.damping_ratio[j]);
+    as.non_proportionality = a.non_proportionality_index;
     as.peaks = frf_peaks(c.model, co, rotor, rep.mode_hz, no);
     as.frf_abs.resize(opt.points, no);
     for (int i = 0; i < opt.points; ++i) as.frf_abs.row(i) = frf_abs(c.model, co, rotor, rep.frequency_hz[i]).transpose();

@@ -1340,14 +1340,15 @@ void apply_override(Reader& rd, toml::table& root, const Override& o) {
     };
     if (kind == "shaft" && key == "stiffness") drop(kShaftGeometry);
     if (kind == "mesh" && key == "stiffness") drop(kMeshStiffnessModel);
-    if (kind == "damping" && parts.size() == 2) {  // a new model drops the keys it does not take
+    if (kind == "damping" && parts.size() == 2) {
+      // Another model starts afresh (a key means different things in two models: Rayleigh's ratios
+      // belong to its fit_modes, modal ratios to every elastic mode); new coefficients replace a
+      // fit, and a new fit replaces the coefficients and the old fit's ratios.
+      const toml::node* old_model = t->get("model");
+      const std::string before = old_model && old_model->as_string() ? old_model->as_string()->get() : "elements";
+      if (key == "model" && v.node()->value<std::string>() != before) drop(kDampingKeys);
       if (key == "alpha" || key == "beta") drop({"fit_modes", "ratios"});
-      if (key == "fit_modes") drop({"alpha", "beta"});
-      if (key == "model")
-        for (const auto& [name, k] : damping_kinds())
-          if (v.node()->value<std::string>() == name)
-            for (const std::string& dk : kDampingKeys)
-              if (dk != "model" && !damping_keys_of(k).count(dk)) t->erase(dk);
+      if (key == "fit_modes") drop({"alpha", "beta", "ratios"});
     }
     if (key == "damping") t->erase("damping_ratio");
     if (key == "damping_ratio") t->erase("damping");

@@ -264,6 +264,14 @@ TEST(Damping, OverridesAddressTheTableAndAModelChangeDropsKeysItDoesNotTake) {
   EXPECT_EQ(damping_spec(m).beta, 1e-6);
   const Model n = paper({{"damping.model", "rayleigh"}, {"damping.alpha", "1"}, {"damping.model", "modal"}, {"damping.ratios", "0.1"}});
   EXPECT_EQ(damping_spec(n).kind, DampingKind::Modal);
+  // Modal ratios mean one per elastic mode; another model starts without them.
+  const Model r = paper({{"damping.model", "modal"}, {"damping.ratios", "[0.1, 0.2, 0.3]"}, {"damping.model", "rayleigh"}});
+  EXPECT_EQ(damping_spec(r).fit_modes, (std::vector<int>{2, 3}));  // the default fit
+  EXPECT_TRUE(damping_spec(r).ratios.empty());
+  // A new fit_modes drops the ratios of the old one.
+  const Model f = paper({{"damping.model", "rayleigh"}, {"damping.fit_modes", "[2, 4]"}, {"damping.ratios", "[0.01, 0.05]"},
+                         {"damping.fit_modes", "[2, 3]"}});
+  EXPECT_TRUE(damping_spec(f).ratios.empty());
 }
 
 TEST(Damping, BadInputIsOneLineNamingTheKey) {

@@ -5,10 +5,12 @@
 //   elements   the element dampers: the reference
 //   classical  their modal damping with the coupling dropped (what modal superposition assumes)
 //   rayleigh   α M_e + β K fitted to the element dampers' ratios of the two lowest elastic modes
-//              (left out of a network with one elastic mode)
+//              (left out, with a note, of a network with one elastic mode or whose ratios that
+//              fit cannot match without damping another mode negatively)
 //   modal      one ratio on every elastic mode: the mean of those two ratios
 //   file       the model file's own [damping] table, when it names another model
-// Per assumption: the elastic modes' damping ratios and the non-proportionality index; per output
+// Per assumption: the elastic modes' damping ratios (hysteretic: η_j/2, the ratio at resonance)
+// and the non-proportionality index; per output
 // (mesh forces, then shaft torques, per unit torque at one rotor) and elastic mode, the FRF peak's
 // frequency and amplitude, located by golden-section search on |H| between the neighbouring modes'
 // geometric means; and on the model's own time scenario (exact solver, extrema between samples
@@ -65,6 +67,7 @@ struct DampingReport {
   double t_end_s = 0.0;
   Eigen::VectorXd frequency_hz;          ///< the FRF curves' grid
   std::vector<DampingAssumption> assumptions;  ///< [0] = elements, the reference
+  std::vector<std::string> notes;        ///< assumptions left out, and why
   double seconds = 0.0;                  ///< wall time
 };
 

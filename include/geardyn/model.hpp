@@ -116,7 +116,13 @@ class DampingModel {
   virtual double element_loss_factor(const std::string& /*kind*/, const std::string& /*name*/) const { return 0.0; }
   /// True when C is the sum of the dampers element_damping attributes (hysteretic damping's
   /// equivalent viscous dampers): assemble() builds it so, and damping_matrix is not asked.
+  /// (When any element has a loss factor, the frequency response uses the complex stiffness
+  /// K + iH in place of iωC altogether: frf.hpp.)
   virtual bool element_dampers_only() const { return false; }
+  /// True when C is diagonal in the undamped modes by construction (Rayleigh, modal ratios,
+  /// classical): coordinates.cpp then keeps only the diagonal of ΦᵀCΦ, whose off-diagonal entries
+  /// are round-off that a ~1e4 rad/s rigid-body rate would feed into the elastic modes.
+  virtual bool diagonal_in_modes() const { return false; }
   /// False when C is built on the elastic modes only (C·φ_rigid = 0 by construction): its rigid-mode
   /// entries are then round-off and are dropped like the element dampers' (coordinates.cpp).
   virtual bool damps_rigid_modes() const { return true; }
