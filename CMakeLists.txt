@@ -69,6 +69,7 @@ add_library(geardyn
   src/frf.cpp
   src/golden.cpp
   src/sweep.cpp
+  src/detail/sweep_journal.cpp
   src/periodic.cpp
   src/detail/shooting.cpp
   src/frc.cpp

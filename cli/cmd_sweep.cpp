@@ -47,12 +47,13 @@ int cmd_sweep(const Args& args) {
         ("threads", po::value<unsigned>()->default_value(0), "worker threads (0 = all cores)")
         ("shard", po::value<std::string>(), "run shard I/N: every N-th point starting at I (for job arrays)")
         ("out", po::value<std::string>(), "write the CSV here (atomically); default: standard output")
+        ("journal", po::value<std::string>(), "append each finished point to this file (fsync'ed); run the same command again after a kill to finish only the missing points")
         ("json", "print a JSON summary (counts, failures, wall time, points/s, argmax of each metric)")
         ("timings", "add wall-time columns (they make the CSV non-deterministic)");
     po::variables_map vm;
     if (!parse_args(args,
                     "usage: geardyn sweep [MODEL.toml] --param KEY=START:STOP:N [--param ...] [--damping-model LIST] [--solver exact,modal,...]\n"
-                    "                     [--threads N] [--shard I/N] [--out FILE.csv] [--json] [--timings] [--set KEY=VALUE ...]",
+                    "                     [--threads N] [--shard I/N] [--journal FILE] [--out FILE.csv] [--json] [--timings] [--set KEY=VALUE ...]",
                     opts, pos, vm))
       return 0;
     const std::string path = vm.count("model") ? vm["model"].as<std::string>() : default_model_path();
@@ -63,6 +64,11 @@ int cmd_sweep(const Args& args) {
     o.threads = vm["threads"].as<unsigned>();
     o.timings = vm.count("timings") > 0;
     if (vm.count("shard")) parse_shard(vm["shard"].as<std::string>(), o);
+    if (vm.count("journal")) {
+      o.journal = vm["journal"].as<std::string>();
+      if (o.journal.empty()) throw InputError("--journal: empty file name");
+      check_writable(o.journal);
+    }
     if (vm.count("param") && vm.count("points")) throw InputError("give either --param or --points, not both");
     SweepGrid grid;
     if (vm.count("points")) {
@@ -84,6 +90,10 @@ int cmd_sweep(const Args& args) {
     o.progress = [&](std::size_t done, std::size_t total) { bar.update(static_cast<double>(done), static_cast<double>(total)); };
     const SweepResult r = run_sweep(text, path, grid, o);
     bar.finish();
+    if (!o.journal.empty() && (r.resumed_points || r.journal_dropped))
+      std::cerr << "geardyn sweep: resumed " << r.resumed_points << " of " << r.rows.size() << " points from " << o.journal
+                << (r.journal_dropped ? " (" + std::to_string(r.journal_dropped) + " torn or damaged line(s) dropped and run again)" : "")
+                << "\n";
 
     if (!out_path.empty()) write_file_atomically(out_path, [&](std::ostream& os) { write_sweep_csv(os, grid, r, o); });
     else if (!vm.count("json")) write_sweep_csv(std::cout, grid, r, o);
@@ -98,6 +108,8 @@ int cmd_sweep(const Args& args) {
       j["points_run"] = r.rows.size();
       j["points_ok"] = r.rows.size() - r.failures;
       j["points_failed"] = r.failures;
+      j["points_resumed"] = r.resumed_points;
+      j["journal"] = o.journal.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.journal);
       j["shard"] = std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
       j["threads"] = r.threads;
       j["wall_seconds"] = r.wall_seconds;
@@ -129,10 +141,10 @@ int cmd_merge(const Args& args) {
     po::options_description opts("geardyn merge options");
     po::positional_options_description pos;
     opts.add_options()("output", po::value<std::string>(), "merged CSV to write (atomically)")
-        ("shards", po::value<std::vector<std::string>>(), "shard files written by geardyn sweep --shard I/N");
+        ("shards", po::value<std::vector<std::string>>(), "shard files written by geardyn sweep --shard I/N, or their journals (--journal) once finished");
     pos.add("output", 1).add("shards", -1);
     po::variables_map vm;
-    if (!parse_args(args, "usage: geardyn merge OUT.csv SHARD.csv [SHARD.csv ...]", opts, pos, vm)) return 0;
+    if (!parse_args(args, "usage: geardyn merge OUT.csv SHARD.csv [SHARD.csv ...]   (SHARD: a --shard CSV or the --journal of a finished shard)", opts, pos, vm)) return 0;
     if (!vm.count("output") || !vm.count("shards")) throw InputError("usage: geardyn merge OUT.csv SHARD.csv [SHARD.csv ...]");
     const auto shards = vm["shards"].as<std::vector<std::string>>();
     std::ostringstream merged;

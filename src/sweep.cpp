@@ -5,9 +5,12 @@
 #include <chrono>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <fstream>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -15,6 +18,7 @@
 #include <malloc.h>
 #endif
 
+#include "detail/sweep_journal.hpp"
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/element_loads.hpp"
@@ -251,9 +255,59 @@ std::vector<double> run_point(const std::string& text, const std::string& path, 
   return out;
 }
 
-std::string identity_line(const SweepResult& r, const SweepOptions& o) {
-  return "# geardyn-sweep id=" + r.id + " version=" GEARDYN_VERSION " points=" + std::to_string(r.total_points) +
+std::string identity_line(const SweepResult& r, const SweepOptions& o, const char* magic = "# geardyn-sweep ") {
+  return magic + ("id=" + r.id) + " version=" GEARDYN_VERSION " points=" + std::to_string(r.total_points) +
          " shard=" + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
+}
+
+std::string header_row(const SweepGrid& grid, const std::vector<std::string>& metric_names) {
+  std::string h = "point";
+  for (std::size_t k = 0; k < grid.keys.size(); ++k)
+    h += "," + csv_field(grid.units[k].empty() ? grid.keys[k] : grid.keys[k] + " (" + grid.units[k] + ")");
+  h += ",status";
+  for (const auto& n : metric_names) h += "," + n;
+  return h + ",message";
+}
+
+// One CSV row (no newline): the same text in the CSV, the shards and the journal.
+std::string format_row(const SweepGrid& grid, std::size_t metrics, const SweepRow& row) {
+  std::string line = std::to_string(row.point);
+  for (std::size_t k = 0; k < grid.keys.size(); ++k) {
+    const std::string& v = grid.points[row.point][k];
+    double x = 0;
+    std::string u;
+    // Numbers in the column's unit print as plain numbers; anything else verbatim.
+    if (split_number(v, x, u) && u == grid.units[k]) line += "," + shortest(x);
+    else line += "," + csv_field(v);
+  }
+  line += row.ok ? ",ok" : ",failed";
+  for (std::size_t c = 0; c < metrics; ++c) {
+    line += ",";
+    if (row.ok && !std::isnan(row.metrics[c])) line += shortest(row.metrics[c]);
+  }
+  return line + "," + csv_field(row.message);
+}
+
+// The row a journal record holds, if it is a row of this sweep that format_row() writes back
+// byte for byte (numbers are in shortest round-trip form, so they parse back exactly).
+bool parse_row(const SweepGrid& grid, std::size_t metrics, const std::string& record, SweepRow& row) {
+  const std::vector<std::string> f = split_csv_line(record);
+  if (f.size() != grid.keys.size() + metrics + 3) return false;
+  const auto res = std::from_chars(f[0].data(), f[0].data() + f[0].size(), row.point);
+  if (res.ec != std::errc() || res.ptr != f[0].data() + f[0].size() || row.point >= grid.size()) return false;
+  const std::size_t s = grid.keys.size() + 1;
+  if (f[s] != "ok" && f[s] != "failed") return false;
+  row.ok = f[s] == "ok";
+  row.metrics.assign(row.ok ? metrics : 0, kNaN);
+  for (std::size_t c = 0; row.ok && c < metrics; ++c) {
+    const std::string& t = f[s + 1 + c];
+    if (t.empty()) continue;
+    char* end = nullptr;
+    row.metrics[c] = std::strtod(t.c_str(), &end);
+    if (end != t.c_str() + t.size()) return false;
+  }
+  row.message = f.back();
+  return format_row(grid, metrics, row) == record;
 }
 
 }  // namespace
@@ -490,6 +544,90 @@ std::vector<SolverKind> default_sweep_solvers(const Model& m) {
   return {SolverKind::Exact};
 }
 
+namespace {
+
+// Resuming: the journal's finished points of this shard fill their rows and are marked in
+// `finished`; the journal is open for the points still to run.
+std::unique_ptr<detail::SweepJournal> open_journal(const SweepGrid& grid, const SweepOptions& o, SweepResult& r,
+                                                   std::vector<char>& finished) {
+  const std::size_t metrics = r.metric_names.size();
+  auto journal = std::make_unique<detail::SweepJournal>(
+      o.journal, identity_line(r, o, detail::kJournalMagic), header_row(grid, r.metric_names),
+      [&](const std::string& record) {
+        SweepRow row;
+        if (!parse_row(grid, metrics, record, row) || row.point % o.shard_count != o.shard_index) return false;
+        const std::size_t i = row.point / o.shard_count;
+        if (finished[i]) return false;
+        r.rows[i] = std::move(row);
+        finished[i] = 1;
+        return true;
+      });
+  r.resumed_points = journal->records().size();
+  r.journal_dropped = journal->dropped();
+  return journal;
+}
+
+// Runs the rows r.rows[todo[i]] on opt.threads workers, appending each to the journal if any.
+void run_rows(const std::string& text, const std::string& path, const SweepGrid& grid, const SweepOptions& o,
+              const MetricLayout& layout, const std::vector<std::size_t>& todo, detail::SweepJournal* journal,
+              SweepResult& r) {
+  unsigned threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(1, todo.size())));
+  r.threads = threads;
+
+  std::atomic<std::size_t> next{0}, done{r.resumed_points};
+  const std::size_t n = todo.size(), total = r.rows.size();
+  std::mutex error_mutex;
+  std::exception_ptr journal_error;
+  // Workers take the next unclaimed row; each point is independent, so the order of work does not
+  // change any result.
+  auto worker = [&](bool report) {
+    WorkerSolvers solvers(layout);  // per thread: CVODE/ARKODE memory re-initialised per point
+    auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);  // report the first point at once
+    for (std::size_t i = next++; i < n; i = next++) {
+      SweepRow& row = r.rows[todo[i]];
+      try {
+        row.metrics = run_point(text, path, grid, row.point, o, layout, solvers);
+        row.ok = true;
+      } catch (const std::exception& e) {
+        row.message = e.what();
+        std::replace(row.message.begin(), row.message.end(), '\n', ' ');  // one CSV line, one journal record
+      }
+      if (journal) {
+        try {
+          journal->append(format_row(grid, layout.names.size(), row));
+        } catch (...) {  // a journal that cannot be written stops the sweep
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!journal_error) journal_error = std::current_exception();
+          next = n;
+        }
+      }
+      ++done;
+      if (report && o.progress && std::chrono::steady_clock::now() - last > std::chrono::milliseconds(100)) {
+        o.progress(done.load(), total);
+        last = std::chrono::steady_clock::now();
+      }
+    }
+  };
+  // The calling thread is one of the workers (and the one that reports progress): no thread sits
+  // polling, and the sweep ends when the last point does.
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker, false);
+  std::exception_ptr progress_error;
+  try {
+    worker(true);
+  } catch (...) {  // only the progress callback can throw here; let the other workers finish first
+    progress_error = std::current_exception();
+    next = n;
+  }
+  for (auto& t : pool) t.join();
+  if (journal_error) std::rethrow_exception(journal_error);
+  if (progress_error) std::rethrow_exception(progress_error);
+  if (o.progress) o.progress(total, total);
+}
+
+}  // namespace
+
 SweepResult run_sweep(const std::string& text, const std::string& path, const SweepGrid& grid, const SweepOptions& options) {
   if (options.shard_count == 0 || options.shard_index >= options.shard_count)
     throw InputError("--shard " + std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count) +
@@ -514,46 +652,13 @@ SweepResult run_sweep(const std::string& text, const std::string& path, const Sw
   r.metric_names = layout.names;
 
   for (std::size_t p = o.shard_index; p < grid.size(); p += o.shard_count) r.rows.push_back({p, false, "", {}});
-  unsigned threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
-  threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(1, r.rows.size())));
-  r.threads = threads;
-
-  std::atomic<std::size_t> next{0}, done{0};
-  const std::size_t n = r.rows.size();
-  // Workers take the next unclaimed row; each point is independent, so the order of work does not
-  // change any result.
-  auto worker = [&](bool report) {
-    WorkerSolvers solvers(layout);  // per thread: CVODE/ARKODE memory re-initialised per point
-    auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);  // report the first point at once
-    for (std::size_t i = next++; i < n; i = next++) {
-      SweepRow& row = r.rows[i];
-      try {
-        row.metrics = run_point(text, path, grid, row.point, o, layout, solvers);
-        row.ok = true;
-      } catch (const std::exception& e) {
-        row.message = e.what();
-      }
-      ++done;
-      if (report && o.progress && std::chrono::steady_clock::now() - last > std::chrono::milliseconds(100)) {
-        o.progress(done.load(), n);
-        last = std::chrono::steady_clock::now();
-      }
-    }
-  };
-  // The calling thread is one of the workers (and the one that reports progress): no thread sits
-  // polling, and the sweep ends when the last point does.
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker, false);
-  std::exception_ptr progress_error;
-  try {
-    worker(true);
-  } catch (...) {  // only the progress callback can throw here; let the other workers finish first
-    progress_error = std::current_exception();
-    next = n;
-  }
-  for (auto& t : pool) t.join();
-  if (progress_error) std::rethrow_exception(progress_error);
-  if (o.progress) o.progress(n, n);
+  std::vector<char> finished(r.rows.size(), 0);
+  std::unique_ptr<detail::SweepJournal> journal;
+  if (!o.journal.empty()) journal = open_journal(grid, o, r, finished);
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < r.rows.size(); ++i)
+    if (!finished[i]) todo.push_back(i);
+  run_rows(text, path, grid, o, layout, todo, journal.get(), r);
   for (const auto& row : r.rows) r.failures += row.ok ? 0 : 1;
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
@@ -561,30 +666,8 @@ SweepResult run_sweep(const std::string& text, const std::string& path, const Sw
 
 void write_sweep_csv(std::ostream& os, const SweepGrid& grid, const SweepResult& r, const SweepOptions& o) {
   if (o.shard_count > 1) os << identity_line(r, o) << "\n";
-  os << "point";
-  for (std::size_t k = 0; k < grid.keys.size(); ++k)
-    os << "," << csv_field(grid.units[k].empty() ? grid.keys[k] : grid.keys[k] + " (" + grid.units[k] + ")");
-  os << ",status";
-  for (const auto& n : r.metric_names) os << "," << n;
-  os << ",message\n";
-  for (const SweepRow& row : r.rows) {
-    std::string line = std::to_string(row.point);
-    for (std::size_t k = 0; k < grid.keys.size(); ++k) {
-      const std::string& v = grid.points[row.point][k];
-      double x = 0;
-      std::string u;
-      // Numbers in the column's unit print as plain numbers; anything else verbatim.
-      if (split_number(v, x, u) && u == grid.units[k]) line += "," + shortest(x);
-      else line += "," + csv_field(v);
-    }
-    line += row.ok ? ",ok" : ",failed";
-    for (std::size_t c = 0; c < r.metric_names.size(); ++c) {
-      line += ",";
-      if (row.ok && !std::isnan(row.metrics[c])) line += shortest(row.metrics[c]);
-    }
-    line += "," + csv_field(row.message) + "\n";
-    os << line;
-  }
+  os << header_row(grid, r.metric_names) << "\n";
+  for (const SweepRow& row : r.rows) os << format_row(grid, r.metric_names.size(), row) << "\n";
 }
 
 void merge_shards(const std::vector<std::string>& paths, std::ostream& out) {
@@ -597,10 +680,12 @@ void merge_shards(const std::vector<std::string>& paths, std::ostream& out) {
     std::ifstream in(p);
     if (!in) throw InputError(p + ": cannot open the shard file");
     std::string ident, head, line;
-    if (!std::getline(in, ident) || ident.rfind("# geardyn-sweep ", 0) != 0)
-      throw InputError(p + ":1: not a geardyn sweep shard (no '# geardyn-sweep' identity line; was it run with --shard?)");
+    const std::string shard_magic = "# geardyn-sweep ";
+    if (!std::getline(in, ident) || (ident.rfind(shard_magic, 0) != 0 && ident.rfind(detail::kJournalMagic, 0) != 0))
+      throw InputError(p + ":1: not a geardyn sweep shard or journal (no '# geardyn-sweep' identity line; was it run with --shard?)");
+    const bool journal = ident.rfind(detail::kJournalMagic, 0) == 0;
     std::map<std::string, std::string> kv;
-    std::istringstream is(ident.substr(16));
+    std::istringstream is(ident.substr(journal ? std::strlen(detail::kJournalMagic) : shard_magic.size()));
     std::string tok;
     while (is >> tok) {
       const auto eq = tok.find('=');
@@ -634,6 +719,9 @@ void merge_shards(const std::vector<std::string>& paths, std::ostream& out) {
     while (std::getline(in, line)) {
       ++lineno;
       if (line.empty()) continue;
+      if (journal && (in.eof() || !detail::journal_record(std::string(line), line)))
+        throw InputError(p + ":" + std::to_string(lineno) + ": a torn or damaged journal line; run that shard again with --journal " +
+                         p + " to finish it");
       std::size_t point = 0;
       const auto res = std::from_chars(line.data(), line.data() + line.size(), point);
       if (res.ec != std::errc() || *res.ptr != ',') throw InputError(p + ":" + std::to_string(lineno) + ": malformed row");

@@ -11,6 +11,7 @@ set(GEARDYN_TESTS
   paper_test
   cli_test
   sweep_test
+  sweep_journal_test
   plot_test
   io_test
   exact_solver_test
@@ -51,6 +52,7 @@ endforeach()
 add_dependencies(cli_test geardyn_cli)
 add_dependencies(bad_input_test geardyn_cli)
 add_dependencies(fit_test geardyn_cli)
+add_dependencies(sweep_journal_test geardyn_cli)
 
 # The installed package: install this build to a scratch prefix, build examples/ against it with
 # find_package(geardyn), run it and the installed CLI (tests/install_test.cmake). In sanitizer

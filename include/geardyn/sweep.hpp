@@ -14,6 +14,15 @@
 //   # geardyn-sweep id=<16 hex> version=<v> points=<total> shard=<I>/<N>
 // followed by the same header and rows as a full sweep; merge_shards() checks identities and
 // coverage and writes exactly the full sweep's CSV.
+//
+// Journals (SweepOptions::journal, `geardyn sweep --journal FILE`): a sweep killed at any moment
+// (SIGKILL, node failure, pre-emption) and started again with the same journal runs only the
+// points it had not finished and writes a CSV byte-identical to an uninterrupted run. The file
+// starts with an identity line like a shard's, "# geardyn-sweep-journal id=… shard=I/N", and the
+// CSV header; then one line per finished point in finishing order: its CSV row, a tab and a
+// checksum, appended with one write and fsync'ed (src/detail/sweep_journal.hpp). A torn or damaged
+// line is dropped and its point run again; a journal of another sweep (model, grid, solvers,
+// version, shard) is refused. merge_shards() takes the journals of finished shards too.
 #pragma once
 
 #include <cstdint>
@@ -90,6 +99,10 @@ struct SweepOptions {
   std::size_t shard_index = 0;
   std::size_t shard_count = 1;
   bool timings = false;                  ///< add wall-time columns (never deterministic)
+  /// Journal file ("" = none): each finished point is appended to it and fsync'ed; a sweep started
+  /// again with the same journal reads its finished points back and runs only the others, so the
+  /// CSV is the one an uninterrupted run writes. See "Journals" above.
+  std::string journal;
   /// Called from the calling thread about ten times a second and at the end: (done, total).
   std::function<void(std::size_t, std::size_t)> progress;
 };
@@ -107,6 +120,8 @@ struct SweepResult {
   std::vector<std::string> metric_names;  ///< column names, units in the names
   std::vector<SweepRow> rows;             ///< this shard's points, grid order
   std::size_t failures = 0;
+  std::size_t resumed_points = 0;         ///< rows read back from the journal, not run again
+  std::size_t journal_dropped = 0;        ///< journal lines dropped (torn, damaged) and run again
   double wall_seconds = 0.0;
   unsigned threads = 1;
 };
@@ -125,8 +140,9 @@ std::string sweep_id(const std::string& model_text, const SweepGrid& grid, const
 /// Returns true when both settings were applied.
 bool tune_heap_for_sweeps();
 
-/// Runs the sweep. Throws InputError if the base model itself is invalid; a failing point is
-/// recorded in its row and the sweep goes on. The calling thread is one of the opt.threads workers
+/// Runs the sweep. Throws InputError if the base model itself is invalid or the journal is not one
+/// of this sweep, Error if the journal cannot be written; a failing point is recorded in its row
+/// (its message on one line) and the sweep goes on. The calling thread is one of the opt.threads workers
 /// and the one that calls opt.progress (an exception from it stops the sweep and propagates once
 /// the other workers have finished their points).
 /// No process-wide side effects: for full speed the host program calls tune_heap_for_sweeps() once
@@ -137,8 +153,9 @@ SweepResult run_sweep(const std::string& model_text, const std::string& model_pa
 /// Writes the CSV (with the identity line when the options name a shard, i.e. shard_count > 1).
 void write_sweep_csv(std::ostream& os, const SweepGrid& grid, const SweepResult& r, const SweepOptions& opt);
 
-/// Reassembles shard files into the full sweep's CSV. Throws InputError on missing, duplicate or
-/// mismatched shards or points.
+/// Reassembles shard files (the CSVs of --shard runs, or their journals once finished) into the
+/// full sweep's CSV. Throws InputError on missing, duplicate or mismatched shards or points, and on
+/// a journal line that is torn or damaged (run that shard again with its journal to finish it).
 void merge_shards(const std::vector<std::string>& shard_paths, std::ostream& out);
 
 }  // namespace geardyn
