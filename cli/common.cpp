@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <limits>
 #include <unistd.h>
 
 #include "geardyn/data_dir.hpp"
@@ -24,10 +25,38 @@ void add_model_options(po::options_description& opts, po::positional_options_des
   pos.add("model", 1);
 }
 
+namespace {
+
+// The --list-options lines (common.hpp). A description has no tab or newline of its own.
+void list_options(const po::options_description& opts, const po::positional_options_description& pos) {
+  const auto description_of = [&](const std::string& name) {
+    const po::option_description* d = opts.find_nothrow(name, false);
+    return d ? d->description() : std::string();
+  };
+  for (const auto& o : opts.options())
+    std::cout << "option\t--" << o->long_name() << '\t' << (o->semantic()->max_tokens() > 0 ? "value" : "flag") << '\t'
+              << o->description() << "\n";
+  const unsigned count = pos.max_total_count();
+  const bool unlimited = count == std::numeric_limits<unsigned>::max();
+  const std::string trailing = unlimited ? pos.name_for_position(count - 1) : std::string();
+  for (unsigned i = 0; unlimited || i < count; ++i) {
+    const std::string& name = pos.name_for_position(i);
+    const bool many = unlimited && name == trailing;
+    std::cout << "positional\t" << name << '\t' << (many ? "many" : "1") << '\t' << description_of(name) << "\n";
+    if (many) break;
+  }
+}
+
+}  // namespace
+
 bool parse_args(const std::vector<std::string>& args, const std::string& usage, const po::options_description& opts,
                 const po::positional_options_description& pos, po::variables_map& vm) {
   po::options_description all(opts);
   all.add_options()("help,h", "show this help");
+  if (args.size() == 1 && args[0] == "--list-options") {
+    list_options(all, pos);
+    return false;
+  }
   po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
   if (vm.count("help")) {
     std::cout << usage << "\n\n" << all << "\n";

@@ -34,7 +34,11 @@ std::string default_model_path();
 void add_model_options(po::options_description& opts, po::positional_options_description& pos);
 
 /// Parses args (after the subcommand name) against opts/pos; prints help and returns false on
-/// --help. Throws po::error on bad usage.
+/// --help. Throws po::error on bad usage. Args that are exactly "--list-options" (maintenance, not
+/// in the help) print the options in a machine-readable form and return false: one line per
+/// option, "option<TAB>--NAME<TAB>value|flag<TAB>DESCRIPTION", then one per positional argument
+/// in order, "positional<TAB>NAME<TAB>1|many<TAB>DESCRIPTION" (the man pages and the bash
+/// completion are generated from it and --help).
 bool parse_args(const std::vector<std::string>& args, const std::string& usage, const po::options_description& opts,
                 const po::positional_options_description& pos, po::variables_map& vm);
 

@@ -37,7 +37,7 @@ void usage(std::ostream& os) {
     for (std::size_t i = std::strlen(c.name); i < 10; ++i) os << ' ';
     os << c.summary << "\n";
   }
-  os << "\n'geardyn COMMAND --help' lists a command's options. Units are SI; see README.md.\n"
+  os << "\n'geardyn COMMAND --help' lists a command's options. Units are SI; see README.md.\n\n"
         "exit status: 0 ok, 1 solver/internal failure, 2 bad input or usage, 3 regression gate exceeded,\n"
         "             4 sweep finished with failed points\n";
 }
@@ -60,6 +60,13 @@ int main(int argc, char** argv) {
   }
   if (cmd == "--version" || cmd == "-V") {
     std::cout << "geardyn " GEARDYN_VERSION "\n";
+    return 0;
+  }
+  // Maintenance output, not in the help: the command table, NAME<TAB>SUMMARY per line, read at
+  // build time for the man pages and the bash completion (cmake/gen_manpages.sh,
+  // cmake/gen_completion.sh). Each command's options: geardyn COMMAND --list-options.
+  if (cmd == "--list-commands") {
+    for (const Command& c : kCommands) std::cout << c.name << '\t' << c.summary << "\n";
     return 0;
   }
   const geardyn::cli::Args args(argv + 2, argv + argc);
