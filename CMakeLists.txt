@@ -126,6 +126,9 @@ set_target_properties(geardyn_cli PROPERTIES OUTPUT_NAME geardyn)
 target_link_libraries(geardyn_cli PRIVATE geardyn Boost::program_options
   nlohmann_json::nlohmann_json geardyn_warnings)
 
+# Man pages (help2man) generated from the built CLI's help texts.
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/manpages_completion.cmake)
+
 # Golden regression data (data/golden/README.md): `cmake --build BUILD --target golden` rewrites
 # data/golden/*.csv from the bundled models with the long-double exact solver.
 add_executable(geardyn_make_golden tools/make_golden.cpp)
@@ -171,3 +174,4 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/geardynConfigVersio
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/geardynConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/geardynConfigVersion.cmake
   DESTINATION ${GEARDYN_INSTALL_CMAKEDIR})
+
