@@ -126,7 +126,7 @@ set_target_properties(geardyn_cli PROPERTIES OUTPUT_NAME geardyn)
 target_link_libraries(geardyn_cli PRIVATE geardyn Boost::program_options
   nlohmann_json::nlohmann_json geardyn_warnings)
 
-# Man pages (help2man) generated from the built CLI's help texts.
+# Man pages (help2man) and bash completion generated from the built CLI's help texts.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/manpages_completion.cmake)
 
 # Golden regression data (data/golden/README.md): `cmake --build BUILD --target golden` rewrites
