@@ -175,3 +175,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/geardynConfigVersio
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/geardynConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/geardynConfigVersion.cmake
   DESTINATION ${GEARDYN_INSTALL_CMAKEDIR})
 
+# Debian package: cpack -G DEB (README "Debian package, man pages and shell completion").
+if(PROJECT_IS_TOP_LEVEL)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/packaging.cmake)
+endif()
