@@ -85,6 +85,11 @@ add_library(geardyn
   src/io.cpp
 )
 add_library(geardyn::geardyn ALIAS geardyn)
+# With -DCMAKE_UNITY_BUILD=ON (the sanitizer builds of .ci/run): these files define helpers of the
+# same name in their anonymous namespaces, so each is compiled on its own.
+set_source_files_properties(src/arkode_solver.cpp src/model.cpp src/plot.cpp src/settings.cpp
+  src/detail/fit_measurement.cpp src/loads.cpp
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # Position-independent so that a shared module (e.g. Python bindings) can link the static library.
 set_target_properties(geardyn PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME geardyn)
 target_compile_features(geardyn PUBLIC cxx_std_17)

@@ -14,7 +14,7 @@ namespace {
 
 using Eigen::Index;
 
-std::string num(double v) {
+std::string num6(double v) {
   std::ostringstream s;
   s.precision(6);
   s << v;
@@ -24,7 +24,7 @@ std::string num(double v) {
 template <class T>
 std::string list(const std::vector<T>& v) {
   std::string out;
-  for (const T& x : v) out += (out.empty() ? "" : ", ") + num(static_cast<double>(x));
+  for (const T& x : v) out += (out.empty() ? "" : ", ") + num6(static_cast<double>(x));
   return "[" + out + "]";
 }
 
@@ -122,8 +122,8 @@ DampingSpec resolved(DampingSpec s, const Model& m) {
     if (!(z >= 0.0))
       fail(s, s.defaulted ? "model" : "fit_modes", s.defaulted ? "\"rayleigh\"" : modes,
            std::string(s.defaulted ? "the default fit to the element dampers' ratios of modes " + modes : "the fit") + " (alpha = " +
-               num(s.alpha) + " 1/s, beta = " + num(s.beta) + " s) gives mode " + std::to_string(j + 1) +
-               " the negative damping ratio " + num(z) + (s.defaulted ? "; give alpha and beta, or fit_modes" : ""));
+               num6(s.alpha) + " 1/s, beta = " + num6(s.beta) + " s) gives mode " + std::to_string(j + 1) +
+               " the negative damping ratio " + num6(z) + (s.defaulted ? "; give alpha and beta, or fit_modes" : ""));
   }
   return s;
 }
@@ -154,20 +154,20 @@ std::string SpecDamping::describe() const {
   switch (s.kind) {
     case DampingKind::Elements: return "elements: the element dampers";
     case DampingKind::Rayleigh: {
-      std::string d = "rayleigh: alpha = " + num(s.alpha) + " 1/s (on the elastic modes), beta = " + num(s.beta) + " s";
+      std::string d = "rayleigh: alpha = " + num6(s.alpha) + " 1/s (on the elastic modes), beta = " + num6(s.beta) + " s";
       if (!s.fit_modes.empty())
         d += ", fitted to the " + (s.ratios.empty() ? std::string("element dampers' ratios") : "ratios " + list(s.ratios)) +
              " of modes " + list(s.fit_modes);
       return d;
     }
     case DampingKind::Modal:
-      return "modal: damping ratio " + (s.ratios.size() == 1 ? num(s.ratios[0]) + " on every elastic mode" : list(s.ratios) + " of the elastic modes") +
+      return "modal: damping ratio " + (s.ratios.size() == 1 ? num6(s.ratios[0]) + " on every elastic mode" : list(s.ratios) + " of the elastic modes") +
              (s.defaulted ? " (the mean of the element dampers' ratios of the two lowest elastic modes)" : "");
     case DampingKind::Classical: return "classical: the element dampers' modal damping with the modal coupling dropped";
     case DampingKind::Hysteretic: {
-      std::string d = "hysteretic: loss factor " + num(s.eta);
-      for (const auto& [key, eta] : s.element_eta) d += ", " + key.first + " " + key.second + " " + num(eta);
-      d += s.equivalent_at_hz > 0.0 ? "; time domain: equivalent viscous dampers eta*k/omega at " + num(s.equivalent_at_hz) + " Hz"
+      std::string d = "hysteretic: loss factor " + num6(s.eta);
+      for (const auto& [key, eta] : s.element_eta) d += ", " + key.first + " " + key.second + " " + num6(eta);
+      d += s.equivalent_at_hz > 0.0 ? "; time domain: equivalent viscous dampers eta*k/omega at " + num6(s.equivalent_at_hz) + " Hz"
                                     : "; frequency domain only (no damping.equivalent_at)";
       return d;
     }

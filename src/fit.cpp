@@ -22,7 +22,7 @@ constexpr double kZ95 = 1.96;           // two-sided 95 % normal quantile
 constexpr double kNullComponent = 0.05;  // a parameter takes part in a null direction above this share of it
 constexpr double kAtBound = 1e-9;        // relative distance that counts as on a bound
 
-std::string num(double v) {
+std::string num6g(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.6g", v);
   return b;
@@ -70,10 +70,10 @@ std::vector<FitEstimate> prepare_parameters(const std::string& text, const std::
     else throw InputError(where + "the model gives no value here: give a guess (--param " + p.key + "=GUESS)");
     const bool given = !p.guess_text.empty() || p.guess;
     if (!(v.lower < v.upper))
-      throw InputError(where + "the lower bound " + num(v.lower) + " must be below the upper bound " + num(v.upper));
+      throw InputError(where + "the lower bound " + num6g(v.lower) + " must be below the upper bound " + num6g(v.upper));
     if (!(e.guess >= v.lower && e.guess <= v.upper))
-      throw InputError(where + (given ? "the guess " : "the model's value ") + num(e.guess) + " is outside the bounds [" +
-                       num(v.lower) + ", " + num(v.upper) + "]");
+      throw InputError(where + (given ? "the guess " : "the model's value ") + num6g(e.guess) + " is outside the bounds [" +
+                       num6g(v.lower) + ", " + num6g(v.upper) + "]");
     v.log_space = e.guess > 0.0 && !(std::isfinite(v.lower) && v.lower < 0.0);
     if (v.log_space) {  // the default range where no (positive) bound is given (fit.hpp)
       if (!(v.lower > 0.0)) v.lower = e.guess / kFitDefaultRange;
@@ -104,7 +104,7 @@ std::vector<FitColumn> prepare_columns(const Measurement& data, const FitOptions
                                : std::sqrt(data.samples.col(static_cast<Eigen::Index>(c)).squaredNorm() / static_cast<double>(data.rows()));
   }
   for (const auto& [name, sigma] : opt.sigma) {
-    const std::string where = "--sigma " + name + "=" + num(sigma) + ": ";
+    const std::string where = "--sigma " + name + "=" + num6g(sigma) + ": ";
     std::size_t found = cols.size();
     for (std::size_t c = 0; c < cols.size(); ++c)
       if (name == cols[c].name || (frf && name.rfind(cols[c].name + "_direct_abs_", 0) == 0)) found = c;

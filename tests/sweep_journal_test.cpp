@@ -245,6 +245,20 @@ int finish(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// Waits until `journal` holds `points` finished points (complete lines after its two header
+// lines): true, or false once the process `pid` has ended (it is reaped then).
+bool wait_for_points(const std::string& journal, std::size_t points, pid_t pid) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < give_up) {
+    const std::string j = slurp(journal);
+    if (static_cast<std::size_t>(std::count(j.begin(), j.end(), '\n')) >= points + 2) return true;
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return false;
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  return true;
+}
+
 std::vector<std::string> with(std::vector<std::string> args, const std::string& journal, const std::string& out) {
   args.insert(args.end(), {"--journal", journal, "--out", out});
   return args;
@@ -260,25 +274,35 @@ TEST(SweepJournalKill, SigkillAtRandomMomentsThenRunAgainGivesTheSameCsv) {
   const std::string oracle = slurp(ref);
   ASSERT_FALSE(oracle.empty());
 
+  // Seeds 1-4: a kill after a random delay over the whole run (start-up, points, the CSV, exit).
+  // Seeds 5-8: a kill a random 0-2 ms after the journal reached a random number of points, so
+  // that it lands among the points' appends; seeds 7 and 8 are killed three times over.
   int interrupted = 0, midway = 0;
-  for (unsigned seed = 1; seed <= 6; ++seed) {
+  for (unsigned seed = 1; seed <= 8; ++seed) {
     const std::string journal = temp_path("kill_" + std::to_string(seed) + ".journal");
     const std::string out = temp_path("kill_" + std::to_string(seed) + ".csv");
     std::remove(journal.c_str());
     std::remove(out.c_str());
     std::mt19937 rng(seed);
-    // Seeds 5 and 6 are killed three times before they may finish.
-    for (int kill = 0; kill < (seed >= 5 ? 3 : 1); ++kill) {
+    for (int kill = 0; kill < (seed >= 7 ? 3 : 1); ++kill) {
       const pid_t pid = spawn(with(kCliSweep, journal, out), log);
-      const double delay_ms = std::uniform_real_distribution<double>(0.0, run_ms)(rng);
-      std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(delay_ms));
+      if (seed <= 4) {
+        std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(std::uniform_real_distribution<double>(0.0, run_ms)(rng)));
+      } else {
+        const std::size_t target = std::uniform_int_distribution<std::size_t>(1, 20)(rng);
+        if (!wait_for_points(journal, target, pid)) continue;  // it finished first
+        std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(std::uniform_real_distribution<double>(0.0, 2.0)(rng)));
+      }
       ::kill(pid, SIGKILL);
       int status = 0;
       ::waitpid(pid, &status, 0);
       if (WIFSIGNALED(status)) {
         ++interrupted;
-        // The CSV appears only once the whole sweep is done; a killed run leaves none.
-        EXPECT_NE(::access(out.c_str(), F_OK), 0) << "seed " << seed;
+        // The CSV is renamed into place once every point is done: a killed run leaves none, or
+        // (killed while exiting) the whole one, never part of it.
+        if (::access(out.c_str(), F_OK) == 0) {
+          EXPECT_EQ(slurp(out), oracle) << "seed " << seed;
+        }
       }
     }
     ASSERT_EQ(finish(spawn(with(kCliSweep, journal, out), log)), 0) << "seed " << seed << ": " << slurp(log);
@@ -288,11 +312,11 @@ TEST(SweepJournalKill, SigkillAtRandomMomentsThenRunAgainGivesTheSameCsv) {
     const auto at = said.find("resumed ");
     if (at != std::string::npos) {
       const long k = std::stol(said.substr(at + 8));
-      if (k > 0 && k < 24) ++midway;
+      if (k > 0 && k < 24 && seed > 4) ++midway;
     }
   }
-  EXPECT_GE(interrupted, 4) << "the kills came too late to interrupt the sweep (run " << run_ms << " ms)";
-  EXPECT_GE(midway, 2) << "too few kills came between the first and the last point (run " << run_ms << " ms)";
+  EXPECT_GE(interrupted, 6) << "the kills came too late to interrupt the sweep (run " << run_ms << " ms)";
+  EXPECT_GE(midway, 3) << "too few kills came between the first and the last point";
 }
 
 TEST(SweepJournalKill, AForeignJournalIsRefusedWithExitStatus2AndNoOutput) {

@@ -43,7 +43,7 @@ bool complex_pair_on_circle(const Eigen::MatrixXd& M) {
   return false;
 }
 
-std::string num(double v) {
+std::string num10g(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.10g", v);
   return b;
@@ -208,7 +208,7 @@ void Continuation::refine(const ArcPoint& a, double h, double fa, double fb, Tes
   FrcPoint fp = describe(best, "bifurcation", id, type);
   fp.refinement = std::abs(lb - la);
   if (fp.refinement > o_.bifurcation_tolerance * reference(best.lambda))
-    out.notes.push_back(std::string(type) + " at " + num(best.lambda) + ": refined only to " + num(fp.refinement));
+    out.notes.push_back(std::string(type) + " at " + num10g(best.lambda) + ": refined only to " + num10g(fp.refinement));
   out.points.push_back(std::move(fp));
 }
 
