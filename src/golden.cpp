@@ -42,6 +42,7 @@ Response decimate(const Response& r, Eigen::Index stride) {
   d.solve_seconds = r.solve_seconds;
   auto take = [&](const Eigen::MatrixXd& a) {
     Eigen::MatrixXd b(rows, a.cols());
+    if (a.cols() == 0) return b;  // no data: a.row() of it would offset a null pointer
     for (Eigen::Index i = 0; i < rows; ++i) b.row(i) = a.row(i * stride);
     return b;
   };
