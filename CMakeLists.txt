@@ -83,6 +83,7 @@ add_library(geardyn
   src/plot.cpp
   src/data_dir.cpp
   src/io.cpp
+  src/report_json.cpp
 )
 add_library(geardyn::geardyn ALIAS geardyn)
 # With -DCMAKE_UNITY_BUILD=ON (the sanitizer builds of .ci/run): these files define helpers of the
@@ -105,7 +106,7 @@ target_include_directories(geardyn PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(geardyn PUBLIC GEARDYN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(geardyn
-  PUBLIC Eigen3::Eigen Threads::Threads
+  PUBLIC Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus
           SUNDIALS::cvodes_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared

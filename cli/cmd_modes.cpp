@@ -12,22 +12,6 @@
 namespace geardyn::cli {
 namespace {
 
-nlohmann::json matrix_json(const Eigen::MatrixXd& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    nlohmann::json r = nlohmann::json::array();
-    for (Eigen::Index j = 0; j < m.cols(); ++j) r.push_back(number(m(i, j)));
-    rows.push_back(r);
-  }
-  return rows;
-}
-
-nlohmann::json vector_json(const Eigen::VectorXd& v) {
-  nlohmann::json a = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(number(v[i]));
-  return a;
-}
-
 std::string fmt(const char* f, double v) {
   if (std::isnan(v)) return "-";
   char b[64];
@@ -145,15 +129,15 @@ int cmd_modes(const Args& args) {
                        {"omega_rad_s", a.omega_rad_s[k]},
                        {"rigid_body", static_cast<bool>(a.rigid[static_cast<std::size_t>(k)])},
                        {"damping_ratio", number(a.damping_ratio[k])},
-                       {"shape", vector_json(a.shapes.col(k))},
-                       {"shape_mass_normalized", vector_json(a.shapes_mass_normalized.col(k))},
-                       {"strain_energy_share", vector_json(a.strain_energy_share.col(k))}});
+                       {"shape", json_vector(a.shapes.col(k))},
+                       {"shape_mass_normalized", json_vector(a.shapes_mass_normalized.col(k))},
+                       {"strain_energy_share", json_vector(a.strain_energy_share.col(k))}});
     }
     j["modes"] = modes;
     j["elements"] = a.element_names;
-    j["modal_damping_coupling"] = matrix_json(a.coupling);
+    j["modal_damping_coupling"] = json_matrix(a.coupling);
     j["non_proportionality_index"] = number(a.non_proportionality_index);
-    j["matrices"] = {{"M", matrix_json(mats.M)}, {"C", matrix_json(mats.C)}, {"K", matrix_json(mats.K)},
+    j["matrices"] = {{"M", json_matrix(mats.M)}, {"C", json_matrix(mats.C)}, {"K", json_matrix(mats.K)},
                      {"units", {{"M", "kg*m^2"}, {"C", "N*m*s/rad"}, {"K", "N*m/rad"}}}};
     print_json(j);
     return 0;

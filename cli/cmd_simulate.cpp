@@ -7,6 +7,7 @@
 #include "common.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/error.hpp"
+#include "geardyn/report_json.hpp"
 #include "geardyn/response.hpp"
 #include "geardyn/solver.hpp"
 #include "progress.hpp"
@@ -14,58 +15,11 @@
 namespace geardyn::cli {
 namespace {
 
-nlohmann::json stats_json(const SolverStats& s) {
-  return {{"steps", s.steps},
-          {"rhs_evals", s.rhs_evals},
-          {"jac_evals", s.jac_evals},
-          {"lin_setups", s.lin_setups},
-          {"err_test_fails", s.err_test_fails},
-          {"nonlin_iters", s.nonlin_iters},
-          {"nonlin_conv_fails", s.nonlin_conv_fails},
-          {"restarts", s.restarts},
-          {"events", s.events},
-          {"switch_stops", s.switch_stops},
-          {"grazes", s.grazes},
-          {"root_returns", s.root_returns},
-          {"root_evals", s.root_evals},
-          {"stop_times_s", s.stop_times},
-          {"matrix_exponentials", s.matrix_exponentials}};
-}
-
-nlohmann::json contact_json(const ContactStats& c) {
-  return {{"separations", c.separations},
-          {"impacts", c.impacts},
-          {"back_side_impacts", c.back_side_impacts},
-          {"time_fraction_apart", number(c.time_fraction_apart)},
-          {"max_impact_speed_m_s", number(c.max_impact_speed_m_s)},
-          {"events", c.events},
-          {"stiffness_switches", c.stiffness_switches},
-          {"grazes", c.grazes}};
-}
-
 void print_contact(const char* indent, const ContactStats& c) {
   std::printf("%scontact: %ld separations, %ld impacts (%ld on the back flank), apart %.4g %% of the time, "
               "max impact speed %.4g m/s, %ld events (%ld stiffness switches), %ld grazes\n",
               indent, c.separations, c.impacts, c.back_side_impacts, 100.0 * c.time_fraction_apart, c.max_impact_speed_m_s,
               c.events, c.stiffness_switches, c.grazes);
-}
-
-nlohmann::json signal_json(const SignalSummary& s, bool mesh) {
-  nlohmann::json segs = nlohmann::json::array();
-  for (const auto& g : s.segments) {
-    nlohmann::json j = {{"t0_s", g.t0},         {"t1_s", g.t1},          {"max", number(g.max)}, {"t_max_s", number(g.t_max)},
-                        {"min", number(g.min)}, {"t_min_s", number(g.t_min)}, {"mean", number(g.mean)}, {"rms", number(g.rms)}};
-    if (mesh) {
-      j["quasi_static_max_abs"] = number(g.quasi_static_max_abs);
-      j["dynamic_factor"] = number(g.dynamic_factor);
-      if (s.has_contact) j["contact"] = contact_json(g.contact);
-    }
-    segs.push_back(j);
-  }
-  nlohmann::json j = {{"name", s.name}, {"unit", s.unit}, {"segments", segs}};
-  if (mesh && s.has_contact) j["contact"] = contact_json(s.contact);
-  else if (mesh) j["contact_loss"] = {{"sign_changes", s.sign_changes}, {"first_sign_change_s", number(s.first_sign_change)}};
-  return j;
 }
 
 void print_summary(const Model& m, const Response& r, const Summary& sum, const std::string& out) {
@@ -170,24 +124,7 @@ int cmd_simulate(const Args& args) {
       print_summary(m, r, sum, out);
       return 0;
     }
-    nlohmann::json j;
-    j["model"] = {{"name", m.name}, {"source", m.source}};
-    j["damping"] = damping_text(m);
-    j["solver"] = r.solver;
-    j["grid"] = {{"t_end_s", m.simulation.t_end}, {"dt_s", m.simulation.dt}, {"samples", r.t.size()}};
-    if (solver.capabilities.adaptive)
-      j["tolerances"] = {{"rtol", m.simulation.rtol},
-                         {"atol_rad", m.simulation.atol},
-                         {"method", solver.kind == SolverKind::Arkode ? std::string("esdirk547")
-                                                                       : std::string(cvode_method_name(m.simulation.method))}};
-    j["breakpoints_s"] = r.breakpoints;
-    j["statistics"] = stats_json(r.stats);
-    j["solve_seconds"] = r.solve_seconds;
-    j["us_per_step"] = r.stats.steps > 0 ? nlohmann::json(1e6 * r.solve_seconds / static_cast<double>(r.stats.steps)) : nlohmann::json(nullptr);
-    nlohmann::json meshes = nlohmann::json::array(), shafts = nlohmann::json::array();
-    for (const auto& g : sum.meshes) meshes.push_back(signal_json(g, true));
-    for (const auto& g : sum.shafts) shafts.push_back(signal_json(g, false));
-    j["summary"] = {{"meshes", meshes}, {"shafts", shafts}};
+    nlohmann::json j = simulate_json(m, r, sum);
     j["output"] = out.empty() ? nlohmann::json(nullptr) : nlohmann::json(out);
     j["events_output"] = events.empty() ? nlohmann::json(nullptr) : nlohmann::json(events);
     print_json(j);

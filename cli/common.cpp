@@ -102,12 +102,6 @@ void install_signal_handlers() {
   ::sigaction(SIGTERM, &sa, nullptr);
 }
 
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-std::string damping_text(const Model& m) {
-  return m.damping_model ? m.damping_model->describe() : std::string("elements: the element dampers");
-}
-
 void print_json(nlohmann::json j) {
   j["schema_version"] = kJsonSchemaVersion;
   std::cout << j.dump(2) << "\n";

@@ -12,6 +12,7 @@
 #include "geardyn/io.hpp"
 #include "geardyn/model.hpp"
 #include "geardyn/model_file.hpp"
+#include "geardyn/report_json.hpp"
 
 namespace geardyn::cli {
 
@@ -60,16 +61,9 @@ Model load_model(const po::variables_map& vm, const std::vector<Shortcut>& short
 /// geardyn::write_file_atomically (geardyn/io.hpp), figures by plot.hpp.
 void install_signal_handlers();
 
-/// JSON of a double: NaN/inf become null.
-nlohmann::json number(double v);
-
-/// The model's damping in one line (DampingModel::describe; "elements: the element dampers" when it
-/// has no model-level one), for the text header ("damping: …") and the JSON key "damping".
-std::string damping_text(const Model& m);
-
-/// Version of the layout of every --json output, the "schema_version" key of each object. Raise it
-/// when a key is removed or renamed or changes meaning; adding a key does not change it.
-constexpr int kJsonSchemaVersion = 1;
+/// JSON of a double (NaN/inf become null) and the model's damping in one line: report_json.hpp.
+inline nlohmann::json number(double v) { return json_number(v); }
+using geardyn::damping_text;
 
 /// Prints a command's --json object on stdout (indent 2, newline), with "schema_version" added.
 /// Every --json output goes through here.

@@ -25,6 +25,7 @@
 #include "geardyn/frc.hpp"
 #include "geardyn/periodic.hpp"
 #include "geardyn/plot.hpp"
+#include "geardyn/report_json.hpp"
 #include "geardyn/response.hpp"
 #include "geardyn/settings.hpp"
 #include "geardyn/solver.hpp"

@@ -1,0 +1,50 @@
+// geardyn — the JSON form of results: what `geardyn COMMAND --json` prints and what the Python
+// module returns as dicts (python/). One builder per result, shared by both, so the CLI and Python
+// cannot drift apart. Keys carry their units (_s, _hz, _N, ...); NaN and infinity become null.
+#pragma once
+
+#include <Eigen/Dense>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "geardyn/mesh_law.hpp"
+#include "geardyn/model.hpp"
+#include "geardyn/response.hpp"
+
+namespace geardyn {
+
+/// Version of the layout of every JSON report, the "schema_version" key of each object. Raise it
+/// when a key is removed or renamed or changes meaning; adding a key does not change it.
+constexpr int kJsonSchemaVersion = 1;
+
+/// A double as JSON: NaN and infinity become null.
+nlohmann::json json_number(double v);
+/// A vector as a JSON array (json_number per entry).
+nlohmann::json json_vector(const Eigen::VectorXd& v);
+/// A matrix as a JSON array of rows (json_number per entry).
+nlohmann::json json_matrix(const Eigen::MatrixXd& m);
+
+/// The model's damping in one line (DampingModel::describe; "elements: the element dampers" when it
+/// has no model-level one): the text header ("damping: …") and the JSON key "damping".
+std::string damping_text(const Model& m);
+
+/// Integrator statistics: "statistics" of `geardyn simulate --json`.
+nlohmann::json solver_stats_json(const SolverStats& s);
+/// Contact statistics of a backlash mesh.
+nlohmann::json contact_stats_json(const ContactStats& c);
+/// One signal's per-segment statistics; `mesh` adds dynamic factors and contact.
+nlohmann::json signal_summary_json(const SignalSummary& s, bool mesh);
+/// {"meshes": [...], "shafts": [...]}: "summary" of `geardyn simulate --json`.
+nlohmann::json summary_json(const Summary& s);
+
+/// `geardyn simulate --json` without the two keys naming output files ("output", "events_output",
+/// which the CLI adds) and without "schema_version" (added on printing): model, damping, solver,
+/// grid, tolerances (adaptive solvers), breakpoints_s, statistics, solve_seconds, us_per_step,
+/// summary.
+nlohmann::json simulate_json(const Model& m, const Response& r, const Summary& sum);
+
+// ---- modes, frf, compare, periodic (src/report_json_linear.cpp) ----
+
+// ---- sweep, frc, damping, fit (src/report_json_studies.cpp) ----
+
+}  // namespace geardyn
