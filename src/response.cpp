@@ -1,5 +1,6 @@
 #include "geardyn/response.hpp"
 
+#include <array>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -288,15 +289,41 @@ ResponseErrors compare_responses(const Response& r, const Response& ref) {
   return e;
 }
 
+std::vector<std::string> csv_columns(const Response& r) {
+  std::vector<std::string> c{"t_s"};
+  for (const auto& n : r.rotors) c.push_back("theta_" + n + "_rad");
+  for (const auto& n : r.rotors) c.push_back("omega_" + n + "_rad_s");
+  for (const auto& n : r.meshes) c.push_back("mesh_deflection_" + n + "_m");
+  for (const auto& n : r.meshes) c.push_back("mesh_force_" + n + "_N");
+  for (const auto& n : r.shafts) c.push_back("shaft_torque_" + n + "_Nm");
+  for (const auto& n : r.grounds) c.push_back("ground_torque_" + n + "_Nm");
+  for (const auto& n : r.law_columns) c.push_back(n);
+  return c;
+}
+
+namespace {
+
+// The blocks of a CSV row after t, in column order.
+std::array<const Eigen::MatrixXd*, 7> csv_blocks(const Response& r) {
+  return {&r.theta, &r.omega, &r.mesh_deflection, &r.mesh_force, &r.shaft_torque, &r.ground_torque, &r.law_outputs};
+}
+
+}  // namespace
+
+Eigen::MatrixXd csv_table(const Response& r) {
+  Eigen::MatrixXd out(r.t.size(), static_cast<Eigen::Index>(csv_columns(r).size()));
+  out.col(0) = r.t;
+  Eigen::Index c = 1;
+  for (const Eigen::MatrixXd* m : csv_blocks(r)) {
+    if (m->cols() > 0) out.middleCols(c, m->cols()) = *m;
+    c += m->cols();
+  }
+  return out;
+}
+
 void write_csv(std::ostream& os, const Response& r) {
-  os << "t_s";
-  for (const auto& n : r.rotors) os << ",theta_" << n << "_rad";
-  for (const auto& n : r.rotors) os << ",omega_" << n << "_rad_s";
-  for (const auto& n : r.meshes) os << ",mesh_deflection_" << n << "_m";
-  for (const auto& n : r.meshes) os << ",mesh_force_" << n << "_N";
-  for (const auto& n : r.shafts) os << ",shaft_torque_" << n << "_Nm";
-  for (const auto& n : r.grounds) os << ",ground_torque_" << n << "_Nm";
-  for (const auto& n : r.law_columns) os << "," << n;
+  const std::vector<std::string> names = csv_columns(r);
+  for (std::size_t k = 0; k < names.size(); ++k) os << (k ? "," : "") << names[k];
   os << '\n';
   std::string line;
   char buf[32];
@@ -305,43 +332,58 @@ void write_csv(std::ostream& os, const Response& r) {
     auto res = std::to_chars(buf, buf + sizeof buf, v);
     line.append(buf, res.ptr);
   };
+  const auto blocks = csv_blocks(r);
   for (Eigen::Index i = 0; i < r.t.size(); ++i) {
     line.clear();
     put(r.t[i]);
-    auto row = [&](const Eigen::MatrixXd& m) {
-      for (Eigen::Index j = 0; j < m.cols(); ++j) { line += ','; put(m(i, j)); }
-    };
-    row(r.theta);
-    row(r.omega);
-    row(r.mesh_deflection);
-    row(r.mesh_force);
-    row(r.shaft_torque);
-    row(r.ground_torque);
-    row(r.law_outputs);
+    for (const Eigen::MatrixXd* m : blocks)
+      for (Eigen::Index j = 0; j < m->cols(); ++j) {
+        line += ',';
+        put((*m)(i, j));
+      }
     line += '\n';
     os << line;
   }
 }
 
-void write_events_csv(std::ostream& os, const Coordinates& co, const Response& r) {
+EventTable event_table(const Coordinates& co, const Response& r) {
   // from/to: contact values (+1 drive, 0 apart, −1 back). A model with a rectangular stiffness adds
   // the whole states (e.g. drive/double): its switches keep the contact value.
-  bool states = false;
+  EventTable t;
   for (const Element& el : co.elems)
-    if (const auto* law = dynamic_cast<const GearMeshLaw*>(el.law.get())) states = states || law->rectangular();
-  os << "t_s,element,from,to,x_m,xdot_m_s,graze" << (states ? ",from_state,to_state" : "") << "\n";
+    if (const auto* law = dynamic_cast<const GearMeshLaw*>(el.law.get())) t.has_states = t.has_states || law->rectangular();
+  for (const ModeEvent& e : r.events) {
+    const Element& el = co.elems[e.element];
+    const bool bl = dynamic_cast<const GearMeshLaw*>(el.law.get()) != nullptr;
+    EventRow row;
+    row.t_s = e.t;
+    row.element = el.kind_name() + std::string("_") + el.name;
+    row.from = bl ? GearMeshLaw::contact(e.from) : e.from;
+    row.to = bl ? GearMeshLaw::contact(e.to) : e.to;
+    row.x = e.deflection;
+    row.xdot = e.rate;
+    row.graze = e.graze;
+    if (t.has_states) {
+      row.from_state = el.law->mode_label(e.from);
+      row.to_state = el.law->mode_label(e.to);
+    }
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+void write_events_csv(std::ostream& os, const Coordinates& co, const Response& r) {
+  const EventTable t = event_table(co, r);
+  os << "t_s,element,from,to,x_m,xdot_m_s,graze" << (t.has_states ? ",from_state,to_state" : "") << "\n";
   char buf[32];
   auto num = [&](double v) {
     const auto res = std::to_chars(buf, buf + sizeof buf, v);
     return std::string(buf, res.ptr);
   };
-  for (const ModeEvent& e : r.events) {
-    const Element& el = co.elems[e.element];
-    const bool bl = dynamic_cast<const GearMeshLaw*>(el.law.get()) != nullptr;
-    const int from = bl ? GearMeshLaw::contact(e.from) : e.from, to = bl ? GearMeshLaw::contact(e.to) : e.to;
-    os << num(e.t) << ',' << el.kind_name() << '_' << el.name << ',' << from << ',' << to << ',' << num(e.deflection) << ','
-       << num(e.rate) << ',' << (e.graze ? 1 : 0);
-    if (states) os << ',' << el.law->mode_label(e.from) << ',' << el.law->mode_label(e.to);
+  for (const EventRow& e : t.rows) {
+    os << num(e.t_s) << ',' << e.element << ',' << e.from << ',' << e.to << ',' << num(e.x) << ',' << num(e.xdot) << ','
+       << (e.graze ? 1 : 0);
+    if (t.has_states) os << ',' << e.from_state << ',' << e.to_state;
     os << '\n';
   }
 }

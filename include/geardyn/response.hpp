@@ -159,11 +159,33 @@ ResponseErrors compare_responses(const Response& r, const Response& ref);
 /// values in shortest round-trip form.
 void write_csv(std::ostream& os, const Response& r);
 
+/// write_csv's column names, in order (its header).
+std::vector<std::string> csv_columns(const Response& r);
+/// write_csv's values: one row per sample, one column per csv_columns(r) entry.
+Eigen::MatrixXd csv_table(const Response& r);
+
 /// The event log of a run with contact laws: one row per mode switch or graze, in time order,
 /// t_s,element,from,to,x_m,xdot_m_s,graze with element KIND_NAME (mesh_main); from and to the
 /// contact (+1 drive flank, 0 apart, −1 back flank) of backlash meshes, the law's mode index
 /// otherwise; x and ẋ the element's deflection and rate at the event (rad, rad/s for a shaft or
 /// ground law); graze 1 for a graze (from = to).
 void write_events_csv(std::ostream& os, const Coordinates& co, const Response& r);
+
+/// One row of write_events_csv (its columns: t_s, element, from, to, x_m, xdot_m_s, graze, and
+/// from_state, to_state when `has_states`).
+struct EventRow {
+  double t_s = 0.0;
+  std::string element;      ///< KIND_NAME, e.g. mesh_main
+  int from = 0, to = 0;     ///< contact (+1, 0, −1) of a backlash mesh, the law's mode index otherwise
+  double x = 0.0, xdot = 0.0;  ///< deflection (m or rad) and its rate (m/s or rad/s) at the event
+  bool graze = false;
+  std::string from_state, to_state;  ///< the law's mode labels (has_states only)
+};
+struct EventTable {
+  bool has_states = false;  ///< a rectangular mesh stiffness: the rows carry the whole states
+  std::vector<EventRow> rows;
+};
+/// The rows write_events_csv writes, in time order.
+EventTable event_table(const Coordinates& co, const Response& r);
 
 }  // namespace geardyn
