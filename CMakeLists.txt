@@ -15,6 +15,11 @@ option(GEARDYN_BUILD_BENCHMARKS "Build the Google Benchmark harnesses" OFF)
 option(GEARDYN_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(GEARDYN_SANITIZE_THREAD "Build with ThreadSanitizer (not together with GEARDYN_SANITIZE)" OFF)
 option(GEARDYN_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+set(GEARDYN_PYTHON AUTO CACHE STRING "The Python module (python/): AUTO (when pybind11, Python and numpy are found), ON or OFF")
+set_property(CACHE GEARDYN_PYTHON PROPERTY STRINGS AUTO ON OFF)
+if(NOT GEARDYN_PYTHON STREQUAL "OFF")
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the static library is linked into the Python extension
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS REQUIRED)
@@ -135,6 +140,11 @@ target_link_libraries(geardyn_cli PRIVATE geardyn Boost::program_options
 
 # Man pages (help2man) and bash completion generated from the built CLI's help texts.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/manpages_completion.cmake)
+
+# The Python module geardyn (python/; README "From Python").
+if(NOT GEARDYN_PYTHON STREQUAL "OFF")
+  add_subdirectory(python)
+endif()
 
 # Golden regression data (data/golden/README.md): `cmake --build BUILD --target golden` rewrites
 # data/golden/*.csv from the bundled models with the long-double exact solver.

@@ -1,0 +1,78 @@
+# The Python module `geardyn` (README "From Python"): a pybind11 extension geardyn._core and the
+# package around it (python/geardyn/), staged in BUILD/python so that `PYTHONPATH=BUILD/python`
+# imports the build tree's module, installed into the interpreter's site-packages folder.
+
+# The interpreter whose numpy we build against: $GEARDYN_PYTHON_EXECUTABLE, else the first python3
+# on PATH that imports numpy, else the distribution's own (a pyenv or venv python3 on PATH often
+# has no numpy, while Debian's python3-numpy belongs to /usr/bin/python3).
+set(GEARDYN_PYTHON_EXECUTABLE "" CACHE FILEPATH "Python interpreter for the geardyn module (default: the first python3 with numpy)")
+if(NOT Python3_EXECUTABLE)
+  set(_candidates ${GEARDYN_PYTHON_EXECUTABLE})
+  find_program(_geardyn_path_python3 python3)
+  list(APPEND _candidates ${_geardyn_path_python3} /usr/bin/python3)
+  foreach(c IN LISTS _candidates)
+    execute_process(COMMAND ${c} -c "import numpy" RESULT_VARIABLE _rc OUTPUT_QUIET ERROR_QUIET)
+    if(_rc EQUAL 0)
+      set(Python3_EXECUTABLE ${c} CACHE FILEPATH "Python interpreter for the geardyn module" FORCE)
+      break()
+    endif()
+  endforeach()
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module NumPy)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.6 CONFIG QUIET)
+
+if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+  if(GEARDYN_PYTHON STREQUAL "ON")
+    message(FATAL_ERROR "GEARDYN_PYTHON=ON needs pybind11-dev, python3-dev and python3-numpy")
+  endif()
+  message(STATUS "geardyn: no Python module (needs pybind11-dev, python3-dev, python3-numpy)")
+  set(GEARDYN_PYTHON_BUILT OFF PARENT_SCOPE)
+  return()
+endif()
+message(STATUS "geardyn: Python module for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+set(GEARDYN_PYTHON_BUILT ON PARENT_SCOPE)
+
+pybind11_add_module(geardyn_python
+  src/module.cpp
+  src/convert.cpp
+  src/py_model.cpp
+  src/py_simulate.cpp
+)
+target_include_directories(geardyn_python PRIVATE src)
+target_link_libraries(geardyn_python PRIVATE geardyn geardyn_warnings)
+set(_stage ${CMAKE_BINARY_DIR}/python/geardyn)
+set_target_properties(geardyn_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${_stage})
+
+# The pure-Python part and the type stubs, copied next to the extension whenever they change.
+set(_py_files __init__.py __init__.pyi py.typed)
+set(_staged)
+foreach(f IN LISTS _py_files)
+  add_custom_command(OUTPUT ${_stage}/${f}
+    COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/geardyn/${f} ${_stage}/${f}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/geardyn/${f} VERBATIM)
+  list(APPEND _staged ${_stage}/${f})
+endforeach()
+add_custom_target(geardyn_python_files ALL DEPENDS ${_staged})
+add_dependencies(geardyn_python geardyn_python_files)
+
+# Install: into site-packages of that interpreter (Debian: /usr/lib/python3/dist-packages), or
+# -DGEARDYN_PYTHON_INSTALL_DIR=... (relative to the prefix).
+if(NOT GEARDYN_PYTHON_INSTALL_DIR)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c
+    "import sysconfig, os; p = sysconfig.get_path('purelib', 'deb_system' if 'deb_system' in sysconfig.get_scheme_names() else None, {'base': '', 'platbase': ''}); print(p.lstrip(os.sep))"
+    OUTPUT_VARIABLE _purelib OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(GEARDYN_PYTHON_INSTALL_DIR ${_purelib} CACHE STRING "Where geardyn's Python package is installed, relative to the prefix")
+endif()
+install(TARGETS geardyn_python LIBRARY DESTINATION ${GEARDYN_PYTHON_INSTALL_DIR}/geardyn)
+foreach(f IN LISTS _py_files)
+  install(FILES geardyn/${f} DESTINATION ${GEARDYN_PYTHON_INSTALL_DIR}/geardyn)
+endforeach()
+
+if(GEARDYN_BUILD_TESTS)
+  add_test(NAME python.pytest
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(python.pytest PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GEARDYN_CLI=$<TARGET_FILE:geardyn_cli>;GEARDYN_DATA_DIR=${PROJECT_SOURCE_DIR}/data"
+    TIMEOUT 900)
+endif()

@@ -1,0 +1,216 @@
+"""geardyn from Python: the models, solvers and studies of the geardyn CLI, with numpy arrays.
+
+Every function here runs the same library code as the CLI command of the same name, so results
+equal the CLI's CSV and JSON output to the last bit; bad input raises :class:`InputError` (a
+``ValueError``) and a solver failure :class:`SolverError` (a ``RuntimeError``), each carrying the
+CLI's one-line message. Solves release the GIL: Python threads run them in parallel.
+
+Units are SI throughout and every column and key names its unit (``_s``, ``_rad_s``, ``_N``,
+``_Nm``, ``_hz``)::
+
+    import geardyn
+    m = geardyn.Model.bundled("paper2022")
+    m.set("mesh.main.damping_ratio", 0.1)
+    r = m.simulate(solver="cvode", t_end=0.5)
+    r["mesh_force_main_N"]          # numpy array, N
+    r.summary["meshes"][0]["segments"][0]["max"]
+"""
+from __future__ import annotations
+
+import os
+from typing import Any, Dict, List, Optional, Union
+
+import numpy as np
+
+from . import _core
+from ._core import InputError, SolverError
+
+__version__: str = _core.__version__
+__all__ = ["Model", "Response", "InputError", "SolverError", "data_dir", "tune_heap", "__version__"]
+
+Value = Union[str, float, int, bool]
+
+
+def data_dir() -> str:
+    """The folder of the bundled models (``$GEARDYN_DATA_DIR`` overrides it), as the CLI finds it."""
+    return _core.data_dir()
+
+
+def tune_heap() -> bool:
+    """Tunes glibc's malloc for solves on several threads at once, for the whole process; call it once,
+    before starting threads (the CLI does at start-up). Each solve allocates blocks of ~10 MB that
+    glibc maps and unmaps per block, and page faults of threads serialise in the kernel: two threads
+    then run hardly faster than one after the other. This keeps such blocks in the heap for reuse
+    (M_MMAP_THRESHOLD 512 MiB, M_TRIM_THRESHOLD 1 GiB), so freed memory returns to the system
+    later. Returns True when applied (glibc)."""
+    return _core.tune_heap()
+
+
+class Response:
+    """A time response of :meth:`Model.simulate`: the columns of ``geardyn simulate --out``.
+
+    ``r[name]`` is a column as a 1-D numpy array (``r["t_s"]``, ``r["mesh_force_main_N"]``,
+    ``r["omega_motor_rad_s"]``); ``r.columns`` lists the names in CSV order, each ending in its
+    unit. ``r.table`` is the whole CSV as one (samples x columns) array.
+    """
+
+    def __init__(self, core: Any) -> None:
+        self._core = core
+        self.columns: List[str] = list(core.columns)
+        self.table: np.ndarray = core.table
+        self.table.flags.writeable = False
+        self._index = {name: k for k, name in enumerate(self.columns)}
+        self.report: Dict[str, Any] = core.report
+        """The object ``geardyn simulate --json`` prints, without its output-file keys."""
+        self._events: Optional[List[Dict[str, Any]]] = None
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.table[:, self._index[name]]
+        except KeyError:
+            raise KeyError(f"no column {name!r} (columns: {', '.join(self.columns)})") from None
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._index
+
+    def __len__(self) -> int:
+        return self.table.shape[0]
+
+    def __repr__(self) -> str:
+        return f"<geardyn.Response {self.solver}: {len(self)} samples x {len(self.columns)} columns>"
+
+    @property
+    def t(self) -> np.ndarray:
+        """Output times, s."""
+        return self["t_s"]
+
+    @property
+    def solver(self) -> str:
+        """The solver that ran: cvode, exact, modal or arkode."""
+        return self.report["solver"]
+
+    @property
+    def summary(self) -> Dict[str, Any]:
+        """Per load segment max/min/mean/RMS of every mesh force and shaft torque, dynamic factors and
+        contact statistics: the ``summary`` of ``geardyn simulate --json``."""
+        return self.report["summary"]
+
+    @property
+    def statistics(self) -> Dict[str, Any]:
+        """Integrator statistics (steps, RHS evaluations, events, ...): ``statistics`` of the JSON."""
+        return self.report["statistics"]
+
+    @property
+    def solve_seconds(self) -> float:
+        """Wall time of the solve, s (excluding I/O)."""
+        return self.report["solve_seconds"]
+
+    @property
+    def events(self) -> List[Dict[str, Any]]:
+        """Contact events of non-linear meshes in time order, one dict per row of
+        ``geardyn simulate --events``: t_s, element, from, to, x_m, xdot_m_s, graze (and
+        from_state, to_state for a rectangular mesh stiffness). Empty for a linear model."""
+        if self._events is None:
+            self._events = self._core.events
+        return self._events
+
+    def to_csv(self, path: Union[str, os.PathLike]) -> None:
+        """Writes the response CSV, byte for byte what ``geardyn simulate --out`` writes (atomically)."""
+        self._core.write_csv(os.fspath(path))
+
+    def events_to_csv(self, path: Union[str, os.PathLike]) -> None:
+        """Writes the event log CSV of ``geardyn simulate --events`` (atomically)."""
+        self._core.write_events_csv(os.fspath(path))
+
+
+class Model:
+    """A drivetrain model: a TOML model file with the ``--set`` overrides given so far.
+
+    Build one with :meth:`from_file`, :meth:`from_string` or :meth:`bundled`; change values with
+    :meth:`set`. Each analysis method runs what the CLI command of the same name runs on
+    ``geardyn COMMAND MODEL --set ...``.
+    """
+
+    def __init__(self, core: Any) -> None:
+        self._core = core
+
+    @classmethod
+    def from_file(cls, path: Union[str, os.PathLike]) -> "Model":
+        """Reads a model file (TOML with units; README "Model files")."""
+        return cls(_core.Model.from_file(os.fspath(path)))
+
+    @classmethod
+    def from_string(cls, text: str, source: str = "<string>") -> "Model":
+        """Reads a model from TOML text; ``source`` names it in error messages."""
+        return cls(_core.Model.from_string(text, source))
+
+    @classmethod
+    def bundled(cls, name: str = "paper2022") -> "Model":
+        """A model shipped with geardyn (``data_dir()/NAME.toml``): paper2022, paper2022_as_computed,
+        paper2022_road_load, paper2022_backlash, paper2022_mesh_stiffness, gear_pair_backlash, ..."""
+        return cls.from_file(os.path.join(data_dir(), name + ".toml"))
+
+    def set(self, key: str, value: Value) -> "Model":
+        """Overrides one value, as ``--set KEY=VALUE`` does: ``key`` as in the model file
+        (``mesh.main.damping_ratio``, ``shaft.*.damping_ratio``), ``value`` a number or a string
+        with a unit (``"15 mm"``). Checked at once: raises InputError and leaves the model unchanged.
+        Returns the model, so calls chain."""
+        self._core.set(key, value)
+        return self
+
+    def copy(self) -> "Model":
+        """An independent copy (later ``set`` calls on either do not affect the other)."""
+        return Model(self._core.copy())
+
+    @property
+    def name(self) -> str:
+        """The model's name ([model] name)."""
+        return self._core.name
+
+    @property
+    def description(self) -> str:
+        return self._core.description
+
+    @property
+    def source(self) -> str:
+        """The file it was read from (or the ``source`` given to from_string)."""
+        return self._core.source
+
+    @property
+    def text(self) -> str:
+        """The TOML text, without the overrides."""
+        return self._core.text
+
+    @property
+    def overrides(self) -> List[str]:
+        """The overrides given so far, as KEY=VALUE."""
+        return self._core.overrides
+
+    @property
+    def rotors(self) -> List[str]:
+        return self._core.rotors
+
+    @property
+    def shafts(self) -> List[str]:
+        return self._core.shafts
+
+    @property
+    def meshes(self) -> List[str]:
+        return self._core.meshes
+
+    def __repr__(self) -> str:
+        extra = f", {len(self.overrides)} overrides" if self.overrides else ""
+        return f"<geardyn.Model {self.name!r} from {self.source}{extra}>"
+
+    def simulate(self, solver: Optional[str] = None, t_end: Optional[Value] = None, dt: Optional[Value] = None,
+                 rtol: Optional[Value] = None, atol: Optional[Value] = None, method: Optional[str] = None) -> Response:
+        """Integrates the model in time: ``geardyn simulate``.
+
+        solver: cvode (default: the model's [simulation] solver), exact, modal or arkode.
+        t_end, dt: end time and output step, s (or strings with a unit, ``"500 ms"``).
+        rtol, atol: CVODE/ARKODE relative tolerance and absolute tolerance on modal coordinates, rad.
+        method: CVODE method, bdf or adams.
+        Returns a :class:`Response`. Raises InputError for bad input, SolverError when the solver fails.
+        """
+        settings = dict(solver=solver, t_end=t_end, dt=dt, rtol=rtol, atol=atol, method=method)
+        return Response(_core.simulate(self._core, settings))

@@ -1,0 +1,11 @@
+// geardyn Python module — the analyses bound in _core, one bind_* per group of commands. Each
+// computes what the CLI command of the same name computes, through the same library calls.
+#pragma once
+
+#include "convert.hpp"
+
+namespace geardyn::py {
+
+void bind_simulate(pb::module_& m);  ///< simulate: py_simulate.cpp
+
+}  // namespace geardyn::py
