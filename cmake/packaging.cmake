@@ -22,7 +22,7 @@ responses, periodic orbits with Floquet stability, frequency-response curves by 
 parameter sweeps and damping fits, and draws figures with gnuplot.
 
 This package has the geardyn command with man pages and bash completion, the bundled models
-(/usr/share/geardyn), and the C++ library: static library, headers and the CMake package
+(/usr/share/geardyn), the Python module geardyn (import geardyn) and the C++ library: static library, headers and the CMake package
 geardyn::geardyn (find_package(geardyn)).")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 # The CLI finds share/geardyn relative to itself wherever it is installed, but a program linking
@@ -50,6 +50,9 @@ set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
 # and SuiteSparse, libstdc++, ...) as dpkg-shlibdeps finds them (Debian package dpkg-dev; the
 # library itself is static). cmake/packaging_checks.cmake stops cpack when it is missing.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+if(GEARDYN_PYTHON_BUILT)
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS "${GEARDYN_PYTHON_ABI_DEPENDS}")  # the Python module: its ABI, numpy
+endif()
 # Recommends: what find_package(geardyn) needs to build against the library (the headers use
 # Eigen; the static library's config finds SUNDIALS, toml++ and Ceres, cmake/geardynConfig.cmake.in)
 # and gnuplot for `geardyn plot`. The CLI runs without them: apt install --no-install-recommends.

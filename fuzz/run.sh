@@ -21,7 +21,7 @@ case "$target" in
 esac
 
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DGEARDYN_BUILD_FUZZERS=ON -DGEARDYN_BUILD_TESTS=OFF >/dev/null
+  -DGEARDYN_BUILD_FUZZERS=ON -DGEARDYN_BUILD_TESTS=OFF -DGEARDYN_PYTHON=OFF >/dev/null
 cmake --build build-fuzz --target "fuzz_$target" -j"$(nproc)"
 
 corpus=build-fuzz/corpus/$target

@@ -32,6 +32,10 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND)
 endif()
 message(STATUS "geardyn: Python module for ${Python3_EXECUTABLE} (${Python3_VERSION})")
 set(GEARDYN_PYTHON_BUILT ON PARENT_SCOPE)
+math(EXPR _next_minor "${Python3_VERSION_MINOR} + 1")
+set(GEARDYN_PYTHON_ABI_DEPENDS   # the Debian package's Depends (cmake/packaging.cmake)
+    "python3 (>= ${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}~), python3 (<< ${Python3_VERSION_MAJOR}.${_next_minor}), python3-numpy"
+    PARENT_SCOPE)
 
 pybind11_add_module(geardyn_python
   src/module.cpp
@@ -64,6 +68,12 @@ if(NOT GEARDYN_PYTHON_INSTALL_DIR)
     OUTPUT_VARIABLE _purelib OUTPUT_STRIP_TRAILING_WHITESPACE)
   set(GEARDYN_PYTHON_INSTALL_DIR ${_purelib} CACHE STRING "Where geardyn's Python package is installed, relative to the prefix")
 endif()
+# Installed, the package finds the bundled models relative to itself (the library's data_dir()
+# looks beside the CLI and the library, not beside site-packages).
+file(RELATIVE_PATH _package_to_data ${CMAKE_INSTALL_PREFIX}/${GEARDYN_PYTHON_INSTALL_DIR}/geardyn
+     ${CMAKE_INSTALL_FULL_DATADIR}/geardyn)
+target_compile_definitions(geardyn_python PRIVATE GEARDYN_PACKAGE_TO_DATA="${_package_to_data}"
+                           GEARDYN_PY_BUILD_TREE="${CMAKE_BINARY_DIR}")
 install(TARGETS geardyn_python LIBRARY DESTINATION ${GEARDYN_PYTHON_INSTALL_DIR}/geardyn)
 foreach(f IN LISTS _py_files)
   install(FILES geardyn/${f} DESTINATION ${GEARDYN_PYTHON_INSTALL_DIR}/geardyn)

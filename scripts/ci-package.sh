@@ -141,6 +141,23 @@ else
     fail "man geardyn-sweep (system): not the sweep page" "$log"
   fi
   ok "man geardyn-sweep (system)"
+  # The Python module, when the build has one: the system interpreter imports it from the package
+  # (not the build tree) and it reads the installed models.
+  py_so=$(dpkg -L geardyn | grep -E '/geardyn/_core\..*\.so$' | head -n 1 || true)
+  if [[ -n $py_so ]]; then
+    py=$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' "$build/CMakeCache.txt")
+    (cd "$tmp" && env -u PYTHONPATH -u GEARDYN_DATA_DIR "$py" -c '
+import geardyn
+m = geardyn.Model.bundled()
+r = m.simulate(solver="exact", t_end=0.01)
+print(geardyn.__file__, m.source, len(r))') >"$log" 2>&1 || fail "python3 -c 'import geardyn' (system)" "$log"
+    read -r py_file py_model _ <"$log"
+    [[ $py_file == "$(dirname "$py_so")/__init__.py" && $py_model == /usr/share/geardyn/paper2022.toml ]] ||
+      fail "the installed Python module: imported $py_file, read $py_model" "$log"
+    ok "the installed Python module ($(dirname "$py_so")) simulates /usr/share/geardyn/paper2022.toml"
+  else
+    echo "ci-package: skipped: the Python module (the build has none)"
+  fi
   if [[ -r /usr/share/bash-completion/bash_completion ]]; then
     check "bash-completion loads the installed completion" bash -c \
       '. /usr/share/bash-completion/bash_completion && __load_completion geardyn && complete -p geardyn | grep -q -- "-F _geardyn"'

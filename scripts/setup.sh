@@ -7,7 +7,8 @@ cd "$(dirname "$0")/.."
 packages=(cmake g++ make libsundials-dev libeigen3-dev libboost-program-options-dev libboost-dev
           googletest libgtest-dev libbenchmark-dev libtomlplusplus-dev nlohmann-json3-dev libceres-dev gnuplot-nox
           clang libclang-rt-14-dev   # clang + compiler-rt: the fuzzers (fuzz/run.sh)
-          help2man)                  # the man pages (build/man)
+          help2man                   # the man pages (build/man)
+          pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib)  # the Python module
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -32,7 +32,16 @@ Value = Union[str, float, int, bool]
 
 
 def data_dir() -> str:
-    """The folder of the bundled models (``$GEARDYN_DATA_DIR`` overrides it), as the CLI finds it."""
+    """The folder of the bundled models: ``$GEARDYN_DATA_DIR`` if set; in the build tree, the source
+    tree's data/; installed, the prefix's share/geardyn (found relative to this package)."""
+    env = os.environ.get("GEARDYN_DATA_DIR")
+    if env:
+        return env
+    here = os.path.dirname(os.path.realpath(__file__))
+    if not here.startswith(os.path.realpath(_core.BUILD_TREE) + os.sep):
+        installed = os.path.normpath(os.path.join(here, _core.PACKAGE_TO_DATA))
+        if os.path.isdir(installed):
+            return installed
     return _core.data_dir()
 
 

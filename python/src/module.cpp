@@ -56,7 +56,9 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "geardyn's C++ core; use the package geardyn.";
   m.attr("__version__") = GEARDYN_VERSION;
   register_exceptions(m);
-  m.def("data_dir", &geardyn::data_dir, "The folder of the bundled models ($GEARDYN_DATA_DIR overrides it).");
+  m.def("data_dir", &geardyn::data_dir, "The library's data_dir(): the bundled models beside the CLI or library.");
+  m.attr("PACKAGE_TO_DATA") = GEARDYN_PACKAGE_TO_DATA;  // the installed models, relative to the package
+  m.attr("BUILD_TREE") = GEARDYN_PY_BUILD_TREE;
   m.def("tune_heap", &geardyn::tune_heap_for_sweeps,
         "Process-wide glibc malloc tuning for parallel solves (sweep.hpp tune_heap_for_sweeps).");
   bind_model(m);
