@@ -17,8 +17,10 @@ Units are SI throughout and every column and key names its unit (``_s``, ``_rad_
 """
 from __future__ import annotations
 
+import csv
+import io
 import os
-from typing import Any, Dict, List, Optional, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -26,9 +28,16 @@ from . import _core
 from ._core import InputError, SolverError
 
 __version__: str = _core.__version__
-__all__ = ["Model", "Response", "InputError", "SolverError", "data_dir", "tune_heap", "__version__"]
+__all__ = ["Model", "Response", "Sweep", "InputError", "SolverError", "data_dir", "tune_heap", "__version__"]
 
 Value = Union[str, float, int, bool]
+
+
+def _value_text(v: Value) -> str:
+    """A value as --set and --param write it (repr of a float is its shortest round-trip form)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return v if isinstance(v, str) else repr(v)
 
 
 def data_dir() -> str:
@@ -132,6 +141,75 @@ class Response:
         self._core.write_events_csv(os.fspath(path))
 
 
+class Sweep:
+    """The result of :meth:`Model.sweep`: the rows of ``geardyn sweep``'s CSV, typed.
+
+    ``s.columns`` are the CSV's column names (``point``, one per parameter, ``status``, the metrics
+    with their units, ``message``); ``s.rows`` one dict per point (numbers as float, ``point`` as
+    int, ``status`` and ``message`` as str); ``s.array()`` the same as a numpy structured array;
+    ``s[column]`` one column as a numpy array; ``s.report`` the object ``geardyn sweep --json``
+    prints (counts, failures, wall time, argmax of each metric); ``s.csv`` the CSV text itself.
+    """
+
+    def __init__(self, core: Any) -> None:
+        self._core = core
+        self.csv: str = core.csv
+        self.report: Dict[str, Any] = core.report
+        lines = [line for line in self.csv.splitlines() if not line.startswith("#")]
+        table = list(csv.reader(io.StringIO("\n".join(lines))))
+        self.columns: List[str] = table[0]
+        body = table[1:]
+        self._kinds = [self._kind(name, [r[k] for r in body]) for k, name in enumerate(self.columns)]
+        self.rows: List[Dict[str, Any]] = [
+            {name: self._convert(kind, v) for name, kind, v in zip(self.columns, self._kinds, r)} for r in body]
+
+    @staticmethod
+    def _kind(name: str, values: List[str]) -> str:
+        if name == "point":
+            return "int"
+        if name in ("status", "message"):
+            return "str"
+        try:
+            for v in values:
+                if v:
+                    float(v)
+            return "float"
+        except ValueError:
+            return "str"  # e.g. damping.model, or values with units
+
+    @staticmethod
+    def _convert(kind: str, v: str) -> Any:
+        if kind == "int":
+            return int(v)
+        if kind == "float":
+            return float(v) if v else float("nan")
+        return v
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def __getitem__(self, column: str) -> np.ndarray:
+        return self.array()[column]
+
+    def array(self) -> np.ndarray:
+        """The rows as a numpy structured array, one field per column (float64, int64 or str)."""
+        dtype = []
+        for name, kind in zip(self.columns, self._kinds):
+            if kind == "str":
+                width = max([len(r[name]) for r in self.rows] + [1])
+                dtype.append((name, f"U{width}"))
+            else:
+                dtype.append((name, "i8" if kind == "int" else "f8"))
+        return np.array([tuple(r[c] for c in self.columns) for r in self.rows], dtype=dtype)
+
+    def to_csv(self, path: Union[str, os.PathLike]) -> None:
+        """Writes the CSV of ``geardyn sweep --out`` (atomically)."""
+        self._core.write_csv(os.fspath(path))
+
+    def __repr__(self) -> str:
+        return f"<geardyn.Sweep {len(self)} points, {self.report['points_failed']} failed>"
+
+
 class Model:
     """A drivetrain model: a TOML model file with the ``--set`` overrides given so far.
 
@@ -178,6 +256,7 @@ class Model:
 
     @property
     def description(self) -> str:
+        """The model's description ([model] description)."""
         return self._core.description
 
     @property
@@ -197,14 +276,17 @@ class Model:
 
     @property
     def rotors(self) -> List[str]:
+        """Rotor names, in the model's order (the theta_*/omega_* columns)."""
         return self._core.rotors
 
     @property
     def shafts(self) -> List[str]:
+        """Shaft names (the shaft_torque_* columns)."""
         return self._core.shafts
 
     @property
     def meshes(self) -> List[str]:
+        """Gear mesh names (the mesh_force_* columns)."""
         return self._core.meshes
 
     def __repr__(self) -> str:
@@ -223,3 +305,29 @@ class Model:
         """
         settings = dict(solver=solver, t_end=t_end, dt=dt, rtol=rtol, atol=atol, method=method)
         return Response(_core.simulate(self._core, settings))
+
+    def sweep(self, params: Union[Sequence[str], Mapping[str, Union[str, Sequence[Value]]]] = (),
+              points: Optional[Union[str, os.PathLike]] = None,
+              damping_models: Optional[Union[str, Sequence[str]]] = None,
+              solvers: Optional[Union[str, Sequence[str]]] = None, threads: int = 0, shard: Optional[str] = None,
+              journal: Optional[Union[str, os.PathLike]] = None, timings: bool = False) -> Sweep:
+        """A parameter sweep: ``geardyn sweep``, with this model's overrides as its ``--set``.
+
+        params: the swept values as ``--param`` takes them: a list of ``"KEY=START:STOP:N"``,
+            ``"KEY=START:STOP:Nlog"`` or ``"KEY=v1,v2,..."``, or a dict ``{KEY: "START:STOP:N"}`` or
+            ``{KEY: [v1, v2, ...]}`` (Cartesian product, the last key varies fastest).
+        points: a CSV file with one parameter set per row instead (``--points``).
+        damping_models: run the grid under each damping model, e.g. ``"elements,classical,rayleigh"``.
+        solvers: e.g. ``"exact,modal,cvode"`` (default: exact,modal for a linear model).
+        threads: worker threads (0 = all cores); shard: ``"I/N"``; journal: a journal file to resume
+        from (``--journal``); timings: add wall-time columns.
+        For full speed on several threads call :func:`tune_heap` once first.
+        """
+        if isinstance(params, Mapping):
+            specs = [f"{k}={v if isinstance(v, str) else ','.join(_value_text(x) for x in v)}" for k, v in params.items()]
+        else:
+            specs = list(params)
+        join = lambda x: x if isinstance(x, str) else ",".join(x)
+        return Sweep(_core.sweep(self._core, specs, os.fspath(points) if points is not None else "",
+                                 join(damping_models) if damping_models else "", join(solvers) if solvers else "",
+                                 threads, shard or "", os.fspath(journal) if journal is not None else "", timings))
