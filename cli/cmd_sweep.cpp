@@ -1,5 +1,4 @@
 // geardyn sweep / geardyn merge — parameter sweeps, sharded for clusters.
-#include <cmath>
 #include <iostream>
 #include <sstream>
 
@@ -13,24 +12,6 @@
 #include "progress.hpp"
 
 namespace geardyn::cli {
-namespace {
-
-void parse_shard(const std::string& spec, SweepOptions& o) {
-  const auto slash = spec.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument("no /");
-    std::size_t a = 0, b = 0;
-    o.shard_index = std::stoul(spec.substr(0, slash), &a);
-    o.shard_count = std::stoul(spec.substr(slash + 1), &b);
-    if (a != slash || b != spec.size() - slash - 1 || spec[0] == '-' || spec[slash + 1] == '-') throw std::invalid_argument("junk");
-  } catch (const std::exception&) {
-    throw InputError("--shard " + spec + ": expected I/N, e.g. 0/4");
-  }
-  if (o.shard_count == 0 || o.shard_index >= o.shard_count)
-    throw InputError("--shard " + spec + ": I must be between 0 and N-1");
-}
-
-}  // namespace
 
 int cmd_sweep(const Args& args) {
   return run("sweep", [&] {
@@ -63,7 +44,7 @@ int cmd_sweep(const Args& args) {
     if (vm.count("solver")) o.solvers = parse_sweep_solvers(vm["solver"].as<std::string>());
     o.threads = vm["threads"].as<unsigned>();
     o.timings = vm.count("timings") > 0;
-    if (vm.count("shard")) parse_shard(vm["shard"].as<std::string>(), o);
+    if (vm.count("shard")) parse_sweep_shard(vm["shard"].as<std::string>(), o);
     if (vm.count("journal")) {
       o.journal = vm["journal"].as<std::string>();
       if (o.journal.empty()) throw InputError("--journal: empty file name");
@@ -100,38 +81,7 @@ int cmd_sweep(const Args& args) {
     for (const auto& row : r.rows)
       if (!row.ok) std::cerr << "geardyn sweep: point " << row.point << " failed: " << row.message << "\n";
 
-    if (vm.count("json")) {
-      nlohmann::json j;
-      j["id"] = r.id;
-      j["model"] = path;
-      j["points_total"] = r.total_points;
-      j["points_run"] = r.rows.size();
-      j["points_ok"] = r.rows.size() - r.failures;
-      j["points_failed"] = r.failures;
-      j["points_resumed"] = r.resumed_points;
-      j["journal"] = o.journal.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.journal);
-      j["shard"] = std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
-      j["threads"] = r.threads;
-      j["wall_seconds"] = r.wall_seconds;
-      j["points_per_second"] = r.wall_seconds > 0 ? static_cast<double>(r.rows.size()) / r.wall_seconds : 0.0;
-      j["output"] = out_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(out_path);
-      nlohmann::json fails = nlohmann::json::array();
-      for (const auto& row : r.rows)
-        if (!row.ok) fails.push_back({{"point", row.point}, {"message", row.message}});
-      j["failures"] = fails;
-      nlohmann::json best = nlohmann::json::object();
-      for (std::size_t c = 0; c < r.metric_names.size(); ++c) {
-        const SweepRow* arg = nullptr;
-        for (const auto& row : r.rows)
-          if (row.ok && !std::isnan(row.metrics[c]) && (!arg || row.metrics[c] > arg->metrics[c])) arg = &row;
-        if (!arg) continue;
-        nlohmann::json params = nlohmann::json::object();
-        for (std::size_t k = 0; k < grid.keys.size(); ++k) params[grid.keys[k]] = grid.points[arg->point][k];
-        best[r.metric_names[c]] = {{"point", arg->point}, {"value", arg->metrics[c]}, {"params", params}};
-      }
-      j["argmax"] = best;
-      print_json(j);
-    }
+    if (vm.count("json")) print_json(sweep_json(r, grid, o, path, out_path));
     return static_cast<int>(r.failures ? kSweepFailed : kOk);
   });
 }

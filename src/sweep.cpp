@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #if defined(__GLIBC__)
@@ -394,6 +395,21 @@ SweepParameter parse_sweep_parameter(const std::string& spec) {
   std::string u;
   if (split_number(p.values[0], x, u)) p.unit = u;
   return p;
+}
+
+void parse_sweep_shard(const std::string& spec, SweepOptions& o) {
+  const auto slash = spec.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no /");
+    std::size_t a = 0, b = 0;
+    o.shard_index = std::stoul(spec.substr(0, slash), &a);
+    o.shard_count = std::stoul(spec.substr(slash + 1), &b);
+    if (a != slash || b != spec.size() - slash - 1 || spec[0] == '-' || spec[slash + 1] == '-') throw std::invalid_argument("junk");
+  } catch (const std::exception&) {
+    throw InputError("--shard " + spec + ": expected I/N, e.g. 0/4");
+  }
+  if (o.shard_count == 0 || o.shard_index >= o.shard_count)
+    throw InputError("--shard " + spec + ": I must be between 0 and N-1");
 }
 
 SweepGrid with_damping_models(const SweepGrid& g, const std::string& list) {

@@ -11,6 +11,7 @@
 #include "geardyn/error.hpp"
 #include "geardyn/exact_solver.hpp"
 #include "geardyn/modal_solver.hpp"
+#include "geardyn/report_json.hpp"
 
 namespace geardyn {
 namespace {
@@ -244,6 +245,43 @@ TEST(Sweep, InvalidBaseModelOrShardIsAnInputError) {
   s.shard_index = 2;
   s.shard_count = 2;
   EXPECT_THROW(run_sweep(text, kModel, g, s), InputError);
+}
+
+TEST(Sweep, ShardSpecIsIOfN) {
+  SweepOptions o;
+  parse_sweep_shard("3/8", o);
+  EXPECT_EQ(o.shard_index, 3u);
+  EXPECT_EQ(o.shard_count, 8u);
+  for (const char* bad : {"x", "3", "/2", "1/", "-1/2", "1/-2", "1/2x", "2/2", "1/0"}) {
+    SweepOptions b;
+    EXPECT_THROW(parse_sweep_shard(bad, b), InputError) << bad;
+  }
+}
+
+// The --json summary: counts, the shard, and per metric the point of its largest value.
+TEST(Sweep, JsonSummaryCountsAndArgmax) {
+  const SweepGrid g = damping_grid();
+  SweepOptions o = short_run();
+  parse_sweep_shard("1/2", o);
+  const SweepResult r = run_sweep(slurp(kModel), kModel, g, o);
+  const nlohmann::json j = sweep_json(r, g, o, kModel, "");
+  EXPECT_EQ(j["points_total"], g.size());
+  EXPECT_EQ(j["points_run"], r.rows.size());
+  EXPECT_EQ(j["points_ok"], r.rows.size());
+  EXPECT_EQ(j["shard"], "1/2");
+  EXPECT_TRUE(j["output"].is_null());
+  EXPECT_TRUE(j["journal"].is_null());
+  EXPECT_EQ(j["failures"], nlohmann::json::array());
+  ASSERT_FALSE(j["argmax"].empty());
+  for (std::size_t c = 0; c < r.metric_names.size(); ++c) {
+    if (!j["argmax"].contains(r.metric_names[c])) continue;
+    const auto& a = j["argmax"][r.metric_names[c]];
+    for (const SweepRow& row : r.rows) EXPECT_LE(row.metrics[c], a["value"].get<double>()) << r.metric_names[c];
+    const std::size_t p = a["point"].get<std::size_t>();
+    EXPECT_EQ(p % 2, 1u);
+    EXPECT_EQ(a["params"]["mesh.main.damping_ratio"], g.points[p][1]);
+  }
+  EXPECT_EQ(sweep_json(r, g, o, kModel, "s.csv")["output"], "s.csv");
 }
 
 }  // namespace

@@ -46,5 +46,20 @@ nlohmann::json simulate_json(const Model& m, const Response& r, const Summary& s
 // ---- modes, frf, compare, periodic (src/report_json_linear.cpp) ----
 
 // ---- sweep, frc, damping, fit (src/report_json_studies.cpp) ----
+// Each takes `output`: the file the CLI wrote with --out, the "output" key ("" gives null).
+// Their types are only declared here; sweep.hpp defines them.
+struct SweepGrid;
+struct SweepOptions;
+struct SweepResult;
+
+/// `geardyn sweep --json` of `r`, the sweep of `grid` with options `o` of the model file
+/// `model_path` (the "model" key): id, model, points_total, points_run, points_ok, points_failed,
+/// points_resumed (read back from the journal), journal (o.journal, or null), shard ("I/N"),
+/// threads (workers used), wall_seconds, points_per_second (points run per wall second; 0 without
+/// wall time), output, failures ([{point, message}]), argmax: per metric column (named with its
+/// unit, as in the CSV) whose ok rows have a value, {point, value, params: {KEY: value text}} of
+/// its largest value (the first such point).
+nlohmann::json sweep_json(const SweepResult& r, const SweepGrid& grid, const SweepOptions& o, const std::string& model_path,
+                          const std::string& output);
 
 }  // namespace geardyn

@@ -107,6 +107,11 @@ struct SweepOptions {
   std::function<void(std::size_t, std::size_t)> progress;
 };
 
+/// Parses a shard "I/N" (`geardyn sweep --shard I/N`: every N-th point starting at I) into
+/// o.shard_index and o.shard_count; I and N are whole numbers without sign, 0 <= I < N. Throws
+/// InputError "--shard SPEC: expected I/N, e.g. 0/4" or "--shard SPEC: I must be between 0 and N-1".
+void parse_sweep_shard(const std::string& spec, SweepOptions& o);
+
 struct SweepRow {
   std::size_t point = 0;  ///< index in the full grid
   bool ok = false;
