@@ -14,62 +14,6 @@
 namespace geardyn::cli {
 namespace {
 
-nlohmann::json point_json(const FrcResult& r, const FrcPoint& p) {
-  nlohmann::json j;
-  j["kind"] = p.kind;
-  nlohmann::json params = nlohmann::json::object();
-  for (std::size_t k = 0; k < r.parameters.size() && k < p.params.size(); ++k) params[r.parameters[k].key] = number(p.params[k]);
-  j["params"] = params;
-  j["branch"] = p.branch >= 0 ? nlohmann::json(p.branch) : nlohmann::json(nullptr);
-  j["stable"] = p.stable;
-  j["max_abs_multiplier"] = number(p.max_abs_multiplier);
-  j["period_multiple"] = p.period_multiple;
-  j["settled"] = p.settled;
-  nlohmann::json outs = nlohmann::json::array();
-  for (const OutputExtent& e : p.outputs)
-    outs.push_back({{"name", e.name}, {"unit", e.unit}, {"max", number(e.max)}, {"min", number(e.min)}, {"rms", number(e.rms)}});
-  j["outputs"] = outs;
-  nlohmann::json reg = nlohmann::json::object();
-  for (std::size_t k = 0; k < r.meshes.size() && k < p.regime.size(); ++k) reg[r.meshes[k]] = regime_name(p.regime[k]);
-  j["regime"] = reg;
-  if (!p.poincare.empty()) j["poincare"] = p.poincare;
-  return j;
-}
-
-nlohmann::json result_json(const FrcResult& r, const std::string& path, const std::string& out) {
-  nlohmann::json j;
-  j["model"] = path;
-  nlohmann::json params = nlohmann::json::array();
-  for (const FrcParameter& p : r.parameters)
-    params.push_back({{"key", p.key}, {"unit", p.unit}, {"from", number(p.from)}, {"to", number(p.to)}, {"points", p.points}});
-  j["parameters"] = params;
-  j["monodromy"] = r.monodromy_method;
-  j["branches"] = r.branches;
-  nlohmann::json pts = nlohmann::json::array(), bif = nlohmann::json::array();
-  for (const FrcPoint& p : r.points) {
-    if (p.kind == "bifurcation")
-      bif.push_back({{"type", p.type}, {"param", number(p.params[0])}, {"branch", p.branch},
-                     {"max_abs_multiplier", number(p.max_abs_multiplier)}, {"refinement", number(p.refinement)}});
-    else
-      pts.push_back(point_json(r, p));
-  }
-  j["points"] = pts;
-  j["bifurcations"] = bif;
-  nlohmann::json sweeps = nlohmann::json::object();
-  for (const char* s : {"sweep_up", "sweep_down"}) {
-    nlohmann::json jumps = nlohmann::json::array();
-    for (const FrcJump& jp : r.jumps)
-      if (jp.sweep == s)
-        jumps.push_back({{"from", number(jp.from)}, {"to", number(jp.to)}, {"before", number(jp.before)}, {"after", number(jp.after)}});
-    sweeps[s] = {{"jumps", jumps}};
-  }
-  j["sweeps"] = sweeps;
-  j["output_measured"] = r.output;
-  j["notes"] = r.notes;
-  j["output"] = out.empty() ? nlohmann::json(nullptr) : nlohmann::json(out);
-  return j;
-}
-
 void print_text(const FrcResult& r, const std::string& path, const std::string& out) {
   std::printf("model: %s\n", path.c_str());
   for (const FrcParameter& p : r.parameters)
@@ -132,9 +76,7 @@ int cmd_frc(const Args& args) {
     for (const auto& s : vm["param"].as<std::vector<std::string>>()) params.push_back(parse_frc_parameter(s));
     o.method = parse_frc_method(vm["method"].as<std::string>());
     o.threads = vm["threads"].as<unsigned>();
-    const std::string mono = vm["monodromy"].as<std::string>();
-    if (mono != "solver" && mono != "differences") throw InputError("--monodromy = " + mono + ": must be 'solver' or 'differences'");
-    o.finite_differences = mono == "differences";
+    o.finite_differences = parse_frc_monodromy(vm["monodromy"].as<std::string>());
     const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
     if (!out.empty()) check_writable(out);
     const std::string text = read_model_text(path);
@@ -148,7 +90,7 @@ int cmd_frc(const Args& args) {
     bar.finish();
     if (!out.empty()) write_file_atomically(out, [&](std::ostream& os) { write_frc_csv(os, r); });
     if (vm.count("json")) {
-      print_json(result_json(r, path, out));
+      print_json(frc_json(r, path, out));
       return 0;
     }
     if (out.empty()) {

@@ -247,6 +247,11 @@ FrcMethod parse_frc_method(const std::string& name) {
   throw InputError("--method = " + name + ": one of continuation, sweep-up, sweep-down, all");
 }
 
+bool parse_frc_monodromy(const std::string& name) {
+  if (name != "solver" && name != "differences") throw InputError("--monodromy = " + name + ": must be 'solver' or 'differences'");
+  return name == "differences";
+}
+
 FrcResult run_frc(const std::string& text, const std::string& path, const std::vector<FrcParameter>& params,
                   const FrcOptions& o) {
   if (params.empty() || params.size() > 2) throw InputError("frc: give one --param (a curve) or two (a stability chart)");

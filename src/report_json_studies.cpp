@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "geardyn/frc.hpp"
 #include "geardyn/sweep.hpp"
 
 namespace geardyn {
@@ -24,6 +25,29 @@ nlohmann::json sweep_argmax_json(const SweepResult& r, const SweepGrid& grid) {
     best[r.metric_names[c]] = {{"point", arg->point}, {"value", arg->metrics[c]}, {"params", params}};
   }
   return best;
+}
+
+nlohmann::json frc_bifurcation_json(const FrcPoint& p) {
+  return {{"type", p.type},
+          {"param", json_number(p.params[0])},
+          {"branch", p.branch},
+          {"max_abs_multiplier", json_number(p.max_abs_multiplier)},
+          {"refinement", json_number(p.refinement)}};
+}
+
+nlohmann::json frc_sweeps_json(const FrcResult& r) {
+  nlohmann::json sweeps = nlohmann::json::object();
+  for (const char* s : {"sweep_up", "sweep_down"}) {
+    nlohmann::json jumps = nlohmann::json::array();
+    for (const FrcJump& jp : r.jumps)
+      if (jp.sweep == s)
+        jumps.push_back({{"from", json_number(jp.from)},
+                         {"to", json_number(jp.to)},
+                         {"before", json_number(jp.before)},
+                         {"after", json_number(jp.after)}});
+    sweeps[s] = {{"jumps", jumps}};
+  }
+  return sweeps;
 }
 
 }  // namespace
@@ -49,6 +73,51 @@ nlohmann::json sweep_json(const SweepResult& r, const SweepGrid& grid, const Swe
     if (!row.ok) fails.push_back({{"point", row.point}, {"message", row.message}});
   j["failures"] = fails;
   j["argmax"] = sweep_argmax_json(r, grid);
+  return j;
+}
+
+nlohmann::json frc_point_json(const FrcResult& r, const FrcPoint& p) {
+  nlohmann::json j;
+  j["kind"] = p.kind;
+  nlohmann::json params = nlohmann::json::object();
+  for (std::size_t k = 0; k < r.parameters.size() && k < p.params.size(); ++k) params[r.parameters[k].key] = json_number(p.params[k]);
+  j["params"] = params;
+  j["branch"] = p.branch >= 0 ? nlohmann::json(p.branch) : nlohmann::json(nullptr);
+  j["stable"] = p.stable;
+  j["max_abs_multiplier"] = json_number(p.max_abs_multiplier);
+  j["period_multiple"] = p.period_multiple;
+  j["settled"] = p.settled;
+  nlohmann::json outs = nlohmann::json::array();
+  for (const OutputExtent& e : p.outputs)
+    outs.push_back({{"name", e.name}, {"unit", e.unit}, {"max", json_number(e.max)}, {"min", json_number(e.min)}, {"rms", json_number(e.rms)}});
+  j["outputs"] = outs;
+  nlohmann::json reg = nlohmann::json::object();
+  for (std::size_t k = 0; k < r.meshes.size() && k < p.regime.size(); ++k) reg[r.meshes[k]] = regime_name(p.regime[k]);
+  j["regime"] = reg;
+  if (!p.poincare.empty()) j["poincare"] = p.poincare;
+  return j;
+}
+
+nlohmann::json frc_json(const FrcResult& r, const std::string& model_path, const std::string& output) {
+  nlohmann::json j;
+  j["model"] = model_path;
+  nlohmann::json params = nlohmann::json::array();
+  for (const FrcParameter& p : r.parameters)
+    params.push_back({{"key", p.key}, {"unit", p.unit}, {"from", json_number(p.from)}, {"to", json_number(p.to)}, {"points", p.points}});
+  j["parameters"] = params;
+  j["monodromy"] = r.monodromy_method;
+  j["branches"] = r.branches;
+  nlohmann::json pts = nlohmann::json::array(), bif = nlohmann::json::array();
+  for (const FrcPoint& p : r.points) {
+    if (p.kind == "bifurcation") bif.push_back(frc_bifurcation_json(p));
+    else pts.push_back(frc_point_json(r, p));
+  }
+  j["points"] = pts;
+  j["bifurcations"] = bif;
+  j["sweeps"] = frc_sweeps_json(r);
+  j["output_measured"] = r.output;
+  j["notes"] = r.notes;
+  j["output"] = studies_text_or_null(output);
   return j;
 }
 

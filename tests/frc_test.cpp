@@ -17,6 +17,7 @@
 #include "geardyn/frc.hpp"
 #include "geardyn/frf.hpp"
 #include "geardyn/model_file.hpp"
+#include "geardyn/report_json.hpp"
 
 namespace geardyn {
 namespace {
@@ -110,6 +111,24 @@ TEST_F(FrcPair, FoldsBracketTheJumpsOfBothSweeps) {
     if (!d || std::abs(p->params[0] - mid) < std::abs(d->params[0] - mid)) d = p;
   EXPECT_GT(d->outputs[0].max, 1.5 * u->outputs[0].max);
   RecordProperty("folds_hz", sci(folds[0]->params[0]) + ", " + sci(folds[1]->params[0]));
+}
+
+// --json: the bifurcations apart from the points, each sweep's jumps under its name.
+TEST_F(FrcPair, JsonListsPointsBifurcationsAndJumps) {
+  const FrcResult& r = *result_;
+  const nlohmann::json j = frc_json(r, kPair, "");
+  EXPECT_EQ(j["bifurcations"].size(), of_kind(r, "bifurcation").size());
+  EXPECT_EQ(j["points"].size() + j["bifurcations"].size(), r.points.size());
+  EXPECT_EQ(j["sweeps"]["sweep_up"]["jumps"].size(), 1u);
+  EXPECT_EQ(j["sweeps"]["sweep_down"]["jumps"].size(), 1u);
+  const FrcPoint* first = nullptr;
+  for (const FrcPoint& p : r.points)
+    if (!first && p.kind != "bifurcation") first = &p;
+  ASSERT_NE(first, nullptr);
+  EXPECT_EQ(j["points"][0], frc_point_json(r, *first));
+  EXPECT_EQ(j["points"][0]["params"]["torque.0.frequency"], first->params[0]);
+  EXPECT_TRUE(j["output"].is_null());
+  EXPECT_EQ(j["model"], kPair);
 }
 
 TEST_F(FrcPair, AtEachFoldAMultiplierIsOne) {
@@ -234,6 +253,9 @@ TEST(Frc, RefusesWhatCannotBeACurve) {
                            "torque.0.frequency=1000:1000:5"})
     EXPECT_THROW(parse_frc_parameter(spec), InputError) << spec;
   EXPECT_THROW(parse_frc_method("bisect"), InputError);
+  EXPECT_FALSE(parse_frc_monodromy("solver"));
+  EXPECT_TRUE(parse_frc_monodromy("differences"));
+  EXPECT_THROW(parse_frc_monodromy("adjoint"), InputError);
   const FrcParameter f = parse_frc_parameter("torque.0.frequency=1000:2000:10");
   EXPECT_THROW(run_frc(text, kPair, {f, f}, FrcOptions{}), InputError);
   EXPECT_THROW(run_frc(text, kPair, {f, f, f}, FrcOptions{}), InputError);

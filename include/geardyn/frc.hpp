@@ -58,6 +58,11 @@ FrcParameter parse_frc_parameter(const std::string& spec);
 enum class FrcMethod { Continuation, SweepUp, SweepDown, All };
 /// "continuation", "sweep-up", "sweep-down", "all"; InputError otherwise.
 FrcMethod parse_frc_method(const std::string& name);
+/// The monodromy method `geardyn frc --monodromy NAME` names, as FrcOptions::finite_differences:
+/// "solver" (the solver's own: exact propagator or CVODES sensitivities) gives false, "differences"
+/// (central differences of the period map, periodic.hpp) true.
+/// Throws InputError "--monodromy = NAME: must be 'solver' or 'differences'" otherwise.
+bool parse_frc_monodromy(const std::string& name);
 
 struct FrcOptions {
   std::vector<Override> base_overrides;  ///< --set applied before the parameters

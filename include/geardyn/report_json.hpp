@@ -47,10 +47,12 @@ nlohmann::json simulate_json(const Model& m, const Response& r, const Summary& s
 
 // ---- sweep, frc, damping, fit (src/report_json_studies.cpp) ----
 // Each takes `output`: the file the CLI wrote with --out, the "output" key ("" gives null).
-// Their types are only declared here; sweep.hpp defines them.
+// Their types are only declared here; sweep.hpp and frc.hpp define them.
 struct SweepGrid;
 struct SweepOptions;
 struct SweepResult;
+struct FrcPoint;
+struct FrcResult;
 
 /// `geardyn sweep --json` of `r`, the sweep of `grid` with options `o` of the model file
 /// `model_path` (the "model" key): id, model, points_total, points_run, points_ok, points_failed,
@@ -61,5 +63,18 @@ struct SweepResult;
 /// its largest value (the first such point).
 nlohmann::json sweep_json(const SweepResult& r, const SweepGrid& grid, const SweepOptions& o, const std::string& model_path,
                           const std::string& output);
+
+/// One point of a frequency-response curve or a chart cell: kind, params ({KEY: value in its
+/// unit}), branch (null off continuation), stable, max_abs_multiplier, period_multiple, settled,
+/// outputs ([{name, unit, max, min, rms}] in the outputs' units), regime ({MESH: regime_name}),
+/// poincare (unsettled sweep points only: the last marks' loads, N or N*m).
+nlohmann::json frc_point_json(const FrcResult& r, const FrcPoint& p);
+/// `geardyn frc --json` of the curve or chart `r` of the model file `model_path`: model,
+/// parameters ([{key, unit, from, to, points}]), monodromy, branches, points (frc_point_json of
+/// every point but the bifurcations), bifurcations ([{type, param (in the parameter's unit),
+/// branch, max_abs_multiplier, refinement}]), sweeps ({sweep_up, sweep_down}: {jumps: [{from, to
+/// (the parameter's unit), before, after (the first output's maximum)}]}), output_measured (the
+/// jumps' output), notes, output.
+nlohmann::json frc_json(const FrcResult& r, const std::string& model_path, const std::string& output);
 
 }  // namespace geardyn
