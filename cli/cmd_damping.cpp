@@ -7,7 +7,6 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "geardyn/damping_report.hpp"
-#include "geardyn/error.hpp"
 #include "geardyn/io.hpp"
 #include "geardyn/model_file.hpp"
 #include "geardyn/plot.hpp"
@@ -20,57 +19,6 @@ std::string pct(double e) {
   char b[32];
   std::snprintf(b, sizeof b, "%+.3g%%", 100.0 * e);
   return b;
-}
-
-nlohmann::json report_json(const DampingReport& r) {
-  nlohmann::json j;
-  j["model"] = {{"name", r.model_name}, {"source", r.source}};
-  j["input_rotor"] = r.input_rotor;
-  j["t_end_s"] = r.t_end_s;
-  j["seconds"] = r.seconds;
-  nlohmann::json outs = nlohmann::json::array(), modes = nlohmann::json::array();
-  for (std::size_t o = 0; o < r.outputs.size(); ++o)
-    outs.push_back({{"name", r.outputs[o]}, {"frf_unit", r.frf_units[o]}, {"load_unit", r.load_units[o]}});
-  for (std::size_t j2 = 0; j2 < r.modes.size(); ++j2) modes.push_back({{"mode", r.modes[j2]}, {"frequency_hz", r.mode_hz[j2]}});
-  j["outputs"] = outs;
-  j["elastic_modes"] = modes;
-  const DampingAssumption& ref = r.assumptions.front();
-  nlohmann::json as = nlohmann::json::array();
-  for (const DampingAssumption& a : r.assumptions) {
-    nlohmann::json x;
-    x["name"] = a.name;
-    x["set"] = a.set.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.set);
-    x["description"] = a.description;
-    nlohmann::json ratios = nlohmann::json::array();
-    for (double z : a.ratios) ratios.push_back(number(z));
-    x["damping_ratios"] = ratios;
-    x["non_proportionality"] = number(a.non_proportionality);
-    nlohmann::json peaks = nlohmann::json::array();
-    for (std::size_t o = 0; o < r.outputs.size(); ++o)
-      for (std::size_t m = 0; m < r.modes.size(); ++m) {
-        const FrfPeak& p = a.peaks[o][m];
-        const FrfPeak& q = ref.peaks[o][m];
-        peaks.push_back({{"output", r.outputs[o]}, {"mode", r.modes[m]}, {"frequency_hz", number(p.frequency_hz)},
-                         {"amplitude", number(p.amplitude)}, {"frequency_error", number(relative_error(p.frequency_hz, q.frequency_hz))},
-                         {"amplitude_error", number(relative_error(p.amplitude, q.amplitude))}});
-      }
-    x["frf_peaks"] = peaks;
-    if (a.time_domain) {
-      nlohmann::json loads = nlohmann::json::array();
-      for (std::size_t o = 0; o < r.outputs.size(); ++o)
-        loads.push_back({{"output", r.outputs[o]}, {"unit", r.load_units[o]}, {"peak", number(a.peak_load[o])},
-                         {"peak_error", number(ref.time_domain ? relative_error(a.peak_load[o], ref.peak_load[o]) : NAN)},
-                         {"response_error", number(a.response_error[o])}});
-      x["time_scenario"] = loads;
-    } else {
-      x["time_scenario"] = nullptr;
-    }
-    x["note"] = a.note.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.note);
-    as.push_back(x);
-  }
-  j["assumptions"] = as;
-  j["notes"] = r.notes;
-  return j;
 }
 
 void print_ratios(const DampingReport& r) {
@@ -182,8 +130,7 @@ int cmd_damping(const Args& args) {
     o.f_max_hz = vm["f-max"].as<double>();
     o.points = vm["points"].as<int>();
     o.time_domain = !vm.count("no-time");
-    if (!(o.f_min_hz >= 0.0) || !(o.f_max_hz >= 0.0) || !std::isfinite(o.f_min_hz) || !std::isfinite(o.f_max_hz))
-      throw InputError("--f-min/--f-max must be finite and >= 0 Hz");
+    check_damping_report_options(o);  // before the model file's own errors
     const std::string prefix = vm.count("out") ? vm["out"].as<std::string>() : "";
     if (!prefix.empty()) check_writable(prefix + "_frf.csv");
     const DampingReport r = damping_report(read_model_text(path), path, base, o);
@@ -193,9 +140,7 @@ int cmd_damping(const Args& args) {
       plot_damping(r, prefix);
     }
     if (vm.count("json")) {
-      nlohmann::json j = report_json(r);
-      j["output"] = prefix.empty() ? nlohmann::json(nullptr) : nlohmann::json(prefix);
-      print_json(j);
+      print_json(damping_report_json(r, prefix));
     } else {
       print_text(r);
       if (!prefix.empty()) std::printf("\nwritten: %s_frf.csv, %s_peaks.csv, %s_frf.svg/.png, %s_peaks.svg/.png\n", prefix.c_str(), prefix.c_str(), prefix.c_str(), prefix.c_str());

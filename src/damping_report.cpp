@@ -179,9 +179,15 @@ double relative_error(double x, double ref) {
   return (x - ref) / ref;
 }
 
+void check_damping_report_options(const DampingReportOptions& opt) {
+  if (!(opt.f_min_hz >= 0.0) || !(opt.f_max_hz >= 0.0) || !std::isfinite(opt.f_min_hz) || !std::isfinite(opt.f_max_hz))
+    throw InputError("--f-min/--f-max must be finite and >= 0 Hz");
+}
+
 DampingReport damping_report(const std::string& text, const std::string& path, const std::vector<Override>& base,
                              const DampingReportOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
+  check_damping_report_options(opt);
   const Model m = load_model_string(text, path, base);
   const Coordinates co0 = Coordinates::from_model(m);
   if (const Element* e = first_nonlinear_element(co0))

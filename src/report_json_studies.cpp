@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "geardyn/damping_report.hpp"
 #include "geardyn/frc.hpp"
 #include "geardyn/sweep.hpp"
 
@@ -48,6 +49,51 @@ nlohmann::json frc_sweeps_json(const FrcResult& r) {
     sweeps[s] = {{"jumps", jumps}};
   }
   return sweeps;
+}
+
+nlohmann::json damping_peaks_json(const DampingReport& r, const DampingAssumption& a) {
+  const DampingAssumption& ref = r.assumptions.front();
+  nlohmann::json peaks = nlohmann::json::array();
+  for (std::size_t o = 0; o < r.outputs.size(); ++o)
+    for (std::size_t m = 0; m < r.modes.size(); ++m) {
+      const FrfPeak& p = a.peaks[o][m];
+      const FrfPeak& q = ref.peaks[o][m];
+      peaks.push_back({{"output", r.outputs[o]},
+                       {"mode", r.modes[m]},
+                       {"frequency_hz", json_number(p.frequency_hz)},
+                       {"amplitude", json_number(p.amplitude)},
+                       {"frequency_error", json_number(relative_error(p.frequency_hz, q.frequency_hz))},
+                       {"amplitude_error", json_number(relative_error(p.amplitude, q.amplitude))}});
+    }
+  return peaks;
+}
+
+nlohmann::json damping_time_scenario_json(const DampingReport& r, const DampingAssumption& a) {
+  if (!a.time_domain) return nullptr;
+  const DampingAssumption& ref = r.assumptions.front();
+  nlohmann::json loads = nlohmann::json::array();
+  for (std::size_t o = 0; o < r.outputs.size(); ++o)
+    loads.push_back({{"output", r.outputs[o]},
+                     {"unit", r.load_units[o]},
+                     {"peak", json_number(a.peak_load[o])},
+                     {"peak_error", json_number(ref.time_domain ? relative_error(a.peak_load[o], ref.peak_load[o]) : NAN)},
+                     {"response_error", json_number(a.response_error[o])}});
+  return loads;
+}
+
+nlohmann::json damping_assumption_json(const DampingReport& r, const DampingAssumption& a) {
+  nlohmann::json x;
+  x["name"] = a.name;
+  x["set"] = studies_text_or_null(a.set);
+  x["description"] = a.description;
+  nlohmann::json ratios = nlohmann::json::array();
+  for (double z : a.ratios) ratios.push_back(json_number(z));
+  x["damping_ratios"] = ratios;
+  x["non_proportionality"] = json_number(a.non_proportionality);
+  x["frf_peaks"] = damping_peaks_json(r, a);
+  x["time_scenario"] = damping_time_scenario_json(r, a);
+  x["note"] = studies_text_or_null(a.note);
+  return x;
 }
 
 }  // namespace
@@ -116,6 +162,26 @@ nlohmann::json frc_json(const FrcResult& r, const std::string& model_path, const
   j["bifurcations"] = bif;
   j["sweeps"] = frc_sweeps_json(r);
   j["output_measured"] = r.output;
+  j["notes"] = r.notes;
+  j["output"] = studies_text_or_null(output);
+  return j;
+}
+
+nlohmann::json damping_report_json(const DampingReport& r, const std::string& output) {
+  nlohmann::json j;
+  j["model"] = {{"name", r.model_name}, {"source", r.source}};
+  j["input_rotor"] = r.input_rotor;
+  j["t_end_s"] = r.t_end_s;
+  j["seconds"] = r.seconds;
+  nlohmann::json outs = nlohmann::json::array(), modes = nlohmann::json::array();
+  for (std::size_t o = 0; o < r.outputs.size(); ++o)
+    outs.push_back({{"name", r.outputs[o]}, {"frf_unit", r.frf_units[o]}, {"load_unit", r.load_units[o]}});
+  for (std::size_t m = 0; m < r.modes.size(); ++m) modes.push_back({{"mode", r.modes[m]}, {"frequency_hz", r.mode_hz[m]}});
+  j["outputs"] = outs;
+  j["elastic_modes"] = modes;
+  nlohmann::json as = nlohmann::json::array();
+  for (const DampingAssumption& a : r.assumptions) as.push_back(damping_assumption_json(r, a));
+  j["assumptions"] = as;
   j["notes"] = r.notes;
   j["output"] = studies_text_or_null(output);
   return j;

@@ -6,10 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <utility>
 
 #include "geardyn/error.hpp"
 #include "geardyn/exact_solver.hpp"
 #include "geardyn/modal.hpp"
+#include "geardyn/report_json.hpp"
 #include "geardyn/units.hpp"
 #include "test_text.hpp"
 
@@ -97,6 +100,37 @@ TEST(DampingReport, RefusesNonlinearMeshesAndAHystereticFileSkipsTheScenarioWith
   EXPECT_FALSE(r.assumptions[4].time_domain);
   EXPECT_NE(r.assumptions[4].note.find("damping.equivalent_at is missing"), std::string::npos);
   EXPECT_TRUE(std::isfinite(r.assumptions[4].peaks[0][0].amplitude));
+}
+
+TEST(DampingReport, RefusesANegativeOrNonFiniteFrfRange) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (const auto& [lo, hi] : {std::pair{-1.0, 0.0}, std::pair{0.0, nan}, std::pair{0.0, inf}, std::pair{nan, 100.0}}) {
+    DampingReportOptions o;
+    o.f_min_hz = lo;
+    o.f_max_hz = hi;
+    EXPECT_THROW(check_damping_report_options(o), InputError) << lo << " " << hi;
+    EXPECT_THROW(damping_report(slurp(kPaper), kPaper, {}, o), InputError) << lo << " " << hi;
+  }
+  EXPECT_NO_THROW(check_damping_report_options(DampingReportOptions{}));
+}
+
+// --json: one entry per assumption; the reference's errors are 0; null where nothing applies.
+TEST(DampingReport, JsonOfTheReport) {
+  DampingReportOptions o;
+  o.time_domain = false;
+  o.points = 20;
+  const DampingReport r = damping_report(slurp(kPaper), kPaper, {}, o);
+  const nlohmann::json j = damping_report_json(r, "");
+  ASSERT_EQ(j["assumptions"].size(), r.assumptions.size());
+  EXPECT_EQ(j["elastic_modes"].size(), r.modes.size());
+  const auto& ref = j["assumptions"][0];
+  EXPECT_EQ(ref["name"], "elements");
+  EXPECT_EQ(ref["frf_peaks"].size(), r.outputs.size() * r.modes.size());
+  EXPECT_EQ(ref["frf_peaks"][0]["amplitude_error"], 0.0);
+  EXPECT_TRUE(ref["time_scenario"].is_null());
+  EXPECT_TRUE(ref["note"].is_null());
+  EXPECT_TRUE(j["output"].is_null());
+  EXPECT_EQ(damping_report_json(r, "p")["output"], "p");
 }
 
 }  // namespace

@@ -71,8 +71,14 @@ struct DampingReport {
   double seconds = 0.0;                  ///< wall time
 };
 
+/// Checks the FRF range of `opt`: f_min_hz and f_max_hz finite and >= 0 (0: the default). Throws
+/// InputError "--f-min/--f-max must be finite and >= 0 Hz" otherwise. damping_report() calls it
+/// first; the CLI also calls it before it reads the model file, so that message comes first.
+void check_damping_report_options(const DampingReportOptions& opt);
+
 /// The report for the model in `model_text` (read as `path`) with `base` overrides. Throws
-/// InputError for a model whose laws are not linear (the report compares linear assumptions).
+/// InputError for bad options (check_damping_report_options; an FRF range with f_max <= f_min or
+/// points < 2) and for a model whose laws are not linear (the report compares linear assumptions).
 DampingReport damping_report(const std::string& model_text, const std::string& path, const std::vector<Override>& base,
                              const DampingReportOptions& opt);
 

@@ -47,12 +47,13 @@ nlohmann::json simulate_json(const Model& m, const Response& r, const Summary& s
 
 // ---- sweep, frc, damping, fit (src/report_json_studies.cpp) ----
 // Each takes `output`: the file the CLI wrote with --out, the "output" key ("" gives null).
-// Their types are only declared here; sweep.hpp and frc.hpp define them.
+// Their types are only declared here; sweep.hpp, frc.hpp and damping_report.hpp define them.
 struct SweepGrid;
 struct SweepOptions;
 struct SweepResult;
 struct FrcPoint;
 struct FrcResult;
+struct DampingReport;
 
 /// `geardyn sweep --json` of `r`, the sweep of `grid` with options `o` of the model file
 /// `model_path` (the "model" key): id, model, points_total, points_run, points_ok, points_failed,
@@ -76,5 +77,14 @@ nlohmann::json frc_point_json(const FrcResult& r, const FrcPoint& p);
 /// (the parameter's unit), before, after (the first output's maximum)}]}), output_measured (the
 /// jumps' output), notes, output.
 nlohmann::json frc_json(const FrcResult& r, const std::string& model_path, const std::string& output);
+
+/// `geardyn damping --json` of `r`: model ({name, source}), input_rotor, t_end_s, seconds (wall
+/// time), outputs ([{name, frf_unit, load_unit}]), elastic_modes ([{mode, frequency_hz}]),
+/// assumptions: per assumption {name, set (null for the file's own), description,
+/// damping_ratios (per elastic mode), non_proportionality, frf_peaks ([{output, mode,
+/// frequency_hz, amplitude (the output's FRF unit), frequency_error, amplitude_error (relative to
+/// elements)}]), time_scenario ([{output, unit, peak, peak_error, response_error}], or null when it
+/// did not run), note (or null)}, notes, output (the --out PREFIX).
+nlohmann::json damping_report_json(const DampingReport& r, const std::string& output);
 
 }  // namespace geardyn
