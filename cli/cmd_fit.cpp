@@ -14,36 +14,9 @@
 namespace geardyn::cli {
 namespace {
 
-std::pair<std::string, double> parse_sigma(const std::string& text) {
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
-    throw InputError("--sigma " + text + ": expected COL=VALUE (e.g. mesh_force_main_N=20, in the column's unit)");
-  std::string col = text.substr(0, eq);
-  while (!col.empty() && col.back() == ' ') col.pop_back();
-  const std::string v = text.substr(eq + 1);
-  char* end = nullptr;
-  const double x = std::strtod(v.c_str(), &end);
-  while (end && *end == ' ') ++end;
-  if (end == v.c_str() || (end && *end != '\0'))
-    throw InputError("--sigma " + text + ": '" + v + "' is not a number (sigma is in the column's own unit)");
-  return {col, x};
-}
-
 const char* kind_name(MeasurementKind k) { return k == MeasurementKind::TimeHistory ? "time history" : "frequency response"; }
 
 std::string unit_or_si(const std::string& u) { return u.empty() ? "(SI)" : u; }
-
-std::string covariance_note(const FitResult& r) {
-  char b[160];
-  if (r.covariance_scaled)
-    std::snprintf(b, sizeof b, "(J^T J)^-1 scaled by the reduced chi2 = RSS/(N-p) = %.6g (not every column has an explicit --sigma)",
-                  r.reduced_chi2);
-  else std::snprintf(b, sizeof b, "(J^T J)^-1, not scaled: every column has an explicit --sigma (reduced chi2 = %.6g)", r.reduced_chi2);
-  return b;
-}
-
-const char* kIntervalNote =
-    "95 % intervals: estimate +- 1.96 SE; log-space values: exp(log x +- 1.96 SE(log x)), SE(x) = x SE(log x) (delta method)";
 
 void print_table(const Model& m, const Measurement& data, const FitResult& r, const std::string& out) {
   std::printf("model: %s (%s)\n", m.name.c_str(), m.source.c_str());
@@ -69,67 +42,9 @@ void print_table(const Model& m, const Measurement& data, const FitResult& r, co
                 c.rms_measured, c.rms_residual);
   std::printf("\nweighted residuals (dimensionless): N = %ld, RSS = %.6g (at the guess %.6g), rms = %.6g, AIC = N ln(RSS/N) + 2p = %.6g\n",
               r.residuals, r.rss, r.rss_initial, r.rms_weighted, r.aic);
-  std::printf("covariance: %s\n%s\n", covariance_note(r).c_str(), kIntervalNote);
+  std::printf("covariance: %s\n%s\n", fit_covariance_text(r).c_str(), fit_intervals_text().c_str());
   for (const auto& n : r.notes) std::printf("note: %s\n", n.c_str());
   if (!out.empty()) std::printf("fitted response written to %s\n", out.c_str());
-}
-
-nlohmann::json result_json(const Model& m, const Measurement& data, const FitResult& r, const std::string& out) {
-  nlohmann::json j;
-  j["model"] = {{"name", m.name}, {"source", m.source}};
-  j["data"] = {{"source", data.source},
-               {"kind", data.kind == MeasurementKind::TimeHistory ? "time_history" : "frequency_response"},
-               {"rows", data.rows()},
-               {"grid_unit", data.kind == MeasurementKind::TimeHistory ? "s" : "Hz"},
-               {"columns", data.columns}};
-  j["method"] = "Levenberg-Marquardt (Ceres Solver), Jacobian by forward differences in the fitted space";
-  j["converged"] = r.converged;
-  j["termination"] = r.termination;
-  j["iterations"] = r.iterations;
-  j["residual_evaluations"] = r.residual_evaluations;
-  j["jacobian_evaluations"] = r.jacobian_evaluations;
-  j["model_solves"] = r.model_solves;
-  j["seconds"] = r.seconds;
-  nlohmann::json ps = nlohmann::json::array();
-  for (const FitEstimate& e : r.parameters)
-    ps.push_back({{"key", e.key},
-                  {"unit", e.unit.empty() ? nlohmann::json(nullptr) : nlohmann::json(e.unit)},
-                  {"guess", e.guess},
-                  {"estimate", e.value},
-                  {"standard_error", number(e.standard_error)},
-                  {"lower_95", number(e.lower95)},
-                  {"upper_95", number(e.upper95)},
-                  {"space", e.log_space ? "log" : "linear"},
-                  {"identified", e.identified},
-                  {"at_bound", e.at_bound}});
-  j["parameters"] = ps;
-  nlohmann::json cs = nlohmann::json::array();
-  for (const FitColumn& c : r.columns)
-    cs.push_back({{"name", c.name},
-                  {"unit", c.unit},
-                  {"sigma", c.sigma},
-                  {"sigma_from", c.sigma_given ? "--sigma" : "rms"},
-                  {"rms_measured", c.rms_measured},
-                  {"rms_residual", c.rms_residual}});
-  j["columns"] = cs;
-  j["residuals"] = r.residuals;
-  j["rss"] = number(r.rss);
-  j["rss_at_guess"] = number(r.rss_initial);
-  j["rms_weighted"] = number(r.rms_weighted);
-  j["reduced_chi2"] = number(r.reduced_chi2);
-  j["covariance_scaled"] = r.covariance_scaled;
-  j["covariance"] = covariance_note(r);
-  j["intervals"] = kIntervalNote;
-  j["aic"] = number(r.aic);
-  j["notes"] = r.notes;
-  j["output"] = out.empty() ? nlohmann::json(nullptr) : nlohmann::json(out);
-  return j;
-}
-
-std::string overrides_text(const std::vector<Override>& o) {
-  std::string s;
-  for (const Override& x : o) s += (s.empty() ? "" : " ") + x.key + "=" + x.value;
-  return s;
 }
 
 void print_comparison(const Model& m, const Measurement& data, const std::vector<DampingModelFit>& fits, int best) {
@@ -166,26 +81,7 @@ void print_comparison(const Model& m, const Measurement& data, const std::vector
     if (!f.result.converged) std::printf("  did not converge: %s\n", f.result.termination.c_str());
   }
   std::printf("\nAIC = N ln(RSS/N) + 2p over the N weighted residuals (lower is better; a difference above ~10 is decisive)\n");
-  if (!fits.empty() && fits[0].fitted) std::printf("covariance: %s\n", covariance_note(fits[0].result).c_str());
-}
-
-nlohmann::json comparison_json(const Model& m, const Measurement& data, const std::vector<DampingModelFit>& fits, int best) {
-  nlohmann::json j;
-  j["model"] = {{"name", m.name}, {"source", m.source}};
-  nlohmann::json arr = nlohmann::json::array();
-  for (const DampingModelFit& f : fits) {
-    nlohmann::json x = f.fitted ? result_json(m, data, f.result, "") : nlohmann::json::object();
-    x["damping_model"] = f.name;
-    x["set"] = overrides_text(f.overrides);
-    x["fitted"] = f.fitted;
-    x["message"] = f.fitted ? nlohmann::json(nullptr) : nlohmann::json(f.message);
-    x.erase("model");
-    x.erase("output");
-    arr.push_back(x);
-  }
-  j["models"] = arr;
-  j["lowest_aic"] = best < 0 ? nlohmann::json(nullptr) : nlohmann::json(fits[static_cast<std::size_t>(best)].name);
-  return j;
+  if (!fits.empty() && fits[0].fitted) std::printf("covariance: %s\n", fit_covariance_text(fits[0].result).c_str());
 }
 
 }  // namespace
@@ -226,7 +122,7 @@ int cmd_fit(const Args& args) {
     if (vm.count("param"))
       for (const auto& s : vm["param"].as<std::vector<std::string>>()) o.parameters.push_back(parse_fit_parameter(s));
     if (vm.count("sigma"))
-      for (const auto& s : vm["sigma"].as<std::vector<std::string>>()) o.sigma.push_back(parse_sigma(s));
+      for (const auto& s : vm["sigma"].as<std::vector<std::string>>()) o.sigma.push_back(parse_fit_sigma(s));
     if (vm.count("rotor")) o.rotor = vm["rotor"].as<std::string>();
     o.max_iterations = vm["max-iterations"].as<int>();
     const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
@@ -240,14 +136,10 @@ int cmd_fit(const Args& args) {
       if (!o.parameters.empty()) throw InputError("--compare-models chooses the parameters itself: give no --param");
       if (!out.empty()) throw InputError("--out writes one fitted response: it is not used with --compare-models");
       const std::vector<DampingModelFit> fits = compare_damping_models(text, path, data, o);
-      int best = -1;
+      const int best = lowest_aic_fit(fits);
       bool all_converged = true;
-      for (std::size_t i = 0; i < fits.size(); ++i) {
-        if (!fits[i].fitted) continue;
-        all_converged = all_converged && fits[i].result.converged;
-        if (best < 0 || fits[i].result.aic < fits[static_cast<std::size_t>(best)].result.aic) best = static_cast<int>(i);
-      }
-      if (vm.count("json")) print_json(comparison_json(m, data, fits, best));
+      for (const DampingModelFit& f : fits) all_converged = all_converged && (!f.fitted || f.result.converged);
+      if (vm.count("json")) print_json(fit_comparison_json(m, data, fits));
       else print_comparison(m, data, fits, best);
       for (const DampingModelFit& f : fits)
         if (f.fitted && !f.result.converged)
@@ -261,7 +153,7 @@ int cmd_fit(const Args& args) {
       return static_cast<int>(kFailure);
     }
     if (!out.empty()) write_file_atomically(out, [&](std::ostream& os) { write_measurement_csv(os, r.fitted); });
-    if (vm.count("json")) print_json(result_json(m, data, r, out));
+    if (vm.count("json")) print_json(fit_json(m, data, r, out));
     else print_table(m, data, r, out);
     return 0;
   });

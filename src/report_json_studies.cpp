@@ -3,9 +3,12 @@
 #include "geardyn/report_json.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "geardyn/damping_report.hpp"
+#include "geardyn/fit.hpp"
 #include "geardyn/frc.hpp"
+#include "geardyn/model_file.hpp"
 #include "geardyn/sweep.hpp"
 
 namespace geardyn {
@@ -96,6 +99,43 @@ nlohmann::json damping_assumption_json(const DampingReport& r, const DampingAssu
   return x;
 }
 
+nlohmann::json fit_data_json(const Measurement& data) {
+  const bool time = data.kind == MeasurementKind::TimeHistory;
+  return {{"source", data.source},
+          {"kind", time ? "time_history" : "frequency_response"},
+          {"rows", data.rows()},
+          {"grid_unit", time ? "s" : "Hz"},
+          {"columns", data.columns}};
+}
+
+nlohmann::json fit_parameters_json(const FitResult& r) {
+  nlohmann::json ps = nlohmann::json::array();
+  for (const FitEstimate& e : r.parameters)
+    ps.push_back({{"key", e.key},
+                  {"unit", studies_text_or_null(e.unit)},
+                  {"guess", e.guess},
+                  {"estimate", e.value},
+                  {"standard_error", json_number(e.standard_error)},
+                  {"lower_95", json_number(e.lower95)},
+                  {"upper_95", json_number(e.upper95)},
+                  {"space", e.log_space ? "log" : "linear"},
+                  {"identified", e.identified},
+                  {"at_bound", e.at_bound}});
+  return ps;
+}
+
+nlohmann::json fit_columns_json(const FitResult& r) {
+  nlohmann::json cs = nlohmann::json::array();
+  for (const FitColumn& c : r.columns)
+    cs.push_back({{"name", c.name},
+                  {"unit", c.unit},
+                  {"sigma", c.sigma},
+                  {"sigma_from", c.sigma_given ? "--sigma" : "rms"},
+                  {"rms_measured", c.rms_measured},
+                  {"rms_residual", c.rms_residual}});
+  return cs;
+}
+
 }  // namespace
 
 nlohmann::json sweep_json(const SweepResult& r, const SweepGrid& grid, const SweepOptions& o, const std::string& model_path,
@@ -184,6 +224,73 @@ nlohmann::json damping_report_json(const DampingReport& r, const std::string& ou
   j["assumptions"] = as;
   j["notes"] = r.notes;
   j["output"] = studies_text_or_null(output);
+  return j;
+}
+
+std::string fit_covariance_text(const FitResult& r) {
+  char b[160];
+  if (r.covariance_scaled)
+    std::snprintf(b, sizeof b, "(J^T J)^-1 scaled by the reduced chi2 = RSS/(N-p) = %.6g (not every column has an explicit --sigma)",
+                  r.reduced_chi2);
+  else std::snprintf(b, sizeof b, "(J^T J)^-1, not scaled: every column has an explicit --sigma (reduced chi2 = %.6g)", r.reduced_chi2);
+  return b;
+}
+
+std::string fit_intervals_text() {
+  return "95 % intervals: estimate +- 1.96 SE; log-space values: exp(log x +- 1.96 SE(log x)), SE(x) = x SE(log x) (delta method)";
+}
+
+std::string overrides_text(const std::vector<Override>& overrides) {
+  std::string s;
+  for (const Override& x : overrides) s += (s.empty() ? "" : " ") + x.key + "=" + x.value;
+  return s;
+}
+
+nlohmann::json fit_json(const Model& m, const Measurement& data, const FitResult& r, const std::string& output) {
+  nlohmann::json j;
+  j["model"] = {{"name", m.name}, {"source", m.source}};
+  j["data"] = fit_data_json(data);
+  j["method"] = "Levenberg-Marquardt (Ceres Solver), Jacobian by forward differences in the fitted space";
+  j["converged"] = r.converged;
+  j["termination"] = r.termination;
+  j["iterations"] = r.iterations;
+  j["residual_evaluations"] = r.residual_evaluations;
+  j["jacobian_evaluations"] = r.jacobian_evaluations;
+  j["model_solves"] = r.model_solves;
+  j["seconds"] = r.seconds;
+  j["parameters"] = fit_parameters_json(r);
+  j["columns"] = fit_columns_json(r);
+  j["residuals"] = r.residuals;
+  j["rss"] = json_number(r.rss);
+  j["rss_at_guess"] = json_number(r.rss_initial);
+  j["rms_weighted"] = json_number(r.rms_weighted);
+  j["reduced_chi2"] = json_number(r.reduced_chi2);
+  j["covariance_scaled"] = r.covariance_scaled;
+  j["covariance"] = fit_covariance_text(r);
+  j["intervals"] = fit_intervals_text();
+  j["aic"] = json_number(r.aic);
+  j["notes"] = r.notes;
+  j["output"] = studies_text_or_null(output);
+  return j;
+}
+
+nlohmann::json fit_comparison_json(const Model& m, const Measurement& data, const std::vector<DampingModelFit>& fits) {
+  nlohmann::json j;
+  j["model"] = {{"name", m.name}, {"source", m.source}};
+  nlohmann::json arr = nlohmann::json::array();
+  for (const DampingModelFit& f : fits) {
+    nlohmann::json x = f.fitted ? fit_json(m, data, f.result, "") : nlohmann::json::object();
+    x["damping_model"] = f.name;
+    x["set"] = overrides_text(f.overrides);
+    x["fitted"] = f.fitted;
+    x["message"] = f.fitted ? nlohmann::json(nullptr) : nlohmann::json(f.message);
+    x.erase("model");
+    x.erase("output");
+    arr.push_back(x);
+  }
+  j["models"] = arr;
+  const int best = lowest_aic_fit(fits);
+  j["lowest_aic"] = best < 0 ? nlohmann::json(nullptr) : nlohmann::json(fits[static_cast<std::size_t>(best)].name);
   return j;
 }
 

@@ -23,6 +23,7 @@
 #include "geardyn/exact_solver.hpp"
 #include "geardyn/modal.hpp"
 #include "geardyn/model_file.hpp"
+#include "geardyn/report_json.hpp"
 #include "test_text.hpp"
 
 namespace geardyn {
@@ -220,6 +221,49 @@ TEST(Fit, MeasurementCsvRoundTrip) {
   EXPECT_EQ(e.grid, d.grid);
   EXPECT_EQ(e.samples, d.samples);
   EXPECT_EQ(os.str().substr(0, os.str().find('\n')), "t_s,mesh_force_main_N,shaft_torque_I_Nm,shaft_torque_II_Nm");
+}
+
+TEST(Fit, SigmaIsColumnEqualsPlainNumber) {
+  EXPECT_EQ(parse_fit_sigma("mesh_force_main_N=20"), std::make_pair(std::string("mesh_force_main_N"), 20.0));
+  EXPECT_EQ(parse_fit_sigma("shaft_torque_I_Nm  = 0.05 "), std::make_pair(std::string("shaft_torque_I_Nm"), 0.05));
+  for (const char* bad : {"mesh_force_main_N", "=2", "mesh_force_main_N=", "mesh_force_main_N=abc", "mesh_force_main_N=2 N"}) {
+    try {
+      parse_fit_sigma(bad);
+      ADD_FAILURE() << bad << ": no error";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(std::string("--sigma ") + bad + ": ", 0), 0u) << e.what();
+    }
+  }
+}
+
+// The lowest AIC among the fitted models (the first of equal ones), and the comparison's JSON.
+TEST(Fit, LowestAicAndTheComparisonJson) {
+  std::vector<DampingModelFit> fits(4);
+  const char* names[] = {"elements", "rayleigh", "modal (uniform)", "modal (per mode)"};
+  const double aic[] = {-1e9, 5.0, 3.0, 3.0};
+  for (std::size_t i = 0; i < fits.size(); ++i) {
+    fits[i].name = names[i];
+    fits[i].fitted = i > 0;
+    fits[i].result.aic = aic[i];
+    fits[i].overrides = {{"damping.model", "modal", ""}, {"damping.ratios", "[0.1, 0.2]", ""}};
+  }
+  fits[0].message = "nothing to fit";
+  EXPECT_EQ(lowest_aic_fit(fits), 2);
+  EXPECT_EQ(lowest_aic_fit({fits[0]}), -1);
+  Model m;
+  m.name = "m";
+  m.source = "m.toml";
+  const nlohmann::json j = fit_comparison_json(m, Measurement{}, fits);
+  EXPECT_EQ(j["lowest_aic"], "modal (uniform)");
+  EXPECT_EQ(j["model"]["source"], "m.toml");
+  ASSERT_EQ(j["models"].size(), 4u);
+  EXPECT_EQ(j["models"][0], nlohmann::json({{"damping_model", "elements"}, {"set", "damping.model=modal damping.ratios=[0.1, 0.2]"},
+                                            {"fitted", false}, {"message", "nothing to fit"}}));
+  for (const char* key : {"parameters", "columns", "aic", "covariance", "intervals", "data"}) EXPECT_TRUE(j["models"][1].contains(key)) << key;
+  EXPECT_FALSE(j["models"][1].contains("model"));
+  EXPECT_FALSE(j["models"][1].contains("output"));
+  EXPECT_TRUE(fit_json(m, Measurement{}, fits[1].result, "")["output"].is_null());
+  EXPECT_EQ(fit_json(m, Measurement{}, fits[1].result, "fitted.csv")["output"], "fitted.csv");
 }
 
 // ---- the command line -----------------------------------------------------------------------

@@ -101,6 +101,13 @@ Measurement parse_measurement(const std::string& csv_text, const std::string& so
 /// degrees per output), shortest round-trip digits: a fitted response for `geardyn fit --out`.
 void write_measurement_csv(std::ostream& os, const Measurement& m);
 
+/// Parses a column's measurement error "COL=VALUE" (`geardyn fit --sigma`), an entry of
+/// FitOptions::sigma: COL as Measurement::columns (trailing spaces dropped), VALUE a plain number
+/// in the column's own unit (no unit text; spaces after it allowed). Syntax only: fit() checks the
+/// column and that σ is finite and > 0. Throws InputError "--sigma TEXT: expected COL=VALUE (…)"
+/// or "--sigma TEXT: 'VALUE' is not a number (…)".
+std::pair<std::string, double> parse_fit_sigma(const std::string& text);
+
 struct FitOptions {
   std::vector<FitParameter> parameters;
   std::vector<Override> overrides;  ///< --set, applied before the fitted values at every evaluation
@@ -188,5 +195,9 @@ struct DampingModelFit {
 /// with fitted = false and its message; one that stops early has result.converged = false.
 std::vector<DampingModelFit> compare_damping_models(const std::string& toml_text, const std::string& source,
                                                     const Measurement& data, const FitOptions& opt);
+
+/// The index in `fits` of the fitted model with the lowest AIC (the first of equal ones; converged
+/// or not), -1 when none was fitted: "lowest_aic" of `geardyn fit --compare-models --json`.
+int lowest_aic_fit(const std::vector<DampingModelFit>& fits);
 
 }  // namespace geardyn

@@ -47,13 +47,17 @@ nlohmann::json simulate_json(const Model& m, const Response& r, const Summary& s
 
 // ---- sweep, frc, damping, fit (src/report_json_studies.cpp) ----
 // Each takes `output`: the file the CLI wrote with --out, the "output" key ("" gives null).
-// Their types are only declared here; sweep.hpp, frc.hpp and damping_report.hpp define them.
+// Their types are only declared here; sweep.hpp, frc.hpp, damping_report.hpp and fit.hpp define them.
 struct SweepGrid;
 struct SweepOptions;
 struct SweepResult;
 struct FrcPoint;
 struct FrcResult;
 struct DampingReport;
+struct Measurement;
+struct FitResult;
+struct DampingModelFit;
+struct Override;
 
 /// `geardyn sweep --json` of `r`, the sweep of `grid` with options `o` of the model file
 /// `model_path` (the "model" key): id, model, points_total, points_run, points_ok, points_failed,
@@ -86,5 +90,30 @@ nlohmann::json frc_json(const FrcResult& r, const std::string& model_path, const
 /// elements)}]), time_scenario ([{output, unit, peak, peak_error, response_error}], or null when it
 /// did not run), note (or null)}, notes, output (the --out PREFIX).
 nlohmann::json damping_report_json(const DampingReport& r, const std::string& output);
+
+/// The covariance's scaling in one line: "covariance" of fit_json, "covariance:" of the text.
+std::string fit_covariance_text(const FitResult& r);
+/// How the 95 % intervals are formed, in one line: "intervals" of fit_json and the text.
+std::string fit_intervals_text();
+/// Overrides as "KEY=VALUE KEY=VALUE" (one space between): the "set" of each damping model of
+/// fit_comparison_json, the "--set …" of the text.
+std::string overrides_text(const std::vector<Override>& overrides);
+
+/// `geardyn fit --json` of the fit `r` of model `m` (the "model" key: {name, source}) to `data`:
+/// model, data ({source, kind: time_history or frequency_response, rows, grid_unit: s or Hz,
+/// columns}), method, converged, termination, iterations, residual_evaluations,
+/// jacobian_evaluations, model_solves, seconds (wall time), parameters ([{key, unit (SI, or null),
+/// guess, estimate, standard_error, lower_95, upper_95 (SI; null when not identified), space: log
+/// or linear, identified, at_bound}]), columns ([{name, unit, sigma (the column's unit),
+/// sigma_from: --sigma or rms, rms_measured, rms_residual}]), residuals (N), rss, rss_at_guess,
+/// rms_weighted, reduced_chi2, aic (dimensionless), covariance_scaled, covariance
+/// (fit_covariance_text), intervals (fit_intervals_text), notes, output.
+nlohmann::json fit_json(const Model& m, const Measurement& data, const FitResult& r, const std::string& output);
+/// `geardyn fit --compare-models --json` of `fits` (compare_damping_models) of model `m` to `data`:
+/// model ({name, source}), models: per damping model fit_json of its result without "model" and
+/// "output" ({} when not fitted) with damping_model (its name), set (overrides_text of what
+/// selects it), fitted, message (why not fitted, else null); lowest_aic (the name of
+/// lowest_aic_fit, or null).
+nlohmann::json fit_comparison_json(const Model& m, const Measurement& data, const std::vector<DampingModelFit>& fits);
 
 }  // namespace geardyn

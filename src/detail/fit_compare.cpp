@@ -137,4 +137,11 @@ std::vector<DampingModelFit> compare_damping_models(const std::string& text, con
   return models;
 }
 
+int lowest_aic_fit(const std::vector<DampingModelFit>& fits) {
+  int best = -1;
+  for (std::size_t i = 0; i < fits.size(); ++i)
+    if (fits[i].fitted && (best < 0 || fits[i].result.aic < fits[static_cast<std::size_t>(best)].result.aic)) best = static_cast<int>(i);
+  return best;
+}
+
 }  // namespace geardyn

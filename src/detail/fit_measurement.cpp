@@ -1,9 +1,10 @@
 // Measured responses for the fit (fit.hpp): reading the CSV (time history or FRF), writing a
-// fitted one in the same columns, and parsing --param KEY[=GUESS][@LO:HI].
+// fitted one in the same columns, and parsing --param KEY[=GUESS][@LO:HI] and --sigma COL=VALUE.
 #include <charconv>
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -177,6 +178,21 @@ FitParameter parse_fit_parameter(const std::string& text) {
     if (e == b || !std::isfinite(v)) throw InputError(where + "'" + t + "' is not a number");
   }
   return p;
+}
+
+std::pair<std::string, double> parse_fit_sigma(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw InputError("--sigma " + text + ": expected COL=VALUE (e.g. mesh_force_main_N=20, in the column's unit)");
+  std::string col = text.substr(0, eq);
+  while (!col.empty() && col.back() == ' ') col.pop_back();
+  const std::string v = text.substr(eq + 1);
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  while (end && *end == ' ') ++end;
+  if (end == v.c_str() || (end && *end != '\0'))
+    throw InputError("--sigma " + text + ": '" + v + "' is not a number (sigma is in the column's own unit)");
+  return {col, x};
 }
 
 Measurement parse_measurement(const std::string& text, const std::string& source) {
