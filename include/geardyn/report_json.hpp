@@ -46,5 +46,74 @@ nlohmann::json simulate_json(const Model& m, const Response& r, const Summary& s
 // ---- modes, frf, compare, periodic (src/report_json_linear.cpp) ----
 
 // ---- sweep, frc, damping, fit (src/report_json_studies.cpp) ----
+// Each takes `output`: the file the CLI wrote with --out, the "output" key ("" gives null).
+// Their types are only declared here; sweep.hpp, frc.hpp, damping_report.hpp and fit.hpp define them.
+struct SweepGrid;
+struct SweepOptions;
+struct SweepResult;
+struct FrcPoint;
+struct FrcResult;
+struct DampingReport;
+struct Measurement;
+struct FitResult;
+struct DampingModelFit;
+struct Override;
+
+/// `geardyn sweep --json` of `r`, the sweep of `grid` with options `o` of the model file
+/// `model_path` (the "model" key): id, model, points_total, points_run, points_ok, points_failed,
+/// points_resumed (read back from the journal), journal (o.journal, or null), shard ("I/N"),
+/// threads (workers used), wall_seconds, points_per_second (points run per wall second; 0 without
+/// wall time), output, failures ([{point, message}]), argmax: per metric column (named with its
+/// unit, as in the CSV) whose ok rows have a value, {point, value, params: {KEY: value text}} of
+/// its largest value (the first such point).
+nlohmann::json sweep_json(const SweepResult& r, const SweepGrid& grid, const SweepOptions& o, const std::string& model_path,
+                          const std::string& output);
+
+/// One point of a frequency-response curve or a chart cell: kind, params ({KEY: value in its
+/// unit}), branch (null off continuation), stable, max_abs_multiplier, period_multiple, settled,
+/// outputs ([{name, unit, max, min, rms}] in the outputs' units), regime ({MESH: regime_name}),
+/// poincare (unsettled sweep points only: the last marks' loads, N or N*m).
+nlohmann::json frc_point_json(const FrcResult& r, const FrcPoint& p);
+/// `geardyn frc --json` of the curve or chart `r` of the model file `model_path`: model,
+/// parameters ([{key, unit, from, to, points}]), monodromy, branches, points (frc_point_json of
+/// every point but the bifurcations), bifurcations ([{type, param (in the parameter's unit),
+/// branch, max_abs_multiplier, refinement}]), sweeps ({sweep_up, sweep_down}: {jumps: [{from, to
+/// (the parameter's unit), before, after (the first output's maximum)}]}), output_measured (the
+/// jumps' output), notes, output.
+nlohmann::json frc_json(const FrcResult& r, const std::string& model_path, const std::string& output);
+
+/// `geardyn damping --json` of `r`: model ({name, source}), input_rotor, t_end_s, seconds (wall
+/// time), outputs ([{name, frf_unit, load_unit}]), elastic_modes ([{mode, frequency_hz}]),
+/// assumptions: per assumption {name, set (null for the file's own), description,
+/// damping_ratios (per elastic mode), non_proportionality, frf_peaks ([{output, mode,
+/// frequency_hz, amplitude (the output's FRF unit), frequency_error, amplitude_error (relative to
+/// elements)}]), time_scenario ([{output, unit, peak, peak_error, response_error}], or null when it
+/// did not run), note (or null)}, notes, output (the --out PREFIX).
+nlohmann::json damping_report_json(const DampingReport& r, const std::string& output);
+
+/// The covariance's scaling in one line: "covariance" of fit_json, "covariance:" of the text.
+std::string fit_covariance_text(const FitResult& r);
+/// How the 95 % intervals are formed, in one line: "intervals" of fit_json and the text.
+std::string fit_intervals_text();
+/// Overrides as "KEY=VALUE KEY=VALUE" (one space between): the "set" of each damping model of
+/// fit_comparison_json, the "--set …" of the text.
+std::string overrides_text(const std::vector<Override>& overrides);
+
+/// `geardyn fit --json` of the fit `r` of model `m` (the "model" key: {name, source}) to `data`:
+/// model, data ({source, kind: time_history or frequency_response, rows, grid_unit: s or Hz,
+/// columns}), method, converged, termination, iterations, residual_evaluations,
+/// jacobian_evaluations, model_solves, seconds (wall time), parameters ([{key, unit (SI, or null),
+/// guess, estimate, standard_error, lower_95, upper_95 (SI; null when not identified), space: log
+/// or linear, identified, at_bound}]), columns ([{name, unit, sigma (the column's unit),
+/// sigma_from: --sigma or rms, rms_measured, rms_residual}]), residuals (N), rss, rss_at_guess,
+/// rms_weighted, reduced_chi2, aic (dimensionless), covariance_scaled, covariance
+/// (fit_covariance_text), intervals (fit_intervals_text), notes, output.
+nlohmann::json fit_json(const Model& m, const Measurement& data, const FitResult& r, const std::string& output);
+/// `geardyn fit --compare-models --json` of `fits` (compare_damping_models) of model `m` to `data`:
+/// model ({name, source}), models: per damping model fit_json of its result without "model" and
+/// "output" ({} when not fitted) with damping_model (its name), set (overrides_text of what
+/// selects it), fitted, message (why not fitted, else null); lowest_aic (the name of
+/// lowest_aic_fit, or null).
+nlohmann::json fit_comparison_json(const Model& m, const Measurement& data, const std::vector<DampingModelFit>& fits);
 
 }  // namespace geardyn
