@@ -1,5 +1,6 @@
 // geardyn sweep / geardyn merge — parameter sweeps, sharded for clusters.
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "commands.hpp"
@@ -50,19 +51,11 @@ int cmd_sweep(const Args& args) {
       if (o.journal.empty()) throw InputError("--journal: empty file name");
       check_writable(o.journal);
     }
-    if (vm.count("param") && vm.count("points")) throw InputError("give either --param or --points, not both");
-    SweepGrid grid;
-    if (vm.count("points")) {
-      grid = SweepGrid::from_csv_file(vm["points"].as<std::string>());
-    } else {
-      if (!vm.count("param") && !vm.count("damping-model"))
-        throw InputError("nothing to sweep: give --param KEY=START:STOP:N, --points FILE.csv or --damping-model LIST");
-      std::vector<SweepParameter> params;
-      if (vm.count("param"))
-        for (const auto& s : vm["param"].as<std::vector<std::string>>()) params.push_back(parse_sweep_parameter(s));
-      grid = SweepGrid::cartesian(params);
-    }
-    if (vm.count("damping-model")) grid = with_damping_models(grid, vm["damping-model"].as<std::string>());
+    const auto list = [&](const char* name) { return vm.count(name) ? vm[name].as<std::vector<std::string>>() : std::vector<std::string>{}; };
+    const auto text_of = [&](const char* name) {
+      return vm.count(name) ? std::optional<std::string>(vm[name].as<std::string>()) : std::nullopt;
+    };
+    const SweepGrid grid = sweep_grid(list("param"), text_of("points"), text_of("damping-model"));
     const std::string out_path = vm.count("out") ? vm["out"].as<std::string>() : "";
     if (!out_path.empty()) check_writable(out_path);
     const std::string text = read_model_text(path);

@@ -42,6 +42,7 @@ pybind11_add_module(geardyn_python
   src/convert.cpp
   src/py_model.cpp
   src/py_simulate.cpp
+  src/py_sweep.cpp
 )
 target_include_directories(geardyn_python PRIVATE src)
 target_link_libraries(geardyn_python PRIVATE geardyn geardyn_warnings)
@@ -85,4 +86,11 @@ if(GEARDYN_BUILD_TESTS)
   set_tests_properties(python.pytest PROPERTIES
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GEARDYN_CLI=$<TARGET_FILE:geardyn_cli>;GEARDYN_DATA_DIR=${PROJECT_SOURCE_DIR}/data"
     TIMEOUT 900)
+  # The README's example: the paper's damping ranges swept from Python, one matplotlib figure.
+  add_test(NAME python.example_damping_study
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/damping_study.py
+            --out ${CMAKE_CURRENT_BINARY_DIR}/damping_study.png)
+  set_tests_properties(python.example_damping_study PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg;GEARDYN_DATA_DIR=${PROJECT_SOURCE_DIR}/data"
+    PASS_REGULAR_EXPRESSION "figure written to" TIMEOUT 300)
 endif()

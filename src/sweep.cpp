@@ -446,6 +446,22 @@ SweepGrid with_damping_models(const SweepGrid& g, const std::string& list) {
   return out;
 }
 
+SweepGrid sweep_grid(const std::vector<std::string>& params, const std::optional<std::string>& points_csv,
+                     const std::optional<std::string>& damping_models) {
+  if (!params.empty() && points_csv) throw InputError("give either --param or --points, not both");
+  SweepGrid grid;
+  if (points_csv) {
+    grid = SweepGrid::from_csv_file(*points_csv);
+  } else {
+    if (params.empty() && !damping_models)
+      throw InputError("nothing to sweep: give --param KEY=START:STOP:N, --points FILE.csv or --damping-model LIST");
+    std::vector<SweepParameter> parsed;
+    for (const auto& s : params) parsed.push_back(parse_sweep_parameter(s));
+    grid = SweepGrid::cartesian(parsed);
+  }
+  return damping_models ? with_damping_models(grid, *damping_models) : grid;
+}
+
 SweepGrid SweepGrid::cartesian(const std::vector<SweepParameter>& params) {
   SweepGrid g;
   double total = 1.0;

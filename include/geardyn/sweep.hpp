@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -87,6 +88,14 @@ struct SweepGrid {
 /// (rayleigh and modal: from the element dampers' two lowest elastic modes). Throws InputError
 /// naming an unknown or repeated name, or a grid that already sweeps damping.model.
 SweepGrid with_damping_models(const SweepGrid& g, const std::string& list);
+
+/// The grid `geardyn sweep` runs from its options: the points of the CSV file `points_csv`
+/// (--points) or the Cartesian product of the `params` specs (--param, parsed with
+/// parse_sweep_parameter), then each grid point under each damping model of `damping_models`
+/// (--damping-model, with_damping_models; an empty list is an error, as on the command line). Throws InputError "give either --param or
+/// --points, not both" and "nothing to sweep: ..." when neither is given.
+SweepGrid sweep_grid(const std::vector<std::string>& params, const std::optional<std::string>& points_csv,
+                     const std::optional<std::string>& damping_models);
 
 struct SweepOptions {
   std::vector<Override> base_overrides;  ///< --set applied to every point before its parameters

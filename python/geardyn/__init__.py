@@ -27,6 +27,7 @@ import numpy as np
 from . import _core
 from ._core import InputError, SolverError
 
+InputError.__module__ = SolverError.__module__ = "geardyn"
 __version__: str = _core.__version__
 __all__ = ["Model", "Response", "Sweep", "InputError", "SolverError", "data_dir", "tune_heap", "__version__"]
 
@@ -328,6 +329,7 @@ class Model:
         else:
             specs = list(params)
         join = lambda x: x if isinstance(x, str) else ",".join(x)
-        return Sweep(_core.sweep(self._core, specs, os.fspath(points) if points is not None else "",
-                                 join(damping_models) if damping_models else "", join(solvers) if solvers else "",
+        return Sweep(_core.sweep(self._core, specs, os.fspath(points) if points is not None else None,
+                                 join(damping_models) if damping_models is not None else None,
+                                 join(solvers) if solvers else "",
                                  threads, shard or "", os.fspath(journal) if journal is not None else "", timings))

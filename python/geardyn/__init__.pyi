@@ -1,7 +1,7 @@
 # Type stubs of the geardyn Python package (python/geardyn/__init__.py; its docstrings document
 # every function). tests/test_stubs.py checks that these list exactly the package's public names.
 import os
-from typing import Any, Dict, List, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -38,6 +38,16 @@ class Response:
     def to_csv(self, path: PathLike) -> None: ...
     def events_to_csv(self, path: PathLike) -> None: ...
 
+class Sweep:
+    csv: str
+    report: Dict[str, Any]
+    columns: List[str]
+    rows: List[Dict[str, Any]]
+    def __len__(self) -> int: ...
+    def __getitem__(self, column: str) -> np.ndarray: ...
+    def array(self) -> np.ndarray: ...
+    def to_csv(self, path: PathLike) -> None: ...
+
 class Model:
     @classmethod
     def from_file(cls, path: PathLike) -> Model: ...
@@ -65,3 +75,7 @@ class Model:
     def meshes(self) -> List[str]: ...
     def simulate(self, solver: Optional[str] = ..., t_end: Optional[Value] = ..., dt: Optional[Value] = ...,
                  rtol: Optional[Value] = ..., atol: Optional[Value] = ..., method: Optional[str] = ...) -> Response: ...
+    def sweep(self, params: Union[Sequence[str], Mapping[str, Union[str, Sequence[Value]]]] = ...,
+              points: Optional[PathLike] = ..., damping_models: Optional[Union[str, Sequence[str]]] = ...,
+              solvers: Optional[Union[str, Sequence[str]]] = ..., threads: int = ..., shard: Optional[str] = ...,
+              journal: Optional[PathLike] = ..., timings: bool = ...) -> Sweep: ...

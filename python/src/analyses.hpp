@@ -7,5 +7,6 @@
 namespace geardyn::py {
 
 void bind_simulate(pb::module_& m);  ///< simulate: py_simulate.cpp
+void bind_sweep(pb::module_& m);     ///< sweep: py_sweep.cpp
 
 }  // namespace geardyn::py

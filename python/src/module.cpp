@@ -63,6 +63,7 @@ PYBIND11_MODULE(_core, m) {
         "Process-wide glibc malloc tuning for parallel solves (sweep.hpp tune_heap_for_sweeps).");
   bind_model(m);
   bind_simulate(m);
+  bind_sweep(m);
 }
 
 }  // namespace geardyn::py

@@ -2,6 +2,7 @@
 #include <pybind11/stl.h>
 
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "analyses.hpp"
@@ -22,8 +23,8 @@ struct SweepRun {
   std::string model_path;
 };
 
-std::shared_ptr<SweepRun> sweep(const PyModel& model, const std::vector<std::string>& params, const std::string& points_csv,
-                                const std::string& damping_models, const std::string& solvers, unsigned threads,
+std::shared_ptr<SweepRun> sweep(const PyModel& model, const std::vector<std::string>& params, const std::optional<std::string>& points_csv,
+                                const std::optional<std::string>& damping_models, const std::string& solvers, unsigned threads,
                                 const std::string& shard, const std::string& journal, bool timings) {
   const PyModel snapshot = model;
   auto s = std::make_shared<SweepRun>();

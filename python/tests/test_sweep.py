@@ -58,7 +58,9 @@ def test_shards_and_journal_equal_the_cli(tmp_path):
 
 
 @pytest.mark.parametrize("kwargs, cli", [
-    (dict(params=["mesh.main.damping_ratio=1:0:3"]), ["--param", "mesh.main.damping_ratio=1:0:3"]),
+    (dict(params=["mesh.main.damping_ratio=0.1:0.2:0"]), ["--param", "mesh.main.damping_ratio=0.1:0.2:0"]),
+    (dict(params=PARAMS, points="p.csv"), [*cli_args(PARAMS), "--points", "p.csv"]),
+    (dict(params=PARAMS, damping_models=""), [*cli_args(PARAMS), "--damping-model", ""]),
     (dict(params=["mesh.main.nothing=1,2"]), ["--param", "mesh.main.nothing=1,2"]),
     (dict(params=PARAMS, shard="3/3"), [*cli_args(PARAMS), "--shard", "3/3"]),
     (dict(params=PARAMS, solvers="exact,euler"), [*cli_args(PARAMS), "--solver", "exact,euler"]),
