@@ -142,11 +142,6 @@ target_link_libraries(geardyn_cli PRIVATE geardyn Boost::program_options
 # Man pages (help2man) and bash completion generated from the built CLI's help texts.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/manpages_completion.cmake)
 
-# The Python module geardyn (python/; README "From Python").
-if(NOT GEARDYN_PYTHON STREQUAL "OFF")
-  add_subdirectory(python)
-endif()
-
 # Golden regression data (data/golden/README.md): `cmake --build BUILD --target golden` rewrites
 # data/golden/*.csv from the bundled models with the long-double exact solver.
 add_executable(geardyn_make_golden tools/make_golden.cpp)
@@ -166,6 +161,11 @@ if(GEARDYN_BUILD_TESTS)
   include(CTest)
   add_subdirectory(tests)
 endif()
+# The Python module geardyn (python/, after enable_testing for its tests; README "From Python").
+if(NOT GEARDYN_PYTHON STREQUAL "OFF")
+  add_subdirectory(python)
+endif()
+
 if(GEARDYN_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
