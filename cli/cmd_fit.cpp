@@ -143,13 +143,12 @@ int cmd_fit(const Args& args) {
       else print_comparison(m, data, fits, best);
       for (const DampingModelFit& f : fits)
         if (f.fitted && !f.result.converged)
-          std::fprintf(stderr, "geardyn fit: %s did not converge after %d iterations: %s\n", f.name.c_str(), f.result.iterations,
-                       f.result.termination.c_str());
+          std::fprintf(stderr, "geardyn fit: %s %s\n", f.name.c_str(), not_converged_text(f.result).c_str());
       return static_cast<int>(all_converged && best >= 0 ? kOk : kFailure);
     }
     const FitResult r = fit(text, path, data, o);
     if (!r.converged) {
-      std::fprintf(stderr, "geardyn fit: did not converge after %d iterations: %s\n", r.iterations, r.termination.c_str());
+      std::fprintf(stderr, "geardyn fit: %s\n", not_converged_text(r).c_str());
       return static_cast<int>(kFailure);
     }
     if (!out.empty()) write_file_atomically(out, [&](std::ostream& os) { write_measurement_csv(os, r.fitted); });

@@ -71,9 +71,8 @@ int cmd_frc(const Args& args) {
     FrcOptions o;
     if (vm.count("set"))
       for (const auto& s : vm["set"].as<std::vector<std::string>>()) o.base_overrides.push_back(parse_override(s));
-    if (!vm.count("param")) throw InputError("nothing to follow: give --param KEY=A:B:N");
-    std::vector<FrcParameter> params;
-    for (const auto& s : vm["param"].as<std::vector<std::string>>()) params.push_back(parse_frc_parameter(s));
+    const std::vector<FrcParameter> params =
+        parse_frc_parameters(vm.count("param") ? vm["param"].as<std::vector<std::string>>() : std::vector<std::string>{});
     o.method = parse_frc_method(vm["method"].as<std::string>());
     o.threads = vm["threads"].as<unsigned>();
     o.finite_differences = parse_frc_monodromy(vm["monodromy"].as<std::string>());

@@ -230,6 +230,10 @@ void fill_estimates(const std::vector<double>& u, const std::vector<detail::FitV
 
 }  // namespace
 
+std::string not_converged_text(const FitResult& r) {
+  return "did not converge after " + std::to_string(r.iterations) + " iterations: " + r.termination;
+}
+
 FitResult fit(const std::string& text, const std::string& source, const Measurement& data, const FitOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   if (opt.max_iterations < 1) throw InputError("--max-iterations " + std::to_string(opt.max_iterations) + ": must be >= 1");

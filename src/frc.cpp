@@ -239,6 +239,13 @@ FrcParameter parse_frc_parameter(const std::string& spec) {
   return {r.key, r.unit, r.start, r.stop, static_cast<int>(r.count)};
 }
 
+std::vector<FrcParameter> parse_frc_parameters(const std::vector<std::string>& specs) {
+  if (specs.empty()) throw InputError("nothing to follow: give --param KEY=A:B:N");
+  std::vector<FrcParameter> out;
+  for (const auto& s : specs) out.push_back(parse_frc_parameter(s));
+  return out;
+}
+
 FrcMethod parse_frc_method(const std::string& name) {
   if (name == "continuation") return FrcMethod::Continuation;
   if (name == "sweep-up") return FrcMethod::SweepUp;

@@ -168,6 +168,8 @@ struct FitResult {
 /// SolverError when the model cannot be solved at the guess. A fit that stops without converging
 /// returns converged = false with Ceres' reason in `termination`.
 FitResult fit(const std::string& toml_text, const std::string& source, const Measurement& data, const FitOptions& opt);
+/// "did not converge after N iterations: REASON" of a fit that stopped without converging.
+std::string not_converged_text(const FitResult& r);
 
 /// One damping model of compare_damping_models.
 struct DampingModelFit {

@@ -54,6 +54,8 @@ struct FrcParameter {
 };
 /// Parses KEY=A:B:N (N ≥ 2; no log ranges, no lists). Throws InputError naming the spec.
 FrcParameter parse_frc_parameter(const std::string& spec);
+/// Parses every --param of geardyn frc; none is the InputError "nothing to follow: ...".
+std::vector<FrcParameter> parse_frc_parameters(const std::vector<std::string>& specs);
 
 enum class FrcMethod { Continuation, SweepUp, SweepDown, All };
 /// "continuation", "sweep-up", "sweep-down", "all"; InputError otherwise.

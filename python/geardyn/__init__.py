@@ -20,6 +20,7 @@ from __future__ import annotations
 import csv
 import io
 import os
+import tempfile
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
@@ -29,7 +30,7 @@ from ._core import InputError, SolverError
 
 InputError.__module__ = SolverError.__module__ = "geardyn"
 __version__: str = _core.__version__
-__all__ = ["Model", "Response", "Sweep", "InputError", "SolverError", "data_dir", "tune_heap", "__version__"]
+__all__ = ["Model", "Response", "Table", "Sweep", "Study", "InputError", "SolverError", "data_dir", "tune_heap", "__version__"]
 
 Value = Union[str, float, int, bool]
 
@@ -142,46 +143,42 @@ class Response:
         self._core.write_events_csv(os.fspath(path))
 
 
-class Sweep:
-    """The result of :meth:`Model.sweep`: the rows of ``geardyn sweep``'s CSV, typed.
+class Table:
+    """A CSV that a geardyn command writes, parsed: ``columns`` (the header, units in the names),
+    ``rows`` (one dict per row: numbers as float, empty cells as NaN, integer columns such as
+    ``point`` as int, text as str), ``array()`` (a numpy structured array), ``t[column]`` (one
+    column as a numpy array) and ``csv`` (the text itself, byte for byte the command's file)."""
 
-    ``s.columns`` are the CSV's column names (``point``, one per parameter, ``status``, the metrics
-    with their units, ``message``); ``s.rows`` one dict per point (numbers as float, ``point`` as
-    int, ``status`` and ``message`` as str); ``s.array()`` the same as a numpy structured array;
-    ``s[column]`` one column as a numpy array; ``s.report`` the object ``geardyn sweep --json``
-    prints (counts, failures, wall time, argmax of each metric); ``s.csv`` the CSV text itself.
-    """
+    _INT = ("point", "branch", "period_multiple", "index")
+    _STR = ("status", "message")
 
-    def __init__(self, core: Any) -> None:
-        self._core = core
-        self.csv: str = core.csv
-        self.report: Dict[str, Any] = core.report
-        lines = [line for line in self.csv.splitlines() if not line.startswith("#")]
-        table = list(csv.reader(io.StringIO("\n".join(lines))))
+    def __init__(self, text: str) -> None:
+        self.csv: str = text
+        lines = [line for line in text.splitlines() if not line.startswith("#")]
+        table = list(csv.reader(io.StringIO("\n".join(lines)))) if lines else [[]]
         self.columns: List[str] = table[0]
         body = table[1:]
-        self._kinds = [self._kind(name, [r[k] for r in body]) for k, name in enumerate(self.columns)]
+        kinds = [self._kind(name, [r[k] for r in body]) for k, name in enumerate(self.columns)]
+        self._kinds = kinds
         self.rows: List[Dict[str, Any]] = [
-            {name: self._convert(kind, v) for name, kind, v in zip(self.columns, self._kinds, r)} for r in body]
+            {name: self._convert(kind, v) for name, kind, v in zip(self.columns, kinds, r)} for r in body]
 
-    @staticmethod
-    def _kind(name: str, values: List[str]) -> str:
-        if name == "point":
-            return "int"
-        if name in ("status", "message"):
+    @classmethod
+    def _kind(cls, name: str, values: List[str]) -> str:
+        if name in cls._STR:
             return "str"
         try:
-            for v in values:
-                if v:
-                    float(v)
-            return "float"
+            numbers = [float(v) for v in values if v]
         except ValueError:
-            return "str"  # e.g. damping.model, or values with units
+            return "str"  # e.g. damping.model, kind, or values with units
+        if name in cls._INT and all(x.is_integer() for x in numbers) and all(values):
+            return "int"
+        return "float"
 
     @staticmethod
     def _convert(kind: str, v: str) -> Any:
         if kind == "int":
-            return int(v)
+            return int(float(v))
         if kind == "float":
             return float(v) if v else float("nan")
         return v
@@ -190,6 +187,8 @@ class Sweep:
         return len(self.rows)
 
     def __getitem__(self, column: str) -> np.ndarray:
+        if column not in self.columns:
+            raise KeyError(f"no column {column!r} (columns: {', '.join(self.columns)})")
         return self.array()[column]
 
     def array(self) -> np.ndarray:
@@ -197,18 +196,61 @@ class Sweep:
         dtype = []
         for name, kind in zip(self.columns, self._kinds):
             if kind == "str":
-                width = max([len(r[name]) for r in self.rows] + [1])
-                dtype.append((name, f"U{width}"))
+                dtype.append((name, f"U{max([len(r[name]) for r in self.rows] + [1])}"))
             else:
                 dtype.append((name, "i8" if kind == "int" else "f8"))
         return np.array([tuple(r[c] for c in self.columns) for r in self.rows], dtype=dtype)
 
     def to_csv(self, path: Union[str, os.PathLike]) -> None:
-        """Writes the CSV of ``geardyn sweep --out`` (atomically)."""
-        self._core.write_csv(os.fspath(path))
+        """Writes the CSV text to ``path`` atomically (a temporary file renamed over it)."""
+        _write_atomically(os.fspath(path), self.csv)
+
+    def __repr__(self) -> str:
+        return f"<geardyn.Table {len(self)} rows x {len(self.columns)} columns>"
+
+
+def _write_atomically(path: str, text: str) -> None:
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(path) + ".")
+    try:
+        with os.fdopen(fd, "w", newline="") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+class Sweep(Table):
+    """The result of :meth:`Model.sweep`: the rows of ``geardyn sweep``'s CSV, typed (a :class:`Table`:
+    ``point``, one column per parameter, ``status``, the metrics with their units, ``message``),
+    and ``report``, the object ``geardyn sweep --json`` prints (counts, failures, wall time,
+    argmax of each metric)."""
+
+    def __init__(self, core: Any) -> None:
+        super().__init__(core.csv)
+        self.report: Dict[str, Any] = core.report
 
     def __repr__(self) -> str:
         return f"<geardyn.Sweep {len(self)} points, {self.report['points_failed']} failed>"
+
+
+class Study(Table):
+    """The result of :meth:`Model.frc`, :meth:`Model.damping` or :meth:`Model.fit`: ``report``, the
+    object the command prints with ``--json`` (its ``output`` null), and the CSV it writes with
+    ``--out`` as a :class:`Table` (frc: every point; damping: the FRF curves, with the peak table
+    in ``peaks``; fit: the fitted response on the data's grid, empty for ``compare_models``)."""
+
+    def __init__(self, d: Dict[str, Any]) -> None:
+        super().__init__(d["csv"])
+        self.report: Dict[str, Any] = d["report"]
+        self.peaks: Optional[Table] = Table(d["peaks_csv"]) if "peaks_csv" in d else None
+        self.notes: List[str] = list(d.get("notes", []))
+        """What reading the measured data dropped (fit), one line each."""
+
+    def __repr__(self) -> str:
+        return f"<geardyn.Study {len(self)} rows, report keys {sorted(self.report)}>"
 
 
 class Model:
@@ -333,3 +375,44 @@ class Model:
                                  join(damping_models) if damping_models is not None else None,
                                  join(solvers) if solvers else "",
                                  threads, shard or "", os.fspath(journal) if journal is not None else "", timings))
+
+    def frc(self, params: Union[str, Sequence[str]], method: str = "continuation", threads: int = 1,
+            monodromy: str = "solver") -> Study:
+        """Frequency-response curves of periodic orbits: ``geardyn frc``.
+
+        params: ``"KEY=A:B:N"`` (A and B in the key's unit, Hz for frequencies), or two of them for an
+            unforced model's stability chart. method: continuation, sweep-up, sweep-down or all.
+        threads: sweeps beside the continuation, chart cells (0 = all cores).
+        monodromy: "solver" (exact propagator or CVODES) or "differences".
+        Returns a :class:`Study`: ``report`` (branches, bifurcations, jumps, points) and every point.
+        """
+        specs = [params] if isinstance(params, str) else list(params)
+        return Study(_core.frc(self._core, specs, method, threads, monodromy))
+
+    def damping(self, rotor: Optional[str] = None, f_min_hz: float = 0.0, f_max_hz: float = 0.0, points: int = 1200,
+                time_domain: bool = True) -> Study:
+        """The damping-assumption workbench: ``geardyn damping``. Each damping model side by side
+        (modal ratios, FRF peaks and, with ``time_domain``, the model's time scenario) against the
+        element dampers.
+
+        rotor: the FRF's input rotor (default: the first). f_min_hz, f_max_hz: the FRF curves' range,
+        Hz (0: a third of the lowest / three times the highest elastic mode). points: log-spaced.
+        Returns a :class:`Study`: ``report``, the FRF curves, and ``peaks``.
+        """
+        return Study(_core.damping(self._core, rotor or "", f_min_hz, f_max_hz, points, time_domain))
+
+    def fit(self, measured: Union[str, os.PathLike], params: Sequence[str] = (),
+            sigma: Union[Sequence[str], Mapping[str, float]] = (), rotor: Optional[str] = None,
+            max_iterations: int = 100, compare_models: bool = False) -> Study:
+        """Identifies model values (damping) from measured data: ``geardyn fit``.
+
+        measured: a CSV of t_s and geardyn output columns, or of geardyn frf's columns.
+        params: ``"KEY"``, ``"KEY=GUESS"`` or ``"KEY=GUESS:LO:HI"`` as ``--param`` takes them.
+        sigma: the noise of a column, ``{"mesh_force_main_N": 5.0}`` or ``["COL=VALUE"]``.
+        compare_models: fit under each damping model and rank them by AIC (no params then).
+        Returns a :class:`Study`: ``report`` (estimates, standard errors, intervals, residuals) and
+        the fitted response. A fit that does not converge raises SolverError, as the CLI fails.
+        """
+        sig = [f"{k}={_value_text(v)}" for k, v in sigma.items()] if isinstance(sigma, Mapping) else list(sigma)
+        return Study(_core.fit(self._core, os.fspath(measured), list(params), sig, rotor or "", max_iterations,
+                               compare_models))

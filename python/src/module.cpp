@@ -64,6 +64,7 @@ PYBIND11_MODULE(_core, m) {
   bind_model(m);
   bind_simulate(m);
   bind_sweep(m);
+  bind_studies(m);
 }
 
 }  // namespace geardyn::py
