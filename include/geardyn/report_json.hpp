@@ -6,8 +6,10 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "geardyn/mesh_law.hpp"
+#include "geardyn/modal.hpp"
 #include "geardyn/model.hpp"
 #include "geardyn/response.hpp"
 
@@ -44,6 +46,40 @@ nlohmann::json summary_json(const Summary& s);
 nlohmann::json simulate_json(const Model& m, const Response& r, const Summary& sum);
 
 // ---- modes, frf, compare, periodic (src/report_json_linear.cpp) ----
+
+/// The two stiffness levels of a mesh's rectangular stiffness variation (GearMeshLaw), N/m.
+struct RectangularStiffness {
+  std::string mesh;
+  double contact_ratio = 0.0;         ///< c_r in (1, 2]
+  double stiffness_double_N_m = 0.0;  ///< two tooth pairs in contact
+  double stiffness_single_N_m = 0.0;  ///< one pair
+  double stiffness_mean_N_m = 0.0;    ///< the cycle mean k_m (the mesh's stiffness)
+};
+
+/// What `geardyn modes` prints: the model in one contact state of its non-linear meshes, its
+/// matrices and its modes.
+struct ModesReport {
+  Model model;             ///< the file model in `state` (with_contact_state)
+  Matrices mats;           ///< of `model`: M kg*m^2, C N*m*s/rad, K N*m/rad
+  ModalAnalysis analysis;  ///< analyze_modes(model, mats)
+  std::string contact;     ///< "drive", "apart", "single" or "double"
+  ContactState state = ContactState::Drive;
+  bool mesh_law = false;   ///< the file model has a non-linear mesh (has_mesh_law): the state applies
+  std::vector<RectangularStiffness> stiffness_variation;  ///< its meshes with a rectangular stiffness
+};
+
+/// The modes of `file_model` (as loaded, with its overrides) in the contact state `contact`
+/// ("drive", "apart", "single", "double"; `contact_given` false: the default "drive", accepted
+/// for any model). Throws InputError "--contact NAME: ..." for an unknown state, apart without a
+/// backlash mesh, a given state without a non-linear mesh, or single/double without a
+/// rectangular stiffness; InputError from analyze_modes for a bad model.
+ModesReport modes_report(const Model& file_model, const std::string& contact = "drive", bool contact_given = false);
+
+/// `geardyn modes --json` without "schema_version": model, damping, contact_state and
+/// stiffness_variation (non-linear meshes only), dofs, rigid_tolerance, modes (frequency_hz,
+/// omega_rad_s, rigid_body, damping_ratio, shapes, strain_energy_share), elements,
+/// modal_damping_coupling, non_proportionality_index, matrices (with their units).
+nlohmann::json modes_json(const ModesReport& r);
 
 // ---- sweep, frc, damping, fit (src/report_json_studies.cpp) ----
 
