@@ -1,7 +1,9 @@
 // geardyn — frequency response functions (see frf.hpp).
 #include "geardyn/frf.hpp"
 
+#include <charconv>
 #include <cmath>
+#include <ostream>
 
 #include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
@@ -57,6 +59,16 @@ Eigen::VectorXcd modal_impl(const Coordinates& co, const Eigen::MatrixXd& Chat, 
   return loads_of(co, Q, w);
 }
 
+// The unit in a CSV column name: N_per_Nm (mesh force) or Nm_per_Nm (shaft torque).
+std::string frf_unit_tag(const std::string& unit) { return unit == "N/(N*m)" ? "N_per_Nm" : "Nm_per_Nm"; }
+
+// ",v" in shortest round-trip form.
+void append_csv_number(std::string& line, double v) {
+  char buf[32];
+  line += ',';
+  line.append(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+
 }  // namespace
 
 Eigen::VectorXcd frf_direct(const Model& /*m*/, const Coordinates& co, std::size_t rotor, double omega_rad_s) {
@@ -97,6 +109,35 @@ FrfResult frequency_response(const Model& m, const Coordinates& co, const FrfOpt
     r.modal.row(i) = modal_impl(co, Chat, opt.rotor, w).transpose();
   }
   return r;
+}
+
+std::vector<FrfGridPeak> frf_grid_peaks(const FrfResult& r, const Eigen::MatrixXcd& h, Eigen::Index col) {
+  std::vector<FrfGridPeak> p;
+  for (Index i = 1; i + 1 < h.rows(); ++i) {
+    const double a = std::abs(h(i - 1, col)), b = std::abs(h(i, col)), c = std::abs(h(i + 1, col));
+    if (b > a && b >= c) p.push_back({r.frequency_hz[i], b});
+  }
+  return p;
+}
+
+void write_frf_csv(std::ostream& os, const FrfResult& r) {
+  std::string line = "frequency_hz";
+  for (std::size_t k = 0; k < r.outputs.size(); ++k)
+    for (const char* method : {"direct", "modal"})
+      line += ',' + r.outputs[k] + '_' + method + "_abs_" + frf_unit_tag(r.units[k]) + ',' + r.outputs[k] + '_' + method + "_phase_deg";
+  os << line << '\n';
+  for (Index i = 0; i < r.frequency_hz.size(); ++i) {
+    line.clear();
+    char buf[32];
+    line.append(buf, std::to_chars(buf, buf + sizeof buf, r.frequency_hz[i]).ptr);
+    for (Index k = 0; k < r.direct.cols(); ++k)
+      for (const Eigen::MatrixXcd* h : {&r.direct, &r.modal}) {
+        append_csv_number(line, std::abs((*h)(i, k)));
+        append_csv_number(line, std::arg((*h)(i, k)) * 180.0 / kPi);
+      }
+    line += '\n';
+    os << line;
+  }
 }
 
 }  // namespace geardyn

@@ -30,6 +30,9 @@ nlohmann::json mode_json(const ModalAnalysis& a, Eigen::Index k) {
           {"strain_energy_share", json_vector(a.strain_energy_share.col(k))}};
 }
 
+// {"name", "source"} of a model.
+nlohmann::json name_source_json(const Model& m) { return {{"name", m.name}, {"source", m.source}}; }
+
 }  // namespace
 
 ModesReport modes_report(const Model& file_model, const std::string& contact, bool contact_given) {
@@ -77,6 +80,51 @@ nlohmann::json modes_json(const ModesReport& r) {
                    {"C", json_matrix(r.mats.C)},
                    {"K", json_matrix(r.mats.K)},
                    {"units", {{"M", "kg*m^2"}, {"C", "N*m*s/rad"}, {"K", "N*m/rad"}}}};
+  return j;
+}
+
+FrfReport frf_report(const Model& file_model, const std::optional<std::string>& rotor, double f_min_hz, double f_max_hz,
+                     int points) {
+  FrfReport r;
+  r.linearised = has_mesh_law(file_model);
+  r.model = with_contact_state(file_model, ContactState::Drive);
+  const Coordinates co = Coordinates::from_model(r.model);
+  r.options.rotor = rotor ? r.model.rotor_index(*rotor) : 0;
+  r.options.f_min_hz = f_min_hz;
+  r.options.f_max_hz = f_max_hz;
+  r.options.points = points;
+  r.result = frequency_response(r.model, co, r.options);
+  return r;
+}
+
+nlohmann::json frf_json(const FrfReport& rep) {
+  const FrfResult& r = rep.result;
+  nlohmann::json j;
+  j["model"] = name_source_json(rep.model);
+  j["damping"] = damping_text(rep.model);
+  j["input_rotor"] = r.input_rotor;
+  j["linearised_about"] = rep.linearised ? nlohmann::json("drive-flank contact at the mean stiffness (backlash, stiffness variation "
+                                                          "and transmission error ignored)")
+                                         : nlohmann::json(nullptr);
+  j["frequency_hz"] = std::vector<double>(r.frequency_hz.data(), r.frequency_hz.data() + r.frequency_hz.size());
+  nlohmann::json outs = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.outputs.size(); ++k) {
+    const Eigen::Index c = static_cast<Eigen::Index>(k);
+    nlohmann::json o{{"name", r.outputs[k]}, {"unit", r.units[k]}};
+    for (const auto& [name, h] : {std::pair<const char*, const Eigen::MatrixXcd*>{"direct", &r.direct}, {"modal", &r.modal}}) {
+      nlohmann::json re = nlohmann::json::array(), im = nlohmann::json::array(), pk = nlohmann::json::array();
+      for (Eigen::Index i = 0; i < h->rows(); ++i) {
+        re.push_back(json_number((*h)(i, c).real()));
+        im.push_back(json_number((*h)(i, c).imag()));
+      }
+      for (const FrfGridPeak& p : frf_grid_peaks(r, *h, c)) pk.push_back({{"frequency_hz", p.frequency_hz}, {"abs", p.abs}});
+      o[name] = {{"real", re}, {"imag", im}, {"peaks", pk}};
+    }
+    outs.push_back(o);
+  }
+  j["outputs"] = outs;
+  j["direct_method"] = "complex solve (K - w^2 M + i w C) with the full damping matrix, in scaled modal coordinates";
+  j["modal_method"] = "classical modal damping: diagonal of PhiT*C*Phi";
   return j;
 }
 

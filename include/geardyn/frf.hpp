@@ -17,6 +17,7 @@
 #pragma once
 
 #include <complex>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -49,5 +50,18 @@ FrfResult frequency_response(const Model& m, const Coordinates& co, const FrfOpt
 Eigen::VectorXcd frf_direct(const Model& m, const Coordinates& co, std::size_t rotor, double omega_rad_s);
 /// Same with classical modal damping.
 Eigen::VectorXcd frf_modal(const Model& m, const Coordinates& co, std::size_t rotor, double omega_rad_s);
+
+/// A resonance peak on the grid: a local maximum of |H| (|H(f-)| < |H(f)| >= |H(f+)|).
+struct FrfGridPeak {
+  double frequency_hz = 0.0;  ///< Hz
+  double abs = 0.0;           ///< |H|, N/(N*m) or N*m/(N*m)
+};
+/// The peaks of column `col` (an output) of `h` (r.direct or r.modal), by increasing frequency.
+std::vector<FrfGridPeak> frf_grid_peaks(const FrfResult& r, const Eigen::MatrixXcd& h, Eigen::Index col);
+
+/// `geardyn frf`'s CSV: frequency_hz, then per output OUT_direct_abs_UNIT, OUT_direct_phase_deg,
+/// OUT_modal_abs_UNIT, OUT_modal_phase_deg (UNIT N_per_Nm or Nm_per_Nm; phase in degrees),
+/// values in shortest round-trip form.
+void write_frf_csv(std::ostream& os, const FrfResult& r);
 
 }  // namespace geardyn

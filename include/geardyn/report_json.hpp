@@ -5,9 +5,11 @@
 
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "geardyn/frf.hpp"
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/modal.hpp"
 #include "geardyn/model.hpp"
@@ -80,6 +82,27 @@ ModesReport modes_report(const Model& file_model, const std::string& contact = "
 /// omega_rad_s, rigid_body, damping_ratio, shapes, strain_energy_share), elements,
 /// modal_damping_coupling, non_proportionality_index, matrices (with their units).
 nlohmann::json modes_json(const ModesReport& r);
+
+/// What `geardyn frf` computes: the frequency response of the linear (or linearised) model.
+struct FrfReport {
+  Model model;              ///< the file model with every non-linear mesh linearised (ContactState::Drive)
+  bool linearised = false;  ///< the file model had a non-linear mesh (has_mesh_law)
+  FrfOptions options;       ///< as used: rotor index, f_min_hz, f_max_hz (Hz), points
+  FrfResult result;
+};
+
+/// frequency_response of `file_model` per unit torque at rotor `rotor` (none: the first rotor)
+/// on `points` log-spaced frequencies f_min_hz..f_max_hz (Hz). A frequency response is linear:
+/// non-linear meshes are linearised about drive-flank contact at their mean stiffness, without
+/// clearance, stiffness variation or transmission error (linearised = true). Throws InputError
+/// "no rotor named 'X'" or for bad options (frequency_response).
+FrfReport frf_report(const Model& file_model, const std::optional<std::string>& rotor, double f_min_hz, double f_max_hz,
+                     int points);
+
+/// `geardyn frf --json` without "schema_version": model, damping, input_rotor, linearised_about
+/// (null when linear), frequency_hz, outputs (name, unit, direct and modal: real, imag, peaks
+/// {frequency_hz, abs}), direct_method, modal_method.
+nlohmann::json frf_json(const FrfReport& r);
 
 // ---- sweep, frc, damping, fit (src/report_json_studies.cpp) ----
 
