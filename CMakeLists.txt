@@ -85,6 +85,7 @@ add_library(geardyn
   src/io.cpp
   src/report_json.cpp
   src/report_json_linear.cpp
+  src/compare.cpp
 )
 add_library(geardyn::geardyn ALIAS geardyn)
 # With -DCMAKE_UNITY_BUILD=ON (the sanitizer builds of .ci/run): these files define helpers of the

@@ -33,6 +33,74 @@ nlohmann::json mode_json(const ModalAnalysis& a, Eigen::Index k) {
 // {"name", "source"} of a model.
 nlohmann::json name_source_json(const Model& m) { return {{"name", m.name}, {"source", m.source}}; }
 
+// One quantity's error against the reference (NaN: null).
+nlohmann::json error_metric_json(const ErrorMetric& e) {
+  return {{"max_abs", json_number(e.max_abs)},
+          {"relative", json_number(e.relative())},
+          {"max_reference", json_number(e.max_ref)},
+          {"t_at_max_s", json_number(e.t_at_max)}};
+}
+
+// compare_json of a linear model: CVODE and modal against exact.
+nlohmann::json compare_linear_json(const CompareReport& r) {
+  const SimulationSettings& s = r.model.simulation;
+  const CompareAgainst &cvode = r.compared.at(0), &modal = r.compared.at(1);
+  nlohmann::json j;
+  j["model"] = name_source_json(r.model);
+  j["grid"] = {{"t_end_s", s.t_end}, {"dt_s", s.dt}, {"samples", r.samples}};
+  j["cvode"] = {{"rtol", s.rtol}, {"atol", s.atol}, {"steps", cvode.run.steps}};
+  nlohmann::json q = nlohmann::json::object();
+  for (const CompareQuantity& x : kCompareQuantities)
+    q[x.name] = {{"unit", x.unit},
+                 {"cvode", error_metric_json(cvode.whole_run.*x.field)},
+                 {"modal", error_metric_json(modal.whole_run.*x.field)}};
+  j["errors_vs_exact"] = q;
+  j["modal_error_is"] = "the error of the classical (proportional) damping assumption";
+  j["non_proportionality_index"] = json_number(r.non_proportionality_index);
+  j["modal_damping_coupling"] = json_matrix(r.modal_damping_coupling);
+  j["wall_time_s"] = {{r.reference.solver, r.reference.solve_seconds},
+                      {cvode.run.solver, cvode.run.solve_seconds},
+                      {modal.run.solver, modal.run.solve_seconds}};
+  j["worst_cvode_relative_error"] = json_number(r.worst_relative);
+  return j;
+}
+
+// A run's steps, events and grazes.
+nlohmann::json compare_run_json(const CompareRun& run) {
+  return {{"steps", run.steps}, {"events", run.events}, {"grazes", run.grazes}};
+}
+
+// compare_json of a model with contact laws: each solver against the reference.
+nlohmann::json compare_events_json(const CompareReport& r) {
+  const SimulationSettings& s = r.model.simulation;
+  const std::string& ref = r.reference.solver;
+  nlohmann::json j;
+  j["model"] = name_source_json(r.model);
+  j["grid"] = {{"t_end_s", s.t_end}, {"dt_s", s.dt}, {"samples", r.samples}};
+  j["reference"] = ref;
+  j["skipped"] = {{"solvers", r.skipped}, {"reason", r.skipped_reason}};
+  j["tolerances"] = {{"rtol", s.rtol}, {"atol_rad", s.atol}};
+  j["runs"][ref] = compare_run_json(r.reference);
+  j["wall_time_s"][ref] = r.reference.solve_seconds;
+  for (const CompareAgainst& a : r.compared) {
+    const std::string& name = a.run.solver;
+    j["runs"][name] = compare_run_json(a.run);
+    j["wall_time_s"][name] = a.run.solve_seconds;
+    nlohmann::json q = nlohmann::json::object();
+    for (const CompareQuantity& x : kCompareQuantities)
+      q[x.name] = {{"unit", x.unit},
+                   {"whole_run", error_metric_json(a.whole_run.*x.field)},
+                   {"before_first_event", error_metric_json(a.before_first_event.*x.field)}};
+    j["errors_" + name + "_vs_" + ref] = q;
+    j["events_" + name + "_vs_" + ref] = {{"count_difference", a.events.count_difference},
+                                          {"paired", a.events.paired},
+                                          {"largest_time_difference_s", json_number(a.events.largest_time_difference_s)}};
+  }
+  j["first_event_s"] = json_number(r.first_event_s);
+  j["worst_relative_difference"] = json_number(r.worst_relative);
+  return j;
+}
+
 }  // namespace
 
 ModesReport modes_report(const Model& file_model, const std::string& contact, bool contact_given) {
@@ -125,6 +193,12 @@ nlohmann::json frf_json(const FrfReport& rep) {
   j["outputs"] = outs;
   j["direct_method"] = "complex solve (K - w^2 M + i w C) with the full damping matrix, in scaled modal coordinates";
   j["modal_method"] = "classical modal damping: diagonal of PhiT*C*Phi";
+  return j;
+}
+
+nlohmann::json compare_json(const CompareReport& r, double fail_above) {
+  nlohmann::json j = r.with_events ? compare_events_json(r) : compare_linear_json(r);
+  if (fail_above > 0.0) j["fail_above"] = {{"threshold", fail_above}, {"failed", compare_gate_failed(r, fail_above)}};
   return j;
 }
 

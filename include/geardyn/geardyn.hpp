@@ -3,6 +3,7 @@
 #pragma once
 
 #include "geardyn/arkode_solver.hpp"
+#include "geardyn/compare.hpp"
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/cvode_solver.hpp"

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "geardyn/compare.hpp"
 #include "geardyn/frf.hpp"
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/modal.hpp"
@@ -103,6 +104,15 @@ FrfReport frf_report(const Model& file_model, const std::optional<std::string>& 
 /// (null when linear), frequency_hz, outputs (name, unit, direct and modal: real, imag, peaks
 /// {frequency_hz, abs}), direct_method, modal_method.
 nlohmann::json frf_json(const FrfReport& r);
+
+/// `geardyn compare --json` without "schema_version". Linear: model, grid, cvode (rtol, atol,
+/// steps), errors_vs_exact (per quantity: unit, cvode and modal {max_abs, relative,
+/// max_reference, t_at_max_s}), modal_error_is, non_proportionality_index,
+/// modal_damping_coupling, wall_time_s, worst_cvode_relative_error. With events: model, grid,
+/// reference, skipped, tolerances, runs, wall_time_s, errors_RUN_vs_REF (whole_run,
+/// before_first_event), events_RUN_vs_REF, first_event_s, worst_relative_difference. Both:
+/// fail_above {threshold, failed} when `fail_above` > 0 (0 = no gate).
+nlohmann::json compare_json(const CompareReport& r, double fail_above = 0.0);
 
 // ---- sweep, frc, damping, fit (src/report_json_studies.cpp) ----
 
