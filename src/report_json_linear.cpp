@@ -1,8 +1,13 @@
 // geardyn — the reports of the linear analyses and solver checks: modes, frf, compare, periodic
 // (report_json.hpp), shared by the CLI and the Python module.
+#include <algorithm>
+#include <charconv>
+#include <fstream>
 
 #include "geardyn/error.hpp"
+#include "geardyn/io.hpp"
 #include "geardyn/report_json.hpp"
+#include "geardyn/solver.hpp"
 
 namespace geardyn {
 namespace {
@@ -99,6 +104,35 @@ nlohmann::json compare_events_json(const CompareReport& r) {
   j["first_event_s"] = json_number(r.first_event_s);
   j["worst_relative_difference"] = json_number(r.worst_relative);
   return j;
+}
+
+// The rotor-state columns of a simulate CSV header: t_s, every theta_NAME_rad, every omega_NAME_rad_s.
+std::vector<std::size_t> rotor_state_columns(const Model& m, const std::vector<std::string>& head, const std::string& path) {
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    if (it == head.end()) throw InputError(path + ":1: no column '" + name + "' (a simulate CSV of this model's rotors)");
+    return static_cast<std::size_t>(it - head.begin());
+  };
+  std::vector<std::size_t> cols{column("t_s")};
+  for (const char* q : {"theta_", "omega_"})
+    for (const Rotor& ro : m.rotors) cols.push_back(column(q + ro.name + (q[0] == 't' ? "_rad" : "_rad_s")));
+  return cols;
+}
+
+// The fields `cols` of one CSV data line (line number `lineno` of `path`), appended to v.
+void read_rotor_state_row(const std::string& line, const std::vector<std::string>& head, const std::vector<std::size_t>& cols,
+                      const std::string& path, long lineno, std::vector<double>& v) {
+  const std::vector<std::string> f = split_csv_line(line);
+  if (f.size() != head.size())
+    throw InputError(path + ":" + std::to_string(lineno) + ": " + std::to_string(f.size()) + " fields, the header has " +
+                     std::to_string(head.size()));
+  for (const std::size_t c : cols) {
+    double x = 0.0;
+    const auto res = std::from_chars(f[c].data(), f[c].data() + f[c].size(), x);
+    if (res.ec != std::errc() || res.ptr != f[c].data() + f[c].size())
+      throw InputError(path + ":" + std::to_string(lineno) + ": column '" + head[c] + "' = '" + f[c] + "' is not a number");
+    v.push_back(x);
+  }
 }
 
 }  // namespace
@@ -199,6 +233,83 @@ nlohmann::json frf_json(const FrfReport& rep) {
 nlohmann::json compare_json(const CompareReport& r, double fail_above) {
   nlohmann::json j = r.with_events ? compare_events_json(r) : compare_linear_json(r);
   if (fail_above > 0.0) j["fail_above"] = {{"threshold", fail_above}, {"failed", compare_gate_failed(r, fail_above)}};
+  return j;
+}
+
+Response read_rotor_states(const Model& m, const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("--from-state = " + path + ": cannot open the file");
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(path + ": empty file (expected a simulate CSV)");
+  const std::vector<std::string> head = split_csv_line(line);
+  const std::vector<std::size_t> cols = rotor_state_columns(m, head, path);
+  std::vector<double> v;
+  long rows = 0, lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty()) continue;
+    read_rotor_state_row(line, head, cols, path, lineno, v);
+    ++rows;
+  }
+  if (rows == 0) throw InputError(path + ": no rows");
+  Response r;
+  for (const Rotor& ro : m.rotors) r.rotors.push_back(ro.name);
+  const Eigen::Index n = static_cast<Eigen::Index>(m.rotors.size()), w = 1 + 2 * n;
+  r.t.resize(rows);
+  r.theta.resize(rows, n);
+  r.omega.resize(rows, n);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    r.t[i] = v[static_cast<std::size_t>(i * w)];
+    for (Eigen::Index k = 0; k < n; ++k) {
+      r.theta(i, k) = v[static_cast<std::size_t>(i * w + 1 + k)];
+      r.omega(i, k) = v[static_cast<std::size_t>(i * w + 1 + n + k)];
+    }
+  }
+  return r;
+}
+
+PeriodicReport periodic_report(const Model& m, const PeriodicOptions& o, const std::optional<std::string>& from_state) {
+  PeriodicReport r;
+  r.model = m;
+  r.options = o;
+  const Coordinates co = Coordinates::from_model(m);
+  if (from_state) {
+    const Response start = read_rotor_states(m, *from_state);
+    if (o.period > 0.0) check_period(m, co, o.period);
+    r.options.x0 = start_from_response(m, co, start, o.period > 0.0 ? o.period : excitation_period(m, co), &r.start_time_s);
+  }
+  r.orbit = find_periodic(m, co, r.options);
+  r.extents = output_extents(m, co, r.orbit.orbit);
+  return r;
+}
+
+nlohmann::json periodic_json(const PeriodicReport& r) {
+  const Model& m = r.model;
+  const PeriodicOrbit& orb = r.orbit;
+  nlohmann::json j;
+  j["model"] = name_source_json(m);
+  j["damping"] = damping_text(hysteretic_at_excitation(m));
+  j["period_s"] = orb.period_s;
+  j["subharmonic"] = r.options.subharmonic;
+  j["solver"] = solver_info(orb.solver).name;
+  j["monodromy"] = orb.monodromy_method;
+  nlohmann::json mu = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < orb.multipliers.size(); ++i)
+    mu.push_back({json_number(orb.multipliers[i].real()), json_number(orb.multipliers[i].imag())});
+  j["multipliers"] = mu;
+  j["max_abs_multiplier"] = json_number(orb.max_abs_multiplier);
+  j["stable"] = orb.stable;
+  j["stability_tolerance"] = orb.stability_tolerance;
+  nlohmann::json reg = nlohmann::json::object();
+  for (std::size_t k = 0; k < m.meshes.size(); ++k) reg[m.meshes[k].name] = regime_name(orb.regime[k]);
+  j["regime"] = reg;
+  j["newton_iterations"] = orb.newton_iterations;
+  j["residual"] = json_number(orb.residual);
+  nlohmann::json outs = nlohmann::json::array();
+  for (const OutputExtent& e : r.extents)
+    outs.push_back({{"name", e.name}, {"unit", e.unit}, {"max", json_number(e.max)}, {"min", json_number(e.min)}, {"rms", json_number(e.rms)}});
+  j["outputs"] = outs;
+  j["start_time_s"] = r.start_time_s >= 0.0 ? nlohmann::json(r.start_time_s) : nlohmann::json(nullptr);
   return j;
 }
 

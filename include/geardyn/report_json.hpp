@@ -14,6 +14,7 @@
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/modal.hpp"
 #include "geardyn/model.hpp"
+#include "geardyn/periodic.hpp"
 #include "geardyn/response.hpp"
 
 namespace geardyn {
@@ -113,6 +114,35 @@ nlohmann::json frf_json(const FrfReport& r);
 /// before_first_event), events_RUN_vs_REF, first_event_s, worst_relative_difference. Both:
 /// fail_above {threshold, failed} when `fail_above` > 0 (0 = no gate).
 nlohmann::json compare_json(const CompareReport& r, double fail_above = 0.0);
+
+/// What `geardyn periodic` computes: the orbit, its outputs' extents and where Newton started.
+struct PeriodicReport {
+  Model model;                        ///< as given (periodic_json's damping: hysteretic_at_excitation(model))
+  PeriodicOptions options;            ///< as used (x0 set from the start state, if any)
+  PeriodicOrbit orbit;
+  std::vector<OutputExtent> extents;  ///< output_extents of the orbit (N, N*m)
+  double start_time_s = -1.0;         ///< time of the start state's row, s; < 0 without one
+};
+
+/// t and every rotor's θ (rad) and ω (rad/s) of `m` from a CSV with a write_csv header (the
+/// `simulate` columns t_s, theta_NAME_rad, omega_NAME_rad_s; other columns ignored). Throws
+/// InputError, one line, naming the file (and line): "--from-state = PATH: cannot open the
+/// file", a missing column, a row of the wrong width, a field that is not a number, no rows.
+Response read_rotor_states(const Model& m, const std::string& path);
+
+/// find_periodic of `m` with the options `o`, started from `from_state` (the path of a
+/// `simulate` CSV: read_rotor_states, then start_from_response at its latest row at a whole
+/// multiple of the period, o.period checked against the excitation first when given) or, without
+/// one, from o.x0 / the end of a transient. Throws as those and find_periodic (InputError,
+/// SolverError).
+PeriodicReport periodic_report(const Model& m, const PeriodicOptions& o, const std::optional<std::string>& from_state = std::nullopt);
+
+/// `geardyn periodic --json` without "output" (the orbit file, which the CLI adds) and
+/// "schema_version": model, damping (hysteretic as its equivalent at the excitation), period_s,
+/// subharmonic, solver, monodromy, multipliers ([re, im]), max_abs_multiplier, stable,
+/// stability_tolerance, regime (per mesh), newton_iterations, residual, outputs (name, unit,
+/// max, min, rms), start_time_s (null without a start state).
+nlohmann::json periodic_json(const PeriodicReport& r);
 
 // ---- sweep, frc, damping, fit (src/report_json_studies.cpp) ----
 
