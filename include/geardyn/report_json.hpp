@@ -5,10 +5,16 @@
 
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "geardyn/compare.hpp"
+#include "geardyn/frf.hpp"
 #include "geardyn/mesh_law.hpp"
+#include "geardyn/modal.hpp"
 #include "geardyn/model.hpp"
+#include "geardyn/periodic.hpp"
 #include "geardyn/response.hpp"
 
 namespace geardyn {
@@ -44,6 +50,99 @@ nlohmann::json summary_json(const Summary& s);
 nlohmann::json simulate_json(const Model& m, const Response& r, const Summary& sum);
 
 // ---- modes, frf, compare, periodic (src/report_json_linear.cpp) ----
+
+/// The two stiffness levels of a mesh's rectangular stiffness variation (GearMeshLaw), N/m.
+struct RectangularStiffness {
+  std::string mesh;
+  double contact_ratio = 0.0;         ///< c_r in (1, 2]
+  double stiffness_double_N_m = 0.0;  ///< two tooth pairs in contact
+  double stiffness_single_N_m = 0.0;  ///< one pair
+  double stiffness_mean_N_m = 0.0;    ///< the cycle mean k_m (the mesh's stiffness)
+};
+
+/// What `geardyn modes` prints: the model in one contact state of its non-linear meshes, its
+/// matrices and its modes.
+struct ModesReport {
+  Model model;             ///< the file model in `state` (with_contact_state)
+  Matrices mats;           ///< of `model`: M kg*m^2, C N*m*s/rad, K N*m/rad
+  ModalAnalysis analysis;  ///< analyze_modes(model, mats)
+  std::string contact;     ///< "drive", "apart", "single" or "double"
+  ContactState state = ContactState::Drive;
+  bool mesh_law = false;   ///< the file model has a non-linear mesh (has_mesh_law): the state applies
+  std::vector<RectangularStiffness> stiffness_variation;  ///< its meshes with a rectangular stiffness
+};
+
+/// The modes of `file_model` (as loaded, with its overrides) in the contact state `contact`
+/// ("drive", "apart", "single", "double"; `contact_given` false: the default "drive", accepted
+/// for any model). Throws InputError "--contact NAME: ..." for an unknown state, apart without a
+/// backlash mesh, a given state without a non-linear mesh, or single/double without a
+/// rectangular stiffness; InputError from analyze_modes for a bad model.
+ModesReport modes_report(const Model& file_model, const std::string& contact = "drive", bool contact_given = false);
+
+/// `geardyn modes --json` without "schema_version": model, damping, contact_state and
+/// stiffness_variation (non-linear meshes only), dofs, rigid_tolerance, modes (frequency_hz,
+/// omega_rad_s, rigid_body, damping_ratio, shapes, strain_energy_share), elements,
+/// modal_damping_coupling, non_proportionality_index, matrices (with their units).
+nlohmann::json modes_json(const ModesReport& r);
+
+/// What `geardyn frf` computes: the frequency response of the linear (or linearised) model.
+struct FrfReport {
+  Model model;              ///< the file model with every non-linear mesh linearised (ContactState::Drive)
+  bool linearised = false;  ///< the file model had a non-linear mesh (has_mesh_law)
+  FrfOptions options;       ///< as used: rotor index, f_min_hz, f_max_hz (Hz), points
+  FrfResult result;
+};
+
+/// frequency_response of `file_model` per unit torque at rotor `rotor` (none: the first rotor)
+/// on `points` log-spaced frequencies f_min_hz..f_max_hz (Hz). A frequency response is linear:
+/// non-linear meshes are linearised about drive-flank contact at their mean stiffness, without
+/// clearance, stiffness variation or transmission error (linearised = true). Throws InputError
+/// "no rotor named 'X'" or for bad options (frequency_response).
+FrfReport frf_report(const Model& file_model, const std::optional<std::string>& rotor, double f_min_hz, double f_max_hz,
+                     int points);
+
+/// `geardyn frf --json` without "schema_version": model, damping, input_rotor, linearised_about
+/// (null when linear), frequency_hz, outputs (name, unit, direct and modal: real, imag, peaks
+/// {frequency_hz, abs}), direct_method, modal_method.
+nlohmann::json frf_json(const FrfReport& r);
+
+/// `geardyn compare --json` without "schema_version". Linear: model, grid, cvode (rtol, atol,
+/// steps), errors_vs_exact (per quantity: unit, cvode and modal {max_abs, relative,
+/// max_reference, t_at_max_s}), modal_error_is, non_proportionality_index,
+/// modal_damping_coupling, wall_time_s, worst_cvode_relative_error. With events: model, grid,
+/// reference, skipped, tolerances, runs, wall_time_s, errors_RUN_vs_REF (whole_run,
+/// before_first_event), events_RUN_vs_REF, first_event_s, worst_relative_difference. Both:
+/// fail_above {threshold, failed} when `fail_above` > 0 (0 = no gate).
+nlohmann::json compare_json(const CompareReport& r, double fail_above = 0.0);
+
+/// What `geardyn periodic` computes: the orbit, its outputs' extents and where Newton started.
+struct PeriodicReport {
+  Model model;                        ///< as given (periodic_json's damping: hysteretic_at_excitation(model))
+  PeriodicOptions options;            ///< as used (x0 set from the start state, if any)
+  PeriodicOrbit orbit;
+  std::vector<OutputExtent> extents;  ///< output_extents of the orbit (N, N*m)
+  double start_time_s = -1.0;         ///< time of the start state's row, s; < 0 without one
+};
+
+/// t and every rotor's θ (rad) and ω (rad/s) of `m` from a CSV with a write_csv header (the
+/// `simulate` columns t_s, theta_NAME_rad, omega_NAME_rad_s; other columns ignored). Throws
+/// InputError, one line, naming the file (and line): "--from-state = PATH: cannot open the
+/// file", a missing column, a row of the wrong width, a field that is not a number, no rows.
+Response read_rotor_states(const Model& m, const std::string& path);
+
+/// find_periodic of `m` with the options `o`, started from `from_state` (the path of a
+/// `simulate` CSV: read_rotor_states, then start_from_response at its latest row at a whole
+/// multiple of the period, o.period checked against the excitation first when given) or, without
+/// one, from o.x0 / the end of a transient. Throws as those and find_periodic (InputError,
+/// SolverError).
+PeriodicReport periodic_report(const Model& m, const PeriodicOptions& o, const std::optional<std::string>& from_state = std::nullopt);
+
+/// `geardyn periodic --json` without "output" (the orbit file, which the CLI adds) and
+/// "schema_version": model, damping (hysteretic as its equivalent at the excitation), period_s,
+/// subharmonic, solver, monodromy, multipliers ([re, im]), max_abs_multiplier, stable,
+/// stability_tolerance, regime (per mesh), newton_iterations, residual, outputs (name, unit,
+/// max, min, rms), start_time_s (null without a start state).
+nlohmann::json periodic_json(const PeriodicReport& r);
 
 // ---- sweep, frc, damping, fit (src/report_json_studies.cpp) ----
 // Each takes `output`: the file the CLI wrote with --out, the "output" key ("" gives null).
