@@ -96,7 +96,7 @@ int cmd_compare(const Args& args) {
     double gate = 0.0;
     if (vm.count("fail-above")) {
       gate = vm["fail-above"].as<double>();
-      if (!(std::isfinite(gate) && gate > 0.0)) throw InputError("--fail-above must be finite and > 0, got " + std::to_string(gate));
+      check_fail_above(gate);
     }
     const CompareReport rep = run_compare(m);
     if (vm.count("json")) print_json(compare_json(rep, gate));

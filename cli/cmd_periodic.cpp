@@ -78,21 +78,11 @@ int cmd_periodic(const Args& args) {
     const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
     if (!out.empty()) check_writable(out);
     PeriodicOptions o;
-    if (vm.count("period")) {
-      const std::string v = vm["period"].as<std::string>();
-      try {
-        o.period = parse_quantity(v, Quantity::Time);
-      } catch (const InputError& e) {
-        throw InputError("--period = " + v + ": " + e.what());
-      }
-    }
+    if (vm.count("period")) o.period = parse_periodic_period(vm["period"].as<std::string>());
     o.subharmonic = vm["subharmonic"].as<int>();
     o.samples = vm["samples"].as<int>();
     o.max_iterations = vm["max-iterations"].as<int>();
-    const std::string mono = vm["monodromy"].as<std::string>();
-    if (mono != "solver" && mono != "differences")
-      throw InputError("--monodromy = " + mono + ": must be 'solver' or 'differences'");
-    o.finite_differences = mono == "differences";
+    o.finite_differences = parse_periodic_monodromy(vm["monodromy"].as<std::string>());
     std::optional<std::string> from_state;
     if (vm.count("from-state")) from_state = vm["from-state"].as<std::string>();
     const PeriodicReport rep = periodic_report(m, o, from_state);

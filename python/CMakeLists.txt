@@ -44,6 +44,7 @@ pybind11_add_module(geardyn_python
   src/py_simulate.cpp
   src/py_sweep.cpp
   src/py_studies.cpp
+  src/py_linear.cpp
 )
 target_include_directories(geardyn_python PRIVATE src)
 target_link_libraries(geardyn_python PRIVATE geardyn geardyn_warnings)

@@ -6,6 +6,7 @@
 
 #include "geardyn/coordinates.hpp"
 #include "geardyn/element_loads.hpp"
+#include "geardyn/error.hpp"
 #include "geardyn/modal.hpp"
 #include "geardyn/solver.hpp"
 
@@ -138,6 +139,10 @@ CompareReport run_compare(const Model& m) {
   const Element* el = first_element_with_events(co);
   if (!el) el = first_nonlinear_element(co);
   return el ? compare_with_events(m, co, *el) : compare_linear(m, co, modes);
+}
+
+void check_fail_above(double gate) {
+  if (!(std::isfinite(gate) && gate > 0.0)) throw InputError("--fail-above must be finite and > 0, got " + std::to_string(gate));
 }
 
 bool compare_gate_failed(const CompareReport& r, double fail_above) {

@@ -11,6 +11,7 @@
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
 #include "geardyn/mesh_law.hpp"
+#include "geardyn/units.hpp"
 
 #include "detail/shooting.hpp"
 
@@ -137,6 +138,19 @@ Eigen::VectorXd start_from_response(const Model& m, const Coordinates& co, const
 Model hysteretic_at_excitation(const Model& m) {
   if (damping_spec(m).kind != DampingKind::Hysteretic) return m;
   return with_equivalent_frequency(m, 1.0 / excitation_period(m, Coordinates::from_model(m)));
+}
+
+double parse_periodic_period(const std::string& text) {
+  try {
+    return parse_quantity(text, Quantity::Time);
+  } catch (const InputError& e) {
+    throw InputError("--period = " + text + ": " + e.what());
+  }
+}
+
+bool parse_periodic_monodromy(const std::string& name) {
+  if (name != "solver" && name != "differences") throw InputError("--monodromy = " + name + ": must be 'solver' or 'differences'");
+  return name == "differences";
 }
 
 PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const PeriodicOptions& o) {

@@ -86,6 +86,8 @@ CompareReport run_compare(const Model& m);
 
 /// True when a regression gate `fail_above` (> 0; 0 = no gate) is exceeded: worst_relative is
 /// above it or NaN.
+/// Checks geardyn compare's --fail-above: finite and > 0, else InputError "--fail-above must be ...".
+void check_fail_above(double fail_above);
 bool compare_gate_failed(const CompareReport& r, double fail_above);
 
 }  // namespace geardyn

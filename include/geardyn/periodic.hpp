@@ -103,6 +103,11 @@ Eigen::VectorXd start_from_response(const Model& m, const Coordinates& co, const
 /// converge (the message carries the residual and the iterations).
 PeriodicOrbit find_periodic(const Model& m, const Coordinates& co, const PeriodicOptions& o);
 
+/// geardyn periodic's --period (s, or with a unit: "2 ms") and --monodromy (solver or differences:
+/// PeriodicOptions::finite_differences); InputError "--period = V: ..." / "--monodromy = V: ...".
+double parse_periodic_period(const std::string& text);
+bool parse_periodic_monodromy(const std::string& name);
+
 /// `m` with hysteretic damping (damping.hpp) taken as its equivalent viscous dampers at the
 /// excitation frequency 1/excitation_period (exact for a harmonic excitation); any other model as it
 /// is. find_periodic and frc do this for every orbit.

@@ -30,7 +30,7 @@ from ._core import InputError, SolverError
 
 InputError.__module__ = SolverError.__module__ = "geardyn"
 __version__: str = _core.__version__
-__all__ = ["Model", "Response", "Table", "Sweep", "Study", "InputError", "SolverError", "data_dir", "tune_heap", "__version__"]
+__all__ = ["Model", "Columns", "Response", "Modes", "Frf", "Orbit", "Table", "Sweep", "Study", "InputError", "SolverError", "data_dir", "tune_heap", "__version__"]
 
 Value = Union[str, float, int, bool]
 
@@ -66,23 +66,19 @@ def tune_heap() -> bool:
     return _core.tune_heap()
 
 
-class Response:
-    """A time response of :meth:`Model.simulate`: the columns of ``geardyn simulate --out``.
+class Columns:
+    """Samples in the columns of ``geardyn simulate --out``: ``c[name]`` is a column as a 1-D numpy
+    array (``c["t_s"]``, ``c["mesh_force_main_N"]``, ``c["omega_motor_rad_s"]``); ``c.columns`` lists
+    the names in CSV order, each ending in its unit; ``c.table`` is the whole CSV as one
+    (samples x columns) read-only array; ``c.report`` the command's ``--json`` object."""
 
-    ``r[name]`` is a column as a 1-D numpy array (``r["t_s"]``, ``r["mesh_force_main_N"]``,
-    ``r["omega_motor_rad_s"]``); ``r.columns`` lists the names in CSV order, each ending in its
-    unit. ``r.table`` is the whole CSV as one (samples x columns) array.
-    """
-
-    def __init__(self, core: Any) -> None:
+    def __init__(self, core: Any, report: Optional[Dict[str, Any]] = None) -> None:
         self._core = core
         self.columns: List[str] = list(core.columns)
         self.table: np.ndarray = core.table
         self.table.flags.writeable = False
         self._index = {name: k for k, name in enumerate(self.columns)}
-        self.report: Dict[str, Any] = core.report
-        """The object ``geardyn simulate --json`` prints, without its output-file keys."""
-        self._events: Optional[List[Dict[str, Any]]] = None
+        self.report: Dict[str, Any] = core.report if report is None else report
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
@@ -96,13 +92,26 @@ class Response:
     def __len__(self) -> int:
         return self.table.shape[0]
 
-    def __repr__(self) -> str:
-        return f"<geardyn.Response {self.solver}: {len(self)} samples x {len(self.columns)} columns>"
-
     @property
     def t(self) -> np.ndarray:
         """Output times, s."""
         return self["t_s"]
+
+    def to_csv(self, path: Union[str, os.PathLike]) -> None:
+        """Writes the CSV, byte for byte what the command's ``--out`` writes (atomically)."""
+        self._core.write_csv(os.fspath(path))
+
+
+class Response(Columns):
+    """A time response of :meth:`Model.simulate` (a :class:`Columns`), with ``report``, the object
+    ``geardyn simulate --json`` prints without its output-file keys, and its parts below."""
+
+    def __init__(self, core: Any) -> None:
+        super().__init__(core)
+        self._events: Optional[List[Dict[str, Any]]] = None
+
+    def __repr__(self) -> str:
+        return f"<geardyn.Response {self.solver}: {len(self)} samples x {len(self.columns)} columns>"
 
     @property
     def solver(self) -> str:
@@ -134,13 +143,67 @@ class Response:
             self._events = self._core.events
         return self._events
 
-    def to_csv(self, path: Union[str, os.PathLike]) -> None:
-        """Writes the response CSV, byte for byte what ``geardyn simulate --out`` writes (atomically)."""
-        self._core.write_csv(os.fspath(path))
-
     def events_to_csv(self, path: Union[str, os.PathLike]) -> None:
         """Writes the event log CSV of ``geardyn simulate --events`` (atomically)."""
         self._core.write_events_csv(os.fspath(path))
+
+
+class Modes:
+    """Modal analysis of :meth:`Model.modes` (``geardyn modes``), as numpy arrays; modes in columns,
+    in ascending frequency, rigid-body modes first.
+
+    dofs: the rotor angles (rad) in state order. frequency_hz, omega_rad_s: natural frequencies
+    (0 for rigid modes). rigid: bool per mode. damping_ratio: classical modal damping ratios
+    (NaN for rigid modes). shapes: unit-norm mode shapes (largest component positive);
+    shapes_mass_normalized: Phi with Phi^T M Phi = I (1/sqrt(kg m^2)). modal_damping: Phi^T C Phi
+    (1/s). coupling: |c_ij|/sqrt(c_ii c_jj) of it (NaN where undefined); non_proportionality_index:
+    its largest off-diagonal entry (0: classical damping is exact). strain_energy_share: elements x
+    modes (element_names). M (kg m^2), C (N m s/rad), K (N m/rad): the assembled matrices.
+    report: the object ``geardyn modes --json`` prints.
+    """
+
+    def __init__(self, d: Dict[str, Any]) -> None:
+        self.report: Dict[str, Any] = d.pop("report")
+        self.rigid: np.ndarray = np.array(d.pop("rigid"), dtype=bool)
+        for k, v in d.items():
+            setattr(self, k, v)
+
+    def __repr__(self) -> str:
+        f = ", ".join(f"{x:.6g}" for x in self.frequency_hz)
+        return f"<geardyn.Modes {len(self.dofs)} DOF: {f} Hz>"
+
+
+class Frf:
+    """Frequency response of :meth:`Model.frf` (``geardyn frf``): per unit torque at one rotor, the
+    mesh forces (N per N m) and shaft torques (N m per N m).
+
+    frequency_hz: the grid. outputs, units: the responses' names and units. direct: complex
+    (frequencies x outputs), the solve with the full damping matrix; modal: the same with classical
+    modal damping (diagonal of Phi^T C Phi): where they differ the classical assumption is wrong.
+    table: the CSV ``geardyn frf`` writes (|H| and phase in degrees per output and method), a
+    :class:`Table`. report: the ``--json`` object (with the resonance peaks on the grid).
+    """
+
+    def __init__(self, d: Dict[str, Any]) -> None:
+        self.report: Dict[str, Any] = d["report"]
+        self.frequency_hz: np.ndarray = d["frequency_hz"]
+        self.outputs: List[str] = d["outputs"]
+        self.units: List[str] = d["units"]
+        self.direct: np.ndarray = d["direct"]
+        self.modal: np.ndarray = d["modal"]
+        self.table: Table = Table(d["csv"])
+
+    def __repr__(self) -> str:
+        return f"<geardyn.Frf {len(self.frequency_hz)} frequencies x {len(self.outputs)} outputs>"
+
+
+class Orbit(Columns):
+    """A periodic orbit of :meth:`Model.periodic` (``geardyn periodic``): its samples over one orbit
+    period in the simulate columns (a :class:`Columns`), and ``report``, the ``--json`` object:
+    period, Floquet multipliers and stability, impact regime per mesh, extents of the outputs."""
+
+    def __repr__(self) -> str:
+        return f"<geardyn.Orbit {len(self)} samples, period {self.report.get('period_s')} s>"
 
 
 class Table:
@@ -407,7 +470,7 @@ class Model:
         """Identifies model values (damping) from measured data: ``geardyn fit``.
 
         measured: a CSV of t_s and geardyn output columns, or of geardyn frf's columns.
-        params: ``"KEY"``, ``"KEY=GUESS"`` or ``"KEY=GUESS:LO:HI"`` as ``--param`` takes them.
+        params: ``"KEY[=GUESS][@LO:HI]"`` as ``--param`` takes them (``"mesh.main.damping_ratio=0.05"``).
         sigma: the noise of a column, ``{"mesh_force_main_N": 5.0}`` or ``["COL=VALUE"]``.
         compare_models: fit under each damping model and rank them by AIC (no params then).
         Returns a :class:`Study`: ``report`` (estimates, standard errors, intervals, residuals) and
@@ -416,3 +479,38 @@ class Model:
         sig = [f"{k}={_value_text(v)}" for k, v in sigma.items()] if isinstance(sigma, Mapping) else list(sigma)
         return Study(_core.fit(self._core, os.fspath(measured), list(params), sig, rotor or "", max_iterations,
                                compare_models))
+
+    def modes(self, contact: Optional[str] = None) -> Modes:
+        """Modal analysis: ``geardyn modes``. contact: for non-linear meshes, the state whose modes
+        are wanted: drive (teeth in contact at the mean stiffness, the default), apart (backlash),
+        single or double (a rectangular stiffness's one- or two-pair level)."""
+        return Modes(_core.modes(self._core, contact))
+
+    def frf(self, rotor: Optional[str] = None, f_min_hz: float = 1.0, f_max_hz: float = 20000.0,
+            points: int = 400) -> Frf:
+        """Frequency response per unit torque at ``rotor`` (default: the first): ``geardyn frf``,
+        ``points`` log-spaced frequencies in [f_min_hz, f_max_hz]. Non-linear meshes are linearised
+        about drive-flank contact at their mean stiffness (report["linearised_about"] says so)."""
+        return Frf(_core.frf(self._core, rotor, f_min_hz, f_max_hz, points))
+
+    def compare(self, t_end: Optional[Value] = None, dt: Optional[Value] = None, rtol: Optional[Value] = None,
+                atol: Optional[Value] = None, fail_above: Optional[float] = None) -> Dict[str, Any]:
+        """Every solver on the same grid, errors against the reference: ``geardyn compare``. A linear
+        model runs exact (the reference), CVODE and modal superposition (whose error is the classical
+        damping assumption's); a model with contact laws runs exact (or CVODE) against CVODE and
+        ARKODE with their events paired. Returns the ``--json`` object (relative error = max|error| /
+        max|reference|); with ``fail_above`` it has ``fail_above.failed`` as the CLI's exit status 3."""
+        settings = dict(t_end=t_end, dt=dt, rtol=rtol, atol=atol)
+        return _core.compare(self._core, settings, fail_above)
+
+    def periodic(self, period: Optional[Value] = None, subharmonic: int = 1, samples: int = 400,
+                 max_iterations: int = 25, monodromy: str = "solver",
+                 from_state: Optional[Union[str, os.PathLike]] = None) -> Orbit:
+        """A periodic steady state by shooting, with its Floquet multipliers: ``geardyn periodic``.
+        period: the base period, s or with a unit ("2 ms"; default: the excitation's); subharmonic:
+        orbits of N base periods; samples over one orbit; monodromy: "solver" or "differences";
+        from_state: start Newton from a simulate CSV (its latest row at a whole period). Raises
+        SolverError when Newton does not converge within max_iterations, as the CLI fails."""
+        d = _core.periodic(self._core, None if period is None else _value_text(period), subharmonic, samples,
+                           max_iterations, monodromy, None if from_state is None else os.fspath(from_state))
+        return Orbit(d["orbit"], d["report"])

@@ -16,7 +16,7 @@ class SolverError(RuntimeError): ...
 def data_dir() -> str: ...
 def tune_heap() -> bool: ...
 
-class Response:
+class Columns:
     columns: List[str]
     table: np.ndarray
     report: Dict[str, Any]
@@ -25,6 +25,9 @@ class Response:
     def __len__(self) -> int: ...
     @property
     def t(self) -> np.ndarray: ...
+    def to_csv(self, path: PathLike) -> None: ...
+
+class Response(Columns):
     @property
     def solver(self) -> str: ...
     @property
@@ -35,18 +38,53 @@ class Response:
     def solve_seconds(self) -> float: ...
     @property
     def events(self) -> List[Dict[str, Any]]: ...
-    def to_csv(self, path: PathLike) -> None: ...
     def events_to_csv(self, path: PathLike) -> None: ...
 
-class Sweep:
-    csv: str
+class Orbit(Columns): ...
+
+class Modes:
     report: Dict[str, Any]
+    dofs: List[str]
+    element_names: List[str]
+    frequency_hz: np.ndarray
+    omega_rad_s: np.ndarray
+    rigid: np.ndarray
+    damping_ratio: np.ndarray
+    shapes: np.ndarray
+    shapes_mass_normalized: np.ndarray
+    strain_energy_share: np.ndarray
+    modal_damping: np.ndarray
+    coupling: np.ndarray
+    non_proportionality_index: float
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+
+class Table:
+    csv: str
     columns: List[str]
     rows: List[Dict[str, Any]]
     def __len__(self) -> int: ...
     def __getitem__(self, column: str) -> np.ndarray: ...
     def array(self) -> np.ndarray: ...
     def to_csv(self, path: PathLike) -> None: ...
+
+class Frf:
+    report: Dict[str, Any]
+    frequency_hz: np.ndarray
+    outputs: List[str]
+    units: List[str]
+    direct: np.ndarray
+    modal: np.ndarray
+    table: Table
+
+class Sweep(Table):
+    report: Dict[str, Any]
+
+class Study(Table):
+    report: Dict[str, Any]
+    peaks: Optional[Table]
+    notes: List[str]
 
 class Model:
     @classmethod
@@ -79,3 +117,14 @@ class Model:
               points: Optional[PathLike] = ..., damping_models: Optional[Union[str, Sequence[str]]] = ...,
               solvers: Optional[Union[str, Sequence[str]]] = ..., threads: int = ..., shard: Optional[str] = ...,
               journal: Optional[PathLike] = ..., timings: bool = ...) -> Sweep: ...
+    def modes(self, contact: Optional[str] = ...) -> Modes: ...
+    def frf(self, rotor: Optional[str] = ..., f_min_hz: float = ..., f_max_hz: float = ..., points: int = ...) -> Frf: ...
+    def compare(self, t_end: Optional[Value] = ..., dt: Optional[Value] = ..., rtol: Optional[Value] = ...,
+                atol: Optional[Value] = ..., fail_above: Optional[float] = ...) -> Dict[str, Any]: ...
+    def periodic(self, period: Optional[Value] = ..., subharmonic: int = ..., samples: int = ..., max_iterations: int = ...,
+                 monodromy: str = ..., from_state: Optional[PathLike] = ...) -> Orbit: ...
+    def frc(self, params: Union[str, Sequence[str]], method: str = ..., threads: int = ..., monodromy: str = ...) -> Study: ...
+    def damping(self, rotor: Optional[str] = ..., f_min_hz: float = ..., f_max_hz: float = ..., points: int = ...,
+                time_domain: bool = ...) -> Study: ...
+    def fit(self, measured: PathLike, params: Sequence[str] = ..., sigma: Union[Sequence[str], Mapping[str, float]] = ...,
+            rotor: Optional[str] = ..., max_iterations: int = ..., compare_models: bool = ...) -> Study: ...

@@ -9,5 +9,6 @@ namespace geardyn::py {
 void bind_simulate(pb::module_& m);  ///< simulate: py_simulate.cpp
 void bind_sweep(pb::module_& m);     ///< sweep: py_sweep.cpp
 void bind_studies(pb::module_& m);   ///< frc, damping, fit: py_studies.cpp
+void bind_linear(pb::module_& m);    ///< modes, frf, compare, periodic: py_linear.cpp
 
 }  // namespace geardyn::py

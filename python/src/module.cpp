@@ -65,6 +65,7 @@ PYBIND11_MODULE(_core, m) {
   bind_simulate(m);
   bind_sweep(m);
   bind_studies(m);
+  bind_linear(m);
 }
 
 }  // namespace geardyn::py

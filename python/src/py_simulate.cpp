@@ -11,17 +11,10 @@
 #include "geardyn/response.hpp"
 #include "geardyn/solver.hpp"
 #include "py_model.hpp"
+#include "simulation.hpp"
 
 namespace geardyn::py {
 namespace {
-
-/// One run of `geardyn simulate`: the response and what its CSVs and JSON are made from.
-struct Simulation {
-  Model model;
-  std::shared_ptr<const Coordinates> co;
-  Response response;
-  nlohmann::json report;  ///< simulate_json
-};
 
 std::shared_ptr<Simulation> simulate(const PyModel& model, const pb::dict& settings) {
   const std::vector<Override> extra = shortcut_overrides(settings);

@@ -15,7 +15,7 @@ CLI = os.environ.get("GEARDYN_CLI", "geardyn")
 DATA = geardyn.data_dir()
 
 # Keys of the JSON that differ between any two runs (wall times) or name the CLI's output files.
-VOLATILE = {"solve_seconds", "us_per_step", "wall_time_s", "wall_seconds", "points_per_second", "output",
+VOLATILE = {"solve_seconds", "seconds", "us_per_step", "wall_time_s", "wall_seconds", "points_per_second", "output",
             "events_output", "schema_version"}
 
 
