@@ -17,9 +17,6 @@ option(GEARDYN_SANITIZE_THREAD "Build with ThreadSanitizer (not together with GE
 option(GEARDYN_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 set(GEARDYN_PYTHON AUTO CACHE STRING "The Python module (python/): AUTO (when pybind11, Python and numpy are found), ON or OFF")
 set_property(CACHE GEARDYN_PYTHON PROPERTY STRINGS AUTO ON OFF)
-if(NOT GEARDYN_PYTHON STREQUAL "OFF")
-  set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the static library is linked into the Python extension
-endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS REQUIRED)

@@ -39,4 +39,8 @@ for cr in 1.3 1.8; do
 done
 "$GEARDYN" damping --out "$out/damping_paper" >/dev/null
 rm -f "$out/damping_paper_frf.csv" "$out/damping_paper_peaks.csv"
+# The README's Python example ("From Python"), when the build has the module.
+if [ -d "$(dirname "$GEARDYN")/python/geardyn" ]; then
+  PYTHONPATH="$(dirname "$GEARDYN")/python" python3 examples/python/damping_study.py --out "$out/damping_study.png" >/dev/null
+fi
 echo "make-figures: wrote $out/*.png" >&2
