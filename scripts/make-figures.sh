@@ -40,7 +40,9 @@ done
 "$GEARDYN" damping --out "$out/damping_paper" >/dev/null
 rm -f "$out/damping_paper_frf.csv" "$out/damping_paper_peaks.csv"
 # The README's Python example ("From Python"), when the build has the module.
-if [ -d "$(dirname "$GEARDYN")/python/geardyn" ]; then
-  PYTHONPATH="$(dirname "$GEARDYN")/python" python3 examples/python/damping_study.py --out "$out/damping_study.png" >/dev/null
+build=$(dirname "$GEARDYN")
+if [ -d "$build/python/geardyn" ]; then
+  python=$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' "$build/CMakeCache.txt")  # the one it was built for
+  PYTHONPATH="$build/python" "$python" examples/python/damping_study.py --out "$out/damping_study.png" >/dev/null
 fi
 echo "make-figures: wrote $out/*.png" >&2
