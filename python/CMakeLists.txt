@@ -2,18 +2,15 @@
 # package around it (python/geardyn/), staged in BUILD/python so that `PYTHONPATH=BUILD/python`
 # imports the build tree's module, installed into the interpreter's site-packages folder.
 
-# The interpreter whose numpy we build against: $GEARDYN_PYTHON_EXECUTABLE, else the first python3
-# on PATH that imports numpy, else the distribution's own (a pyenv or venv python3 on PATH often
-# has no numpy, while Debian's python3-numpy belongs to /usr/bin/python3).
-set(GEARDYN_PYTHON_EXECUTABLE "" CACHE FILEPATH "Python interpreter for the geardyn module (default: the first python3 with numpy)")
+# The interpreter whose numpy we build against: -DPython3_EXECUTABLE=... if given, else the first
+# python3 on PATH that imports numpy, else the distribution's own (a pyenv or venv python3 on PATH
+# often has no numpy, while Debian's python3-numpy belongs to /usr/bin/python3).
 if(NOT Python3_EXECUTABLE)
-  set(_candidates ${GEARDYN_PYTHON_EXECUTABLE})
   find_program(_geardyn_path_python3 python3)
-  list(APPEND _candidates ${_geardyn_path_python3} /usr/bin/python3)
-  foreach(c IN LISTS _candidates)
+  foreach(c IN ITEMS ${_geardyn_path_python3} /usr/bin/python3)
     execute_process(COMMAND ${c} -c "import numpy" RESULT_VARIABLE _rc OUTPUT_QUIET ERROR_QUIET)
     if(_rc EQUAL 0)
-      set(Python3_EXECUTABLE ${c} CACHE FILEPATH "Python interpreter for the geardyn module" FORCE)
+      set(Python3_EXECUTABLE ${c} CACHE FILEPATH "Python interpreter for the geardyn module")
       break()
     endif()
   endforeach()
