@@ -34,7 +34,9 @@ set(GEARDYN_PYTHON_ABI_DEPENDS   # the Debian package's Depends (cmake/packaging
     "python3 (>= ${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}~), python3 (<< ${Python3_VERSION_MAJOR}.${_next_minor}), python3-numpy"
     PARENT_SCOPE)
 
-pybind11_add_module(geardyn_python
+# NO_EXTRAS: no link-time optimisation of the bindings (it doubles their build and the solvers are
+# in the library, compiled as usual); hidden symbols as pybind11 recommends.
+pybind11_add_module(geardyn_python NO_EXTRAS
   src/module.cpp
   src/convert.cpp
   src/py_model.cpp
@@ -46,7 +48,8 @@ pybind11_add_module(geardyn_python
 target_include_directories(geardyn_python PRIVATE src)
 target_link_libraries(geardyn_python PRIVATE geardyn geardyn_warnings)
 set(_stage ${CMAKE_BINARY_DIR}/python/geardyn)
-set_target_properties(geardyn_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${_stage})
+set_target_properties(geardyn_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${_stage}
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
 # The pure-Python part and the type stubs, copied next to the extension whenever they change.
 set(_py_files __init__.py __init__.pyi py.typed)
