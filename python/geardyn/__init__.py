@@ -21,7 +21,7 @@ import csv
 import io
 import os
 import tempfile
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -30,7 +30,7 @@ from ._core import InputError, SolverError
 
 InputError.__module__ = SolverError.__module__ = "geardyn"
 __version__: str = _core.__version__
-__all__ = ["Model", "Columns", "Response", "Modes", "Frf", "Orbit", "Table", "Sweep", "Study", "InputError", "SolverError", "data_dir", "tune_heap", "__version__"]
+__all__ = ["Model", "Columns", "Response", "Modes", "Frf", "Orbit", "Table", "Sweep", "Study", "InputError", "SolverError", "data_dir", "tune_heap", "merge", "__version__"]
 
 Value = Union[str, float, int, bool]
 
@@ -64,6 +64,13 @@ def tune_heap() -> bool:
     (M_MMAP_THRESHOLD 512 MiB, M_TRIM_THRESHOLD 1 GiB), so freed memory returns to the system
     later. Returns True when applied (glibc)."""
     return _core.tune_heap()
+
+
+def merge(shards: Sequence[Union[str, os.PathLike]]) -> Table:
+    """Reassembles the shard CSVs of ``Model.sweep(shard="I/N")`` / ``geardyn sweep --shard`` (or
+    their journals, once finished) into the whole sweep's CSV: ``geardyn merge``. Raises InputError
+    on missing, duplicate or mismatched shards. ``.to_csv(path)`` writes it."""
+    return Table(_core.merge([os.fspath(p) for p in shards]))
 
 
 class Columns:
@@ -416,7 +423,8 @@ class Model:
               points: Optional[Union[str, os.PathLike]] = None,
               damping_models: Optional[Union[str, Sequence[str]]] = None,
               solvers: Optional[Union[str, Sequence[str]]] = None, threads: int = 0, shard: Optional[str] = None,
-              journal: Optional[Union[str, os.PathLike]] = None, timings: bool = False) -> Sweep:
+              journal: Optional[Union[str, os.PathLike]] = None, timings: bool = False,
+              progress: Optional[Callable[[int, int], None]] = None) -> Sweep:
         """A parameter sweep: ``geardyn sweep``, with this model's overrides as its ``--set``.
 
         params: the swept values as ``--param`` takes them: a list of ``"KEY=START:STOP:N"``,
@@ -427,6 +435,9 @@ class Model:
         solvers: e.g. ``"exact,modal,cvode"`` (default: exact,modal for a linear model).
         threads: worker threads (0 = all cores); shard: ``"I/N"``; journal: a journal file to resume
         from (``--journal``); timings: add wall-time columns.
+        progress: called as ``progress(done, total)`` about ten times a second and at the end.
+        Ctrl-C (or an exception from ``progress``) stops the sweep once the points in progress are
+        done; with a journal, running the same sweep again finishes only the missing points.
         For full speed on several threads call :func:`tune_heap` once first.
         """
         if isinstance(params, Mapping):
@@ -437,7 +448,8 @@ class Model:
         return Sweep(_core.sweep(self._core, specs, os.fspath(points) if points is not None else None,
                                  join(damping_models) if damping_models is not None else None,
                                  join(solvers) if solvers else "",
-                                 threads, shard or "", os.fspath(journal) if journal is not None else "", timings))
+                                 threads, shard or "", os.fspath(journal) if journal is not None else "", timings,
+                                 progress))
 
     def frc(self, params: Union[str, Sequence[str]], method: str = "continuation", threads: int = 1,
             monodromy: str = "solver") -> Study:

@@ -1,7 +1,7 @@
 # Type stubs of the geardyn Python package (python/geardyn/__init__.py; its docstrings document
 # every function). tests/test_stubs.py checks that these list exactly the package's public names.
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -69,6 +69,8 @@ class Table:
     def array(self) -> np.ndarray: ...
     def to_csv(self, path: PathLike) -> None: ...
 
+def merge(shards: Sequence[PathLike]) -> Table: ...
+
 class Frf:
     report: Dict[str, Any]
     frequency_hz: np.ndarray
@@ -116,7 +118,8 @@ class Model:
     def sweep(self, params: Union[Sequence[str], Mapping[str, Union[str, Sequence[Value]]]] = ...,
               points: Optional[PathLike] = ..., damping_models: Optional[Union[str, Sequence[str]]] = ...,
               solvers: Optional[Union[str, Sequence[str]]] = ..., threads: int = ..., shard: Optional[str] = ...,
-              journal: Optional[PathLike] = ..., timings: bool = ...) -> Sweep: ...
+              journal: Optional[PathLike] = ..., timings: bool = ...,
+              progress: Optional[Callable[[int, int], None]] = ...) -> Sweep: ...
     def modes(self, contact: Optional[str] = ...) -> Modes: ...
     def frf(self, rotor: Optional[str] = ..., f_min_hz: float = ..., f_max_hz: float = ..., points: int = ...) -> Frf: ...
     def compare(self, t_end: Optional[Value] = ..., dt: Optional[Value] = ..., rtol: Optional[Value] = ...,

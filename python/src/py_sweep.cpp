@@ -25,11 +25,19 @@ struct SweepRun {
 
 std::shared_ptr<SweepRun> sweep(const PyModel& model, const std::vector<std::string>& params, const std::optional<std::string>& points_csv,
                                 const std::optional<std::string>& damping_models, const std::string& solvers, unsigned threads,
-                                const std::string& shard, const std::string& journal, bool timings) {
+                                const std::string& shard, const std::string& journal, bool timings,
+                                const pb::object& progress) {
   const PyModel snapshot = model;
   auto s = std::make_shared<SweepRun>();
   pb::gil_scoped_release nogil;
   SweepOptions& o = s->options;
+  // Called on this thread about ten times a second: Ctrl-C (a pending KeyboardInterrupt) or an
+  // exception of the callback stops the sweep once the points in progress are done (and journaled).
+  o.progress = [&progress](std::size_t done, std::size_t total) {
+    pb::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) throw pb::error_already_set();
+    if (!progress.is_none()) progress(done, total);
+  };
   o.base_overrides = snapshot.overrides();
   if (!solvers.empty()) o.solvers = parse_sweep_solvers(solvers);
   o.threads = threads;
@@ -62,7 +70,14 @@ void bind_sweep(pb::module_& m) {
         write_file_atomically(path, [&](std::ostream& os) { write_sweep_csv(os, s.grid, s.result, s.options); });
       });
   m.def("sweep", &sweep, pb::arg("model"), pb::arg("params"), pb::arg("points_csv"), pb::arg("damping_models"),
-        pb::arg("solvers"), pb::arg("threads"), pb::arg("shard"), pb::arg("journal"), pb::arg("timings"));
+        pb::arg("solvers"), pb::arg("threads"), pb::arg("shard"), pb::arg("journal"), pb::arg("timings"),
+        pb::arg("progress"));
+  m.def("merge", [](const std::vector<std::string>& shards) {
+    pb::gil_scoped_release nogil;
+    std::ostringstream os;
+    merge_shards(shards, os);
+    return os.str();
+  }, pb::arg("shards"));
 }
 
 }  // namespace geardyn::py

@@ -1,5 +1,10 @@
 """Model.sweep against `geardyn sweep`: the CSV byte for byte, the typed rows, the --json object."""
 import csv
+import os
+import signal
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -41,9 +46,9 @@ def test_a_sweep_equals_the_cli_sweep(tmp_path):
 
 def test_dict_params_damping_models_and_solvers_equal_the_cli():
     p = run_cli("sweep", "--param", "mesh.main.damping_ratio=0.05,0.1", "--damping-model", "elements,classical",
-                "--solver", "exact,modal,cvode")
-    s = geardyn.Model.bundled().sweep({"mesh.main.damping_ratio": [0.05, 0.1]}, damping_models=["elements", "classical"],
-                                      solvers="exact,modal,cvode")
+                "--solver", "exact,modal,cvode", "--set", "simulation.t_end=0.5")
+    s = geardyn.Model.bundled().set("simulation.t_end", 0.5).sweep(
+        {"mesh.main.damping_ratio": [0.05, 0.1]}, damping_models=["elements", "classical"], solvers="exact,modal,cvode")
     assert s.csv == p.stdout
     assert s.array()["damping.model"].tolist() == ["elements", "elements", "classical", "classical"]
 
@@ -70,3 +75,56 @@ def test_bad_sweeps_raise_the_cli_message(kwargs, cli):
     with pytest.raises(geardyn.InputError) as e:
         geardyn.Model.bundled().sweep(**kwargs)
     assert str(e.value) == cli_error("sweep", *cli)
+
+
+def test_merge_of_python_shards_equals_the_cli_merge_and_one_sweep(tmp_path):
+    whole = geardyn.Model.bundled().sweep(PARAMS)
+    paths = []
+    for i in range(3):
+        p = tmp_path / f"shard_{i}.csv"
+        geardyn.Model.bundled().sweep(PARAMS, shard=f"{i}/3").to_csv(p)
+        paths.append(str(p))
+    merged = geardyn.merge(paths)
+    out = tmp_path / "merged.csv"
+    run_cli("merge", str(out), *paths)
+    assert merged.csv == out.read_text() == whole.csv
+    with pytest.raises(geardyn.InputError) as e:
+        geardyn.merge(paths[:2])
+    assert str(e.value) == cli_error("merge", str(out), *paths[:2])
+
+
+def test_progress_is_reported_and_an_exception_from_it_stops_the_sweep(tmp_path):
+    calls = []
+    s = geardyn.Model.bundled().sweep(PARAMS, threads=1, progress=lambda done, total: calls.append((done, total)))
+    assert calls and calls[-1] == (12, 12) and all(t == 12 for _, t in calls) and len(s) == 12
+
+    class Stop(Exception):
+        pass
+
+    def stop(done, total):
+        if done >= 1:
+            raise Stop()
+
+    journal = tmp_path / "j.journal"
+    short = geardyn.Model.bundled().set("simulation.t_end", "0.3 s")  # CVODE points of ~30 ms
+    with pytest.raises(Stop):
+        short.sweep(PARAMS, threads=1, journal=journal, solvers="exact,modal,cvode", progress=stop)
+    again = short.sweep(PARAMS, threads=1, journal=journal, solvers="exact,modal,cvode")
+    assert 1 <= again.report["points_resumed"] < 12  # stopped early, the finished points kept
+    assert again.csv == short.sweep(PARAMS, solvers="exact,modal,cvode").csv
+
+
+def test_ctrl_c_stops_a_sweep_from_python():
+    # A sweep of CVODE points (~1 s each) in a child interpreter, SIGINT after it started: it raises
+    # KeyboardInterrupt once the points in progress are done, long before the 40 points would be.
+    script = ("import geardyn, sys; print('started', flush=True); "
+              "geardyn.Model.bundled().sweep(['mesh.main.damping_ratio=0.03:0.17:40'], solvers='cvode', threads=1)")
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             env={**os.environ})
+    assert child.stdout.readline().strip() == "started"
+    time.sleep(0.5)
+    t0 = time.perf_counter()
+    child.send_signal(signal.SIGINT)
+    _, err = child.communicate(timeout=60)
+    assert "KeyboardInterrupt" in err and child.returncode != 0
+    assert time.perf_counter() - t0 < 10
