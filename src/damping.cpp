@@ -69,7 +69,7 @@ DampingSpec resolved(DampingSpec s, const Model& m) {
   Model given = m;
   given.damping_model = nullptr;
   const Matrices mats = assemble(given);
-  const ModalBasis b = undamped_modes(mats.M, mats.K, s.source);
+  const ModalBasis b = undamped_modes(mats, s.source);
   const Index n = static_cast<Index>(b.rigid.size());
   std::vector<int> lowest;  // the two lowest elastic modes, 1-based
   for (Index j = 0; j < n && lowest.size() < 2; ++j)
@@ -134,8 +134,7 @@ class SpecDamping final : public DampingModel {
   const DampingSpec& spec() const { return spec_; }
   std::string name() const override { return damping_kind_name(spec_.kind); }
   std::string describe() const override;
-  Eigen::MatrixXd damping_matrix(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
-                                 const Eigen::MatrixXd& C_elements) const override;
+  Eigen::MatrixXd damping_matrix(const Matrices& given) const override;
   double element_damping(double k, double c, const std::string& kind, const std::string& name) const override;
   double element_loss_factor(const std::string& kind, const std::string& name) const override;
   bool element_dampers_only() const override { return spec_.kind == DampingKind::Hysteretic; }
@@ -175,10 +174,11 @@ std::string SpecDamping::describe() const {
   return name();
 }
 
-Eigen::MatrixXd SpecDamping::damping_matrix(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const Eigen::MatrixXd& C_el) const {
+Eigen::MatrixXd SpecDamping::damping_matrix(const Matrices& given) const {
+  const Eigen::MatrixXd &M = given.M, &K = given.K, &C_el = given.C;
   const Index n = M.rows();
   if (spec_.kind == DampingKind::Elements) return C_el;
-  const ModalBasis b = undamped_modes(M, K, spec_.source);
+  const ModalBasis b = undamped_modes(given, spec_.source);
   const Elastic e = elastic_part(b);
   const Index ne = e.omega.size();
   switch (spec_.kind) {

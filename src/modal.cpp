@@ -9,7 +9,60 @@
 
 namespace geardyn {
 
-ModalBasis undamped_modes(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const std::string& where) {
+namespace {
+
+// The dimension of the null space of the deflection matrix D (rows g_e/|g_e| of the elements that
+// carry stiffness), by a singular value decomposition (rank-revealing): K = Kfᵀ Kf has the same null
+// space, but K's eigenvalues span the stiffness ratio squared, D's singular values only the gear
+// geometry. Its null space's basis, n × nullity, in `null`.
+Eigen::Index deflection_nullity(const Eigen::MatrixXd& Kf, Eigen::MatrixXd* null) {
+  const Eigen::Index n = Kf.cols();
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(std::max<Eigen::Index>(Kf.rows(), n), n);  // padded: a full V
+  for (Eigen::Index e = 0; e < Kf.rows(); ++e) D.row(e) = Kf.row(e) / Kf.row(e).norm();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(D, Eigen::ComputeFullV);
+  const Eigen::VectorXd& sigma = svd.singularValues();  // descending
+  Eigen::Index rank = 0;
+  while (rank < sigma.size() && sigma[rank] > kDeflectionRankTolerance * sigma[0]) ++rank;
+  if (null) *null = svd.matrixV().rightCols(n - rank);
+  return n - rank;
+}
+
+// The modes when the eigenvalue test miscounts the rigid-body modes (its threshold lies above a real
+// elastic eigenvalue, or a rigid one's round-off lies above it): the rigid modes are D's null space N,
+// mass-normalised; the elastic ones the singular values and right singular vectors of the factor
+// Kf L⁻ᵀ restricted to the mass-weighted complement of N. A singular value carries an absolute error
+// of ~eps·ω_max, not eps·ω_max² as an eigenvalue of L⁻¹KL⁻ᵀ does.
+ModalBasis projected_modes(const Eigen::MatrixXd& L, const Eigen::MatrixXd& Kf, const Eigen::MatrixXd& N) {
+  const Eigen::Index n = L.rows(), r = N.cols();
+  // y = Lᵀθ: the rigid subspace Lᵀ N, an orthonormal basis of it and of its complement from one QR.
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Eigen::MatrixXd(L.transpose() * N));
+  const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(n, n);
+  const Eigen::MatrixXd Qe = Q.rightCols(n - r);
+  // W = Kf L⁻ᵀ Qe: Wᵀ W = Qeᵀ L⁻¹ K L⁻ᵀ Qe.
+  const Eigen::MatrixXd LinvT_Qe = L.transpose().triangularView<Eigen::Upper>().solve(Qe);
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(std::max(Kf.rows(), n - r), n - r);  // padded: n − r singular values
+  W.topRows(Kf.rows()) = Kf * LinvT_Qe;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(W, Eigen::ComputeFullV);
+  ModalBasis b;
+  b.omega_rad_s = Eigen::VectorXd::Zero(n);
+  b.rigid.assign(static_cast<std::size_t>(n), false);
+  b.rigid_count = static_cast<std::size_t>(r);
+  b.Phi.resize(n, n);
+  b.Phi.leftCols(r) = L.transpose().triangularView<Eigen::Upper>().solve(Q.leftCols(r));
+  for (Eigen::Index j = 0; j < r; ++j) b.rigid[static_cast<std::size_t>(j)] = true;
+  for (Eigen::Index j = 0; j < n - r; ++j) {  // ascending: the singular values come descending
+    const Eigen::Index s = n - r - 1 - j;
+    b.omega_rad_s[r + j] = svd.singularValues()[s];
+    b.Phi.col(r + j) = LinvT_Qe * svd.matrixV().col(s);
+  }
+  return b;
+}
+
+}  // namespace
+
+ModalBasis undamped_modes(const Matrices& mats, const std::string& where) {
+  const Eigen::MatrixXd& M = mats.M;
+  const Eigen::MatrixXd& K = mats.K;
   const Eigen::Index n = M.rows();
   if (n == 0) throw InputError(where + ": the model has no rotors");
   if (!M.allFinite() || !K.allFinite()) throw InputError(where + ": the assembled matrices contain non-finite values");
@@ -41,8 +94,13 @@ ModalBasis undamped_modes(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, co
     b.rigid_count += rigid ? 1 : 0;
     b.omega_rad_s[j] = rigid ? 0.0 : std::sqrt(lambda[j]);
   }
-  // Φ = L⁻ᵀ V: ΦᵀMΦ = VᵀV = I.
-  b.Phi = L.transpose().triangularView<Eigen::Upper>().solve(es.eigenvectors());
+  Eigen::MatrixXd null;
+  if (mats.Kf.cols() == n && static_cast<std::size_t>(deflection_nullity(mats.Kf, &null)) != b.rigid_count) {
+    b = projected_modes(L, mats.Kf, null);
+  } else {
+    // Φ = L⁻ᵀ V: ΦᵀMΦ = VᵀV = I.
+    b.Phi = L.transpose().triangularView<Eigen::Upper>().solve(es.eigenvectors());
+  }
   for (Eigen::Index j = 0; j < n; ++j) {
     Eigen::Index imax = 0;
     b.Phi.col(j).cwiseAbs().maxCoeff(&imax);
@@ -55,7 +113,7 @@ ModalAnalysis analyze_modes(const Model& model, const Matrices& mats) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (mats.M.rows() > 0 && !mats.C.allFinite())
     throw InputError(model.source + ": the assembled matrices contain non-finite values");
-  ModalBasis basis = undamped_modes(mats.M, mats.K, model.source);
+  ModalBasis basis = undamped_modes(mats, model.source);
   const Eigen::Index n = mats.M.rows();
 
   ModalAnalysis r;

@@ -119,17 +119,24 @@ std::vector<Element> elements(const Model& m) {
 
 Matrices assemble(const Model& m) {
   const Eigen::Index n = ix(m.dofs());
-  Matrices r{Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n)};
+  Matrices r{Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd()};
   for (std::size_t i = 0; i < m.rotors.size(); ++i) r.M(ix(i), ix(i)) = m.rotors[i].inertia;
-  for (const Element& e : given_elements(m)) {
+  const std::vector<Element> given = given_elements(m);
+  Eigen::Index stiff = 0;
+  for (const Element& e : given) {
     r.K.noalias() += e.stiffness * e.g * e.g.transpose();
     r.C.noalias() += e.damping * e.g * e.g.transpose();
+    stiff += e.stiffness > 0.0 ? 1 : 0;
   }
+  r.Kf.resize(stiff, n);
+  stiff = 0;
+  for (const Element& e : given)
+    if (e.stiffness > 0.0) r.Kf.row(stiff++) = std::sqrt(e.stiffness) * e.g.transpose();
   if (m.damping_model && m.damping_model->element_dampers_only()) {
     r.C.setZero();
     for (const Element& e : elements(m)) r.C.noalias() += e.damping * e.g * e.g.transpose();
   } else if (m.damping_model) {
-    r.C = m.damping_model->damping_matrix(r.M, r.K, r.C);
+    r.C = m.damping_model->damping_matrix(r);
     if (r.C.rows() != n || r.C.cols() != n || !r.C.allFinite())
       throw InputError("damping model '" + m.damping_model->name() + "' returned a " + std::to_string(r.C.rows()) + "x" +
                        std::to_string(r.C.cols()) + " or non-finite matrix for " + std::to_string(n) + " rotors");

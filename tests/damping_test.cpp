@@ -151,9 +151,7 @@ TEST(Damping, ClassicalAsAFullMatrixRunByTheExactSolverEqualsTheModalSolver) {
 class AllModesAlpha final : public DampingModel {
  public:
   std::string name() const override { return "alpha_on_every_mode"; }
-  Eigen::MatrixXd damping_matrix(const Eigen::MatrixXd& M, const Eigen::MatrixXd&, const Eigen::MatrixXd&) const override {
-    return 5.0 * M;
-  }
+  Eigen::MatrixXd damping_matrix(const Matrices& given) const override { return 5.0 * given.M; }
 };
 
 TEST(Damping, RayleighAlphaLeavesTheRigidBodySpinUndamped) {

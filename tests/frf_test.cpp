@@ -12,12 +12,14 @@
 #include "geardyn/exact_solver.hpp"
 #include "geardyn/model_file.hpp"
 #include "geardyn/units.hpp"
+#include "rigid_gear_train.hpp"
 
 namespace geardyn {
 namespace {
 
 using cd = std::complex<double>;
 const std::string kData = GEARDYN_DATA_DIR;
+const std::string kTestData = GEARDYN_TEST_DATA_DIR;
 
 constexpr double kSolveRel = 1e-9;    // vs the physical-coordinate solve (well conditioned there)
 constexpr double kFourierRel = 1e-6;  // vs Simpson quadrature of the impulse response (h⁴ error)
@@ -126,6 +128,54 @@ TEST(Frf, LowFrequencyDeflectionStaysAccurateWithARigidMode) {
   const double f_qs = qs[static_cast<Eigen::Index>(co.mesh_rows[0])];
   const Eigen::VectorXcd h = frf_direct(m, co, 0, 2 * kPi * 1e-3);
   EXPECT_NEAR(h[0].real(), f_qs, 1e-9 * std::abs(f_qs));
+}
+
+TEST(Frf, StiffMeshesStandingInForRigidGearsGiveTheRigidGearTrainsResponse) {
+  // Gunter & Chen's steam-turbine train with its gears as meshes ~1e5 × above its highest mode
+  // (tests/data/marine_steam_turbine_compliant.toml): the propeller-shaft torque per unit propeller
+  // torque equals the rigid-gear train's, (K_r − ω²M_r + iωC_r) H_r = Tᵀe, θ = T H_r, built by hand
+  // (rigid_gear_train.hpp), to the meshes' compliance (~(ω/ω_mesh)² ≈ 1e-12). With the ~3 Hz modes
+  // taken for rigid, 2.71 Hz gave 9.0e-4 where the train gives 5.28.
+  const Model m = load_model_file(kTestData + "/marine_steam_turbine_compliant.toml");
+  const Coordinates co = Coordinates::from_model(m);
+  const oracle::RigidGearTrain t = oracle::rigid_gear_train(m);
+  const std::size_t propeller = m.rotor_index("propeller");
+  const Shaft& s = m.shafts[0];
+  ASSERT_EQ(s.name, "propeller_shaft");
+  const Eigen::Index col = static_cast<Eigen::Index>(m.meshes.size());  // meshes, then shafts
+  for (double f : {0.5, 2.71, 3.2, 21.0, 45.0}) {
+    const double w = 2 * kPi * f;
+    const Eigen::MatrixXcd D = (t.K - w * w * t.M).cast<cd>() + cd(0, w) * t.C.cast<cd>();
+    const Eigen::VectorXcd H = D.fullPivLu().solve(t.T.row(static_cast<Eigen::Index>(propeller)).transpose().cast<cd>());
+    const Eigen::VectorXcd theta = t.T.cast<cd>() * H;
+    const cd expected = s.stiffness * (theta[static_cast<Eigen::Index>(s.from)] - theta[static_cast<Eigen::Index>(s.to)]);
+    const cd got = frf_direct(m, co, propeller, w)[col];
+    EXPECT_LT(std::abs(got - expected), 1e-7 * std::abs(expected)) << f << " Hz: " << std::abs(got) << " vs " << std::abs(expected);
+  }
+}
+
+TEST(Frf, StiffMeshTrainsQuasiStaticLoadsAreTheRigidTrainsInertiaTorques) {
+  // A torque u at the HP turbine accelerates the rigid train uniformly: α along its rigid shape ψ
+  // (ψ = T·1 over the free coordinates scaled to turn alike, from rigid_gear_train's T) is
+  // ψ_hp·u / ψᵀMψ, and the propeller shaft carries what accelerates the propeller: J_p·ψ_p·α,
+  // with the shaft's deflection θ_propeller − θ_bull negative (the bull gear drags the propeller).
+  const Model m = load_model_file(kTestData + "/marine_steam_turbine_compliant.toml");
+  const Coordinates co = Coordinates::from_model(m);
+  const oracle::RigidGearTrain t = oracle::rigid_gear_train(m);
+  // Rigid shape: the null vector of K_r (shafts rigid too) — every free coordinate of one branch
+  // turns with its shaft's other end; solve K_r ψ_r = 0 with ψ_r(propeller) = 1.
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(t.K);
+  ASSERT_EQ(lu.kernel().cols(), 1);
+  const Eigen::VectorXd psi = t.T * lu.kernel().col(0) / (t.T * lu.kernel().col(0))[static_cast<Eigen::Index>(m.rotor_index("propeller"))];
+  Eigen::VectorXd M = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.dofs()));
+  for (std::size_t i = 0; i < m.dofs(); ++i) M[static_cast<Eigen::Index>(i)] = m.rotors[i].inertia;
+  const Eigen::Index hp = static_cast<Eigen::Index>(m.rotor_index("hp_turbine"));
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(M.size());
+  u[hp] = 1e4;  // N·m
+  const double alpha = psi[hp] * u[hp] / psi.dot(M.cwiseProduct(psi));
+  const double expected = -M[static_cast<Eigen::Index>(m.rotor_index("propeller"))] * alpha;  // ψ_propeller = 1
+  const double got = co.quasi_static_loads(u)[static_cast<Eigen::Index>(co.shaft_rows[0])];
+  EXPECT_NEAR(got / expected, 1.0, 1e-7) << got << " vs " << expected << " N*m";
 }
 
 TEST(Frf, RejectsBadOptions) {

@@ -141,8 +141,8 @@ class RayleighDamping final : public DampingModel {
  public:
   RayleighDamping(double a, double b) : a_(a), b_(b) {}
   std::string name() const override { return "test_rayleigh"; }
-  Eigen::MatrixXd damping_matrix(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const Eigen::MatrixXd&) const override {
-    return a_ * M + b_ * K;
+  Eigen::MatrixXd damping_matrix(const Matrices& given) const override {
+    return a_ * given.M + b_ * given.K;
   }
 
  private:

@@ -4,10 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "geardyn/error.hpp"
 #include "geardyn/model_file.hpp"
 #include "geardyn/units.hpp"
+#include "rigid_gear_train.hpp"
 
 namespace geardyn {
 namespace {
@@ -194,6 +197,7 @@ namespace geardyn {
 namespace {
 
 const std::string kTestData = GEARDYN_TEST_DATA_DIR;
+const std::string kData = GEARDYN_DATA_DIR;
 
 TEST(ModalFromFiles, FiveRotorChain) {
   const ModalAnalysis a = analyze_modes(load_model_file(kTestData + "/five_rotor_chain.toml"));
@@ -219,6 +223,71 @@ TEST(ModalFromFiles, RotorWithGroundSpring) {
   EXPECT_EQ(a.rigid_count, 0u);
   EXPECT_NEAR(a.omega_rad_s[0], std::sqrt((b - disc) / (2 * J1 * J2)), 1e-10);
   EXPECT_NEAR(a.omega_rad_s[1], std::sqrt((b + disc) / (2 * J1 * J2)), 1e-10);
+}
+
+
+// ---- Rigid-body modes from the deflection matrix, not from an eigenvalue threshold ----------------
+
+TEST(ModalRigidModes, StiffMeshesStandingInForRigidGearsKeepTheirSoftModes) {
+  // Gunter & Chen's steam-turbine train (shared/docs/peer-cases.md) with its rigid gears as meshes
+  // ~1e5 × above its highest mode: eigenvalues over 13 decades. One rigid mode (connected, ungrounded),
+  // the rigid-gear train's five elastic modes (2.96 … 48 Hz with these pinions), four mesh modes.
+  // Before the deflection-matrix test, 3 modes were "rigid" and the 2.96 and 3.67 Hz modes were lost.
+  const Model m = load_model_file(kTestData + "/marine_steam_turbine_compliant.toml");
+  const ModalAnalysis a = analyze_modes(m);
+  ASSERT_EQ(a.rigid_count, 1u);
+  ASSERT_EQ(a.omega_rad_s.size(), 10);
+  const Eigen::VectorXd w = oracle::rigid_gear_omegas(oracle::rigid_gear_train(m));  // 6: the rigid mode and five
+  ASSERT_EQ(w.size(), 6);
+  // The meshes' compliance moves them by ~(ω/ω_mesh)² ≈ 1e-10; the singular values hold ~1e-9.
+  for (Eigen::Index j = 1; j < 6; ++j) EXPECT_NEAR(a.omega_rad_s[j] / w[j], 1.0, 1e-8) << "mode " << j + 1;
+  EXPECT_NEAR(a.frequency_hz[1], 2.96, 0.1);  // near OpenTorsion's 2.9618525 Hz (its pinions massless)
+  for (Eigen::Index j = 6; j < 10; ++j) EXPECT_GT(a.frequency_hz[j], 1e6) << "mesh mode " << j + 1;
+  // Mass-normalised, M-orthogonal, and K-orthogonal: ΦᵀKΦ = diag(ω²) to the round-off of K.
+  const Matrices mats = assemble(m);
+  const Eigen::MatrixXd& Phi = a.shapes_mass_normalized;
+  EXPECT_LT((Phi.transpose() * mats.M * Phi - Eigen::MatrixXd::Identity(10, 10)).cwiseAbs().maxCoeff(), kOrthoTol);
+  const Eigen::MatrixXd L = Phi.transpose() * mats.K * Phi;
+  const double lmax = a.omega_rad_s.maxCoeff() * a.omega_rad_s.maxCoeff();
+  EXPECT_LT((L - Eigen::MatrixXd(a.omega_rad_s.cwiseProduct(a.omega_rad_s).asDiagonal())).cwiseAbs().maxCoeff(), 1e-13 * lmax);
+  // The rigid mode: every pinion turns rb_w/rb_p of its wheel, every shaft's ends alike.
+  for (const Mesh& g : m.meshes)
+    EXPECT_NEAR(Phi(static_cast<Eigen::Index>(g.pinion), 0) * g.base_radius_pinion / (Phi(static_cast<Eigen::Index>(g.wheel), 0) * g.base_radius_wheel), 1.0, 1e-12);
+}
+
+TEST(ModalRigidModes, ASoftGroundSpringIsAnElasticModeNotARigidOne) {
+  // The bundled paper model with a 5e-5 N·m/rad ground spring on the load: no rigid mode. Its lowest
+  // mode is the rigid shape u (motor = pinion = 1, wheel = load = rb_p/rb_w) on that spring: the
+  // Rayleigh quotient ω² = kg u_load² / uᵀMu, exact to ~(ω/ω_2)² ≈ 1e-9 (peer-cases.md: 0.0049648828 Hz).
+  // Before the deflection-matrix test it was reported as rigid (its eigenvalue 4e-13 of the mesh mode's).
+  const Model base = load_model_file(kData + "/paper2022.toml");
+  std::ifstream in(kData + "/paper2022.toml");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const double kg = 5e-5;
+  const Model m = load_model_string(text + "\n[[ground]]\nrotor = \"load\"\nstiffness = \"5e-5 N*m/rad\"\n", "paper2022_soft_ground.toml");
+  const ModalAnalysis a = analyze_modes(m);
+  ASSERT_EQ(a.rigid_count, 0u);
+  const Mesh& g = base.meshes[0];
+  Eigen::VectorXd u(4);
+  u << 1.0, 1.0, g.base_radius_pinion / g.base_radius_wheel, g.base_radius_pinion / g.base_radius_wheel;
+  double uMu = 0.0;
+  for (Eigen::Index i = 0; i < 4; ++i) uMu += base.rotors[static_cast<std::size_t>(i)].inertia * u[i] * u[i];
+  const double rayleigh_hz = std::sqrt(kg * u[3] * u[3] / uMu) / (2 * kPi);
+  EXPECT_NEAR(a.frequency_hz[0] / rayleigh_hz, 1.0, 1e-7);  // the bar: 1e-4
+  EXPECT_NEAR(a.frequency_hz[0], 0.0049648828, 1e-10);
+  // The other three barely move: the spring is 1e-8 of shaft I's stiffness.
+  const ModalAnalysis free = analyze_modes(base);
+  for (Eigen::Index j = 1; j < 4; ++j) EXPECT_NEAR(a.omega_rad_s[j] / free.omega_rad_s[j], 1.0, 1e-6) << j;
+}
+
+TEST(ModalRigidModes, DampingModelsSeeTheSameRigidModes) {
+  // A model-level damping model builds C on the elastic modes (damping.hpp): with the stiff-mesh train
+  // it must see five soft elastic modes too, so a modal ratio ζ on every elastic mode comes back as ζ.
+  const Model m = load_model_file(kTestData + "/marine_steam_turbine_compliant.toml",
+                                  {{"damping.model", "modal"}, {"damping.ratios", "0.02"}});
+  const ModalAnalysis a = analyze_modes(m);
+  ASSERT_EQ(a.rigid_count, 1u);
+  for (Eigen::Index j = 1; j < 6; ++j) EXPECT_NEAR(a.damping_ratio[j], 0.02, 1e-6) << "mode " << j + 1;
 }
 
 }  // namespace

@@ -1,10 +1,24 @@
 // geardyn — modal analysis of the undamped network and its damping.
 //
 // Solves K φ = ω² M φ (M checked positive definite with a Cholesky factorisation first). Modes are
-// sorted by ascending frequency. A mode is a rigid-body mode when its eigenvalue of the
-// mass-weighted stiffness L⁻¹KL⁻ᵀ (M = LLᵀ) satisfies  λ ≤ kRigidTolerance · λ_max  (λ_max the
-// largest eigenvalue; every mode is rigid if K = 0). Rigid modes are reported with ω = 0 exactly.
-// This finds the null space of K numerically, for any topology (branches, several meshes, loops).
+// sorted by ascending frequency; rigid-body modes are reported first, with ω = 0 exactly.
+//
+// The rigid-body modes are the null space of the deflection matrix D of the elements that carry
+// stiffness (rows g_e/|g_e|, Matrices::Kf): a rigid motion deflects none of them. Its dimension is
+// found by a singular value decomposition of D (rank: the singular values above
+// kDeflectionRankTolerance · the largest), whose conditioning is the gear geometry's (ratios, radii),
+// not the stiffness ratio. The trap this avoids: an eigenvalue test on K alone (λ ≤ kRigidTolerance ·
+// λ_max of L⁻¹KL⁻ᵀ, M = LLᵀ) sees eigenvalues that span the stiffness ratio *squared*, so a network
+// whose highest mode is ~10⁶ × its lowest (stiff meshes standing in for rigid gears, a soft ground
+// spring) loses real elastic modes as "rigid" (the peer case of Gunter & Chen's steam-turbine train:
+// 3 rigid modes where the train has 1).
+//   - Where D's nullity equals the eigenvalue test's count (every model of data/ and tests/data/),
+//     the modes are the eigenvectors of L⁻¹KL⁻ᵀ, as they always were.
+//   - Where it does not, the rigid modes are D's null space, mass-normalised, and the elastic ones
+//     the singular values ω_j and right singular vectors of the stiffness factor Kf L⁻ᵀ restricted to
+//     the mass-weighted complement of that null space: a singular value's error is ~eps·ω_max, an
+//     eigenvalue's ~eps·ω_max², so a mode 10⁻⁶ × the highest keeps ~9 digits instead of ~4.
+// Without a factor (Matrices::Kf empty, matrices not from assemble()) the eigenvalue test decides.
 //
 // Shapes: `shapes_mass_normalized` Φ with ΦᵀMΦ = I; `shapes` the same columns scaled to unit
 // Euclidean norm. Sign: each column's largest-magnitude component is positive.
@@ -28,8 +42,11 @@
 
 namespace geardyn {
 
-/// Relative eigenvalue threshold below which a mode counts as rigid (see above).
+/// Relative eigenvalue threshold below which a mode counts as rigid in the eigenvalue test (see above).
 inline constexpr double kRigidTolerance = 1e-12;
+/// Relative singular value of the deflection matrix D (unit rows) at or below which a direction is
+/// in its null space, i.e. a rigid-body mode (see above).
+inline constexpr double kDeflectionRankTolerance = 1e-10;
 
 struct ModalAnalysis {
   std::vector<std::string> dofs;           ///< rotor names, state order
@@ -47,16 +64,16 @@ struct ModalAnalysis {
   Eigen::MatrixXd strain_energy_share;     ///< elements × modes, fractions summing to 1 per elastic mode; NaN for rigid
 };
 
-/// The undamped modes of (M, K) alone, as above: ω (rad/s, 0 for rigid), the rigid flags and the
-/// mass-normalised shapes Φ. What analyze_modes starts from; damping models use it. Throws
-/// InputError "WHERE: …" like analyze_modes.
+/// The undamped modes of (M, K) alone, as above (the rigid-body modes from K's factor Kf): ω
+/// (rad/s, 0 for rigid), the rigid flags and the mass-normalised shapes Φ. What analyze_modes starts
+/// from; damping models use it. Throws InputError "WHERE: …" like analyze_modes.
 struct ModalBasis {
   Eigen::VectorXd omega_rad_s;
   std::vector<bool> rigid;
   std::size_t rigid_count = 0;
   Eigen::MatrixXd Phi;  ///< ΦᵀMΦ = I
 };
-ModalBasis undamped_modes(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const std::string& where);
+ModalBasis undamped_modes(const Matrices& mats, const std::string& where);
 
 /// Throws InputError if M is not positive definite or K is indefinite (an eigenvalue below
 /// −kRigidTolerance·λ_max).

@@ -97,16 +97,18 @@ struct TorqueLoad {
 /// motion; assemble() asks it, and nothing else builds C. It also says which damper each element
 /// reports in its load k·δ + c·δ̇ (element_damping) and, for hysteretic damping, each element's
 /// loss factor, from which the frequency response builds the complex stiffness (coordinates.hpp Ĥ).
+struct Matrices;
+
 class DampingModel {
  public:
   virtual ~DampingModel() = default;
   virtual std::string name() const = 0;
   /// One line for the tools' headers ("rayleigh: alpha = 1.96 1/s, beta = 5.69e-06 s"); default name().
   virtual std::string describe() const { return name(); }
-  /// C (N·m·s/rad, symmetric, positive semi-definite) from M (kg·m²), K (N·m/rad) and the sum of
-  /// the element dampers C_elements (N·m·s/rad).
-  virtual Eigen::MatrixXd damping_matrix(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
-                                         const Eigen::MatrixXd& C_elements) const = 0;
+  /// C (N·m·s/rad, symmetric, positive semi-definite) from the matrices of the elements as given:
+  /// M (kg·m²), K (N·m/rad) and its factor Kf, and in place of C the sum of the element dampers
+  /// (N·m·s/rad). Modes of (M, K) come from undamped_modes(given, …) (modal.hpp).
+  virtual Eigen::MatrixXd damping_matrix(const Matrices& given) const = 0;
   /// The damper an element with stiffness k and damper c (its law's linear part) reports in its
   /// load (N·m·s/rad or N·s/m). Default: its own c.
   virtual double element_damping(double /*k*/, double c, const std::string& /*kind*/, const std::string& /*name*/) const {
@@ -178,6 +180,10 @@ struct Matrices {
   Eigen::MatrixXd M;  ///< kg·m²
   Eigen::MatrixXd C;  ///< N·m·s/rad
   Eigen::MatrixXd K;  ///< N·m/rad
+  /// The stiffness factor, K = Kfᵀ Kf: one row √k_e·g_eᵀ for each element that carries stiffness
+  /// (k_e > 0), in model order. Its rows' directions are the deflection matrix whose null space is
+  /// the rigid-body modes (modal.hpp); its singular values in mass-weighted coordinates are the ω.
+  Eigen::MatrixXd Kf;
 };
 
 /// M from the rotors, K from the laws' linear stiffness, C from the damping model (default: the
