@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -116,7 +117,13 @@ void render(const std::string& prefix, const std::string& body, int width, int h
     std::string msg, line;
     while (std::getline(e, line))
       if (!line.empty()) msg = line;  // gnuplot's last line says what went wrong
-    throw Error(prefix + ": gnuplot failed: " + msg);
+    // Its script is a temporary file that is gone: drop the '"FILE" line N: ' it starts with.
+    if (!msg.empty() && msg[0] == '"') {
+      const auto at = msg.find("\" line ");
+      const auto colon = at == std::string::npos ? at : msg.find(": ", at);
+      if (colon != std::string::npos) msg = msg.substr(colon + 2);
+    }
+    throw GnuplotError("gnuplot failed on the figure " + prefix + ".svg/.png: " + (msg.empty() ? "no message" : msg));
   }
   if (std::rename(svg_tmp.path().c_str(), (prefix + ".svg").c_str()) != 0) throw Error(prefix + ": cannot rename the figures into place");
   svg_tmp.keep();
@@ -148,6 +155,24 @@ std::string breakpoint_arrows(const std::vector<double>& bps) {
 
 }  // namespace
 
+std::string plot_data_path(const std::string& prefix) { return prefix + ".data.csv"; }
+
+void check_outputs_not_inputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  const auto same = [](const std::string& a, const std::string& b) {
+    std::error_code ea, eb;
+    if (fs::exists(a, ea) && fs::exists(b, eb)) {
+      std::error_code e;
+      const bool eq = fs::equivalent(a, b, e);  // device and inode
+      if (!e) return eq;
+    }
+    return fs::absolute(a).lexically_normal() == fs::absolute(b).lexically_normal();
+  };
+  for (const std::string& o : outputs)
+    for (const std::string& i : inputs)
+      if (same(o, i)) throw InputError(o + ": is the input " + i + "; choose another --out (a plot never writes over its input)");
+}
+
 std::string find_gnuplot() {
   const char* path = std::getenv("PATH");
   if (!path) return "";
@@ -172,7 +197,7 @@ void plot_modes(const Model& m, const ModalAnalysis& a, const std::string& prefi
     for (Eigen::Index j = 0; j < n; ++j) csv << "," << num(a.shapes(static_cast<Eigen::Index>(i), j));
     csv << "\n";
   }
-  const std::string data = prefix + ".csv";
+  const std::string data = plot_data_path(prefix);
   write_file_atomically(data, [&](std::ostream& os) { os << csv.str(); });
 
   const int cols = n <= 1 ? 1 : (n <= 4 ? 2 : 3);
@@ -204,9 +229,35 @@ std::string contact_series(const std::vector<std::string>& h, const std::string&
   return s;
 }
 
+// The t_s column of a response CSV, in file order.
+std::vector<double> response_times(const std::string& csv, const std::vector<std::string>& h) {
+  const std::size_t ct = column_of(h, "t_s", csv) - 1;
+  std::ifstream in(csv);
+  std::string line;
+  std::vector<double> t;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (header) {
+      header = false;
+      continue;
+    }
+    const std::vector<std::string> f = split_csv_line(line);
+    if (f.size() > ct) t.push_back(std::strtod(f[ct].c_str(), nullptr));
+  }
+  if (t.empty()) throw InputError(csv + ": no rows");
+  return t;
+}
+
 void plot_response(const Model& m, const std::string& csv, const std::string& prefix, double zoom_s) {
   const std::vector<std::string> h = read_header(csv);
-  const std::vector<double> bps = LoadSet(m).breakpoints(m.simulation.t_end);
+  // The data's time span: a run shorter than the model's t_end (simulate --t-end) ends before some
+  // of its load breakpoints, which are then neither marked nor zoomed into.
+  const std::vector<double> t = response_times(csv, h);
+  const double t_first = t.front(), t_last = t.back();
+  std::vector<double> bps;
+  for (double b : LoadSet(m).breakpoints(m.simulation.t_end))
+    if (b >= t_first && b <= t_last) bps.push_back(b);
   const std::string d = q(csv);
   std::ostringstream g;
   g << "set multiplot layout 4,1 title \"" << label(m.name) << ": response (" << label(csv.substr(csv.find_last_of('/') + 1))
@@ -255,7 +306,7 @@ void plot_response(const Model& m, const std::string& csv, const std::string& pr
   render(prefix, g.str(), 1200, 1300);
 
   // Zoom windows: the start and every breakpoint, full resolution.
-  std::vector<double> centres{0.0};
+  std::vector<double> centres{t_first};
   centres.insert(centres.end(), bps.begin(), bps.end());
   std::ostringstream z;
   z << "set multiplot layout 2," << centres.size() << " title \"" << label(m.name)
@@ -274,7 +325,14 @@ void plot_response(const Model& m, const std::string& csv, const std::string& pr
   };
   for (const std::string& what : {std::string("mesh"), std::string("shaft")}) {
     for (double c : centres) {
-      const double lo = std::max(0.0, c - zoom_s), hi = c == 0.0 ? zoom_s : c + zoom_s;
+      // ±zoom_s within the data, widened to the samples either side of c when it holds fewer than two.
+      double lo = std::max(t_first, c - zoom_s), hi = std::min(t_last, c + zoom_s);
+      const auto inside = std::count_if(t.begin(), t.end(), [&](double x) { return x >= lo && x <= hi; });
+      if (inside < 2 && t.size() >= 2) {
+        const std::size_t i = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), c) - t.begin());
+        lo = std::min(lo, t[i > 0 ? i - 1 : 0]);
+        hi = std::max(hi, t[std::min(i + 1, t.size() - 1)]);
+      }
       z << "set xrange [" << num(lo) << ":" << num(hi) << "]\n" << breakpoint_arrows({c})
         << "set title 't = " << fmt("%.4g", c) << " s'\n";
       if (what == "mesh" && !contact.empty())
@@ -304,7 +362,7 @@ void plot_compare(const Response& exact, const std::vector<Response>& solvers, c
     }
     csv << "\n";
   }
-  const std::string data = prefix + ".csv";
+  const std::string data = plot_data_path(prefix);
   write_file_atomically(data, [&](std::ostream& os) { os << csv.str(); });
   std::ostringstream g;
   g << "set multiplot layout 2,1 title 'difference from the exact solution (max over meshes / rotors)'\n"
@@ -366,7 +424,7 @@ void plot_sweep(const std::string& csv, const std::string& metric, const std::st
   for (const auto& p : pts)
     data << num(p[0]) << "," << num(p[1]) << "," << num(cx.at(p[0]).first) << "," << num(cx.at(p[0]).second) << ","
          << num(cy.at(p[1]).first) << "," << num(cy.at(p[1]).second) << "," << (std::isnan(p[2]) ? "NaN" : num(p[2])) << "\n";
-  const std::string dfile = prefix + ".csv";
+  const std::string dfile = plot_data_path(prefix);
   write_file_atomically(dfile, [&](std::ostream& os) { os << data.str(); });
   std::ostringstream g;
   g << "set palette cubehelix start 0.5 cycles -1.5 saturation 1\n"
@@ -492,7 +550,7 @@ void plot_runup(const std::string& response_csv, const std::string& pinion, int 
     ++count;
   }
   flush();
-  const std::string data = prefix + ".csv";
+  const std::string data = plot_data_path(prefix);
   write_file_atomically(data, [&](std::ostream& os) { os << csv.str(); });
   std::ostringstream g;
   g << "set title \"mesh '" << label(mesh) << "': peak mesh force per " << fmt("%.3g", window_s * 1e3)

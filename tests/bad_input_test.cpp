@@ -446,7 +446,7 @@ TEST(Interrupt, SigtermDuringGnuplotLeavesNoTemporaryFile) {
   kill(pid, SIGTERM);
   EXPECT_EQ(wait_status(pid), 143);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  EXPECT_EQ(leftovers(dir, {"m.csv", ".stderr", "bin"}), std::vector<std::string>{});
+  EXPECT_EQ(leftovers(dir, {"m.data.csv", ".stderr", "bin"}), std::vector<std::string>{});
 }
 
 TEST(Interrupt, SimulateInterruptedLeavesTheOldFile) {

@@ -900,3 +900,114 @@ TEST(CliDamping, BadDampingInputIsOneLineExitTwo) {
 }
 
 }  // namespace
+
+namespace {
+
+// geardyn plot: never writes over a file it was given, names every file it writes, has a default
+// --out (issue #30). Needs gnuplot (Debian gnuplot-nox).
+bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+// A fresh directory for one test's files.
+std::string plot_dir(const std::string& name) {
+  const std::string d = temp_dir() + "/" + name;
+  std::system(("rm -rf '" + d + "' && mkdir -p '" + d + "'").c_str());
+  return d;
+}
+
+// The CLI run in `dir` (relative paths and the default --out land there).
+CliRun run_cli_in(const std::string& dir, const std::string& args) {
+  const std::string out = temp_dir() + "/stdout", err = temp_dir() + "/stderr";
+  const std::string cmd = "cd '" + dir + "' && '" + kCli + "' " + args + " >" + out + " 2>" + err + " </dev/null";
+  const int raw = std::system(cmd.c_str());
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
+}
+
+// A 2 x 2 sweep of the bundled model, short runs: sweep.csv in `dir`.
+void small_sweep(const std::string& dir) {
+  const CliRun s = run_cli_in(dir, std::string("sweep --param 'shaft.*.damping_ratio=0.005:0.007:2' --param mesh.main.damping_ratio=0.03,0.17") +
+                                       kShort + " --out sweep.csv");
+  ASSERT_EQ(s.status, 0) << s.err;
+}
+
+TEST(CliPlot, SweepWithTheCsvsOwnStemKeepsTheCsvAndNamesEveryFile) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
+  const std::string dir = plot_dir("plot_stem");
+  small_sweep(dir);
+  const std::string before = slurp(dir + "/sweep.csv");
+  const CliRun r = run_cli_in(dir, "plot sweep sweep.csv --metric peak_mesh_force_main_N --out sweep");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(slurp(dir + "/sweep.csv"), before) << "the sweep results were overwritten";
+  EXPECT_EQ(r.err, "geardyn plot: wrote sweep.data.csv\ngeardyn plot: wrote sweep.svg\ngeardyn plot: wrote sweep.png\n");
+  EXPECT_FALSE(slurp(dir + "/sweep.data.csv").empty());
+}
+
+TEST(CliPlot, RefusesToWriteOverAnInputExitTwo) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
+  const std::string dir = plot_dir("plot_refuse");
+  small_sweep(dir);
+  std::system(("cp '" + dir + "/sweep.csv' '" + dir + "/p.data.csv'").c_str());
+  const std::string before = slurp(dir + "/p.data.csv");
+  // The same file by another spelling: ./p.data.csv is the input p.data.csv.
+  CliRun r = run_cli_in(dir, "plot sweep p.data.csv --metric peak_mesh_force_main_N --out ./p");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(r.err, "geardyn plot: error: ./p.data.csv: is the input p.data.csv; choose another --out (a plot never writes over its input)\n");
+  EXPECT_EQ(slurp(dir + "/p.data.csv"), before);
+  EXPECT_FALSE(std::ifstream(dir + "/p.svg").good()) << "nothing is written when refused";
+  // A response given as --csv, the data file spelt by an absolute path (runup writes PREFIX.data.csv).
+  ASSERT_EQ(run_cli_in(dir, "simulate --t-end 0.05 --out r.data.csv").status, 0);
+  r = run_cli_in(dir, "plot runup '" + kData + "/paper2022_mesh_stiffness.toml' --csv r.data.csv --out '" + dir + "/r'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "geardyn plot: error: " + dir + "/r.data.csv: is the input r.data.csv; choose another --out (a plot never writes over its input)\n");
+}
+
+TEST(CliPlot, ResponseWithoutCsvKeepsAResponseOfTheSameName) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
+  const std::string dir = plot_dir("plot_response_stem");
+  ASSERT_EQ(run_cli_in(dir, "simulate --t-end 0.05 --out response.csv").status, 0);
+  const std::string before = slurp(dir + "/response.csv");
+  const CliRun r = run_cli_in(dir, "plot response --set simulation.t_end=0.1 --out response");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(slurp(dir + "/response.csv"), before) << "the user's response was replaced by the plot's run";
+  EXPECT_EQ(r.err, "geardyn plot: wrote response.data.csv\ngeardyn plot: wrote response.svg\ngeardyn plot: wrote response.png\n"
+                   "geardyn plot: wrote response_zoom.svg\ngeardyn plot: wrote response_zoom.png\n");
+}
+
+TEST(CliPlot, ResponseOfAShortRunPlots) {
+  // The model's load breakpoints (2 s, 4 s) lie past a 0.5 s run: the zoom windows come from the data.
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
+  const std::string dir = plot_dir("plot_short");
+  ASSERT_EQ(run_cli_in(dir, "simulate --t-end 0.5 --out r.csv").status, 0);
+  const CliRun r = run_cli_in(dir, "plot response --csv r.csv --out r");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.find("error"), std::string::npos) << r.err;
+  EXPECT_GT(slurp(dir + "/r_zoom.png").size(), 1000u);
+}
+
+TEST(CliPlot, GnuplotFailureIsOneLineNamingGnuplotAndTheFigure) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
+  const std::string dir = plot_dir("plot_gnuplot_fails");
+  // A stand-in gnuplot that fails as gnuplot does, naming its script and line.
+  std::system(("mkdir -p '" + dir + "/bin'").c_str());
+  std::ofstream(dir + "/bin/gnuplot") << "#!/bin/sh\necho \"\\\"$1\\\" line 3: all points y value undefined!\" >&2\nexit 1\n";
+  std::system(("chmod +x '" + dir + "/bin/gnuplot'").c_str());
+  const std::string out = temp_dir() + "/stdout", err = temp_dir() + "/stderr";
+  const std::string cmd = "cd '" + dir + "' && PATH='" + dir + "/bin':\"$PATH\" '" + kCli + "' plot modes --out m >" + out + " 2>" + err;
+  const int raw = std::system(cmd.c_str());
+  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 1);
+  EXPECT_EQ(slurp(err), "geardyn plot: gnuplot failed on the figure m.svg/.png: all points y value undefined!\n");
+}
+
+TEST(CliPlot, DefaultOutIsNamedAfterTheInputAndKind) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
+  const std::string dir = plot_dir("plot_default_out");
+  small_sweep(dir);
+  CliRun r = run_cli_in(dir, "plot sweep sweep.csv --metric peak_mesh_force_main_N");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "geardyn plot: wrote sweep-plot.data.csv\ngeardyn plot: wrote sweep-plot.svg\ngeardyn plot: wrote sweep-plot.png\n");
+  EXPECT_TRUE(std::ifstream(dir + "/sweep-plot.png").good());
+  r = run_cli_in(dir, "plot modes");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "geardyn plot: wrote paper2022-modes.data.csv\ngeardyn plot: wrote paper2022-modes.svg\ngeardyn plot: wrote paper2022-modes.png\n");
+}
+
+}  // namespace

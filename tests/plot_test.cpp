@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <set>
@@ -129,6 +130,46 @@ TEST_F(Plot, ResponseAndZoom) {
     EXPECT_NE(svg.find(label), std::string::npos) << label;
 }
 
+// A run that ends (0.5 s) before the model's load breakpoints (2 s, 4 s), and zoom windows narrower
+// than the output step: the windows come from the data and every one holds samples (issue #30).
+TEST_F(Plot, ResponseOfAShortRunAndNarrowZoom) {
+  const Model full = short_model();
+  const Model m = load_model_file(kModel, {parse_override("simulation.t_end=0.5"), parse_override("simulation.dt=5e-4")});
+  const Coordinates co = Coordinates::from_model(m);
+  ExactOptions o = ExactOptions::from_settings(m.simulation);
+  o.locate_peaks = false;
+  const std::string csv = dir_ + "/short.csv";
+  {
+    std::ofstream f(csv);
+    write_csv(f, solve_exact(m, co, o));
+  }
+  EXPECT_NO_THROW(plot_response(full, csv, dir_ + "/short"));
+  expect_figure(dir_ + "/short_zoom");
+  EXPECT_EQ(slurp(dir_ + "/short_zoom.svg").find("t = 2 s"), std::string::npos) << "a window past the data";
+  EXPECT_NO_THROW(plot_response(full, csv, dir_ + "/narrow", 1e-5));  // ±10 µs, samples every 500 µs
+  expect_figure(dir_ + "/narrow_zoom");
+}
+
+// gnuplot failing is a GnuplotError naming the figure and gnuplot's message (without the name of
+// its temporary script), not a plain Error.
+TEST(PlotTool, GnuplotFailureIsGnuplotError) {
+  const std::string dir = testing::TempDir() + "/failing_gnuplot";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/gnuplot") << "#!/bin/sh\necho 'some context' >&2\necho \"\\\"$1\\\" line 7: all points y value undefined!\" >&2\nexit 1\n";
+  std::filesystem::permissions(dir + "/gnuplot", std::filesystem::perms::owner_all);
+  const char* old = std::getenv("PATH");
+  const std::string saved = old ? old : "";
+  setenv("PATH", dir.c_str(), 1);
+  const Model m = load_model_file(kModel);
+  try {
+    plot_modes(m, analyze_modes(m), dir + "/m");
+    ADD_FAILURE() << "no exception";
+  } catch (const GnuplotError& e) {
+    EXPECT_EQ(std::string(e.what()), "gnuplot failed on the figure " + dir + "/m.svg/.png: all points y value undefined!");
+  }
+  setenv("PATH", saved.c_str(), 1);
+}
+
 TEST_F(Plot, Compare) {
   const Model m = short_model();
   const Coordinates co = Coordinates::from_model(m);
@@ -138,7 +179,7 @@ TEST_F(Plot, Compare) {
   const Response mo = solve_modal(m, co, ModalOptions::from_settings(m.simulation));
   plot_compare(ex, {mo}, dir_ + "/compare");
   expect_figure(dir_ + "/compare");
-  EXPECT_NE(slurp(dir_ + "/compare.csv").find("modal_mesh_force_abs_diff_N"), std::string::npos);
+  EXPECT_NE(slurp(dir_ + "/compare.data.csv").find("modal_mesh_force_abs_diff_N"), std::string::npos);
 }
 
 TEST_F(Plot, SweepHeatMap) {
@@ -154,8 +195,10 @@ TEST_F(Plot, SweepHeatMap) {
     std::ofstream f(csv);
     write_sweep_csv(f, g, run_sweep(text.str(), kModel, g, o), o);
   }
-  plot_sweep(csv, "peak_mesh_force_main_N", dir_ + "/sweep");
+  const std::string results = slurp(csv);
+  plot_sweep(csv, "peak_mesh_force_main_N", dir_ + "/sweep");  // the CSV's own stem (issue #30)
   expect_figure(dir_ + "/sweep");
+  EXPECT_EQ(slurp(csv), results) << "the plot wrote its data over the sweep results";
   EXPECT_THROW(plot_sweep(csv, "no_such_metric", dir_ + "/sweep2"), InputError);
 }
 
@@ -182,7 +225,7 @@ TEST(PlotTool, MissingGnuplotIsToolMissingAndDataIsWritten) {
   setenv("PATH", "/nonexistent-dir", 1);
   const Model m = load_model_file(kModel);
   const std::string prefix = testing::TempDir() + "/nognuplot";
-  std::remove((prefix + ".csv").c_str());
+  std::remove(plot_data_path(prefix).c_str());
   try {
     plot_modes(m, analyze_modes(m), prefix);
     ADD_FAILURE() << "no exception";
@@ -190,8 +233,31 @@ TEST(PlotTool, MissingGnuplotIsToolMissingAndDataIsWritten) {
     EXPECT_NE(std::string(e.what()).find("gnuplot-nox"), std::string::npos) << e.what();
   }
   setenv("PATH", saved.c_str(), 1);
-  EXPECT_FALSE(slurp(prefix + ".csv").empty());
+  EXPECT_FALSE(slurp(plot_data_path(prefix)).empty());
   EXPECT_FALSE(std::ifstream(prefix + ".svg").good());
+}
+
+// An output is refused when it is an input by any spelling: ./x and x, a symbolic or a hard link,
+// a path through '..'; other files pass.
+TEST(PlotOutputs, RefusesAnOutputThatIsAnInput) {
+  namespace fs = std::filesystem;
+  const std::string dir = testing::TempDir() + "/plot_outputs";
+  fs::remove_all(dir);
+  fs::create_directories(dir + "/sub");
+  std::ofstream(dir + "/x.csv") << "t_s\n0\n";
+  fs::create_symlink(dir + "/x.csv", dir + "/link.csv");
+  fs::create_hard_link(dir + "/x.csv", dir + "/hard.csv");
+  const std::string x = dir + "/x.csv";
+  for (const std::string& same : {dir + "/./x.csv", dir + "/sub/../x.csv", dir + "/link.csv", dir + "/hard.csv"})
+    EXPECT_THROW(check_outputs_not_inputs({dir + "/y.svg", same}, {x}), InputError) << same;
+  EXPECT_THROW(check_outputs_not_inputs({dir + "/sub/../new.svg"}, {dir + "/new.svg"}), InputError);  // neither exists yet
+  EXPECT_NO_THROW(check_outputs_not_inputs({dir + "/x.data.csv", dir + "/x.svg", dir + "/x.png"}, {x}));
+  try {
+    check_outputs_not_inputs({dir + "/./x.csv"}, {x});
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), dir + "/./x.csv: is the input " + x + "; choose another --out (a plot never writes over its input)");
+  }
+  EXPECT_EQ(plot_data_path("out/sweep"), "out/sweep.data.csv");
 }
 
 // `geardyn frc` CSVs (one header row; empty field = not applicable), built here so each test says

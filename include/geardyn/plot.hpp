@@ -2,7 +2,11 @@
 //
 // Every figure is written as PREFIX.svg and PREFIX.png from a CSV that is the source of truth:
 // either a file the user already has (a `simulate` response, a `sweep` or `frc` table, a benchmark
-// table) or PREFIX.csv written first by the function that needs it (modes, compare). Outputs appear
+// table) or PREFIX.data.csv (plot_data_path) written first by the function that needs it (modes,
+// compare, sweep, runup). The `.data.csv` ending is one no other geardyn command writes by default,
+// so a plot's own data never replaces the user's `simulate`, `sweep` or `frc` CSV of the same stem
+// (`plot sweep sweep.csv --out sweep` writes sweep.data.csv beside it); a prefix that would still
+// write over an input is refused (check_outputs_not_inputs). Outputs appear
 // atomically (gnuplot renders to temporary names that are renamed); every temporary file and the
 // running gnuplot are registered for remove_temporary_files() (io.hpp), so a signal handler that
 // calls it leaves none behind. Line styles differ in dash
@@ -29,6 +33,23 @@ class ToolMissing : public InputError {
   using InputError::InputError;
 };
 
+/// gnuplot ran and failed on valid input: "gnuplot failed on the figure PREFIX.svg/.png: MESSAGE"
+/// (gnuplot's last line, without its script's name). Not the user's input (that is checked before
+/// gnuplot runs), so the CLI exits 1, like a failed solver, with that one line.
+class GnuplotError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// The data CSV a plot writes for itself under `prefix`: PREFIX.data.csv.
+std::string plot_data_path(const std::string& prefix);
+
+/// Refuses, before anything is written, a plot that would write over one of its inputs: InputError
+/// "OUTPUT: is the input INPUT; choose another --out (a plot never writes over its input)" when an
+/// output is the same file as an input: the same device and inode when both exist (so ./x.csv,
+/// x.csv, a symbolic or a hard link all match), else the same absolute path once normalised.
+void check_outputs_not_inputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs);
+
 /// The damping report's figures from PREFIX_frf.csv and PREFIX_peaks.csv (damping_report.hpp): PREFIX_frf.svg/.png, |H| of
 /// every output against frequency, one panel per output and one line per assumption (log-log);
 /// PREFIX_peaks.svg/.png, each assumption's error in every output's peak |load| against the
@@ -39,23 +60,25 @@ void plot_damping(const DampingReport& r, const std::string& prefix);
 std::string find_gnuplot();
 
 /// Mode shapes: one panel per mode, shape against rotor; frequency (Hz) and ζ in each title.
-/// Writes PREFIX.csv (rotor, shape of each mode), PREFIX.svg, PREFIX.png.
+/// Writes PREFIX.data.csv (rotor, shape of each mode), PREFIX.svg, PREFIX.png.
 void plot_modes(const Model& m, const ModalAnalysis& a, const std::string& prefix);
 
 /// A response CSV (write_csv format): rotor speeds, shaft twists (θ_from − θ_to) and mesh
 /// deflection, mesh forces, shaft torques against time with the load breakpoints marked
 /// (PREFIX.svg/.png), and zoom windows of ±`zoom_s` around each breakpoint and the start
-/// (PREFIX_zoom.svg/.png). Backlash meshes' contact states (mesh_contact_* columns) are drawn on
+/// (PREFIX_zoom.svg/.png), within the data: breakpoints past its last time (a run shorter than
+/// the model's t_end) are left out, and a window holding fewer than two samples is widened to the
+/// samples either side. Backlash meshes' contact states (mesh_contact_* columns) are drawn on
 /// the right axis of the mesh-force panels.
 void plot_response(const Model& m, const std::string& response_csv, const std::string& prefix, double zoom_s = 0.02);
 
 /// Each solver's difference from the exact reference against time (log scale): mesh force and
-/// rotor speeds. `solvers` are responses on the reference's grid. Writes PREFIX.csv too.
+/// rotor speeds. `solvers` are responses on the reference's grid. Writes PREFIX.data.csv too.
 void plot_compare(const Response& exact, const std::vector<Response>& solvers, const std::string& prefix);
 
 /// A run-up (response CSV): the peak |mesh force| of each `window_s` window against the window's
 /// mean mesh frequency z_p ω_pinion / 2π, with the mesh mode `mode_hz` and twice it marked.
-/// Writes PREFIX.csv (the windows) and PREFIX.svg/.png.
+/// Writes PREFIX.data.csv (the windows) and PREFIX.svg/.png.
 void plot_runup(const std::string& response_csv, const std::string& pinion, int teeth_pinion, const std::string& mesh,
                 double mode_hz, const std::string& prefix, double window_s = 0.01);
 
@@ -68,7 +91,7 @@ void plot_contact(const std::string& linear_csv, const std::string& backlash_csv
                   double t0, double t1);
 
 /// Heat map of `metric` over two swept parameters of a sweep CSV (x = first parameter column,
-/// y = second, unless named).
+/// y = second, unless named). Writes PREFIX.data.csv (the cells) and PREFIX.svg/.png.
 void plot_sweep(const std::string& sweep_csv, const std::string& metric, const std::string& prefix,
                 const std::string& x_key = "", const std::string& y_key = "");
 
