@@ -153,6 +153,63 @@ std::string breakpoint_arrows(const std::vector<double>& bps) {
   return s;
 }
 
+// An output's name without its unit suffix, and the unit: mesh_force_main_N -> {mesh_force_main, N}.
+std::pair<std::string, std::string> split_unit(const std::string& output) {
+  static const std::pair<std::string, std::string> kSuffixes[] = {
+      {"_N_m", "N m"}, {"_Nm", "N m"}, {"_rad_s", "rad/s"}, {"_m_s", "m/s"}, {"_N", "N"}, {"_rad", "rad"}, {"_m", "m"}};
+  for (const auto& [suffix, unit] : kSuffixes)
+    if (output.size() > suffix.size() && output.compare(output.size() - suffix.size(), suffix.size(), suffix) == 0)
+      return {output.substr(0, output.size() - suffix.size()), unit};
+  return {output, ""};
+}
+
+// Words of a name: underscores and dots as spaces (mesh_force_main -> "mesh force main").
+std::string words(const std::string& name) {
+  std::string w = name;
+  std::replace(w.begin(), w.end(), '_', ' ');
+  std::replace(w.begin(), w.end(), '.', ' ');
+  return w;
+}
+
+// A swept parameter's column header "KEY (unit)" (or "KEY") as an axis label: the key's quantity
+// and the unit, dimensionless as (1). The element kind says whose quantity it is, the element's
+// name is left out: torque.0.frequency (Hz) -> "excitation frequency (Hz)",
+// mesh.main.mesh_frequency -> "mesh frequency", shaft.*.damping_ratio () -> "shaft damping ratio (1)",
+// mesh.main.stiffness_variation.amplitude -> "mesh stiffness variation amplitude".
+std::string parameter_label(const std::string& field) {
+  const auto open = field.rfind(" (");
+  const bool has_unit = open != std::string::npos && field.back() == ')';
+  const std::string key = has_unit ? field.substr(0, open) : field;
+  std::string unit = has_unit ? field.substr(open + 2, field.size() - open - 3) : "";
+  if (unit.empty()) unit = "1";
+  std::vector<std::string> parts;
+  std::stringstream ks(key);
+  for (std::string p; std::getline(ks, p, '.');) parts.push_back(p);
+  std::string quantity;
+  if (parts.size() >= 3 && (parts[0] == "torque" || parts[0] == "mesh" || parts[0] == "shaft" || parts[0] == "rotor")) {
+    std::string rest;
+    for (std::size_t i = 2; i < parts.size(); ++i) rest += (rest.empty() ? "" : " ") + words(parts[i]);
+    const std::string kind = parts[0] == "torque" ? "excitation" : parts[0];
+    quantity = rest.rfind(kind + " ", 0) == 0 ? rest : kind + " " + rest;
+  } else if (parts.size() == 2 && parts[0] == "simulation") {
+    quantity = words(parts[1]);
+  } else {
+    quantity = words(key);
+  }
+  return quantity + " (" + unit + ")";
+}
+
+// A sweep metric as a colour-bar label and the factor its values are drawn with: relative errors
+// and time fractions (fractions in the CSV) in %, else the unit of the name's suffix, dimensionless
+// as (1): modal_error_mesh_force -> {"modal error mesh force (%)", 100},
+// peak_mesh_force_main_N -> {"peak mesh force main (N)", 1}.
+std::pair<std::string, double> metric_label(const std::string& metric) {
+  const bool fraction = metric.find("error_") != std::string::npos || metric.rfind("time_fraction", 0) == 0;
+  if (fraction) return {words(metric) + " (%)", 100.0};
+  const auto [name, unit] = split_unit(metric);
+  return {words(name) + " (" + (unit.empty() ? "1" : unit) + ")", 1.0};
+}
+
 }  // namespace
 
 std::string plot_data_path(const std::string& prefix) { return prefix + ".data.csv"; }
@@ -292,14 +349,17 @@ void plot_response(const Model& m, const std::string& csv, const std::string& pr
     tw += (tw.empty() ? "plot " : ", ") + d + " every 5 using 1:(column(" + std::to_string(c) + ")*1e6) axes x1y2 with lines ls " +
           std::to_string(ls++) + " title 'mesh " + me.name + " (µm, right)'";
   }
-  g << "set ylabel 'shaft twist (mrad)'\nset y2label 'mesh deflection ({/Symbol m}m)'\nset y2tics\nset ytics nomirror\n"
-    << (tw.empty() ? "plot NaN notitle" : tw) << "\nunset y2label\nunset y2tics\nset ytics mirror\n";
+  // A panel with a right axis has its key above the plot area, clear of that axis' tics and label.
+  const char* key_right = "set key outside right top vertical\n";
+  const char* key_above = "set key outside top center horizontal\n";
+  g << "set ylabel 'shaft twist (mrad)'\nset y2label 'mesh deflection ({/Symbol m}m)'\nset y2tics\nset ytics nomirror\n" << key_above
+    << (tw.empty() ? "plot NaN notitle" : tw) << "\nunset y2label\nunset y2tics\nset ytics mirror\n" << key_right;
   // Backlash meshes: their contact state (+1 drive flank, 0 apart, −1 back flank) on the right axis.
   const std::string contact = contact_series(h, d, "every 5 ");
   g << "set ylabel 'mesh force (N)'\n";
   if (!contact.empty())
-    g << "set y2label 'contact (1 drive, 0 apart, -1 back)'\nset y2range [-1.5:1.5]\nset y2tics 1\nset ytics nomirror\n"
-      << series("mesh_force_", "_N", "") << ", " << contact << "\nunset y2label\nunset y2tics\nset y2range [*:*]\nset ytics mirror\n";
+    g << "set y2label 'contact (1 drive, 0 apart, -1 back)'\nset y2range [-1.5:1.5]\nset y2tics 1\nset ytics nomirror\n" << key_above
+      << series("mesh_force_", "_N", "") << ", " << contact << "\nunset y2label\nunset y2tics\nset y2range [*:*]\nset ytics mirror\n" << key_right;
   else g << series("mesh_force_", "_N", "") << "\n";
   g << "set ylabel 'shaft torque (N m)'\n" << series("shaft_torque_", "_Nm", "") << "\n";
   g << "unset multiplot\n";
@@ -310,8 +370,9 @@ void plot_response(const Model& m, const std::string& csv, const std::string& pr
   centres.insert(centres.end(), bps.begin(), bps.end());
   std::ostringstream z;
   z << "set multiplot layout 2," << centres.size() << " title \"" << label(m.name)
-    << ": zoom around the start and each load breakpoint (±" << fmt("%.3g", zoom_s * 1e3) << " ms)\" noenhanced\n"
-    << "set xlabel 't (s)'\nset key bottom right\nset format x '%.3f'\nset xtics rotate by -30\n";
+    << ": zoom around the start and each load breakpoint (±" << fmt("%.3g", zoom_s * 1e3)
+    << " ms)\\n\" noenhanced\n"  // a second, empty title line: room for the top row's keys
+    << "set xlabel 't (s)'\nset key outside top center horizontal\nset format x '%.3f'\nset xtics rotate by -30\n";
   auto full = [&](const std::string& prefix_name, const std::string& suffix) {
     std::string s;
     int k = 1;
@@ -426,16 +487,28 @@ void plot_sweep(const std::string& csv, const std::string& metric, const std::st
          << num(cy.at(p[1]).first) << "," << num(cy.at(p[1]).second) << "," << (std::isnan(p[2]) ? "NaN" : num(p[2])) << "\n";
   const std::string dfile = plot_data_path(prefix);
   write_file_atomically(dfile, [&](std::ostream& os) { os << data.str(); });
+  // The colour bar in the metric's unit (fractions in %, the data file keeps the CSV's values).
+  // The palette runs from black (low) to white (high): cell numbers are white on the darker half of
+  // the range, black on the lighter half.
+  const auto [cb_label, scale] = metric_label(metric);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& p : pts)
+    if (std::isfinite(p[2])) {
+      lo = std::min(lo, p[2] * scale);
+      hi = std::max(hi, p[2] * scale);
+    }
+  const std::string v = scale == 1.0 ? "column(7)" : "column(7)*" + num(scale);
   std::ostringstream g;
   g << "set palette cubehelix start 0.5 cycles -1.5 saturation 1\n"
     << "set title \"" << label(metric) << " over " << label(h[xi]) << " and " << label(h[yi]) << " (failed points blank)\" noenhanced\n"
-    << "set xlabel \"" << label(h[xi]) << "\" noenhanced\nset ylabel \"" << label(h[yi]) << "\" noenhanced\n"
-    << "set cblabel \"" << label(metric) << "\" noenhanced\nset key off\nset tics out\nunset grid\n"
+    << "set xlabel \"" << label(parameter_label(h[xi])) << "\" noenhanced\nset ylabel \"" << label(parameter_label(h[yi])) << "\" noenhanced\n"
+    << "set cblabel \"" << label(cb_label) << "\" noenhanced\nset key off\nset tics out\nunset grid\n"
     << "set xrange [" << num(cx.begin()->second.first) << ":" << num(cx.rbegin()->second.second) << "]\n"
     << "set yrange [" << num(cy.begin()->second.first) << ":" << num(cy.rbegin()->second.second) << "]\n"
-    << "plot " << q(dfile) << " skip 1 using 1:2:3:4:5:6:7 with boxxyerror fs solid 1.0 noborder lc palette notitle";
+    << "plot " << q(dfile) << " skip 1 using 1:2:3:4:5:6:" << (scale == 1.0 ? "7" : "(" + v + ")") << " with boxxyerror fs solid 1.0 noborder lc palette notitle";
   if (pts.size() <= 120)
-    g << ", " << q(dfile) << " skip 1 using 1:2:(sprintf('%.4g', column(7))) with labels font ',9' tc rgb '#808080' notitle";
+    g << ", " << q(dfile) << " skip 1 using 1:2:(sprintf('%.4g', " << v << ")):(" << v << " > " << num(0.5 * (lo + hi))
+      << " ? 0x000000 : 0xffffff) with labels font ',9' tc rgb variable notitle";
   g << "\n";
   render(prefix, g.str(), 1000, 750);
 }
@@ -478,7 +551,8 @@ void plot_damping(const DampingReport& r, const std::string& prefix) {
   std::ostringstream g;
   g << "set multiplot layout " << no << ",1 title \"" << label(r.model_name) << ": FRF per unit torque at rotor '" << label(r.input_rotor)
     << "' under each damping assumption\" noenhanced\n"
-    << "set logscale xy\nset format y '10^{%L}'\nset xlabel 'frequency (Hz)'\nset key outside right top\nset lmargin 12\nset rmargin 22\n";
+    << "set logscale xy\nset format y '10^{%L}'\nset xlabel 'frequency (Hz)'\nset key outside right top\nset lmargin 12\nset rmargin 22\n"
+    << "set autoscale xfix\n";  // the x axis ends where the data do, not at the next decade
   for (std::size_t o = 0; o < no; ++o) {
     g << "set ylabel \"|" << label(r.outputs[o]) << "| (" << r.frf_units[o] << ")\" noenhanced\nplot ";
     for (std::size_t k = 0; k < na; ++k)
@@ -639,22 +713,6 @@ FrcTable read_frc_csv(const std::string& csv) {
   for (const char* c : {"type", "stable", "max_abs_multiplier", "period_multiple", "settled"}) t.col(c);
   if (t.rows.empty()) throw InputError(csv + ": no rows");
   return t;
-}
-
-// A parameter column's header as an axis label: "KEY (unit)", a dimensionless "KEY ()" as "KEY (1)".
-std::string parameter_label(const std::string& field) {
-  if (field.size() > 3 && field.compare(field.size() - 3, 3, " ()") == 0) return field.substr(0, field.size() - 3) + " (1)";
-  return field;
-}
-
-// An output's name without its unit suffix, and the unit: mesh_force_main_N -> {mesh_force_main, N}.
-std::pair<std::string, std::string> split_unit(const std::string& output) {
-  static const std::pair<std::string, std::string> kSuffixes[] = {
-      {"_N_m", "N m"}, {"_Nm", "N m"}, {"_rad_s", "rad/s"}, {"_m_s", "m/s"}, {"_N", "N"}, {"_rad", "rad"}, {"_m", "m"}};
-  for (const auto& [suffix, unit] : kSuffixes)
-    if (output.size() > suffix.size() && output.compare(output.size() - suffix.size(), suffix.size(), suffix) == 0)
-      return {output.substr(0, output.size() - suffix.size()), unit};
-  return {output, ""};
 }
 
 bool ends_with(const std::string& s, const std::string& tail) {
@@ -881,7 +939,7 @@ void plot_frc(const std::string& csv, const std::string& prefix, const std::stri
     << (by_regime && (!branch_ids.empty() || !up.empty() || !down.empty()) ? "; colour: impact regime at mesh '" + label(regime_mesh) + "'" : "")
     << (branch_ids.empty() ? "" : "; solid: stable, dashed: unstable") << "\" noenhanced\n"
     << "set xlabel \"" << label(parameter_label(t.header[1])) << "\" noenhanced\n"
-    << "set ylabel \"" << label(name) << " " << what << (unit.empty() ? "" : " (" + unit + ")") << "\" noenhanced\n"
+    << "set ylabel \"" << label(words(name)) << " " << what << (unit.empty() ? "" : " (" + unit + ")") << "\" noenhanced\n"
     << "set key outside right top vertical\n"
     << join_plot(series);
   render(prefix, g.str(), 1200, 700);

@@ -16,6 +16,8 @@
 #include <sstream>
 
 #include "geardyn/coordinates.hpp"
+#include "geardyn/damping_report.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "geardyn/exact_solver.hpp"
 #include "geardyn/modal_solver.hpp"
 #include "geardyn/model_file.hpp"
@@ -369,13 +371,138 @@ std::string write_text(const std::string& path, const std::string& text) {
   return path;
 }
 
+// A stand-in gnuplot first on PATH that keeps a copy of every script body it is given, named after
+// the figure (DIR/scripts/FIGURE.gp), then runs the real gnuplot: a test reads what was asked of it.
+class RecordingGnuplot {
+ public:
+  explicit RecordingGnuplot(const std::string& dir) : dir_(dir), saved_(std::getenv("PATH") ? std::getenv("PATH") : "") {
+    const std::string real = find_gnuplot();
+    std::filesystem::create_directories(dir + "/bin");
+    std::filesystem::create_directories(dir + "/scripts");
+    std::ofstream(dir + "/bin/gnuplot") << "#!/bin/sh\n"
+                                           "body=$(sed -n \"s/^load '\\(.*\\)'$/\\1/p\" \"$1\" | head -n 1)\n"
+                                           "name=$(basename \"$body\" | sed 's/[.]tmp[0-9]*[.]body[.]gp$//')\n"
+                                           "cp \"$body\" '" << dir << "/scripts/'\"$name\".gp\n"
+                                           "exec '" << real << "' \"$@\"\n";
+    std::filesystem::permissions(dir + "/bin/gnuplot", std::filesystem::perms::owner_all);
+    setenv("PATH", (dir + "/bin:" + saved_).c_str(), 1);
+  }
+  ~RecordingGnuplot() { setenv("PATH", saved_.c_str(), 1); }
+  std::string script(const std::string& figure) const { return slurp(dir_ + "/scripts/" + figure + ".gp"); }
+
+ private:
+  std::string dir_, saved_;
+};
+
+// Each `plot` command of a script with the key and right-axis settings in force at that point.
+struct PlotCommand {
+  std::string key;  // the last "set key ..." line
+  bool y2 = false;  // y2tics set
+};
+std::vector<PlotCommand> plot_commands(const std::string& script) {
+  std::vector<PlotCommand> out;
+  PlotCommand now;
+  std::istringstream in(script);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("set key", 0) == 0) now.key = line;
+    if (line.rfind("set y2tics", 0) == 0) now.y2 = true;
+    if (line.rfind("unset y2tics", 0) == 0) now.y2 = false;
+    if (line.rfind("plot ", 0) == 0) out.push_back(now);
+  }
+  return out;
+}
+
+// Issue #30, figures: the sweep's colour bar says what and in which unit (a fraction in %), and its
+// cell numbers contrast with their cell (black on the light half of the palette, white on the dark).
+TEST_F(Plot, SweepColourBarHasLabelAndUnitAndReadableNumbers) {
+  const RecordingGnuplot rec(dir_ + "/rec_sweep");
+  const std::string csv = dir_ + "/sweep_cb.csv";
+  std::ofstream(csv) << "point,shaft.*.damping_ratio,mesh.main.damping_ratio,status,peak_mesh_force_main_N,modal_error_mesh_force,message\n"
+                        "0,0.005,0.03,ok,5600,0.0036,\n1,0.005,0.17,ok,5601,0.0033,\n2,0.007,0.03,ok,5580,0.0051,\n3,0.007,0.17,ok,5581,0.0048,\n";
+  plot_sweep(csv, "modal_error_mesh_force", dir_ + "/sweep_cb");
+  expect_figure(dir_ + "/sweep_cb");
+  const std::string g = rec.script("sweep_cb");
+  EXPECT_NE(g.find("set cblabel \"modal error mesh force (%)\""), std::string::npos) << g;
+  EXPECT_NE(g.find("column(7)*100"), std::string::npos) << "the fraction drawn in %";
+  EXPECT_NE(g.find("tc rgb variable"), std::string::npos) << "cell numbers coloured per cell";
+  EXPECT_EQ(g.find("#808080"), std::string::npos) << "grey numbers, unreadable on light cells";
+  EXPECT_NE(g.find("set xlabel \"shaft damping ratio (1)\""), std::string::npos) << g;
+  plot_sweep(csv, "peak_mesh_force_main_N", dir_ + "/sweep_cb_n");
+  EXPECT_NE(rec.script("sweep_cb_n").find("set cblabel \"peak mesh force main (N)\""), std::string::npos);
+}
+
+// Issue #30, figures: no key inside a plot area, and none over a right axis' tics and label (the
+// response's twist panel, the mesh-force panel of a backlash model): keys outside, above where there
+// is a right axis.
+TEST_F(Plot, ResponseKeysAreOutsideAndClearOfTheRightAxis) {
+  const RecordingGnuplot rec(dir_ + "/rec_response");
+  for (const std::string name : {"paper2022", "paper2022_backlash"}) {
+    const Model m = load_model_file(std::string(GEARDYN_DATA_DIR) + "/" + name + ".toml",
+                                    {parse_override("simulation.t_end=4.5"), parse_override("simulation.dt=5e-4")});
+    const std::string csv = dir_ + "/keys_" + name + ".csv";
+    {
+      // Any response CSV of the model's columns will do: write one from the exact solver on the
+      // linear model (the contact column added for the backlash one).
+      const Model lin = with_contact_state(m, ContactState::Drive);
+      const Coordinates co = Coordinates::from_model(lin);
+      ExactOptions o = ExactOptions::from_settings(lin.simulation);
+      o.locate_peaks = false;
+      std::ostringstream r;
+      write_csv(r, solve_exact(lin, co, o));
+      std::istringstream in(r.str());
+      std::ofstream f(csv);
+      bool header = true;
+      const bool contact = name != "paper2022";
+      for (std::string line; std::getline(in, line); header = false) f << line << (contact ? (header ? ",mesh_contact_main" : ",1") : "") << "\n";
+    }
+    plot_response(m, csv, dir_ + "/keys_" + name);
+    for (const std::string fig : {"keys_" + name, "keys_" + name + "_zoom"}) {
+      const auto plots = plot_commands(rec.script(fig));
+      ASSERT_FALSE(plots.empty()) << fig;
+      for (std::size_t i = 0; i < plots.size(); ++i) {
+        EXPECT_NE(plots[i].key.find("outside"), std::string::npos) << fig << " panel " << i + 1 << ": " << plots[i].key;
+        if (plots[i].y2) EXPECT_NE(plots[i].key.find("top center"), std::string::npos) << fig << " panel " << i + 1 << ": " << plots[i].key;
+      }
+    }
+  }
+}
+
+// Issue #30, figures: the damping FRF's x axis ends with the data (25 kHz), not the next decade.
+TEST_F(Plot, DampingFrfAxisEndsWithTheData) {
+  const RecordingGnuplot rec(dir_ + "/rec_damping");
+  const DampingReport r = damping_report(slurp(kModel), kModel, {}, DampingReportOptions{});
+  const std::string prefix = dir_ + "/damping";
+  {
+    std::ofstream f(prefix + "_frf.csv");
+    write_damping_frf_csv(f, r);
+    std::ofstream p(prefix + "_peaks.csv");
+    write_damping_peaks_csv(p, r);
+  }
+  plot_damping(r, prefix);
+  expect_figure(prefix + "_frf");
+  EXPECT_NE(rec.script("damping_frf").find("set autoscale xfix"), std::string::npos);
+}
+
+// Issue #30, figures: frc and stability axes are labelled by the swept key's quantity, not the key.
+TEST_F(Plot, FrcAndStabilityAxesNameTheQuantity) {
+  const RecordingGnuplot rec(dir_ + "/rec_frc");
+  plot_frc(write_text(dir_ + "/axes_frc.csv", frc_curves_csv(true, true, true)), dir_ + "/axes_frc");
+  const std::string f = rec.script("axes_frc");
+  EXPECT_NE(f.find("set xlabel \"excitation frequency (Hz)\""), std::string::npos) << f;
+  EXPECT_NE(f.find("set ylabel \"mesh force main max (N)\""), std::string::npos) << f;
+  plot_stability(write_text(dir_ + "/axes_chart.csv", frc_chart_csv()), dir_ + "/axes_chart");
+  const std::string c = rec.script("axes_chart");
+  EXPECT_NE(c.find("set xlabel \"mesh frequency (Hz)\""), std::string::npos) << c;
+  EXPECT_NE(c.find("set ylabel \"mesh stiffness variation amplitude (1)\""), std::string::npos) << c;
+}
+
 TEST_F(Plot, FrcCurvesSweepsAndBifurcations) {
   const std::string csv = write_text(dir_ + "/frc.csv", frc_curves_csv(true, true, true));
   plot_frc(csv, dir_ + "/frc");  // the CSV's own stem: only the figures are written
   expect_figure(dir_ + "/frc");
   EXPECT_EQ(slurp(csv), frc_curves_csv(true, true, true));
   const std::string svg = slurp(dir_ + "/frc.svg");
-  for (const char* text : {"torque.0.frequency (Hz)", "mesh_force_main max (N)", "no impact, stable", "no impact, unstable",
+  for (const char* text : {"excitation frequency (Hz)", "mesh force main max (N)", "no impact, stable", "no impact, unstable",
                            "single-sided impacts, stable", "single-sided impacts, unstable", "double-sided impacts, stable",
                            "double-sided impacts, unstable", "sweep up", "sweep down", "sweep, not settled", "fold (F)",
                            "flip, period doubling (PD)", "Neimark-Sacker (NS)", "grazing (G)", "solid: stable, dashed: unstable",
@@ -417,10 +544,10 @@ TEST_F(Plot, FrcOtherOutputAndMeasures) {
   plot_frc(csv, dir_ + "/frc_p2p", "shaft_torque_I_Nm", FrcMeasure::HalfPeakToPeak);
   expect_figure(dir_ + "/frc_p2p");
   const std::string svg = slurp(dir_ + "/frc_p2p.svg");
-  EXPECT_NE(svg.find("shaft_torque_I half peak-to-peak (max - min)/2 (N m)"), std::string::npos);
+  EXPECT_NE(svg.find("shaft torque I half peak-to-peak (max - min)/2 (N m)"), std::string::npos);
   EXPECT_EQ(svg.find("sweep up"), std::string::npos);
   plot_frc(csv, dir_ + "/frc_rms", "mesh_force_main_N_rms", parse_frc_measure("rms"));  // a column name is taken too
-  EXPECT_NE(slurp(dir_ + "/frc_rms.svg").find("mesh_force_main RMS (N)"), std::string::npos);
+  EXPECT_NE(slurp(dir_ + "/frc_rms.svg").find("mesh force main RMS (N)"), std::string::npos);
 }
 
 TEST_F(Plot, FrcSweepsOnly) {
@@ -429,7 +556,7 @@ TEST_F(Plot, FrcSweepsOnly) {
   expect_figure(dir_ + "/frc_sweeps");
   const std::string svg = slurp(dir_ + "/frc_sweeps.svg");
   EXPECT_NE(svg.find("sweep down"), std::string::npos);
-  EXPECT_NE(svg.find("mesh_force_main min (N)"), std::string::npos);
+  EXPECT_NE(svg.find("mesh force main min (N)"), std::string::npos);
   EXPECT_EQ(svg.find("branch 1"), std::string::npos);
   EXPECT_EQ(svg.find("dashed: unstable"), std::string::npos);
   EXPECT_EQ(dash_patterns(svg).size(), 1u);  // the grid's only
@@ -440,7 +567,7 @@ TEST_F(Plot, StabilityChart) {
   plot_stability(csv, dir_ + "/chart");
   expect_figure(dir_ + "/chart");
   const std::string svg = slurp(dir_ + "/chart.svg");
-  for (const char* text : {"mesh.main.mesh_frequency (Hz)", "mesh.main.stiffness_variation.amplitude (1)", "max |μ|", "|μ| = 1",
+  for (const char* text : {"mesh frequency (Hz)", "mesh stiffness variation amplitude (1)", "max |μ|", "|μ| = 1",
                            "unstable (stable = 0)", "1.75"})  // 1.75: the cell (150 Hz, 0.3)
     EXPECT_NE(svg.find(text), std::string::npos) << text;
   // Without the complete grid there is no contour, the unstable cells are still marked.

@@ -46,7 +46,7 @@ def main():
     peak = a["peak_mesh_force_main_N"].reshape(shape)
     error = 100.0 * a["modal_error_mesh_force"].reshape(shape)
 
-    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4.2), constrained_layout=True)
     for i, xs in enumerate(xi_shaft):
         left.plot(xi_mesh, peak[i], marker="o", ms=3, label=f"shaft ξ = {xs:.4g}")
         right.plot(xi_mesh, error[i], marker="o", ms=3, label=f"shaft ξ = {xs:.4g}")
@@ -55,7 +55,8 @@ def main():
               title="Modal superposition with classical damping vs exact")
     for ax in (left, right):
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
+    # One key for both panels (the same curves), outside the plot areas, on the right.
+    right.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     fig.suptitle(f"{model.name}: {len(a)} points, {sweep.report['wall_seconds']:.2f} s on "
                  f"{sweep.report['threads']} threads (geardyn {geardyn.__version__})")
 
