@@ -83,14 +83,11 @@ foreach(f IN LISTS _py_files)
 endforeach()
 
 if(GEARDYN_BUILD_TESTS)
-  # The pytest suite (python/tests), its one timing comparison apart: two threads against one
-  # after the other needs both cores to itself (RUN_SERIAL: ctest runs nothing beside it).
+  # The pytest suite (python/tests). It asserts results only, never a speed-up (that is
+  # benchmarks/python_overhead.py's), so it runs beside the other tests.
   set(_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GEARDYN_CLI=$<TARGET_FILE:geardyn_cli>;GEARDYN_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
-  set(_pytest ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  add_test(NAME python.pytest COMMAND ${_pytest} -k "not two_threads")
-  add_test(NAME python.pytest_two_threads COMMAND ${_pytest} -s -k two_threads)
-  set_tests_properties(python.pytest python.pytest_two_threads PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 900)
-  set_tests_properties(python.pytest_two_threads PROPERTIES RUN_SERIAL TRUE)
+  add_test(NAME python.pytest COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(python.pytest PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 900)
   # The README's example: the paper's damping ranges swept from Python, one matplotlib figure.
   add_test(NAME python.example_damping_study
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/damping_study.py

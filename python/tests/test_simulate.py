@@ -1,5 +1,4 @@
 """Model.simulate against `geardyn simulate` (CSV, --json, --events) and the model basics."""
-import os
 import threading
 import time
 
@@ -152,25 +151,25 @@ def test_the_gil_is_released_during_a_solve(paper):
     assert ticks > 50
 
 
-def test_two_threads_finish_faster_than_one_after_the_other(paper):
-    if (os.cpu_count() or 1) < 2:
-        pytest.skip("one core")
+def test_two_threads_give_the_serial_results(paper):
+    # Correctness only: two solves started together on two threads each give the serial response
+    # bit for bit. The speed-up is a benchmark's figure (benchmarks/python_overhead.py), never
+    # asserted: it depends on what else the machine runs. That the solve releases the GIL is
+    # test_the_gil_is_released_during_a_solve's (timestamps around the two calls cannot show it:
+    # each thread stamps its start in the Python part of simulate(), before the solve).
     solve = lambda: paper.simulate(solver="cvode", t_end=3.0)
-    solve()  # warm up
-    ratios = []
-    for _ in range(3):
-        t0 = time.perf_counter()
-        solve()
-        solve()
-        serial = time.perf_counter() - t0
-        threads = [threading.Thread(target=solve) for _ in range(2)]
-        t0 = time.perf_counter()
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
-        ratios.append((time.perf_counter() - t0) / serial)
-        if ratios[-1] < 0.8:
-            break
-    print(f"two threads / one after the other: {min(ratios):.3f}")
-    assert min(ratios) < 0.8, ratios
+    serial = solve().table
+    results = [None, None]
+    barrier = threading.Barrier(2)
+
+    def run(i):
+        barrier.wait()
+        results[i] = solve().table
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for r in results:
+        assert np.array_equal(r, serial)
