@@ -8,7 +8,7 @@ coordinates, the summary and the conversion to numpy. Then two solves one after 
 two on Python threads at once, without and with geardyn.tune_heap() (each in a fresh process: the
 tuning is process-wide). Medians of --repeats runs.
 
-Usage: PYTHONPATH=build/python python3 benchmarks/python_overhead.py [--repeats 5]
+Usage (after `. build/env.sh`): python3 benchmarks/python_overhead.py [--repeats 5]
 """
 import argparse
 import json

@@ -81,3 +81,18 @@ endif()
 # include/geardyn/geardyn.hpp includes every public header.
 add_test(NAME install.umbrella_header_complete
   COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -P ${CMAKE_CURRENT_SOURCE_DIR}/umbrella_header_test.cmake)
+
+# The documented commands, run as written (tests/readme_commands_test.py): every ```sh and ```python
+# block of README.md and data/golden/README.md, after `. build/env.sh`, each block in a scratch
+# folder of this build tree (~1 min). The fixture docs.write_env writes build/env.sh as
+# scripts/setup.sh does. It needs the whole build (the CLI, the Python module, the install).
+find_program(GEARDYN_BASH bash)
+find_program(GEARDYN_TEST_PYTHON3 python3)
+if(GEARDYN_BASH AND GEARDYN_TEST_PYTHON3)
+  add_test(NAME docs.write_env COMMAND ${GEARDYN_BASH} ${PROJECT_SOURCE_DIR}/scripts/write-env.sh ${PROJECT_BINARY_DIR})
+  add_test(NAME docs.readme_commands
+    COMMAND ${GEARDYN_TEST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands_test.py --source ${PROJECT_SOURCE_DIR}
+            --build ${PROJECT_BINARY_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/readme_commands)
+  set_tests_properties(docs.write_env PROPERTIES FIXTURES_SETUP geardyn_env)
+  set_tests_properties(docs.readme_commands PROPERTIES FIXTURES_REQUIRED geardyn_env TIMEOUT 900 LABELS docs)
+endif()

@@ -11,7 +11,8 @@ and 0.03...0.17 for the gear mesh without choosing. This sweeps both ranges on t
          solution, max|modal - exact| / max|exact|, in %.
 
 Usage: python3 examples/python/damping_study.py [--out damping_study.png] [--shaft N] [--mesh N]
-(PYTHONPATH=build/python in a build tree; installed, `import geardyn` just works.)
+(In the build tree after `. build/env.sh`, which makes python3 the module's interpreter; installed,
+`import geardyn` just works.)
 """
 import argparse
 import os
