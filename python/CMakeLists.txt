@@ -63,24 +63,71 @@ endforeach()
 add_custom_target(geardyn_python_files ALL DEPENDS ${_staged})
 add_dependencies(geardyn_python geardyn_python_files)
 
-# Install: into site-packages of that interpreter (Debian: /usr/lib/python3/dist-packages), or
-# -DGEARDYN_PYTHON_INSTALL_DIR=... (relative to the prefix).
-if(NOT GEARDYN_PYTHON_INSTALL_DIR)
-  execute_process(COMMAND ${Python3_EXECUTABLE} -c
-    "import sysconfig, os; p = sysconfig.get_path('purelib', 'deb_system' if 'deb_system' in sysconfig.get_scheme_names() else None, {'base': '', 'platbase': ''}); print(p.lstrip(os.sep))"
-    OUTPUT_VARIABLE _purelib OUTPUT_STRIP_TRAILING_WHITESPACE)
-  set(GEARDYN_PYTHON_INSTALL_DIR ${_purelib} CACHE STRING "Where geardyn's Python package is installed, relative to the prefix")
+# Install: into the folder that interpreter searches for packages of the install prefix, decided
+# at install time (`cmake --install --prefix P` gives P only then) by python/install_dir.py: for
+# /usr Debian's /usr/lib/python3/dist-packages (the Debian package), for /usr/local its
+# lib/python3.X/dist-packages, for the user base (~/.local, $PYTHONUSERBASE) the user's
+# site-packages; a prefix it does not search gets lib/python3.X/site-packages and a note. CPack
+# installs into <build>/_CPack_Packages/<system>/<generator>/<package>/<packaging prefix>: the
+# folder is decided for the packaging prefix. -DGEARDYN_PYTHON_INSTALL_DIR=... (relative to the
+# prefix) fixes the folder at configure time instead.
+set(GEARDYN_PYTHON_INSTALL_DIR "" CACHE STRING
+    "Where geardyn's Python package is installed, relative to the prefix (empty: decided at install time)")
+get_property(_help CACHE GEARDYN_PYTHON_INSTALL_DIR PROPERTY HELPSTRING)
+if(_help STREQUAL "Where geardyn's Python package is installed, relative to the prefix")
+  # A build tree configured before the folder was decided at install time holds the interpreter's
+  # folder for /usr under the old help string: decide at install time from now on.
+  set_property(CACHE GEARDYN_PYTHON_INSTALL_DIR PROPERTY VALUE "")
+  set_property(CACHE GEARDYN_PYTHON_INSTALL_DIR PROPERTY HELPSTRING
+               "Where geardyn's Python package is installed, relative to the prefix (empty: decided at install time)")
+  set(GEARDYN_PYTHON_INSTALL_DIR "")
 endif()
 # Installed, the package finds the bundled models relative to itself (the library's data_dir()
-# looks beside the CLI and the library, not beside site-packages).
-file(RELATIVE_PATH _package_to_data ${CMAKE_INSTALL_PREFIX}/${GEARDYN_PYTHON_INSTALL_DIR}/geardyn
+# looks beside the CLI and the library, not beside site-packages): a path fixed at compile time,
+# for a folder three levels below the prefix (lib/python3.X/site-packages, lib/python3/dist-packages),
+# which the install checks.
+set(_python_dir_for_data ${GEARDYN_PYTHON_INSTALL_DIR})
+if(NOT _python_dir_for_data)
+  set(_python_dir_for_data lib/python/site-packages)
+endif()
+file(RELATIVE_PATH _package_to_data ${CMAKE_INSTALL_PREFIX}/${_python_dir_for_data}/geardyn
      ${CMAKE_INSTALL_FULL_DATADIR}/geardyn)
 target_compile_definitions(geardyn_python PRIVATE GEARDYN_PACKAGE_TO_DATA="${_package_to_data}"
                            GEARDYN_PY_BUILD_TREE="${CMAKE_BINARY_DIR}")
-install(TARGETS geardyn_python LIBRARY DESTINATION ${GEARDYN_PYTHON_INSTALL_DIR}/geardyn)
-foreach(f IN LISTS _py_files)
-  install(FILES geardyn/${f} DESTINATION ${GEARDYN_PYTHON_INSTALL_DIR}/geardyn)
-endforeach()
+if(GEARDYN_PYTHON_INSTALL_DIR)
+  install(TARGETS geardyn_python LIBRARY DESTINATION ${GEARDYN_PYTHON_INSTALL_DIR}/geardyn)
+  foreach(f IN LISTS _py_files)
+    install(FILES geardyn/${f} DESTINATION ${GEARDYN_PYTHON_INSTALL_DIR}/geardyn)
+  endforeach()
+else()
+  list(TRANSFORM _py_files PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/geardyn/ OUTPUT_VARIABLE _py_sources)
+  install(CODE "set(_geardyn_python [==[${Python3_EXECUTABLE}]==])
+set(_geardyn_install_dir_py [==[${CMAKE_CURRENT_SOURCE_DIR}/install_dir.py]==])
+set(_geardyn_module [==[$<TARGET_FILE:geardyn_python>]==])
+set(_geardyn_files [==[${_py_sources}]==])
+set(_geardyn_package_to_data [==[${_package_to_data}]==])
+set(_geardyn_datadir [==[${GEARDYN_INSTALL_DATADIR}]==])")
+  install(CODE [==[
+set(_prefix "${CMAKE_INSTALL_PREFIX}")
+if(_prefix MATCHES "/_CPack_Packages/[^/]+/[^/]+/[^/]+(/.*)$")
+  set(_prefix "${CMAKE_MATCH_1}")
+endif()
+execute_process(COMMAND "${_geardyn_python}" "${_geardyn_install_dir_py}" "${_prefix}"
+                OUTPUT_VARIABLE _dir OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _rc)
+if(NOT _rc EQUAL 0 OR _dir STREQUAL "")
+  message(FATAL_ERROR "geardyn: ${_geardyn_python} ${_geardyn_install_dir_py} ${_prefix} failed (${_rc})")
+endif()
+get_filename_component(_data "${_prefix}/${_dir}/geardyn/${_geardyn_package_to_data}" ABSOLUTE)
+get_filename_component(_data_expected "${_prefix}/${_geardyn_datadir}" ABSOLUTE)
+if(NOT _data STREQUAL _data_expected)
+  message(WARNING "geardyn: the Python package in ${_prefix}/${_dir} will not find the models in "
+                  "${_data_expected} (it looks in ${_data}); set GEARDYN_DATA_DIR")
+endif()
+file(INSTALL DESTINATION "${CMAKE_INSTALL_PREFIX}/${_dir}/geardyn" TYPE MODULE FILES "${_geardyn_module}"
+     PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+file(INSTALL DESTINATION "${CMAKE_INSTALL_PREFIX}/${_dir}/geardyn" TYPE FILE FILES ${_geardyn_files})
+]==])
+endif()
 
 if(GEARDYN_BUILD_TESTS)
   # The pytest suite (python/tests). It asserts results only, never a speed-up (that is

@@ -42,6 +42,9 @@ file(REMOVE_RECURSE "${WORK_DIR}")
 set(prefix "${WORK_DIR}/prefix")
 unset(ENV{GEARDYN_DATA_DIR})
 
+# The prefix is the Python user base (PYTHONUSERBASE), a prefix the interpreter searches: the
+# install puts the Python module where that interpreter looks for it (python/install_dir.py).
+set(ENV{PYTHONUSERBASE} "${prefix}")
 run("cmake --install" "${CMAKE_COMMAND}" --install "${BUILD_DIR}" --prefix "${prefix}" --config "${BUILD_TYPE}")
 foreach(f include/geardyn/geardyn.hpp include/geardyn/data_dir.hpp share/geardyn/paper2022.toml bin/geardyn)
   if(NOT EXISTS "${prefix}/${f}")
@@ -65,6 +68,33 @@ expect("${out}" "mode 1: 0\\.00 Hz \\(rigid\\)\nmode 2: 123\\.03 Hz\nmode 3: 204
 # Mesh force peaks at ~5.6 kN; CVODE at the default tolerances is within ~4e-8 of it (2e-4 N).
 # The difference is printed as d.dde-XX: an exponent of -03 or below means < 1e-2 N.
 expect("${out}" "max mesh-force difference [0-9]\\.[0-9]+e-(0[3-9]|[1-9][0-9]) N" "modes_and_solvers (difference < 1e-2 N)")
+
+# The installed Python module, when the build has one: its interpreter imports it from the prefix
+# (not the build tree, which is not on sys.path) and solves a bundled model. (Which models: this
+# prefix lies in the build tree, where the package takes the source tree's; scripts/ci-package.sh
+# checks that the packaged module reads /usr/share/geardyn.)
+file(STRINGS "${BUILD_DIR}/CMakeCache.txt" python REGEX "^Python3_EXECUTABLE:[A-Z]*=")
+string(REGEX REPLACE "^[^=]*=" "" python "${python}")
+file(GLOB python_module "${BUILD_DIR}/python/geardyn/_core*.so")
+if(python AND python_module)
+  file(REAL_PATH "${prefix}" real_prefix)
+  file(REAL_PATH "${BUILD_DIR}" real_build)
+  unset(ENV{PYTHONPATH})
+  run("import geardyn (${python}, PYTHONUSERBASE=${prefix})" "${python}" -c [=[
+import os, sys
+import geardyn
+build = os.path.realpath(sys.argv[1])
+print("build tree on sys.path:", os.path.join(build, "python") in [os.path.realpath(p) for p in sys.path if p])
+print("module:", os.path.realpath(geardyn.__file__))
+print("modes:", len(geardyn.Model.bundled().modes().frequency_hz))
+]=] "${real_build}" WORKING_DIRECTORY "${WORK_DIR}")
+  message(STATUS "installed Python module:\n${out}")
+  expect_substring("${out}" "build tree on sys.path: False" "import geardyn (BUILD/python not on sys.path)")
+  expect("${out}" "module: ${real_prefix}/lib[^\n]*/geardyn/__init__.py\n" "import geardyn (from the prefix)")
+  expect_substring("${out}" "modes: 4\n" "geardyn.Model.bundled().modes()")
+else()
+  message(STATUS "skipped: the installed Python module (the build has none)")
+endif()
 
 # The installed CLI takes its data from its own prefix, also after the prefix is copied elsewhere.
 file(COPY "${prefix}" DESTINATION "${WORK_DIR}/copied")
