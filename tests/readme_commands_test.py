@@ -16,7 +16,8 @@ scripts/write-env.sh; the ctest fixture docs.write_env writes it for this build)
 build/env.sh the commands run with the caller's PATH. A command passes when it exits 0.
 
 Commands that cannot run here are listed in SKIP (whole blocks in SKIP_BLOCKS) with the reason;
-a command that takes more than LONG_S seconds is reported and belongs there too. EXPECTED_FAIL
+a command that takes more than LONG_S seconds is reported (not failed: its time depends on the
+machine's load) as a candidate for it. EXPECTED_FAIL
 lists commands that fail until another change lands; one that passes is reported, so that the
 list cannot outlive its reason. An entry of any list that matches no documented command fails the
 test too (the document changed: update the list).
@@ -66,7 +67,7 @@ SKIP_BLOCKS = {
 EXPECTED_FAIL = {
 }
 
-LONG_S = 20       # a command slower than this is reported: list it in SKIP, with its time
+LONG_S = 20       # a command slower than this is reported (the example build: 10 s alone, 27 s in ctest -j2)
 TIMEOUT_S = 300   # a command slower than this fails
 
 LINKS = ["data", "examples", "scripts", "benchmarks"]
@@ -179,10 +180,8 @@ def main():
                     note += f" exit {rc}: {err}"
                 elif expected:
                     note += " but it passes now: remove it from EXPECTED_FAIL"
-                if seconds > LONG_S:
-                    note += f" [takes {seconds:.0f} s > {LONG_S} s: list it in SKIP]"
-                    ok = False
-                    status = "FAIL "
+                if seconds > LONG_S:  # reported, never a failure: the time depends on the machine's load
+                    note += f" [took {seconds:.0f} s > {LONG_S} s: a candidate for SKIP]"
                 print(f"{status}{seconds:6.1f} s  {where} {shown}{note}", flush=True)
                 if not ok:
                     failures.append(f"{where} {shown}")
