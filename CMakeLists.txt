@@ -51,6 +51,7 @@ add_library(geardyn
   src/damping_report.cpp
   src/model.cpp
   src/model_file.cpp
+  src/suggest.cpp
   src/loads.cpp
   src/modal.cpp
   src/cvode_solver.cpp

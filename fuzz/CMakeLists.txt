@@ -21,6 +21,7 @@ add_library(geardyn_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/src/damping.cpp
   ${PROJECT_SOURCE_DIR}/src/model.cpp
   ${PROJECT_SOURCE_DIR}/src/model_file.cpp
+  ${PROJECT_SOURCE_DIR}/src/suggest.cpp
   ${PROJECT_SOURCE_DIR}/src/loads.cpp
   ${PROJECT_SOURCE_DIR}/src/modal.cpp
   ${PROJECT_SOURCE_DIR}/src/coordinates.cpp

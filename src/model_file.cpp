@@ -19,6 +19,7 @@
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/solver.hpp"
+#include "geardyn/suggest.hpp"
 #include "geardyn/units.hpp"
 
 namespace geardyn {
@@ -55,29 +56,9 @@ std::string render(const toml::node* n) {
   return out;
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> d(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t prev = d[0];
-    d[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t cur = d[j];
-      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      prev = cur;
-    }
-  }
-  return d[b.size()];
-}
-
+// The did-you-mean of a key among the allowed ones (sorted: a tie suggests the first).
 std::string suggestion(const std::string& key, const Keys& allowed) {
-  std::string best;
-  std::size_t bd = 3;
-  for (const auto& k : allowed) {
-    const std::size_t d = edit_distance(key, k);
-    if (d < bd) { bd = d; best = k; }
-  }
-  return best.empty() ? "" : " (did you mean '" + best + "'?)";
+  return did_you_mean(key, std::vector<std::string>(allowed.begin(), allowed.end()));
 }
 
 // toml++ 3.3.0 (Debian 12) reaches __builtin_unreachable() in is_non_ascii_horizontal_whitespace()

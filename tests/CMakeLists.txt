@@ -36,6 +36,7 @@ set(GEARDYN_TESTS
   damping_test
   damping_report_test
   fit_test
+  suggest_test
 )
 
 foreach(t IN LISTS GEARDYN_TESTS)

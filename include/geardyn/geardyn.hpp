@@ -30,5 +30,6 @@
 #include "geardyn/response.hpp"
 #include "geardyn/settings.hpp"
 #include "geardyn/solver.hpp"
+#include "geardyn/suggest.hpp"
 #include "geardyn/sweep.hpp"
 #include "geardyn/units.hpp"
