@@ -113,6 +113,7 @@ int cmd_simulate(const Args& args) {
 
     ProgressBar bar("s simulated");
     SolveRequest req = SolveRequest::make(m, co, m.simulation);
+    check_settings_solver(co, req);  // a refusal names the key or option that chose the solver
     if (solver.capabilities.adaptive) req.progress = [&](double t, double t_end) { bar.update(t, t_end); };
     const Response r = make_solver(solver.kind)->solve(m, co, req);
     bar.finish();

@@ -194,12 +194,18 @@ class Reader {
 
   [[noreturn]] void fail(const toml::table& t, const std::string& key, const std::string& path,
                          const std::string& msg) const {
+    throw InputError(context(t, key, path) + ": " + msg);
+  }
+
+  // "WHERE: PATH = VALUE", how every message about a value begins; WHERE is FILE:LINE or the
+  // override that gave it ("--set KEY=VALUE", "--t-end 5").
+  std::string context(const toml::table& t, const std::string& key, const std::string& path) const {
     const toml::node* n = t.get(key);
     std::string where;
     auto o = origin.find({&t, key});
     if (o != origin.end()) where = o->second;
     else where = location(n ? n : &t);
-    throw InputError(where + ": " + path + " = " + render(n) + ": " + msg);
+    return where + ": " + path + " = " + render(n);
   }
 
   [[noreturn]] void fail_at(const toml::node* n, const std::string& msg) const {
@@ -878,6 +884,7 @@ void read_solver(const SimulationField& f, SimulationSettings& s) {
   } catch (const InputError&) {
     f.fail("unknown solver (known: " + solver_names() + ")");
   }
+  s.solver_source = f.rd.context(f.t, f.key, f.path);
 }
 
 void read_method(const SimulationField& f, SimulationSettings& s) {
@@ -988,6 +995,7 @@ void read_number(const SimulationField& f, const SimulationRow& row, SimulationS
 
 void read_simulation(const Reader& rd, const toml::table& root, Model& m) {
   SimulationSettings& s = m.simulation;
+  s.solver_source = rd.file();  // the default solver; read_solver names the key that chose another
   if (const toml::node* n = root.get("simulation")) {
     const toml::table* t = n->as_table();
     if (!t) rd.fail_at(n, "[simulation] must be a table");

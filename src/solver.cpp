@@ -27,12 +27,15 @@ std::unique_ptr<Solver> make_solver(SolverKind kind) {
 std::string Solver::name() const { return solver_info(kind()).name; }
 SolverCapabilities Solver::capabilities() const { return solver_info(kind()).capabilities; }
 
-void check_solver_supports(SolverKind kind, const Coordinates& co, const SolveRequest& req) {
+namespace {
+
+// check_solver_supports, each refusal prefixed with `where` (+ ": ") unless it is empty.
+void check_supports_at(SolverKind kind, const Coordinates& co, const SolveRequest& req, const std::string& where) {
   const SolverInfo& info = solver_info(kind);
   const SolverCapabilities& c = info.capabilities;
+  const std::string at = where.empty() ? "" : where + ": ";
   auto refuse = [&](const Element& e, const std::string& why) {
-    throw InputError(std::string(info.name) + " cannot solve " + e.label() + ": its element law '" + e.law->name() + "' " +
-                     why);
+    throw InputError(at + info.name + " cannot solve " + e.label() + ": its element law '" + e.law->name() + "' " + why);
   };
   if (!c.events)
     if (const Element* e = first_element_with_events(co))
@@ -48,9 +51,19 @@ void check_solver_supports(SolverKind kind, const Coordinates& co, const SolveRe
       refuse(*e, "is not linear, and the " + std::string(info.name) + " solver represents linear laws only");
   }
   if (req.explicit_initial_state && !c.explicit_initial_state)
-    throw InputError(std::string(info.name) + " cannot start from an explicit initial state");
+    throw InputError(at + info.name + " cannot start from an explicit initial state");
   if (req.outputs.sensitivity && !c.sensitivity)
-    throw InputError(std::string(info.name) + " does not compute the sensitivity of its final state to the initial state");
+    throw InputError(at + info.name + " does not compute the sensitivity of its final state to the initial state");
+}
+
+}  // namespace
+
+void check_solver_supports(SolverKind kind, const Coordinates& co, const SolveRequest& req) {
+  check_supports_at(kind, co, req, "");
+}
+
+void check_settings_solver(const Coordinates& co, const SolveRequest& req) {
+  check_supports_at(req.settings.solver, co, req, req.settings.solver_source);
 }
 
 void Solver::check_supports(const Coordinates& co, const SolveRequest& req) const {

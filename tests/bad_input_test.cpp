@@ -149,8 +149,12 @@ const Bad kTable[] = {
     {"damping_in_clearance_not_bool", "modes $MODEL", BACKLASH "damping_in_clearance = 3\n", "$MODEL:15: mesh.g.damping_in_clearance = 3: expected true or false"},
     {"damping_in_clearance_without_backlash", "simulate $MODEL", ROTORS MESH "damping_in_clearance = true\n", "mesh.g.damping_in_clearance = true: only used with backlash", true},
     {"backlash_with_law", "modes $MODEL", ROTORS MESH "law = \"linear\"\nbacklash = 0\n", "mesh.g.backlash = 0: give either law or the mesh keys backlash/stiffness_variation/transmission_error, not both"},
-    {"fourier_exact", "simulate $MODEL", FOURIER "[simulation]\nsolver = \"exact\"\nt_end = 0.05\n", "exact cannot solve mesh 'g': its element law 'varying stiffness' is not piecewise affine", true},
-    {"backlash_modal", "simulate $MODEL", BACKLASH "[simulation]\nsolver = \"modal\"\nt_end = 0.05\n", "modal cannot solve mesh 'g': its element law 'backlash' switches between discrete states", true},
+    // A solver that cannot run the model: the message names the key that chose it (issue 30; the
+    // options that choose one: cli_test.cpp).
+    {"fourier_exact", "simulate $MODEL", FOURIER "[simulation]\nsolver = \"exact\"\nt_end = 0.05\n",
+     "$MODEL:20: simulation.solver = \"exact\": exact cannot solve mesh 'g': its element law 'varying stiffness' is not piecewise affine", true},
+    {"backlash_modal", "simulate $MODEL", BACKLASH "[simulation]\nsolver = \"modal\"\nt_end = 0.05\n",
+     "$MODEL:16: simulation.solver = \"modal\": modal cannot solve mesh 'g': its element law 'backlash' switches between discrete states", true},
     {"fourier_sweep_exact", "sweep $MODEL --solver exact --param mesh.g.stiffness=1e8,2e8" SHORT, FOURIER, "exact cannot solve mesh 'g'", true},
     {"initial_deflection_unknown", "simulate $MODEL", BACKLASH "[simulation]\ninitial_state = \"deflections\"\ninitial_deflection.mesh.h = \"1 um\"\n",
      "$MODEL:17: simulation.initial_deflection.mesh.h = \"1 um\": no mesh named 'h'", true},

@@ -69,6 +69,29 @@ TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_NE(r.err.find("usage error"), std::string::npos);
 }
 
+// A solver that cannot run the model names what chose it (issue 30): the model file's key (with
+// its line), --solver, or --set; the whole line, as the model reader words its errors.
+TEST(Cli, SolverRefusalNamesTheKeyOrOptionThatChoseIt) {
+  const std::string backlash = kData + "/paper2022_backlash.toml";
+  const std::string refusal = "modal cannot solve mesh 'main': its element law 'backlash' switches between discrete states "
+                              "(contact or stiffness: events), and the modal solver locates no events\n";
+  CliRun r = run_cli("simulate '" + backlash + "' --solver modal");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "geardyn simulate: error: --solver modal: simulation.solver = \"modal\": " + refusal);
+  r = run_cli("simulate '" + backlash + "' --set simulation.solver=modal");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "geardyn simulate: error: --set simulation.solver=modal: simulation.solver = \"modal\": " + refusal);
+  std::string model = slurp(backlash);
+  const auto at = model.find("[simulation]\n");
+  ASSERT_NE(at, std::string::npos);
+  model.insert(at + 13, "solver = \"modal\"\n");
+  const std::string path = write_model("backlash_modal.toml", model);
+  const long line = std::count(model.begin(), model.begin() + static_cast<long>(at), '\n') + 2;
+  r = run_cli("simulate '" + path + "'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "geardyn simulate: error: " + path + ":" + std::to_string(line) + ": simulation.solver = \"modal\": " + refusal);
+}
+
 TEST(Cli, ModesTableOnTheBundledModel) {
   const CliRun r = run_cli("modes");
   ASSERT_EQ(r.status, 0) << r.err;

@@ -40,6 +40,10 @@ struct SimulationSettings {
   /// (6.4e-9), for < 1 % more steps.
   double atol = 1e-14;
   SolverKind solver = SolverKind::Cvode;  ///< the solver `geardyn simulate` runs
+  /// Where `solver` was chosen, as messages about it begin: "FILE:LINE: simulation.solver =
+  /// \"modal\"", "--solver modal: simulation.solver = \"modal\"" (an override), the file alone
+  /// (the default); empty for settings built in code. check_settings_solver (solver.hpp) uses it.
+  std::string solver_source;
   CvodeMethod method = CvodeMethod::Bdf;  ///< CVODE linear multistep family
   int max_order = 0;             ///< 0 = CVODE's default (5 for BDF, 12 for Adams)
   long max_steps = 2000000;      ///< integrator steps allowed per output interval

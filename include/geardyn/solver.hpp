@@ -116,6 +116,11 @@ inline std::unique_ptr<Solver> make_solver(const std::string& name) { return mak
 
 /// What Solver::check_supports does, for solver `kind` without an instance.
 void check_solver_supports(SolverKind kind, const Coordinates& co, const SolveRequest& req);
+/// check_solver_supports for the solver the settings chose (req.settings.solver), a refusal
+/// beginning with where they chose it (SimulationSettings::solver_source): "FILE:LINE:
+/// simulation.solver = \"modal\": modal cannot solve mesh 'm': …". Callers that run the settings'
+/// own solver (geardyn simulate) check with it before Solver::solve.
+void check_settings_solver(const Coordinates& co, const SolveRequest& req);
 
 /// One solve with a fresh solver and the model's own settings (m.simulation).
 Response solve(const Model& m, const Coordinates& co, SolverKind kind);
