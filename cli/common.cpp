@@ -11,6 +11,7 @@
 #include "geardyn/data_dir.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/io.hpp"
+#include "geardyn/suggest.hpp"
 
 namespace geardyn::cli {
 
@@ -57,7 +58,15 @@ bool parse_args(const std::vector<std::string>& args, const std::string& usage, 
     list_options(all, pos);
     return false;
   }
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  try {
+    po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  } catch (const po::unknown_option& e) {  // every command's unknown --option, with the did-you-mean
+    const std::string given = e.get_option_name();
+    std::vector<std::string> known;
+    if (given.rfind("--", 0) == 0)
+      for (const auto& o : all.options()) known.push_back("--" + o->long_name());
+    throw po::error(e.what() + did_you_mean(given, known));
+  }
   if (vm.count("help")) {
     std::cout << usage << "\n\n" << all << "\n";
     return false;

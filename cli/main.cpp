@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "geardyn/suggest.hpp"
 #include "geardyn/sweep.hpp"
 
 namespace {
@@ -72,6 +73,8 @@ int main(int argc, char** argv) {
   const geardyn::cli::Args args(argv + 2, argv + argc);
   for (const Command& c : kCommands)
     if (cmd == c.name) return c.run(args);
-  std::cerr << "geardyn: unknown command '" << cmd << "' (see geardyn --help)\n";
+  std::vector<std::string> names;
+  for (const Command& c : kCommands) names.emplace_back(c.name);
+  std::cerr << "geardyn: unknown command '" << cmd << "'" << geardyn::did_you_mean(cmd, names) << " (see geardyn --help)\n";
   return geardyn::cli::kBadInput;
 }

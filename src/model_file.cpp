@@ -1272,6 +1272,7 @@ std::vector<toml::table*> element_targets(toml::table& root, const std::vector<s
   if (parts.size() < 3) throw InputError(origin + ": malformed key (expected " + kind + "." + (kind == "torque" ? "N" : kind == "ground" ? "ROTOR" : "NAME") + ".KEY)");
   const std::string& sel = parts[1];
   std::vector<toml::table*> targets;
+  std::vector<std::string> names;  // of that kind, for the did-you-mean
   toml::array* a = root.get_as<toml::array>(kind);
   if (kind == "torque" && sel != "*") {
     std::size_t idx = 0;
@@ -1289,11 +1290,13 @@ std::vector<toml::table*> element_targets(toml::table& root, const std::vector<s
       if (!t) continue;
       const char* id = kind == "ground" ? "rotor" : "name";
       const toml::node* nm = t->get(id);
+      if (nm && nm->as_string()) names.push_back(nm->as_string()->get());
       if (sel == "*" || (nm && nm->as_string() && nm->as_string()->get() == sel)) targets.push_back(t);
     }
   }
   if (targets.empty())
-    throw InputError(origin + ": no " + kind + (sel == "*" ? "" : kind == "torque" ? " number " + sel : kind == "ground" ? " on rotor '" + sel + "'" : " named '" + sel + "'") + " in the model");
+    throw InputError(origin + ": no " + kind + (sel == "*" ? "" : kind == "torque" ? " number " + sel : kind == "ground" ? " on rotor '" + sel + "'" : " named '" + sel + "'") + " in the model" +
+                     (sel == "*" ? "" : did_you_mean(sel, names)));
   return targets;
 }
 

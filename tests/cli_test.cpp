@@ -69,6 +69,40 @@ TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_NE(r.err.find("usage error"), std::string::npos);
 }
 
+// A misspelt option of any command is refused with the option it resembles (issue 30): every
+// long option of every command (--list-commands, COMMAND --list-options), misspelt by one letter
+// inserted after its first (boost's prefix guessing takes no insertion for the option).
+TEST(Cli, EveryMisspeltOptionOfEveryCommandSuggestsTheOption) {
+  const CliRun commands = run_cli("--list-commands");
+  ASSERT_EQ(commands.status, 0) << commands.err;
+  std::istringstream cl(commands.out);
+  int options = 0;
+  for (std::string line; std::getline(cl, line);) {
+    const std::string cmd = line.substr(0, line.find('\t'));
+    const CliRun list = run_cli(cmd + " --list-options");
+    ASSERT_EQ(list.status, 0) << cmd << ": " << list.err;
+    std::istringstream ol(list.out);
+    for (std::string o; std::getline(ol, o);) {
+      if (o.rfind("option\t--", 0) != 0) continue;
+      const std::string name = o.substr(7, o.find('\t', 7) - 7);  // --NAME
+      const std::string typo = name.substr(0, 3) + "q" + name.substr(3);
+      const CliRun r = run_cli(cmd + " " + typo + " 1");
+      ++options;
+      EXPECT_EQ(r.status, 2) << cmd << " " << typo;
+      EXPECT_EQ(r.err, "geardyn " + cmd + ": usage error: unrecognised option '" + typo + "' (did you mean '" + name +
+                           "'?) (see geardyn " + cmd + " --help)\n");
+    }
+  }
+  EXPECT_GE(options, 50);
+}
+
+TEST(Cli, MisspeltCommandSuggestsTheCommand) {
+  const CliRun r = run_cli("simulat");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "geardyn: unknown command 'simulat' (did you mean 'simulate'?) (see geardyn --help)\n");
+  EXPECT_EQ(run_cli("frobnicate").err, "geardyn: unknown command 'frobnicate' (see geardyn --help)\n");
+}
+
 // A solver that cannot run the model names what chose it (issue 30): the model file's key (with
 // its line), --solver, or --set; the whole line, as the model reader words its errors.
 TEST(Cli, SolverRefusalNamesTheKeyOrOptionThatChoseIt) {
@@ -90,6 +124,18 @@ TEST(Cli, SolverRefusalNamesTheKeyOrOptionThatChoseIt) {
   r = run_cli("simulate '" + path + "'");
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "geardyn simulate: error: " + path + ":" + std::to_string(line) + ": simulation.solver = \"modal\": " + refusal);
+}
+
+// A misspelt element in a --set key: the nearest name of that kind (issue 30).
+TEST(Cli, MisspeltElementNameSuggestsTheElement) {
+  const std::string grounded = write_model("grounded.toml", "[[rotor]]\nname = \"a\"\ninertia = 1\n[[ground]]\nrotor = \"a\"\nstiffness = 5\n");
+  CliRun r = run_cli("modes '" + grounded + "' --set ground.aa.stiffness=1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "geardyn modes: error: --set ground.aa.stiffness=1: no ground on rotor 'aa' in the model (did you mean 'a'?)\n");
+  r = run_cli("modes --set shaft.III.stiffness=1");
+  EXPECT_EQ(r.err, "geardyn modes: error: --set shaft.III.stiffness=1: no shaft named 'III' in the model (did you mean 'II'?)\n");
+  r = run_cli("modes --set torque.7.value=1");  // torques are numbered: nothing to suggest
+  EXPECT_EQ(r.err, "geardyn modes: error: --set torque.7.value=1: no torque number 7 in the model\n");
 }
 
 TEST(Cli, ModesTableOnTheBundledModel) {
