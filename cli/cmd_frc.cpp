@@ -14,8 +14,8 @@
 namespace geardyn::cli {
 namespace {
 
-void print_text(const FrcResult& r, const std::string& path, const std::string& out) {
-  std::printf("model: %s\n", path.c_str());
+void print_text(const FrcResult& r, const std::string& name, const std::string& path, const std::string& out) {
+  std::printf("model: %s (%s)\n", name.c_str(), path.c_str());
   for (const FrcParameter& p : r.parameters)
     std::printf("parameter: %s from %.10g to %.10g %s (%d points)\n", p.key.c_str(), p.from, p.to, p.unit.c_str(), p.points);
   long cont = 0, up = 0, down = 0, chart = 0, unstable = 0;
@@ -96,7 +96,8 @@ int cmd_frc(const Args& args) {
       write_frc_csv(std::cout, r);
       return 0;
     }
-    print_text(r, path, out);
+    // The model's name as every command prints it (its [model] name or the file's stem).
+    print_text(r, load_model_string(text, path, o.base_overrides).name, path, out);
     return 0;
   });
 }

@@ -920,6 +920,17 @@ TEST(CliFrc, JsonFieldsAndTheCsv) {
   EXPECT_EQ(csv_words(csv, "regime_main").size(), csv_words(csv, "kind").size());
 }
 
+// The text report begins "model: NAME (PATH)" like every other command's (issue 30).
+TEST(CliFrc, TextReportNamesTheModelLikeEveryCommand) {
+  const std::string csv = temp_dir() + "/frc_text.csv";
+  const CliRun r = run_cli("frc '" + kPair + "' --param 'torque.0.frequency=1800 Hz:2200 Hz:4' --out '" + csv + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out.substr(0, r.out.find('\n')), "model: gear_pair_backlash (" + kPair + ")");
+  const CliRun s = run_cli("simulate '" + kPair + "' --t-end 1e-3");
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_EQ(s.out.substr(0, s.out.find('\n')), "model: gear_pair_backlash (" + kPair + ")");
+}
+
 TEST(CliFrc, RefusesWithOneLineAndNoFile) {
   const std::string csv = temp_dir() + "/refused_frc.csv";
   for (const std::string& a : {"frc '" + kPair + "' --out '" + csv + "'",  // no --param
