@@ -46,7 +46,9 @@ foreach(t IN LISTS GEARDYN_TESTS)
     GEARDYN_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     GEARDYN_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     GEARDYN_CLI="$<TARGET_FILE:geardyn_cli>")
-  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60)
+  # NO_PRETTY_VALUES: a parameterised case's ctest name ends in its generated name (Table/BadInput.
+  # ExitTwoOneLineNothingWritten/syntax), not in a dump of its parameter's bytes.
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES)
 endforeach()
 
 # cli_test runs the real executable: it must be built first.

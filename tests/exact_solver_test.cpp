@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <tuple>
 
 #include "geardyn/error.hpp"
 #include "geardyn/model_file.hpp"
@@ -105,7 +107,11 @@ TEST_P(ExactSdof, StepRampAndHarmonicMatchClosedForms) {
 INSTANTIATE_TEST_SUITE_P(Damping, ExactSdof,
                          ::testing::Combine(::testing::Values(SdofCase{"under", 0.8}, SdofCase{"critical", 8.0},
                                                               SdofCase{"over", 24.0}),
-                                            ::testing::Values(ExactPrecision::Double, ExactPrecision::LongDouble)));
+                                            ::testing::Values(ExactPrecision::Double, ExactPrecision::LongDouble)),
+                         [](const ::testing::TestParamInfo<std::tuple<SdofCase, ExactPrecision>>& i) {
+                           return std::string(std::get<0>(i.param).name) +
+                                  (std::get<1>(i.param) == ExactPrecision::Double ? "_double" : "_long_double");
+                         });
 
 TEST(ExactSolver, RigidBodyMotionIsFt2Over2J) {
   // Two rotors joined by a damped shaft, torque F on rotor 0 only: the total angular momentum obeys

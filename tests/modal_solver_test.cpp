@@ -73,7 +73,8 @@ TEST_P(ModalSdof, StepAndRampMatchClosedForms) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Damping, ModalSdof,
-                         ::testing::Values(SdofCase{"under", 0.8}, SdofCase{"critical", 8.0}, SdofCase{"over", 24.0}));
+                         ::testing::Values(SdofCase{"under", 0.8}, SdofCase{"critical", 8.0}, SdofCase{"over", 24.0}),
+                         [](const ::testing::TestParamInfo<SdofCase>& i) { return std::string(i.param.name); });
 
 TEST(ModalSolver, UndampedResonanceGrowsLinearly) {
   // J θ̈ + k θ = a sin(ωt) with ω = sqrt(k/J), from rest: θ = a/(2k) (sin ωt − ωt cos ωt).

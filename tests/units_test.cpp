@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
+#include <string>
+
 #include "geardyn/error.hpp"
 
 namespace geardyn {
@@ -17,6 +20,17 @@ struct Case {
 };
 
 class UnitConversion : public ::testing::TestWithParam<Case> {};
+
+// A case's test name: its text and quantity, letters and digits kept, each other run an
+// underscore ("804.57 kg*mm^2" as inertia: 804_57_kg_mm_2_as_moment_of_inertia).
+std::string case_name(const ::testing::TestParamInfo<Case>& i) {
+  std::string name;
+  for (char c : std::string(i.param.text) + " as " + quantity_name(i.param.q)) {
+    if (std::isalnum(static_cast<unsigned char>(c))) name += c;
+    else if (!name.empty() && name.back() != '_') name += '_';
+  }
+  return name;
+}
 
 TEST_P(UnitConversion, ConvertsToSi) {
   const Case& c = GetParam();
@@ -45,7 +59,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"100 rad/s", Quantity::AngularVelocity, 100.0},
                       Case{"60 rpm", Quantity::AngularVelocity, 2 * kPi}, Case{"1 Hz", Quantity::AngularVelocity, 2 * kPi},
                       Case{"7", Quantity::TorsionalStiffness, 7.0}, Case{"  -3.5e2   N*m ", Quantity::Torque, -350.0},
-                      Case{"2 1/s", Quantity::Frequency, 2.0}));
+                      Case{"2 1/s", Quantity::Frequency, 2.0}),
+    case_name);
 
 TEST(Units, RadiansCountAsADimension) {
   // A torsional stiffness needs /rad: a torque is the wrong dimension.
