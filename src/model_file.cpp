@@ -19,6 +19,7 @@
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/solver.hpp"
+#include "geardyn/suggest.hpp"
 #include "geardyn/units.hpp"
 
 namespace geardyn {
@@ -55,29 +56,9 @@ std::string render(const toml::node* n) {
   return out;
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> d(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t prev = d[0];
-    d[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t cur = d[j];
-      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      prev = cur;
-    }
-  }
-  return d[b.size()];
-}
-
+// The did-you-mean of a key among the allowed ones (sorted: a tie suggests the first).
 std::string suggestion(const std::string& key, const Keys& allowed) {
-  std::string best;
-  std::size_t bd = 3;
-  for (const auto& k : allowed) {
-    const std::size_t d = edit_distance(key, k);
-    if (d < bd) { bd = d; best = k; }
-  }
-  return best.empty() ? "" : " (did you mean '" + best + "'?)";
+  return did_you_mean(key, std::vector<std::string>(allowed.begin(), allowed.end()));
 }
 
 // toml++ 3.3.0 (Debian 12) reaches __builtin_unreachable() in is_non_ascii_horizontal_whitespace()
@@ -213,12 +194,18 @@ class Reader {
 
   [[noreturn]] void fail(const toml::table& t, const std::string& key, const std::string& path,
                          const std::string& msg) const {
+    throw InputError(context(t, key, path) + ": " + msg);
+  }
+
+  // "WHERE: PATH = VALUE", how every message about a value begins; WHERE is FILE:LINE or the
+  // override that gave it ("--set KEY=VALUE", "--t-end 5").
+  std::string context(const toml::table& t, const std::string& key, const std::string& path) const {
     const toml::node* n = t.get(key);
     std::string where;
     auto o = origin.find({&t, key});
     if (o != origin.end()) where = o->second;
     else where = location(n ? n : &t);
-    throw InputError(where + ": " + path + " = " + render(n) + ": " + msg);
+    return where + ": " + path + " = " + render(n);
   }
 
   [[noreturn]] void fail_at(const toml::node* n, const std::string& msg) const {
@@ -897,6 +884,7 @@ void read_solver(const SimulationField& f, SimulationSettings& s) {
   } catch (const InputError&) {
     f.fail("unknown solver (known: " + solver_names() + ")");
   }
+  s.solver_source = f.rd.context(f.t, f.key, f.path);
 }
 
 void read_method(const SimulationField& f, SimulationSettings& s) {
@@ -1007,6 +995,7 @@ void read_number(const SimulationField& f, const SimulationRow& row, SimulationS
 
 void read_simulation(const Reader& rd, const toml::table& root, Model& m) {
   SimulationSettings& s = m.simulation;
+  s.solver_source = rd.file();  // the default solver; read_solver names the key that chose another
   if (const toml::node* n = root.get("simulation")) {
     const toml::table* t = n->as_table();
     if (!t) rd.fail_at(n, "[simulation] must be a table");
@@ -1283,6 +1272,7 @@ std::vector<toml::table*> element_targets(toml::table& root, const std::vector<s
   if (parts.size() < 3) throw InputError(origin + ": malformed key (expected " + kind + "." + (kind == "torque" ? "N" : kind == "ground" ? "ROTOR" : "NAME") + ".KEY)");
   const std::string& sel = parts[1];
   std::vector<toml::table*> targets;
+  std::vector<std::string> names;  // of that kind, for the did-you-mean
   toml::array* a = root.get_as<toml::array>(kind);
   if (kind == "torque" && sel != "*") {
     std::size_t idx = 0;
@@ -1300,11 +1290,13 @@ std::vector<toml::table*> element_targets(toml::table& root, const std::vector<s
       if (!t) continue;
       const char* id = kind == "ground" ? "rotor" : "name";
       const toml::node* nm = t->get(id);
+      if (nm && nm->as_string()) names.push_back(nm->as_string()->get());
       if (sel == "*" || (nm && nm->as_string() && nm->as_string()->get() == sel)) targets.push_back(t);
     }
   }
   if (targets.empty())
-    throw InputError(origin + ": no " + kind + (sel == "*" ? "" : kind == "torque" ? " number " + sel : kind == "ground" ? " on rotor '" + sel + "'" : " named '" + sel + "'") + " in the model");
+    throw InputError(origin + ": no " + kind + (sel == "*" ? "" : kind == "torque" ? " number " + sel : kind == "ground" ? " on rotor '" + sel + "'" : " named '" + sel + "'") + " in the model" +
+                     (sel == "*" ? "" : did_you_mean(sel, names)));
   return targets;
 }
 
