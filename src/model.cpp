@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "geardyn/error.hpp"
+#include "geardyn/suggest.hpp"
 
 namespace geardyn {
 namespace {
@@ -41,7 +42,9 @@ LinearPart linear_part(const E& e) {
 std::size_t Model::rotor_index(const std::string& n) const {
   for (std::size_t i = 0; i < rotors.size(); ++i)
     if (rotors[i].name == n) return i;
-  throw InputError("no rotor named '" + n + "'");
+  std::vector<std::string> names;
+  for (const Rotor& r : rotors) names.push_back(r.name);
+  throw InputError("no rotor named '" + n + "'" + did_you_mean(n, names));
 }
 
 const char* Element::kind_name() const {

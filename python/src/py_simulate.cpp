@@ -24,6 +24,7 @@ std::shared_ptr<Simulation> simulate(const PyModel& model, const pb::dict& setti
   s->model = snapshot.load_with(extra);
   s->co = std::make_shared<const Coordinates>(Coordinates::from_model(s->model));
   const SolveRequest req = SolveRequest::make(s->model, *s->co, s->model.simulation);
+  check_settings_solver(*s->co, req);  // a refusal names the key or option that chose the solver, as the CLI's
   s->response = make_solver(s->model.simulation.solver)->solve(s->model, *s->co, req);
   s->report = simulate_json(s->model, s->response, summarize(s->model, *s->co, s->response));
   return s;
