@@ -132,7 +132,9 @@ int cmd_damping(const Args& args) {
     o.time_domain = !vm.count("no-time");
     check_damping_report_options(o);  // before the model file's own errors
     const std::string prefix = vm.count("out") ? vm["out"].as<std::string>() : "";
-    if (!prefix.empty()) check_writable(prefix + "_frf.csv");
+    if (!prefix.empty())
+      check_outputs(vm, {prefix + "_frf.csv", prefix + "_peaks.csv", prefix + "_frf.svg", prefix + "_frf.png", prefix + "_peaks.svg",
+                         prefix + "_peaks.png"});
     const DampingReport r = damping_report(read_model_text(path), path, base, o);
     if (!prefix.empty()) {
       write_file_atomically(prefix + "_frf.csv", [&](std::ostream& os) { write_damping_frf_csv(os, r); });

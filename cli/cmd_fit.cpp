@@ -126,7 +126,7 @@ int cmd_fit(const Args& args) {
     if (vm.count("rotor")) o.rotor = vm["rotor"].as<std::string>();
     o.max_iterations = vm["max-iterations"].as<int>();
     const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
-    if (!out.empty()) check_writable(out);
+    if (!out.empty()) check_outputs(vm, {out});
     const std::string text = read_model_text(path);
     const Model m = load_model_string(text, path, o.overrides);
     const Measurement data = read_measurement(vm["measured"].as<std::string>());

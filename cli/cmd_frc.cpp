@@ -77,7 +77,7 @@ int cmd_frc(const Args& args) {
     o.threads = vm["threads"].as<unsigned>();
     o.finite_differences = parse_frc_monodromy(vm["monodromy"].as<std::string>());
     const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
-    if (!out.empty()) check_writable(out);
+    if (!out.empty()) check_outputs(vm, {out});
     const std::string text = read_model_text(path);
     ProgressBar bar("of the range");
     std::mutex mu;

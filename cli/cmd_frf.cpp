@@ -66,7 +66,7 @@ int cmd_frf(const Args& args) {
       std::fprintf(stderr, "geardyn frf: linearised about drive-flank contact at the mean mesh stiffness: clearance, stiffness "
                            "variation and transmission error are ignored\n");
     const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
-    if (!out.empty()) check_writable(out);
+    if (!out.empty()) check_outputs(vm, {out});
     std::optional<std::string> rotor;
     if (vm.count("rotor")) rotor = vm["rotor"].as<std::string>();
     const FrfReport rep = frf_report(file_model, rotor, vm["f-min"].as<double>(), vm["f-max"].as<double>(), vm["points"].as<int>());

@@ -76,7 +76,7 @@ int cmd_periodic(const Args& args) {
       return 0;
     const Model m = load_model(vm);
     const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
-    if (!out.empty()) check_writable(out);
+    if (!out.empty()) check_outputs(vm, {out});
     PeriodicOptions o;
     if (vm.count("period")) o.period = parse_periodic_period(vm["period"].as<std::string>());
     o.subharmonic = vm["subharmonic"].as<int>();

@@ -214,16 +214,7 @@ int plot(const Args& args) {
 }  // namespace
 
 int cmd_plot(const Args& args) {
-  return run("plot", [&] {
-    try {
-      return plot(args);
-    } catch (const GnuplotError& e) {
-      // Valid input that gnuplot could not draw: geardyn's failure (exit 1, like a failed
-      // solver), said in one line naming gnuplot and the figure, not an "internal error".
-      std::cerr << "geardyn plot: " << e.what() << "\n";
-      return static_cast<int>(kFailure);
-    }
-  });
+  return run("plot", [&] { return plot(args); });  // a gnuplot failure: run()'s ToolError, exit 1
 }
 
 }  // namespace geardyn::cli

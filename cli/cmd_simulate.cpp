@@ -105,9 +105,11 @@ int cmd_simulate(const Args& args) {
     const Model m = load_model(vm, {{"t-end", "t_end"}, {"dt", "dt"}, {"rtol", "rtol"}, {"atol", "atol"},
                                     {"method", "method"}, {"solver", "solver"}});
     const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
-    if (!out.empty()) check_writable(out);
     const std::string events = vm.count("events") ? vm["events"].as<std::string>() : "";
-    if (!events.empty()) check_writable(events);
+    std::vector<std::string> outputs;
+    for (const std::string& f : {out, events})
+      if (!f.empty()) outputs.push_back(f);
+    check_outputs(vm, outputs);
     const Coordinates co = Coordinates::from_model(m);
     const SolverInfo& solver = solver_info(m.simulation.solver);
 

@@ -49,7 +49,7 @@ int cmd_sweep(const Args& args) {
     if (vm.count("journal")) {
       o.journal = vm["journal"].as<std::string>();
       if (o.journal.empty()) throw InputError("--journal: empty file name");
-      check_writable(o.journal);
+      check_outputs(vm, {o.journal});
     }
     const auto list = [&](const char* name) { return vm.count(name) ? vm[name].as<std::vector<std::string>>() : std::vector<std::string>{}; };
     const auto text_of = [&](const char* name) {
@@ -57,7 +57,7 @@ int cmd_sweep(const Args& args) {
     };
     const SweepGrid grid = sweep_grid(list("param"), text_of("points"), text_of("damping-model"));
     const std::string out_path = vm.count("out") ? vm["out"].as<std::string>() : "";
-    if (!out_path.empty()) check_writable(out_path);
+    if (!out_path.empty()) check_outputs(vm, {out_path});
     const std::string text = read_model_text(path);
 
     ProgressBar bar("points");
@@ -91,6 +91,7 @@ int cmd_merge(const Args& args) {
     if (!vm.count("output") || !vm.count("shards")) throw InputError("usage: geardyn merge OUT.csv SHARD.csv [SHARD.csv ...]");
     const auto shards = vm["shards"].as<std::vector<std::string>>();
     std::ostringstream merged;
+    check_outputs(vm, {vm["output"].as<std::string>()});
     merge_shards(shards, merged);  // validate everything before touching OUT
     write_file_atomically(vm["output"].as<std::string>(), [&](std::ostream& os) { os << merged.str(); });
     std::cerr << "geardyn merge: " << shards.size() << " shards -> " << vm["output"].as<std::string>() << "\n";

@@ -88,6 +88,24 @@ Model load_model(const po::variables_map& vm, const std::vector<Shortcut>& short
   return load_model_file(path, overrides);
 }
 
+std::vector<std::string> input_files(const po::variables_map& vm) {
+  std::vector<std::string> in;
+  const auto add = [&](const char* option) {
+    if (!vm.count(option)) return;
+    const boost::any& v = vm[option].value();
+    if (const auto* s = boost::any_cast<std::string>(&v)) in.push_back(*s);
+    if (const auto* l = boost::any_cast<std::vector<std::string>>(&v)) in.insert(in.end(), l->begin(), l->end());
+  };
+  in.push_back(vm.count("model") ? vm["model"].as<std::string>() : default_model_path());
+  for (const char* option : {"input", "csv", "from-state", "points", "measured", "shards"}) add(option);
+  return in;
+}
+
+void check_outputs(const po::variables_map& vm, const std::vector<std::string>& outputs) {
+  for (const std::string& o : outputs) check_writable(o);
+  check_outputs_not_inputs(outputs, input_files(vm));
+}
+
 namespace {
 
 extern "C" void on_terminating_signal(int sig) {
@@ -130,6 +148,9 @@ int run(const std::string& command, const std::function<int()>& body) {
     return kBadInput;
   } catch (const SolverError& e) {
     std::cerr << "geardyn " << command << ": solver failed: " << e.what() << "\n";
+    return kFailure;
+  } catch (const ToolError& e) {
+    std::cerr << "geardyn " << command << ": " << e.what() << "\n";
     return kFailure;
   } catch (const std::exception& e) {
     std::cerr << "geardyn " << command << ": internal error: " << e.what() << "\n";

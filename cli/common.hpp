@@ -54,6 +54,15 @@ struct Shortcut {
 /// reported as "--t-end -1: …").
 Model load_model(const po::variables_map& vm, const std::vector<Shortcut>& shortcuts = {});
 
+/// Every file the command was given, for check_outputs: the model (the bundled one when none was
+/// named), and the files of --csv, input (plot's positional), --from-state, --points (sweep's CSV),
+/// --measured and merge's shards, where the command has them.
+std::vector<std::string> input_files(const po::variables_map& vm);
+
+/// Before anything is computed: each output's directory is writable (check_writable) and no output
+/// is a file the command was given (check_outputs_not_inputs: exit 2, nothing written).
+void check_outputs(const po::variables_map& vm, const std::vector<std::string>& outputs);
+
 /// SIGINT and SIGTERM end the program at once with status 130 / 143 and one line on stderr,
 /// after removing the temporary files of writes in progress (geardyn::remove_temporary_files:
 /// write_file_atomically, plots): an interrupted run leaves the previous output file (or none),

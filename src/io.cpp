@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <thread>
@@ -147,6 +148,23 @@ void check_writable(const std::string& path) {
   const auto slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
   if (::access(dir.c_str(), W_OK) != 0) throw InputError(path + ": cannot write here (directory '" + dir + "' is missing or not writable)");
+}
+
+void check_outputs_not_inputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  const auto same = [](const std::string& a, const std::string& b) {
+    std::error_code ea, eb;
+    if (fs::exists(a, ea) && fs::exists(b, eb)) {
+      std::error_code e;
+      const bool eq = fs::equivalent(a, b, e);  // device and inode
+      if (!e) return eq;
+    }
+    return fs::absolute(a).lexically_normal() == fs::absolute(b).lexically_normal();
+  };
+  for (const std::string& o : outputs)
+    for (const std::string& i : inputs)
+      if (same(o, i))
+        throw InputError(o + ": is the input " + i + "; choose another output name (geardyn never writes over a file it was given)");
 }
 
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {

@@ -214,22 +214,6 @@ std::pair<std::string, double> metric_label(const std::string& metric) {
 
 std::string plot_data_path(const std::string& prefix) { return prefix + ".data.csv"; }
 
-void check_outputs_not_inputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs) {
-  namespace fs = std::filesystem;
-  const auto same = [](const std::string& a, const std::string& b) {
-    std::error_code ea, eb;
-    if (fs::exists(a, ea) && fs::exists(b, eb)) {
-      std::error_code e;
-      const bool eq = fs::equivalent(a, b, e);  // device and inode
-      if (!e) return eq;
-    }
-    return fs::absolute(a).lexically_normal() == fs::absolute(b).lexically_normal();
-  };
-  for (const std::string& o : outputs)
-    for (const std::string& i : inputs)
-      if (same(o, i)) throw InputError(o + ": is the input " + i + "; choose another --out (a plot never writes over its input)");
-}
-
 std::string find_gnuplot() {
   const char* path = std::getenv("PATH");
   if (!path) return "";

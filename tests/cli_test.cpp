@@ -1,6 +1,8 @@
 // The command-line program itself: help, version, modes on bundled data, exit statuses, messages.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "test_text.hpp"
 #include <sys/wait.h>
 
@@ -1030,14 +1032,14 @@ TEST(CliPlot, RefusesToWriteOverAnInputExitTwo) {
   // The same file by another spelling: ./p.data.csv is the input p.data.csv.
   CliRun r = run_cli_in(dir, "plot sweep p.data.csv --metric peak_mesh_force_main_N --out ./p");
   EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_EQ(r.err, "geardyn plot: error: ./p.data.csv: is the input p.data.csv; choose another --out (a plot never writes over its input)\n");
+  EXPECT_EQ(r.err, "geardyn plot: error: ./p.data.csv: is the input p.data.csv; choose another output name (geardyn never writes over a file it was given)\n");
   EXPECT_EQ(slurp(dir + "/p.data.csv"), before);
   EXPECT_FALSE(std::ifstream(dir + "/p.svg").good()) << "nothing is written when refused";
   // A response given as --csv, the data file spelt by an absolute path (runup writes PREFIX.data.csv).
   ASSERT_EQ(run_cli_in(dir, "simulate --t-end 0.05 --out r.data.csv").status, 0);
   r = run_cli_in(dir, "plot runup '" + kData + "/paper2022_mesh_stiffness.toml' --csv r.data.csv --out '" + dir + "/r'");
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.err, "geardyn plot: error: " + dir + "/r.data.csv: is the input r.data.csv; choose another --out (a plot never writes over its input)\n");
+  EXPECT_EQ(r.err, "geardyn plot: error: " + dir + "/r.data.csv: is the input r.data.csv; choose another output name (geardyn never writes over a file it was given)\n");
 }
 
 TEST(CliPlot, ResponseWithoutCsvKeepsAResponseOfTheSameName) {
@@ -1088,6 +1090,55 @@ TEST(CliPlot, DefaultOutIsNamedAfterTheInputAndKind) {
   r = run_cli_in(dir, "plot modes");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err, "geardyn plot: wrote paper2022-modes.data.csv\ngeardyn plot: wrote paper2022-modes.svg\ngeardyn plot: wrote paper2022-modes.png\n");
+}
+
+// No command writes over a file it was given (the model, --csv, --from-state, --points, --measured,
+// merge's shards), by any spelling: exit 2, one line, the file untouched.
+TEST(CliOutputs, NoCommandWritesOverAFileItWasGiven) {
+  const std::string dir = plot_dir("outputs_not_inputs");
+  std::system(("cp '" + kData + "/paper2022.toml' '" + dir + "/m.toml'").c_str());
+  ASSERT_EQ(run_cli_in(dir, "simulate m.toml --t-end 0.05 --out r.csv").status, 0);
+  std::ofstream(dir + "/points.csv") << "mesh.main.damping_ratio\n0.05\n";
+  std::system(("cp '" + kData + "/paper2022.toml' '" + dir + "/d_frf.csv'").c_str());  // a model a damping --out d would replace
+  const std::string model = slurp(dir + "/m.toml"), response = slurp(dir + "/r.csv"), points = slurp(dir + "/points.csv");
+  const std::string tail = ": is the input ";
+  for (const std::string& args : std::vector<std::string>{
+           "simulate m.toml --t-end 0.05 --out m.toml", "simulate m.toml --t-end 0.05 --out r.csv --events ./m.toml",
+        "frf m.toml --points 5 --out m.toml", "periodic m.toml --from-state r.csv --out r.csv",
+        "sweep m.toml --points points.csv --out ./points.csv", "sweep m.toml --param mesh.main.damping_ratio=0.1:0.2:2 --journal m.toml",
+        "fit m.toml --measured r.csv --param mesh.main.damping_ratio=0.2 --out r.csv", "damping d_frf.csv --points 10 --no-time --out d",
+        "merge r.csv r.csv"}) {
+    const CliRun r = run_cli_in(dir, args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(tail), std::string::npos) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("(geardyn never writes over a file it was given)"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_EQ(slurp(dir + "/m.toml"), model);
+  EXPECT_EQ(slurp(dir + "/r.csv"), response);
+  EXPECT_EQ(slurp(dir + "/points.csv"), points);
+}
+
+// A misspelt rotor given on the command line is suggested, as misspelt keys and elements are.
+TEST(Cli, MisspeltRotorSuggestsTheRotor) {
+  const CliRun r = run_cli("frf --rotor motr --points 5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "geardyn frf: error: no rotor named 'motr' (did you mean 'motor'?)\n");
+}
+
+// gnuplot failing on the damping report's figures is the same one line as plot's (exit 1), not an
+// "internal error".
+TEST(CliPlot, DampingFiguresGnuplotFailureIsOneLine) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
+  const std::string dir = plot_dir("damping_gnuplot_fails");
+  std::system(("mkdir -p '" + dir + "/bin'").c_str());
+  std::ofstream(dir + "/bin/gnuplot") << "#!/bin/sh\necho \"\\\"$1\\\" line 3: all points y value undefined!\" >&2\nexit 1\n";
+  std::system(("chmod +x '" + dir + "/bin/gnuplot'").c_str());
+  const std::string out = temp_dir() + "/stdout", err = temp_dir() + "/stderr";
+  const std::string cmd = "cd '" + dir + "' && PATH='" + dir + "/bin':\"$PATH\" '" + kCli + "' damping --points 10 --no-time --out d >" + out + " 2>" + err;
+  const int raw = std::system(cmd.c_str());
+  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 1);
+  EXPECT_EQ(slurp(err), "geardyn damping: gnuplot failed on the figure d_frf.svg/.png: all points y value undefined!\n");
 }
 
 }  // namespace

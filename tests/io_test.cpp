@@ -194,5 +194,28 @@ TEST(RunProgram, ExitStatusAndStandardError) {
   EXPECT_EQ(run_program({dir + "/no-such-program"}, dir + "/err"), -1);
 }
 
+// An output is refused when it is an input by any spelling: ./x and x, a symbolic or a hard link,
+// a path through '..'; other files pass.
+TEST(Io, RefusesAnOutputThatIsAnInput) {
+  namespace fs = std::filesystem;
+  const std::string dir = testing::TempDir() + "/io_outputs";
+  fs::remove_all(dir);
+  fs::create_directories(dir + "/sub");
+  std::ofstream(dir + "/x.csv") << "t_s\n0\n";
+  fs::create_symlink(dir + "/x.csv", dir + "/link.csv");
+  fs::create_hard_link(dir + "/x.csv", dir + "/hard.csv");
+  const std::string x = dir + "/x.csv";
+  for (const std::string& same : {dir + "/./x.csv", dir + "/sub/../x.csv", dir + "/link.csv", dir + "/hard.csv"})
+    EXPECT_THROW(check_outputs_not_inputs({dir + "/y.svg", same}, {x}), InputError) << same;
+  EXPECT_THROW(check_outputs_not_inputs({dir + "/sub/../new.svg"}, {dir + "/new.svg"}), InputError);  // neither exists yet
+  EXPECT_NO_THROW(check_outputs_not_inputs({dir + "/x.data.csv", dir + "/x.svg", dir + "/x.png"}, {x}));
+  try {
+    check_outputs_not_inputs({dir + "/./x.csv"}, {x});
+    ADD_FAILURE() << "not refused";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), dir + "/./x.csv: is the input " + x + "; choose another output name (geardyn never writes over a file it was given)");
+  }
+}
+
 }  // namespace
 }  // namespace geardyn

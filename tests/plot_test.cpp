@@ -239,28 +239,7 @@ TEST(PlotTool, MissingGnuplotIsToolMissingAndDataIsWritten) {
   EXPECT_FALSE(std::ifstream(prefix + ".svg").good());
 }
 
-// An output is refused when it is an input by any spelling: ./x and x, a symbolic or a hard link,
-// a path through '..'; other files pass.
-TEST(PlotOutputs, RefusesAnOutputThatIsAnInput) {
-  namespace fs = std::filesystem;
-  const std::string dir = testing::TempDir() + "/plot_outputs";
-  fs::remove_all(dir);
-  fs::create_directories(dir + "/sub");
-  std::ofstream(dir + "/x.csv") << "t_s\n0\n";
-  fs::create_symlink(dir + "/x.csv", dir + "/link.csv");
-  fs::create_hard_link(dir + "/x.csv", dir + "/hard.csv");
-  const std::string x = dir + "/x.csv";
-  for (const std::string& same : {dir + "/./x.csv", dir + "/sub/../x.csv", dir + "/link.csv", dir + "/hard.csv"})
-    EXPECT_THROW(check_outputs_not_inputs({dir + "/y.svg", same}, {x}), InputError) << same;
-  EXPECT_THROW(check_outputs_not_inputs({dir + "/sub/../new.svg"}, {dir + "/new.svg"}), InputError);  // neither exists yet
-  EXPECT_NO_THROW(check_outputs_not_inputs({dir + "/x.data.csv", dir + "/x.svg", dir + "/x.png"}, {x}));
-  try {
-    check_outputs_not_inputs({dir + "/./x.csv"}, {x});
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), dir + "/./x.csv: is the input " + x + "; choose another --out (a plot never writes over its input)");
-  }
-  EXPECT_EQ(plot_data_path("out/sweep"), "out/sweep.data.csv");
-}
+TEST(PlotData, PathHasAnEndingNoOtherCommandWrites) { EXPECT_EQ(plot_data_path("out/sweep"), "out/sweep.data.csv"); }
 
 // `geardyn frc` CSVs (one header row; empty field = not applicable), built here so each test says
 // what its file holds. Branch 1 is an S-shaped curve f = 100 + 30 (s³ − s) Hz, F = 500 + 300 s N:
@@ -456,12 +435,14 @@ TEST_F(Plot, ResponseKeysAreOutsideAndClearOfTheRightAxis) {
       for (std::string line; std::getline(in, line); header = false) f << line << (contact ? (header ? ",mesh_contact_main" : ",1") : "") << "\n";
     }
     plot_response(m, csv, dir_ + "/keys_" + name);
-    for (const std::string fig : {"keys_" + name, "keys_" + name + "_zoom"}) {
+    for (const std::string& fig : std::vector<std::string>{"keys_" + name, "keys_" + name + "_zoom"}) {
       const auto plots = plot_commands(rec.script(fig));
       ASSERT_FALSE(plots.empty()) << fig;
       for (std::size_t i = 0; i < plots.size(); ++i) {
         EXPECT_NE(plots[i].key.find("outside"), std::string::npos) << fig << " panel " << i + 1 << ": " << plots[i].key;
-        if (plots[i].y2) EXPECT_NE(plots[i].key.find("top center"), std::string::npos) << fig << " panel " << i + 1 << ": " << plots[i].key;
+        if (plots[i].y2) {
+          EXPECT_NE(plots[i].key.find("top center"), std::string::npos) << fig << " panel " << i + 1 << ": " << plots[i].key;
+        }
       }
     }
   }

@@ -19,6 +19,13 @@ namespace geardyn {
 /// (directory 'D' is missing or not writable)" if not. Cheap: call it before a long run.
 void check_writable(const std::string& path);
 
+/// Refuses, before anything is written, a command that would write over a file it was given:
+/// InputError "OUTPUT: is the input INPUT; choose another output name (geardyn never writes over a
+/// file it was given)" when an output is the same file as an input: the same device and inode when
+/// both exist (so ./x.csv, x.csv, a symbolic or a hard link all match), else the same absolute path
+/// once normalised.
+void check_outputs_not_inputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs);
+
 /// Writes a file atomically: `write` fills a temporary file PATH.tmpPID_N in the same directory,
 /// which is then renamed over `path`. On any exception the temporary file is removed and `path`
 /// is untouched; on SIGINT/SIGTERM too when the handler calls remove_temporary_files(). Throws

@@ -6,7 +6,7 @@
 // compare, sweep, runup). The `.data.csv` ending is one no other geardyn command writes by default,
 // so a plot's own data never replaces the user's `simulate`, `sweep` or `frc` CSV of the same stem
 // (`plot sweep sweep.csv --out sweep` writes sweep.data.csv beside it); a prefix that would still
-// write over an input is refused (check_outputs_not_inputs). Outputs appear
+// write over an input is refused (check_outputs_not_inputs, io.hpp). Outputs appear
 // atomically (gnuplot renders to temporary names that are renamed); every temporary file and the
 // running gnuplot are registered for remove_temporary_files() (io.hpp), so a signal handler that
 // calls it leaves none behind. Line styles differ in dash
@@ -34,21 +34,14 @@ class ToolMissing : public InputError {
 };
 
 /// gnuplot ran and failed on valid input: "gnuplot failed on the figure PREFIX.svg/.png: MESSAGE"
-/// (gnuplot's last line, without its script's name). Not the user's input (that is checked before
-/// gnuplot runs), so the CLI exits 1, like a failed solver, with that one line.
-class GnuplotError : public Error {
+/// (gnuplot's last line, without its script's name); a ToolError (error.hpp).
+class GnuplotError : public ToolError {
  public:
-  using Error::Error;
+  using ToolError::ToolError;
 };
 
 /// The data CSV a plot writes for itself under `prefix`: PREFIX.data.csv.
 std::string plot_data_path(const std::string& prefix);
-
-/// Refuses, before anything is written, a plot that would write over one of its inputs: InputError
-/// "OUTPUT: is the input INPUT; choose another --out (a plot never writes over its input)" when an
-/// output is the same file as an input: the same device and inode when both exist (so ./x.csv,
-/// x.csv, a symbolic or a hard link all match), else the same absolute path once normalised.
-void check_outputs_not_inputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs);
 
 /// The damping report's figures from PREFIX_frf.csv and PREFIX_peaks.csv (damping_report.hpp): PREFIX_frf.svg/.png, |H| of
 /// every output against frequency, one panel per output and one line per assumption (log-log);
