@@ -996,10 +996,11 @@ std::string plot_dir(const std::string& name) {
   return d;
 }
 
-// The CLI run in `dir` (relative paths and the default --out land there).
-CliRun run_cli_in(const std::string& dir, const std::string& args) {
+// The CLI run in `dir` (relative paths and the default --out land there), with `env` (VAR=VALUE …)
+// before it.
+CliRun run_cli_in(const std::string& dir, const std::string& args, const std::string& env = "") {
   const std::string out = temp_dir() + "/stdout", err = temp_dir() + "/stderr";
-  const std::string cmd = "cd '" + dir + "' && '" + kCli + "' " + args + " >" + out + " 2>" + err + " </dev/null";
+  const std::string cmd = "cd '" + dir + "' && " + env + " '" + kCli + "' " + args + " >" + out + " 2>" + err + " </dev/null";
   const int raw = std::system(cmd.c_str());
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
 }
@@ -1065,18 +1066,21 @@ TEST(CliPlot, ResponseOfAShortRunPlots) {
   EXPECT_GT(slurp(dir + "/r_zoom.png").size(), 1000u);
 }
 
-TEST(CliPlot, GnuplotFailureIsOneLineNamingGnuplotAndTheFigure) {
-  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
-  const std::string dir = plot_dir("plot_gnuplot_fails");
-  // A stand-in gnuplot that fails as gnuplot does, naming its script and line.
+// The CLI run in a fresh `dir` with a stand-in gnuplot first on PATH that fails as gnuplot does,
+// naming its script and line.
+CliRun run_cli_with_failing_gnuplot(const std::string& name, const std::string& args) {
+  const std::string dir = plot_dir(name);
   std::system(("mkdir -p '" + dir + "/bin'").c_str());
   std::ofstream(dir + "/bin/gnuplot") << "#!/bin/sh\necho \"\\\"$1\\\" line 3: all points y value undefined!\" >&2\nexit 1\n";
   std::system(("chmod +x '" + dir + "/bin/gnuplot'").c_str());
-  const std::string out = temp_dir() + "/stdout", err = temp_dir() + "/stderr";
-  const std::string cmd = "cd '" + dir + "' && PATH='" + dir + "/bin':\"$PATH\" '" + kCli + "' plot modes --out m >" + out + " 2>" + err;
-  const int raw = std::system(cmd.c_str());
-  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 1);
-  EXPECT_EQ(slurp(err), "geardyn plot: gnuplot failed on the figure m.svg/.png: all points y value undefined!\n");
+  return run_cli_in(dir, args, "PATH='" + dir + "/bin':\"$PATH\"");
+}
+
+TEST(CliPlot, GnuplotFailureIsOneLineNamingGnuplotAndTheFigure) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
+  const CliRun r = run_cli_with_failing_gnuplot("plot_gnuplot_fails", "plot modes --out m");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.err, "geardyn plot: gnuplot failed on the figure m.svg/.png: all points y value undefined!\n");
 }
 
 TEST(CliPlot, DefaultOutIsNamedAfterTheInputAndKind) {
@@ -1130,15 +1134,9 @@ TEST(Cli, MisspeltRotorSuggestsTheRotor) {
 // "internal error".
 TEST(CliPlot, DampingFiguresGnuplotFailureIsOneLine) {
   if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
-  const std::string dir = plot_dir("damping_gnuplot_fails");
-  std::system(("mkdir -p '" + dir + "/bin'").c_str());
-  std::ofstream(dir + "/bin/gnuplot") << "#!/bin/sh\necho \"\\\"$1\\\" line 3: all points y value undefined!\" >&2\nexit 1\n";
-  std::system(("chmod +x '" + dir + "/bin/gnuplot'").c_str());
-  const std::string out = temp_dir() + "/stdout", err = temp_dir() + "/stderr";
-  const std::string cmd = "cd '" + dir + "' && PATH='" + dir + "/bin':\"$PATH\" '" + kCli + "' damping --points 10 --no-time --out d >" + out + " 2>" + err;
-  const int raw = std::system(cmd.c_str());
-  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 1);
-  EXPECT_EQ(slurp(err), "geardyn damping: gnuplot failed on the figure d_frf.svg/.png: all points y value undefined!\n");
+  const CliRun r = run_cli_with_failing_gnuplot("damping_gnuplot_fails", "damping --points 10 --no-time --out d");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.err, "geardyn damping: gnuplot failed on the figure d_frf.svg/.png: all points y value undefined!\n");
 }
 
 }  // namespace

@@ -107,6 +107,14 @@ Model short_model() {
   return load_model_file(kModel, {parse_override("simulation.t_end=4.5"), parse_override("simulation.dt=5e-4")});
 }
 
+// The exact solver's response CSV of m (grid outputs only) at `csv`.
+void write_exact_response(const Model& m, const std::string& csv) {
+  ExactOptions o = ExactOptions::from_settings(m.simulation);
+  o.locate_peaks = false;
+  std::ofstream f(csv);
+  write_csv(f, solve_exact(m, Coordinates::from_model(m), o));
+}
+
 TEST_F(Plot, Modes) {
   const Model m = load_model_file(kModel);
   plot_modes(m, analyze_modes(m), dir_ + "/modes");
@@ -116,14 +124,8 @@ TEST_F(Plot, Modes) {
 
 TEST_F(Plot, ResponseAndZoom) {
   const Model m = short_model();
-  const Coordinates co = Coordinates::from_model(m);
-  ExactOptions o = ExactOptions::from_settings(m.simulation);
-  o.locate_peaks = false;
   const std::string csv = dir_ + "/response.csv";
-  {
-    std::ofstream f(csv);
-    write_csv(f, solve_exact(m, co, o));
-  }
+  write_exact_response(m, csv);
   plot_response(m, csv, dir_ + "/response");
   expect_figure(dir_ + "/response");
   expect_figure(dir_ + "/response_zoom");
@@ -137,14 +139,8 @@ TEST_F(Plot, ResponseAndZoom) {
 TEST_F(Plot, ResponseOfAShortRunAndNarrowZoom) {
   const Model full = short_model();
   const Model m = load_model_file(kModel, {parse_override("simulation.t_end=0.5"), parse_override("simulation.dt=5e-4")});
-  const Coordinates co = Coordinates::from_model(m);
-  ExactOptions o = ExactOptions::from_settings(m.simulation);
-  o.locate_peaks = false;
   const std::string csv = dir_ + "/short.csv";
-  {
-    std::ofstream f(csv);
-    write_csv(f, solve_exact(m, co, o));
-  }
+  write_exact_response(m, csv);
   EXPECT_NO_THROW(plot_response(full, csv, dir_ + "/short"));
   expect_figure(dir_ + "/short_zoom");
   EXPECT_EQ(slurp(dir_ + "/short_zoom.svg").find("t = 2 s"), std::string::npos) << "a window past the data";
