@@ -43,59 +43,59 @@ if(GEARDYN_SANITIZE_THREAD)
 endif()
 
 add_library(geardyn
-  src/units.cpp
-  src/settings.cpp
-  src/element_law.cpp
-  src/mesh_law.cpp
-  src/damping.cpp
-  src/damping_report.cpp
-  src/model.cpp
-  src/model_file.cpp
-  src/suggest.cpp
-  src/loads.cpp
-  src/modal.cpp
-  src/cvode_solver.cpp
-  src/arkode_solver.cpp
-  src/detail/modal_ivp.cpp
-  src/coordinates.cpp
-  src/element_loads.cpp
-  src/solver.cpp
-  src/solver_registry.cpp
-  src/response.cpp
-  src/exact_solver.cpp
-  src/detail/exact_system.cpp
-  src/detail/exact_expm.cpp
-  src/detail/exact_peaks.cpp
-  src/detail/exact_propagate.cpp
-  src/detail/exact_events.cpp
-  src/modal_solver.cpp
-  src/frf.cpp
-  src/golden.cpp
-  src/sweep.cpp
-  src/detail/sweep_journal.cpp
-  src/periodic.cpp
-  src/detail/shooting.cpp
-  src/frc.cpp
-  src/detail/frc_family.cpp
-  src/detail/continuation.cpp
-  src/fit.cpp
-  src/detail/fit_measurement.cpp
-  src/detail/fit_model.cpp
-  src/detail/fit_least_squares.cpp
-  src/detail/fit_compare.cpp
-  src/plot.cpp
-  src/data_dir.cpp
-  src/io.cpp
-  src/report_json.cpp
-  src/report_json_studies.cpp
-  src/report_json_linear.cpp
-  src/compare.cpp
+  src/model/units.cpp
+  src/model/settings.cpp
+  src/laws/element_law.cpp
+  src/laws/mesh_law.cpp
+  src/model/damping.cpp
+  src/analysis/damping_report.cpp
+  src/model/model.cpp
+  src/model/model_file.cpp
+  src/support/suggest.cpp
+  src/model/loads.cpp
+  src/modal/modal.cpp
+  src/solvers/sundials/cvode_solver.cpp
+  src/solvers/sundials/arkode_solver.cpp
+  src/solvers/sundials/modal_ivp.cpp
+  src/modal/coordinates.cpp
+  src/laws/element_loads.cpp
+  src/solvers/solver.cpp
+  src/solvers/solver_registry.cpp
+  src/report/response.cpp
+  src/solvers/exact/exact_solver.cpp
+  src/solvers/exact/exact_system.cpp
+  src/solvers/exact/exact_expm.cpp
+  src/solvers/exact/exact_peaks.cpp
+  src/solvers/exact/exact_propagate.cpp
+  src/solvers/exact/exact_events.cpp
+  src/solvers/modal_solver.cpp
+  src/analysis/frf.cpp
+  src/report/golden.cpp
+  src/analysis/sweep.cpp
+  src/analysis/sweep_journal.cpp
+  src/analysis/periodic.cpp
+  src/analysis/shooting.cpp
+  src/analysis/frc.cpp
+  src/analysis/frc_family.cpp
+  src/analysis/continuation.cpp
+  src/analysis/fit.cpp
+  src/analysis/fit_measurement.cpp
+  src/analysis/fit_model.cpp
+  src/analysis/fit_least_squares.cpp
+  src/analysis/fit_compare.cpp
+  src/report/plot.cpp
+  src/support/data_dir.cpp
+  src/support/io.cpp
+  src/report/report_json.cpp
+  src/report/report_json_studies.cpp
+  src/report/report_json_linear.cpp
+  src/analysis/compare.cpp
 )
 add_library(geardyn::geardyn ALIAS geardyn)
 # With -DCMAKE_UNITY_BUILD=ON (the sanitizer builds of .ci/run): these files define helpers of the
 # same name in their anonymous namespaces, so each is compiled on its own.
-set_source_files_properties(src/arkode_solver.cpp src/model.cpp src/plot.cpp src/settings.cpp
-  src/detail/fit_measurement.cpp src/loads.cpp
+set_source_files_properties(src/solvers/sundials/arkode_solver.cpp src/model/model.cpp src/report/plot.cpp src/model/settings.cpp
+  src/analysis/fit_measurement.cpp src/model/loads.cpp
   PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # Position-independent so that a shared module (e.g. Python bindings) can link the static library.
 set_target_properties(geardyn PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME geardyn)
@@ -105,11 +105,13 @@ target_compile_features(geardyn PUBLIC cxx_std_17)
 set(GEARDYN_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/geardyn)
 file(RELATIVE_PATH _geardyn_bin_to_data ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/geardyn)
 file(RELATIVE_PATH _geardyn_lib_to_data ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_FULL_DATADIR}/geardyn)
-set_source_files_properties(src/data_dir.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(src/support/data_dir.cpp PROPERTIES COMPILE_DEFINITIONS
   "GEARDYN_SOURCE_DATA_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/data\";GEARDYN_BUILD_TREE_DIR=\"${CMAKE_BINARY_DIR}\";GEARDYN_INSTALL_DATA_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/geardyn\";GEARDYN_BINDIR_TO_DATA=\"${_geardyn_bin_to_data}\";GEARDYN_LIBDIR_TO_DATA=\"${_geardyn_lib_to_data}\"")
 target_include_directories(geardyn PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The library's private headers, named by their layer: #include "solvers/exact/exact_system.hpp".
+target_include_directories(geardyn PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(geardyn PUBLIC GEARDYN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(geardyn
   PUBLIC Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json

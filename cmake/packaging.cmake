@@ -27,7 +27,7 @@ geardyn::geardyn (find_package(geardyn)).")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 # The CLI finds share/geardyn relative to itself wherever it is installed, but a program linking
 # the static library elsewhere falls back to the configured CMAKE_INSTALL_PREFIX/share/geardyn
-# (src/data_dir.cpp): a package to hand out is best built with -DCMAKE_INSTALL_PREFIX=/usr.
+# (src/support/data_dir.cpp): a package to hand out is best built with -DCMAKE_INSTALL_PREFIX=/usr.
 if(NOT CMAKE_INSTALL_PREFIX STREQUAL CPACK_PACKAGING_INSTALL_PREFIX)
   message(STATUS "geardyn: the Debian package installs to /usr, this build is configured for ${CMAKE_INSTALL_PREFIX}: "
                  "programs linking the packaged library would look for the data there (-DCMAKE_INSTALL_PREFIX=/usr for packages)")

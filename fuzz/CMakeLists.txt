@@ -9,24 +9,25 @@ endif()
 
 get_target_property(_toml_include tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
 # Line tables only: the reports still give file and line, and clang compiles 30 % faster (ASan +
-# UBSan on src/cvode_solver.cpp: 50 s at -g, 35 s at -gline-tables-only).
+# UBSan on src/solvers/sundials/cvode_solver.cpp: 50 s at -g, 35 s at -gline-tables-only).
 set(_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -gline-tables-only -O1)
 
 add_library(geardyn_fuzz_core STATIC
-  ${PROJECT_SOURCE_DIR}/src/units.cpp
-  ${PROJECT_SOURCE_DIR}/src/settings.cpp
-  ${PROJECT_SOURCE_DIR}/src/element_law.cpp
-  ${PROJECT_SOURCE_DIR}/src/mesh_law.cpp
-  ${PROJECT_SOURCE_DIR}/src/solver_registry.cpp
-  ${PROJECT_SOURCE_DIR}/src/damping.cpp
-  ${PROJECT_SOURCE_DIR}/src/model.cpp
-  ${PROJECT_SOURCE_DIR}/src/model_file.cpp
-  ${PROJECT_SOURCE_DIR}/src/suggest.cpp
-  ${PROJECT_SOURCE_DIR}/src/loads.cpp
-  ${PROJECT_SOURCE_DIR}/src/modal.cpp
-  ${PROJECT_SOURCE_DIR}/src/coordinates.cpp
+  ${PROJECT_SOURCE_DIR}/src/model/units.cpp
+  ${PROJECT_SOURCE_DIR}/src/model/settings.cpp
+  ${PROJECT_SOURCE_DIR}/src/laws/element_law.cpp
+  ${PROJECT_SOURCE_DIR}/src/laws/mesh_law.cpp
+  ${PROJECT_SOURCE_DIR}/src/solvers/solver_registry.cpp
+  ${PROJECT_SOURCE_DIR}/src/model/damping.cpp
+  ${PROJECT_SOURCE_DIR}/src/model/model.cpp
+  ${PROJECT_SOURCE_DIR}/src/model/model_file.cpp
+  ${PROJECT_SOURCE_DIR}/src/support/suggest.cpp
+  ${PROJECT_SOURCE_DIR}/src/model/loads.cpp
+  ${PROJECT_SOURCE_DIR}/src/modal/modal.cpp
+  ${PROJECT_SOURCE_DIR}/src/modal/coordinates.cpp
 )
 target_include_directories(geardyn_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(geardyn_fuzz_core PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(geardyn_fuzz_core SYSTEM PRIVATE ${_toml_include})
 target_compile_definitions(geardyn_fuzz_core PUBLIC TOML_HEADER_ONLY=1 GEARDYN_VERSION="${PROJECT_VERSION}")
 # The library objects get the sanitizers and fuzzer coverage instrumentation, but not libFuzzer's main.
