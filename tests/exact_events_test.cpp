@@ -1,4 +1,4 @@
-// The exact event-driven solver (src/detail/exact_events.hpp) on the bundled backlash run-up,
+// The exact event-driven solver (src/solvers/exact/exact_events.hpp) on the bundled backlash run-up,
 // against independent answers: the same solver in long double (80-bit), the same run on an output
 // grid of half the step (the events must not depend on where samples fall), and CVODE at rtol
 // 1e-12 (an integrator with its own root finding). The closed-form event times of an undamped pair

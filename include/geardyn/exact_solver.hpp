@@ -34,7 +34,7 @@
 //
 // Piecewise-affine laws (backlash, rectangular mesh stiffness, a frequency-phase transmission
 // error; ElementLaw::mode_affine): between events the network is LTI in each linear state, solved
-// the same way per state with the events located on the exact flow (src/detail/exact_events.hpp).
+// the same way per state with the events located on the exact flow (src/solvers/exact/exact_events.hpp).
 // There, the loads at each event (before and after its jump) and at each load breakpoint are extra
 // samples, and with `locate_peaks` the extrema between samples are located on the same sub-steps
 // the event screen uses, refined on each state's Taylor series of the loads.

@@ -10,7 +10,7 @@
 //   orientation; the step starts at 1/N of the range, grows ×1.5 after an easy corrector (≤ 2
 //   iterations), shrinks ×0.5 after a failed one or a turn of the tangent over 30°, up to 2/N.
 //   Where λ changes the network's modes (an inertia, a stiffness), y is carried between the
-//   models' modal bases through the rotor angles and rates (detail/frc_family.hpp).
+//   models' modal bases through the rotor angles and rates (src/analysis/frc_family.hpp).
 // - Bifurcations between consecutive points, each refined along the arclength to 1e-8 relative
 //   in λ (or to the corrector's limit, reported): fold (the tangent's λ component changes sign:
 //   a multiplier at +1), flip (det(M + I) changes sign: a real multiplier at −1), Neimark–Sacker

@@ -49,7 +49,7 @@ nlohmann::json summary_json(const Summary& s);
 /// summary.
 nlohmann::json simulate_json(const Model& m, const Response& r, const Summary& sum);
 
-// ---- modes, frf, compare, periodic (src/report_json_linear.cpp) ----
+// ---- modes, frf, compare, periodic (src/report/report_json_linear.cpp) ----
 
 /// The two stiffness levels of a mesh's rectangular stiffness variation (GearMeshLaw), N/m.
 struct RectangularStiffness {
@@ -144,7 +144,7 @@ PeriodicReport periodic_report(const Model& m, const PeriodicOptions& o, const s
 /// max, min, rms), start_time_s (null without a start state).
 nlohmann::json periodic_json(const PeriodicReport& r);
 
-// ---- sweep, frc, damping, fit (src/report_json_studies.cpp) ----
+// ---- sweep, frc, damping, fit (src/report/report_json_studies.cpp) ----
 // Each takes `output`: the file the CLI wrote with --out, the "output" key ("" gives null).
 // Their types are only declared here; sweep.hpp, frc.hpp, damping_report.hpp and fit.hpp define them.
 struct SweepGrid;

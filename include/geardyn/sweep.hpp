@@ -20,7 +20,7 @@
 // points it had not finished and writes a CSV byte-identical to an uninterrupted run. The file
 // starts with an identity line like a shard's, "# geardyn-sweep-journal id=… shard=I/N", and the
 // CSV header; then one line per finished point in finishing order: its CSV row, a tab and a
-// checksum, appended with one write and fsync'ed (src/detail/sweep_journal.hpp). A torn or damaged
+// checksum, appended with one write and fsync'ed (src/analysis/sweep_journal.hpp). A torn or damaged
 // line is dropped and its point run again; a journal of another sweep (model, grid, solvers,
 // version, shard) is refused. merge_shards() takes the journals of finished shards too.
 #pragma once

@@ -1,4 +1,4 @@
-// Pseudo-arclength continuation with bifurcation detection (detail/continuation.hpp, frc.hpp).
+// Pseudo-arclength continuation with bifurcation detection (analysis/continuation.hpp, frc.hpp).
 #include "analysis/continuation.hpp"
 
 #include <algorithm>

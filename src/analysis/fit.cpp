@@ -1,6 +1,6 @@
 // Estimating model values from a measured response: see include/geardyn/fit.hpp. The model's
-// evaluation is src/detail/fit_model.cpp, Ceres src/detail/fit_least_squares.cpp, the CSV
-// src/detail/fit_measurement.cpp; here: checking the input, identifiability and the statistics.
+// evaluation is src/analysis/fit_model.cpp, Ceres src/analysis/fit_least_squares.cpp, the CSV
+// src/analysis/fit_measurement.cpp; here: checking the input, identifiability and the statistics.
 #include "geardyn/fit.hpp"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// The model family of a frequency-response curve (detail/frc_family.hpp).
+// The model family of a frequency-response curve (analysis/frc_family.hpp).
 #include "analysis/frc_family.hpp"
 
 #include <cmath>

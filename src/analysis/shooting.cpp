@@ -1,4 +1,4 @@
-// The shooting map (detail/shooting.hpp).
+// The shooting map (analysis/shooting.hpp).
 #include "analysis/shooting.hpp"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
 // geardyn — exact LTI solver (see exact_solver.hpp for the method).
 //
-// The parts, in src/detail/: exact_system (the scaled augmented system), exact_expm (the cached
+// The parts, in src/solvers/exact/: exact_system (the scaled augmented system), exact_expm (the cached
 // step exponentials), exact_peaks (extrema between samples), exact_propagate (the run over the
 // grid). This file holds the public entry points: options, output maps and precision dispatch.
 #include "geardyn/exact_solver.hpp"

@@ -1,5 +1,5 @@
 // geardyn — ARKODE (ARKStep, implicit ESDIRK) driver: the ARKStep set-up and calls. The callbacks,
-// load segments, outputs and extrema are shared with CVODE (detail/modal_ivp.hpp); see
+// load segments, outputs and extrema are shared with CVODE (solvers/sundials/modal_ivp.hpp); see
 // include/geardyn/arkode_solver.hpp.
 #include "geardyn/arkode_solver.hpp"
 
@@ -93,7 +93,7 @@ ARKODE_DIRKTableID table_id(ArkodeTable t) {
 }
 
 
-// The ARKStep calls the shared driver (detail/modal_ivp.hpp) needs.
+// The ARKStep calls the shared driver (solvers/sundials/modal_ivp.hpp) needs.
 struct ArkodeIntegrator {
   void* mem;
   ModalOde& ode;

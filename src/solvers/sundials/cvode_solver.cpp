@@ -38,7 +38,7 @@ using detail::NVectorPtr;
 using detail::num;
 
 // ---------------------------------------------------------------------------------------------
-// CVODE memory (the vector, matrix and linear-solver handles are in detail/sundials_common.hpp).
+// CVODE memory (the vector, matrix and linear-solver handles are in solvers/sundials/sundials_common.hpp).
 struct CvodeDeleter {
   void operator()(void* mem) const { CVodeFree(&mem); }
 };
@@ -128,7 +128,7 @@ const char* hint_for(int flag) {
   detail::throw_solver_error(function, flag_name(flag), t, d, hint_for(flag));
 }
 
-// The CVODE calls the shared driver (detail/modal_ivp.hpp) needs.
+// The CVODE calls the shared driver (solvers/sundials/modal_ivp.hpp) needs.
 struct CvodeIntegrator {
   void* mem;
   ModalOde& ode;
