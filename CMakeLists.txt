@@ -45,7 +45,7 @@ endif()
 add_library(geardyn
   src/model/units.cpp
   src/model/settings.cpp
-  src/laws/element_law.cpp
+  src/model/element_law.cpp
   src/laws/mesh_law.cpp
   src/model/damping.cpp
   src/analysis/damping_report.cpp
@@ -58,7 +58,7 @@ add_library(geardyn
   src/solvers/sundials/arkode_solver.cpp
   src/solvers/sundials/modal_ivp.cpp
   src/modal/coordinates.cpp
-  src/laws/element_loads.cpp
+  src/modal/element_loads.cpp
   src/solvers/solver.cpp
   src/solvers/solver_registry.cpp
   src/report/response.cpp

@@ -15,7 +15,7 @@ set(_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -f
 add_library(geardyn_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/src/model/units.cpp
   ${PROJECT_SOURCE_DIR}/src/model/settings.cpp
-  ${PROJECT_SOURCE_DIR}/src/laws/element_law.cpp
+  ${PROJECT_SOURCE_DIR}/src/model/element_law.cpp
   ${PROJECT_SOURCE_DIR}/src/laws/mesh_law.cpp
   ${PROJECT_SOURCE_DIR}/src/solvers/solver_registry.cpp
   ${PROJECT_SOURCE_DIR}/src/model/damping.cpp

@@ -99,3 +99,10 @@ if(GEARDYN_BASH AND GEARDYN_TEST_PYTHON3)
   set_tests_properties(docs.write_env PROPERTIES FIXTURES_SETUP geardyn_env)
   set_tests_properties(docs.readme_commands PROPERTIES FIXTURES_REQUIRED geardyn_env TIMEOUT 900 LABELS docs)
 endif()
+
+# The layers of src/ and the direction of their includes (scripts/check-layers.py): fails on an
+# include of a later layer's header that is not one of the knots it lists, or on a listed knot untied.
+if(GEARDYN_TEST_PYTHON3)
+  add_test(NAME layers.include_direction COMMAND ${GEARDYN_TEST_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check-layers.py
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()
