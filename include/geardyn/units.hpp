@@ -11,12 +11,15 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string>
 #include <string_view>
 
 namespace geardyn {
 
 inline constexpr double kPi = 3.141592653589793238462643383279502884;
+/// A quiet NaN: an undefined value (JSON null, an empty CSV field).
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// Exponents of mass (kg), length (m), time (s) and plane angle (rad).
 struct Dimension {

@@ -19,7 +19,6 @@ namespace geardyn {
 namespace {
 
 using Eigen::Index;
-const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct Candidate {
   std::string name, set;

@@ -17,7 +17,6 @@
 namespace geardyn {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kZ95 = 1.96;           // two-sided 95 % normal quantile
 constexpr double kNullComponent = 0.05;  // a parameter takes part in a null direction above this share of it
 constexpr double kAtBound = 1e-9;        // relative distance that counts as on a bound

@@ -35,7 +35,6 @@ namespace geardyn {
 namespace {
 
 constexpr std::size_t kMaxPoints = 10000000;  // refuse absurd grids before allocating them
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r\n");

@@ -11,12 +11,12 @@
 
 #include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
+#include "geardyn/units.hpp"
 #include "geardyn/loads.hpp"
 
 namespace geardyn {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Dynamic factor undefined where the segment's quasi-static peak is below this share of the run's.
 constexpr double kDynamicFactorFloor = 1e-3;
 
