@@ -86,8 +86,8 @@ add_test(NAME install.umbrella_header_complete
   COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -P ${CMAKE_CURRENT_SOURCE_DIR}/umbrella_header_test.cmake)
 
 # The documented commands, run as written (tests/readme_commands_test.py): every ```sh and ```python
-# block of README.md and data/golden/README.md, after `. build/env.sh`, each block in a scratch
-# folder of this build tree (~1 min). The fixture docs.write_env writes build/env.sh as
+# block of README.md, data/golden/README.md and the manual (docs/**/*.md), after `. build/env.sh`,
+# each document in a scratch folder of this build tree (~1 min). The fixture docs.write_env writes build/env.sh as
 # scripts/setup.sh does. It needs the whole build (the CLI, the Python module, the install).
 find_program(GEARDYN_BASH bash)
 find_program(GEARDYN_TEST_PYTHON3 python3)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Runs the documented commands as written (ctest docs.readme_commands).
 
-Every ```sh block of the documents in DOCS is split into commands (a line, its `\\` continuations
+Every ```sh block of the documents in DOCS and of the manual's pages (docs/**/*.md) is split into commands (a line, its `\\` continuations
 and heredocs); every ```python block is one command (run with `python3`). The commands of a
 document run in order, as a reader would run them in one shell at the top of the source tree, in
 a scratch folder of their own under --work, which links build (to --build), data, examples,
@@ -25,6 +25,7 @@ test too (the document changed: update the list).
 Usage: readme_commands_test.py --source SRC --build BUILD --work WORK
 """
 import argparse
+import glob
 import os
 import re
 import shutil
@@ -32,8 +33,9 @@ import subprocess
 import sys
 import time
 
-# The documents with runnable blocks, relative to the source tree (BENCHMARKS.md has none: its
-# commands are inline, in the prose).
+# The documents with runnable blocks, relative to the source tree: these, and every page of the
+# manual (docs/**/*.md, in path order; see docs_pages). BENCHMARKS.md has none: its commands are
+# inline, in the prose.
 DOCS = ["README.md", "data/golden/README.md"]
 
 # The set-up is the build under test: "bash scripts/setup.sh && REST" runs REST only.
@@ -112,6 +114,12 @@ def commands(text):
     return out
 
 
+def docs_pages(source):
+    """The manual's Markdown pages, docs/**/*.md relative to the source tree, sorted."""
+    return sorted(os.path.relpath(p, source)
+                  for p in glob.glob(os.path.join(source, "docs", "**", "*.md"), recursive=True))
+
+
 def scratch(work, name, source, build):
     d = os.path.join(work, name)
     os.makedirs(os.path.join(d, "home"))
@@ -146,7 +154,7 @@ def main():
         print(f"note: no {build}/env.sh (bash scripts/write-env.sh writes it): the commands run with this PATH")
     shutil.rmtree(a.work, ignore_errors=True)
     used, failures, ran = set(), [], 0
-    for doc in DOCS:
+    for doc in DOCS + docs_pages(source):
         cwd = None
         for line, lang, text in blocks(os.path.join(source, doc)):
             cmds = commands(text) if lang == "sh" else [text]
