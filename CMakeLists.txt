@@ -144,6 +144,18 @@ target_link_libraries(geardyn_cli PRIVATE geardyn Boost::program_options
 # Man pages (help2man) and bash completion generated from the built CLI's help texts.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/manpages_completion.cmake)
 
+# The manual (docs/): `cmake --build build --target docs` writes build/docs/html with Sphinx,
+# warnings as errors, its command reference generated from this CLI (scripts/build-docs.sh).
+# Never part of the default build: only this target needs python3-sphinx and python3-myst-parser.
+find_program(GEARDYN_BASH_FOR_DOCS bash)
+if(GEARDYN_BASH_FOR_DOCS)
+  add_custom_target(docs
+    COMMAND ${GEARDYN_BASH_FOR_DOCS} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/build-docs.sh ${PROJECT_BINARY_DIR} $<TARGET_FILE:geardyn_cli>
+    DEPENDS geardyn_cli
+    COMMENT "Building the manual into ${PROJECT_BINARY_DIR}/docs/html"
+    VERBATIM USES_TERMINAL)
+endif()
+
 # Golden regression data (data/golden/README.md): `cmake --build BUILD --target golden` rewrites
 # data/golden/*.csv from the bundled models with the long-double exact solver.
 add_executable(geardyn_make_golden tools/make_golden.cpp)
