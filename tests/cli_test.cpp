@@ -231,27 +231,8 @@ TEST(Cli, MissingModelFile) {
 
 }  // namespace
 
-namespace {
-
-TEST(Cli, ReadmeDocumentsEveryCommandAndExitStatus) {
-  // The README's command table and exit-status table must not drift from --help.
-  const std::string readme = slurp(kData + "/../README.md");
-  ASSERT_FALSE(readme.empty());
-  const CliRun r = run_cli("--help");
-  std::istringstream lines(r.out.substr(r.out.find("commands:")));
-  std::string line;
-  std::getline(lines, line);
-  int commands = 0;
-  while (std::getline(lines, line) && line.rfind("  ", 0) == 0) {
-    const std::string cmd = line.substr(2, line.find(' ', 2) - 2);
-    EXPECT_NE(readme.find("`geardyn " + cmd), std::string::npos) << "README lacks command " << cmd;
-    ++commands;
-  }
-  EXPECT_GT(commands, 0);
-  for (const char* status : {"| 0 |", "| 1 |", "| 2 |", "| 3 |", "| 4 |"}) EXPECT_NE(readme.find(status), std::string::npos);
-}
-
-}  // namespace
+// The command reference and the exit statuses are generated from --help and --list-options when
+// the manual is built; ctest docs.reference_generated (tests/docs_reference_test.py) checks them.
 
 namespace {
 
