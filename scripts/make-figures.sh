@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates the README's figures (docs/figures/*.png; SVG and CSV beside them, not committed)
+# Regenerates the figures of the README and the manual (docs/figures/*.png; SVG and CSV beside them, not committed)
 # from the bundled paper model. Needs a built ./build/geardyn (bash scripts/setup.sh) and gnuplot.
 # Usage: bash scripts/make-figures.sh
 set -euo pipefail
@@ -39,7 +39,7 @@ for cr in 1.3 1.8; do
 done
 "$GEARDYN" damping --out "$out/damping_paper" >/dev/null
 rm -f "$out/damping_paper_frf.csv" "$out/damping_paper_peaks.csv"
-# The README's Python example ("From Python"), when the build has the module.
+# The Python example of the manual (docs/guide/python.md), when the build has the module.
 build=$(dirname "$GEARDYN")
 if [ -d "$build/python/geardyn" ]; then
   python=$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' "$build/CMakeCache.txt")  # the one it was built for

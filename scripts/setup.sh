@@ -24,7 +24,7 @@ fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
 cmake --build build -j"$(nproc)"
 echo "setup: built ./build/geardyn" >&2
-# build/env.sh: `. build/env.sh` makes every command in the README work as written (geardyn and the
+# build/env.sh: `. build/env.sh` makes every command in the README and the manual (docs/) work as written (geardyn and the
 # Python module's interpreter first on PATH; see scripts/write-env.sh).
 bash scripts/write-env.sh build
 echo "setup: run '. build/env.sh' to put geardyn and python3 (the module's interpreter) first on PATH" >&2

@@ -3,7 +3,7 @@
 # `. build/env.sh` puts BUILD/env-bin first on PATH, which holds `geardyn` (this build's CLI) and,
 # when the build has the Python module, `python3` (the interpreter the module was built for:
 # Python3_EXECUTABLE in BUILD/CMakeCache.txt), and puts BUILD/python first on PYTHONPATH.
-# Afterwards every command in the README works as written, whatever python3 came first on PATH
+# Afterwards every command in the README and the manual works as written, whatever python3 came first on PATH
 # before (a pyenv or venv python3 often has no numpy). scripts/setup.sh runs it after the build;
 # tests/readme_commands_test.py runs it on the build it tests. The files are generated (they hold
 # this machine's absolute paths) and are written to temporary names and renamed into place.

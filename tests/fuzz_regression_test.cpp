@@ -1,4 +1,4 @@
-// Reproducers found by the fuzzers (fuzz/, README "Fuzzing"), kept as regression tests. Every file
+// Reproducers found by the fuzzers (fuzz/, docs/dev/fuzzing.md), kept as regression tests. Every file
 // in tests/data/fuzz/ must load or be rejected with one InputError line, nothing else; the known
 // ones are checked for their exact diagnosis.
 #include <gtest/gtest.h>

@@ -28,7 +28,7 @@ namespace {
 const std::string kData = GEARDYN_DATA_DIR;
 
 // CVODE/ARKODE against exact at their default tolerances reach ~4e-8 / 1e-10 on the paper model
-// (README "Solvers"); a law through the generalised-force path must do as well, within margin.
+// (docs/theory/solvers.md); a law through the generalised-force path must do as well, within margin.
 constexpr double kLawVsOracleRel = 1e-6;
 
 // A law the library does not know: the mesh carries twice its linear stiffness. Declared
