@@ -46,7 +46,9 @@ add_library(geardyn
   src/model/units.cpp
   src/model/settings.cpp
   src/model/element_law.cpp
+  src/model/harmonics.cpp
   src/laws/mesh_law.cpp
+  src/laws/mesh_law_factory.cpp
   src/model/damping.cpp
   src/analysis/damping_report.cpp
   src/model/model.cpp
@@ -100,6 +102,9 @@ set_source_files_properties(src/solvers/sundials/arkode_solver.cpp src/model/mod
 # Position-independent so that a shared module (e.g. Python bindings) can link the static library.
 set_target_properties(geardyn PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME geardyn)
 target_compile_features(geardyn PUBLIC cxx_std_17)
+# Laws register themselves in the law registry (element_law.hpp) from their own object, which
+# nothing else references: every consumer of the static library links it all the same.
+target_link_options(geardyn INTERFACE "LINKER:--undefined=geardyn_gear_mesh_law_registered")
 # data_dir() (include/geardyn/data_dir.hpp): the source tree's data for build-tree binaries, the
 # installed share/geardyn found relative to bin/ or lib/ (relocatable), the configured install path.
 set(GEARDYN_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/geardyn)

@@ -16,7 +16,9 @@ add_library(geardyn_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/src/model/units.cpp
   ${PROJECT_SOURCE_DIR}/src/model/settings.cpp
   ${PROJECT_SOURCE_DIR}/src/model/element_law.cpp
+  ${PROJECT_SOURCE_DIR}/src/model/harmonics.cpp
   ${PROJECT_SOURCE_DIR}/src/laws/mesh_law.cpp
+  ${PROJECT_SOURCE_DIR}/src/laws/mesh_law_factory.cpp
   ${PROJECT_SOURCE_DIR}/src/solvers/solver_registry.cpp
   ${PROJECT_SOURCE_DIR}/src/model/damping.cpp
   ${PROJECT_SOURCE_DIR}/src/model/model.cpp
@@ -34,6 +36,7 @@ target_compile_definitions(geardyn_fuzz_core PUBLIC TOML_HEADER_ONLY=1 GEARDYN_V
 target_compile_options(geardyn_fuzz_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined
                        -fno-sanitize-recover=all -fno-omit-frame-pointer -gline-tables-only -O1)
 target_link_libraries(geardyn_fuzz_core PUBLIC Eigen3::Eigen)
+target_link_options(geardyn_fuzz_core INTERFACE "LINKER:--undefined=geardyn_gear_mesh_law_registered")
 
 foreach(f IN ITEMS fuzz_model_file fuzz_units)
   add_executable(${f} ${f}.cpp)

@@ -3,9 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "geardyn/error.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "geardyn/units.hpp"
 
 namespace geardyn {
@@ -260,6 +262,41 @@ TEST(ModelFile, AnElementNamesARegisteredLawWithItsParameters) {
   EXPECT_NE(orphan.find("given without a law"), std::string::npos) << orphan;
   const std::string text = error_of(std::string(kBase) + "law = \"test_scaled\"\nlaw_parameters = { factor = \"x\" }\n");
   EXPECT_NE(text.find("expected a finite number (SI)"), std::string::npos) << text;
+}
+
+// The mesh keys build the law "gear_mesh" through the law registry (the reader never names
+// GearMeshLaw): the same law as law = "gear_mesh" with those keys' values (SI) as its parameters.
+TEST(ModelFile, MeshKeysNameTheGearMeshLawOfTheRegistry) {
+  const std::string mesh = std::string(kBase) +
+                           "[[rotor]]\nname = \"c\"\ninertia = 3.0\n"
+                           "[[mesh]]\nname = \"g\"\npinion = \"b\"\nwheel = \"c\"\nbase_radius_pinion = 0.05\n"
+                           "base_radius_wheel = 0.1\nstiffness = 1e8\ndamping = 100\n";
+  const std::vector<std::string> names = element_law_names();
+  EXPECT_NE(std::find(names.begin(), names.end(), "gear_mesh"), names.end());
+  const Model keys = load_model_string(mesh + "backlash = \"100 um\"\ndamping_in_clearance = true\nmesh_phase = \"frequency\"\n"
+                                              "mesh_frequency = 500\n[mesh.transmission_error]\nharmonics = [[1, 2e-6, 0.5], [3, 1e-6, 0]]\n",
+                                       "f.toml");
+  const Model named = load_model_string(mesh + "law = \"gear_mesh\"\nlaw_parameters = { backlash = 1e-4, damping_in_clearance = 1, "
+                                               "mesh_frequency = 500, \"transmission_error.harmonics.0.n\" = 1, "
+                                               "\"transmission_error.harmonics.0.amplitude\" = 2e-6, "
+                                               "\"transmission_error.harmonics.0.phase\" = 0.5, \"transmission_error.harmonics.1.n\" = 3, "
+                                               "\"transmission_error.harmonics.1.amplitude\" = 1e-6, "
+                                               "\"transmission_error.harmonics.1.phase\" = 0 }\n",
+                                        "f.toml");
+  for (const Model* m : {&keys, &named}) {
+    const auto* law = dynamic_cast<const GearMeshLaw*>(m->meshes.at(0).law.get());
+    ASSERT_TRUE(law) << m->meshes.at(0).law->name();
+    EXPECT_DOUBLE_EQ(law->backlash(), 1e-4);
+    EXPECT_TRUE(law->damping_in_clearance());
+    EXPECT_EQ(law->spec().phase, MeshLawSpec::Phase::Frequency);
+    EXPECT_EQ(law->spec().mesh_frequency_hz, 500.0);
+    ASSERT_EQ(law->spec().transmission_error.size(), 2u);
+    EXPECT_EQ(law->spec().transmission_error[1].n, 3);
+    EXPECT_EQ(law->spec().transmission_error[0].phase, 0.5);
+    EXPECT_EQ(law->linear().stiffness, 1e8);
+  }
+  const std::string bogus = error_of(mesh + "law = \"gear_mesh\"\nlaw_parameters = { backlash = 1e-4, bogus = 1 }\n");
+  EXPECT_EQ(bogus, "f.toml:27: mesh.g.law = \"gear_mesh\": mesh 'g': law 'gear_mesh' takes no parameter 'bogus'") << bogus;
 }
 
 }  // namespace

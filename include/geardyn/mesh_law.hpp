@@ -37,15 +37,9 @@
 #include <vector>
 
 #include "geardyn/element_law.hpp"
+#include "geardyn/harmonics.hpp"
 
 namespace geardyn {
-
-/// A harmonic n, amplitude, phase (rad): amplitude · cos(n φ + phase).
-struct MeshHarmonic {
-  int n = 1;
-  double amplitude = 0.0;  ///< 1 (stiffness, relative to k_m) or m (transmission error)
-  double phase = 0.0;      ///< rad
-};
 
 /// Everything a model file may say about one mesh's non-linear law.
 struct MeshLawSpec {
@@ -70,10 +64,6 @@ struct MeshLawSpec {
 
   bool needs_phase() const { return variation != Stiffness::Constant || !transmission_error.empty(); }
 };
-
-/// min over one cycle of 1 + Σ a_n cos(nφ + ψ_n) and where it is (rad), sampled finely and
-/// refined: a Fourier stiffness must stay > 0.
-std::pair<double, double> fourier_minimum(const std::vector<MeshHarmonic>& h);
 
 class GearMeshLaw final : public ElementLaw {
  public:

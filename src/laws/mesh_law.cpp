@@ -18,30 +18,6 @@ int floor_mod(int a, int b) { return a - b * floor_div(a, b); }
 
 }  // namespace
 
-std::pair<double, double> fourier_minimum(const std::vector<MeshHarmonic>& h) {
-  auto f = [&](double phi) {
-    double v = 1.0;
-    for (const MeshHarmonic& k : h) v += k.amplitude * std::cos(k.n * phi + k.phase);
-    return v;
-  };
-  int n_max = 1;
-  for (const MeshHarmonic& k : h) n_max = std::max(n_max, std::abs(k.n));
-  const int samples = 64 * n_max;
-  double best = f(0.0), at = 0.0;
-  for (int i = 1; i < samples; ++i) {
-    const double phi = kTwoPi * i / samples;
-    if (const double v = f(phi); v < best) best = v, at = phi;
-  }
-  // Golden-section refinement around the best sample.
-  double lo = at - kTwoPi / samples, hi = at + kTwoPi / samples;
-  for (int it = 0; it < 60; ++it) {
-    const double a = hi - 0.618033988749895 * (hi - lo), b = lo + 0.618033988749895 * (hi - lo);
-    (f(a) < f(b) ? hi : lo) = f(a) < f(b) ? b : a;
-  }
-  at = 0.5 * (lo + hi);
-  return {std::min(best, f(at)), std::fmod(at + kTwoPi, kTwoPi)};
-}
-
 int GearMeshLaw::contact(int mode) {
   const int c = contact_state(mode);
   return c == kDrive ? 1 : c == kApart ? 0 : -1;

@@ -16,8 +16,8 @@
 #include <toml++/toml.h>
 
 #include "geardyn/damping.hpp"
-#include "geardyn/mesh_law.hpp"
 #include "geardyn/error.hpp"
+#include "geardyn/harmonics.hpp"
 #include "geardyn/solver.hpp"
 #include "geardyn/suggest.hpp"
 #include "geardyn/units.hpp"
@@ -628,7 +628,8 @@ double mesh_stiffness(const Reader& rd, const toml::table& t, const std::string&
   return rd.positive(t, "stiffness", p + ".stiffness", Quantity::LinearStiffness);
 }
 
-// The keys that make a mesh a GearMeshLaw (mesh_law.hpp): `backlash` (m, ≥ 0, total clearance
+// The keys that give a mesh the law "gear_mesh" (src/laws/mesh_law_factory.cpp; GearMeshLaw in
+// mesh_law.hpp), named through the law registry with these keys' values as its parameters: `backlash` (m, ≥ 0, total clearance
 // along the line of action; even 0), `damping_in_clearance` (bool, only with it), the mesh phase
 // (`mesh_phase` = "angle" | "frequency", `mesh_frequency`, `phase_offset`), the tables
 // [mesh.stiffness_variation] (kind = "rectangular" | "fourier") and [mesh.transmission_error].
@@ -653,85 +654,92 @@ const toml::table& sub_table(const Reader& rd, const toml::table& t, const std::
 }
 
 void read_stiffness_variation(const Reader& rd, const toml::table& t, const std::string& p, const ToothGeometry& tooth,
-                              MeshLawSpec& spec) {
+                              std::map<std::string, double>& law) {
   const std::string sp = p + ".stiffness_variation";
   const toml::table& v = sub_table(rd, t, "stiffness_variation", sp, kStiffnessVariationKeys);
   const std::string kind = rd.string(v, "kind", sp + ".kind");
   if (kind == "rectangular") {
-    spec.variation = MeshLawSpec::Stiffness::Rectangular;
+    double contact_ratio = 0.0;
     const toml::node* cr = v.get("contact_ratio");
     if (cr && cr->as_string() && cr->as_string()->get() == "geometry") {
       if (!tooth.teeth || !(tooth.alpha > 0.0))
         rd.fail(v, "contact_ratio", sp + ".contact_ratio", "\"geometry\" needs teeth_pinion, teeth_wheel, module and pressure_angle");
       const double ha = rd.optional_quantity(v, "addendum", sp + ".addendum", Quantity::Dimensionless, 1.0);
       if (!(ha > 0.0 && ha <= 2.0)) rd.fail(v, "addendum", sp + ".addendum", "must be in (0, 2]");
-      spec.contact_ratio = geometric_contact_ratio(tooth, ha);
-      if (!(spec.contact_ratio > 1.0 && spec.contact_ratio <= 2.0))
-        rd.fail(v, "contact_ratio", sp + ".contact_ratio", "the geometry gives " + format_number(spec.contact_ratio) + ", outside (1, 2]");
+      contact_ratio = geometric_contact_ratio(tooth, ha);
+      if (!(contact_ratio > 1.0 && contact_ratio <= 2.0))
+        rd.fail(v, "contact_ratio", sp + ".contact_ratio", "the geometry gives " + format_number(contact_ratio) + ", outside (1, 2]");
     } else {
       if (rd.has(v, "addendum")) rd.fail(v, "addendum", sp + ".addendum", "only used with contact_ratio = \"geometry\"");
-      spec.contact_ratio = rd.quantity(v, "contact_ratio", sp + ".contact_ratio", Quantity::Dimensionless);
-      if (!(spec.contact_ratio > 1.0 && spec.contact_ratio <= 2.0))
+      contact_ratio = rd.quantity(v, "contact_ratio", sp + ".contact_ratio", Quantity::Dimensionless);
+      if (!(contact_ratio > 1.0 && contact_ratio <= 2.0))
         rd.fail(v, "contact_ratio", sp + ".contact_ratio", "must be in (1, 2] (or \"geometry\")");
     }
-    spec.amplitude = rd.quantity(v, "amplitude", sp + ".amplitude", Quantity::Dimensionless);
-    if (!(spec.amplitude >= 0.0 && spec.amplitude < 1.0)) rd.fail(v, "amplitude", sp + ".amplitude", "must be in [0, 1)");
+    const double amplitude = rd.quantity(v, "amplitude", sp + ".amplitude", Quantity::Dimensionless);
+    if (!(amplitude >= 0.0 && amplitude < 1.0)) rd.fail(v, "amplitude", sp + ".amplitude", "must be in [0, 1)");
+    law["stiffness_variation.contact_ratio"] = contact_ratio;
+    law["stiffness_variation.amplitude"] = amplitude;
     if (rd.has(v, "harmonics")) rd.fail(v, "harmonics", sp + ".harmonics", "only used with kind = \"fourier\"");
   } else if (kind == "fourier") {
-    spec.variation = MeshLawSpec::Stiffness::Fourier;
     for (const char* k : {"contact_ratio", "amplitude", "addendum"})
       if (rd.has(v, k)) rd.fail(v, k, sp + "." + k, "only used with kind = \"rectangular\"");
-    spec.stiffness_harmonics = rd.harmonics(v, "harmonics", sp + ".harmonics", Quantity::Dimensionless);
-    const auto [lowest, where] = fourier_minimum(spec.stiffness_harmonics);
+    const std::vector<MeshHarmonic> harmonics = rd.harmonics(v, "harmonics", sp + ".harmonics", Quantity::Dimensionless);
+    const auto [lowest, where] = fourier_minimum(harmonics);
     if (!(lowest > 0.0))
       rd.fail(v, "harmonics", sp + ".harmonics",
               "the stiffness k_m (1 + sum a_n cos(n phi + phase_n)) reaches " + format_number(lowest) + " k_m <= 0 at phi = " +
                   format_number(where) + " rad");
+    put_harmonics(law, "stiffness_variation.harmonics", harmonics);
   } else {
     rd.fail(v, "kind", sp + ".kind", "unknown kind (known: rectangular, fourier)");
   }
 }
 
 void read_mesh_law(const Reader& rd, const toml::table& t, const std::string& p, const ToothGeometry& tooth, Mesh& g) {
-  MeshLawSpec spec;
-  spec.stiffness = g.stiffness;
-  spec.damping = g.damping;
-  spec.clearance = rd.has(t, "backlash");
-  if (spec.clearance) spec.backlash = rd.non_negative(t, "backlash", p + ".backlash", Quantity::Length);
+  LawArgs args{"mesh '" + g.name + "'", {g.stiffness, g.damping}, {}};
+  std::map<std::string, double>& law = args.parameters;
+  const bool clearance = rd.has(t, "backlash");
+  if (clearance) law["backlash"] = rd.non_negative(t, "backlash", p + ".backlash", Quantity::Length);
   if (rd.has(t, "damping_in_clearance")) {
-    if (!spec.clearance) rd.fail(t, "damping_in_clearance", p + ".damping_in_clearance", "only used with backlash");
-    spec.damping_in_clearance = rd.boolean(t, "damping_in_clearance", p + ".damping_in_clearance");
+    if (!clearance) rd.fail(t, "damping_in_clearance", p + ".damping_in_clearance", "only used with backlash");
+    law["damping_in_clearance"] = rd.boolean(t, "damping_in_clearance", p + ".damping_in_clearance") ? 1.0 : 0.0;
   }
-  if (rd.has(t, "stiffness_variation")) read_stiffness_variation(rd, t, p, tooth, spec);
+  if (rd.has(t, "stiffness_variation")) read_stiffness_variation(rd, t, p, tooth, law);
   if (rd.has(t, "transmission_error")) {
     const toml::table& te = sub_table(rd, t, "transmission_error", p + ".transmission_error", kTransmissionErrorKeys);
-    spec.transmission_error = rd.harmonics(te, "harmonics", p + ".transmission_error.harmonics", Quantity::Length);
+    put_harmonics(law, "transmission_error.harmonics",
+                  rd.harmonics(te, "harmonics", p + ".transmission_error.harmonics", Quantity::Length));
   }
   // The mesh phase: only for a varying stiffness or a transmission error.
+  const bool needs_phase = rd.has(t, "stiffness_variation") || rd.has(t, "transmission_error");
   const std::string phase = rd.has(t, "mesh_phase") ? rd.string(t, "mesh_phase", p + ".mesh_phase") : "angle";
   if (phase != "angle" && phase != "frequency") rd.fail(t, "mesh_phase", p + ".mesh_phase", "must be \"angle\" or \"frequency\"");
-  if (!spec.needs_phase())
+  if (!needs_phase)
     for (const char* k : {"mesh_phase", "mesh_frequency", "phase_offset"})
       if (rd.has(t, k)) rd.fail(t, k, p + "." + k, "only used with stiffness_variation or transmission_error");
-  spec.phase = phase == "angle" ? MeshLawSpec::Phase::Angle : MeshLawSpec::Phase::Frequency;
-  spec.phase_offset = rd.optional_quantity(t, "phase_offset", p + ".phase_offset", Quantity::Angle, 0.0);
-  if (spec.needs_phase() && spec.phase == MeshLawSpec::Phase::Angle) {
+  const double phase_offset = rd.optional_quantity(t, "phase_offset", p + ".phase_offset", Quantity::Angle, 0.0);
+  if (needs_phase) law["phase_offset"] = phase_offset;
+  if (needs_phase && phase == "angle") {
     if (rd.has(t, "mesh_frequency")) rd.fail(t, "mesh_frequency", p + ".mesh_frequency", "only used with mesh_phase = \"frequency\"");
     if (!tooth.teeth)
       rd.fail(t, rd.has(t, "mesh_phase") ? "mesh_phase" : (rd.has(t, "stiffness_variation") ? "stiffness_variation" : "transmission_error"),
               p + (rd.has(t, "mesh_phase") ? ".mesh_phase" : rd.has(t, "stiffness_variation") ? ".stiffness_variation" : ".transmission_error"),
               "the angle mesh phase needs teeth_pinion (the mesh frequency is z_p times the pinion speed); give the tooth "
               "geometry or mesh_phase = \"frequency\" with mesh_frequency");
-    spec.teeth_pinion = static_cast<int>(tooth.zp);
+    law["teeth_pinion"] = static_cast<int>(tooth.zp);
   }
-  if (spec.needs_phase() && spec.phase == MeshLawSpec::Phase::Frequency) {
+  if (needs_phase && phase == "frequency") {
     if (!rd.has(t, "mesh_frequency")) rd.fail(t, "mesh_phase", p + ".mesh_phase", "\"frequency\" needs mesh_frequency (Hz)");
-    spec.mesh_frequency_hz = rd.positive(t, "mesh_frequency", p + ".mesh_frequency", Quantity::Frequency);
+    law["mesh_frequency"] = rd.positive(t, "mesh_frequency", p + ".mesh_frequency", Quantity::Frequency);
   }
-  if (!spec.clearance && !spec.needs_phase()) return;  // a linear mesh
-  if (g.law) rd.fail(t, spec.clearance ? "backlash" : "stiffness_variation", p + (spec.clearance ? ".backlash" : ".stiffness_variation"),
-                     "give either law or the mesh keys backlash/stiffness_variation/transmission_error, not both");
-  g.law = std::make_shared<GearMeshLaw>(spec);
+  if (!clearance && !needs_phase) return;  // a linear mesh
+  const char* key = clearance ? "backlash" : "stiffness_variation";
+  if (g.law) rd.fail(t, key, p + "." + key, "give either law or the mesh keys backlash/stiffness_variation/transmission_error, not both");
+  try {
+    g.law = make_element_law("gear_mesh", args);
+  } catch (const InputError& e) {
+    rd.fail(t, key, p + "." + key, e.what());
+  }
 }
 
 Mesh read_mesh(const Reader& rd, const toml::table& t, std::size_t i, const Model& m) {
