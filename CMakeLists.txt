@@ -62,7 +62,7 @@ add_library(geardyn
   src/modal/coordinates.cpp
   src/modal/element_loads.cpp
   src/solvers/solver.cpp
-  src/solvers/solver_registry.cpp
+  src/model/solver_registry.cpp
   src/report/response.cpp
   src/solvers/exact/exact_solver.cpp
   src/solvers/exact/exact_system.cpp
