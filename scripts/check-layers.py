@@ -21,8 +21,6 @@ KNOWN = {
     ("src/laws/mesh_law.cpp", "geardyn/response.hpp"),
     # the damping models of damping.hpp are built on the undamped modes
     ("src/model/damping.cpp", "geardyn/modal.hpp"),
-    # the reader checks solver names on the solver interface
-    ("src/model/model_file.cpp", "geardyn/solver.hpp"),
 }
 
 

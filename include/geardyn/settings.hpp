@@ -16,7 +16,7 @@ enum class InitialState {
   Deflections,  ///< element deflections and rates as listed (initial_deflection, initial_deflection_rate)
 };
 
-/// The time-domain solvers (names, capabilities and constructors: solver.hpp's registry).
+/// The time-domain solvers (names and capabilities: solver_registry.hpp; constructors: solver.hpp).
 enum class SolverKind { Cvode, Arkode, Exact, Modal };
 
 enum class CvodeMethod {

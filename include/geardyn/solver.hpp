@@ -12,7 +12,7 @@
 // and the element (InputError: CLI exit status 2), anything it cannot represent — a linear-only
 // solver never returns a silent linear answer for a non-linear model.
 //
-// The registry (solver_registry()) is the one list of solver names: the model file's
+// The registry (solver_registry.hpp) is the one list of solver names: the model file's
 // simulation.solver, `geardyn simulate --solver`, `sweep --solver`, `compare`, the golden tests and
 // the benchmarks look solvers up there.
 #pragma once
@@ -27,6 +27,7 @@
 #include "geardyn/model.hpp"
 #include "geardyn/response.hpp"
 #include "geardyn/settings.hpp"
+#include "geardyn/solver_registry.hpp"
 
 namespace geardyn {
 
@@ -69,17 +70,6 @@ struct SolveRequest {
                            const Eigen::VectorXd& x0);
 };
 
-struct SolverCapabilities {
-  bool nonlinear_laws = false;          ///< smooth element laws that are not linear
-  bool events = false;                  ///< laws with discrete modes (guards, crossings, jumps)
-  bool explicit_initial_state = false;  ///< any initial state, not only the settings'
-  bool adaptive = false;                ///< an integrator: rtol/atol apply, step statistics
-  /// Non-linear laws only when piecewise affine (piecewise_affine_reason(): exact propagation per mode).
-  bool piecewise_affine = false;
-  /// Computes ∂x(t_end)/∂x(0) on request (OutputRequest::sensitivity), through every event.
-  bool sensitivity = false;
-};
-
 class Solver {
  public:
   virtual ~Solver() = default;
@@ -97,20 +87,6 @@ class Solver {
   virtual Response run(const Model& m, const Coordinates& co, const SolveRequest& req) = 0;
 };
 
-struct SolverInfo {
-  SolverKind kind;
-  const char* name;         ///< "cvode", "exact", "modal", "arkode"
-  const char* summary;      ///< one line for --help and the README table
-  SolverCapabilities capabilities;
-};
-
-/// Every solver, in the order names are listed: cvode, exact, modal, arkode.
-const std::vector<SolverInfo>& solver_registry();
-const SolverInfo& solver_info(SolverKind kind);
-/// The solver called `name`; throws InputError "unknown solver 'NAME' (known: cvode, exact, modal, arkode)".
-const SolverInfo& find_solver(const std::string& name);
-/// "cvode, exact, modal, arkode" (with `sep` between names).
-std::string solver_names(const std::string& sep = ", ");
 std::unique_ptr<Solver> make_solver(SolverKind kind);
 inline std::unique_ptr<Solver> make_solver(const std::string& name) { return make_solver(find_solver(name).kind); }
 

@@ -18,7 +18,7 @@
 #include "geardyn/damping.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/harmonics.hpp"
-#include "geardyn/solver.hpp"
+#include "geardyn/solver_registry.hpp"
 #include "geardyn/suggest.hpp"
 #include "geardyn/units.hpp"
 
@@ -884,7 +884,7 @@ void flag(const SimulationField& f, SimulationSettings& s) {
   s.*Member = f.rd.boolean(f.t, f.key, f.path);
 }
 
-// A solver of the registry (solver.hpp).
+// A solver of the registry (solver_registry.hpp).
 void read_solver(const SimulationField& f, SimulationSettings& s) {
   const std::string name = f.rd.string(f.t, f.key, f.path);
   try {

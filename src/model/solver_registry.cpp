@@ -1,7 +1,7 @@
-// geardyn — the one list of solvers: names, summaries, capabilities (solver.hpp). Depends on no
+// geardyn — the one list of solvers: names, summaries, capabilities (solver_registry.hpp). Depends on no
 // solver, so that the model-file reader (and the fuzzers) can name solvers without linking them.
 #include "geardyn/error.hpp"
-#include "geardyn/solver.hpp"
+#include "geardyn/solver_registry.hpp"
 
 namespace geardyn {
 namespace {
