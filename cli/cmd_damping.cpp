@@ -121,9 +121,7 @@ int cmd_damping(const Args& args) {
                     opts, pos, vm))
       return 0;
     const std::string path = vm.count("model") ? vm["model"].as<std::string>() : default_model_path();
-    std::vector<Override> base;
-    if (vm.count("set"))
-      for (const auto& s : vm["set"].as<std::vector<std::string>>()) base.push_back(parse_override(s));
+    const std::vector<Override> base = set_overrides(vm);
     DampingReportOptions o;
     if (vm.count("rotor")) o.rotor = vm["rotor"].as<std::string>();
     o.f_min_hz = vm["f-min"].as<double>();

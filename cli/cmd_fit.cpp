@@ -117,8 +117,7 @@ int cmd_fit(const Args& args) {
     const std::string path = vm.count("model") ? vm["model"].as<std::string>() : default_model_path();
     if (!vm.count("measured")) throw InputError("give the measured response: --measured DATA.csv");
     FitOptions o;
-    if (vm.count("set"))
-      for (const auto& s : vm["set"].as<std::vector<std::string>>()) o.overrides.push_back(parse_override(s));
+    o.overrides = set_overrides(vm);
     if (vm.count("param"))
       for (const auto& s : vm["param"].as<std::vector<std::string>>()) o.parameters.push_back(parse_fit_parameter(s));
     if (vm.count("sigma"))

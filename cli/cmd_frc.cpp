@@ -69,8 +69,7 @@ int cmd_frc(const Args& args) {
       return 0;
     const std::string path = vm.count("model") ? vm["model"].as<std::string>() : default_model_path();
     FrcOptions o;
-    if (vm.count("set"))
-      for (const auto& s : vm["set"].as<std::vector<std::string>>()) o.base_overrides.push_back(parse_override(s));
+    o.base_overrides = set_overrides(vm);
     const std::vector<FrcParameter> params =
         parse_frc_parameters(vm.count("param") ? vm["param"].as<std::vector<std::string>>() : std::vector<std::string>{});
     o.method = parse_frc_method(vm["method"].as<std::string>());

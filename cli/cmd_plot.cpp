@@ -122,10 +122,7 @@ int plot(const Args& args) {
   }
   auto model = [&] {
     po::variables_map mv = vm;
-    std::vector<Override> ov;
-    if (vm.count("set"))
-      for (const auto& s : vm["set"].as<std::vector<std::string>>()) ov.push_back(parse_override(s));
-    return load_model_file(vm.count("input") ? vm["input"].as<std::string>() : default_model_path(), ov);
+    return load_model_file(vm.count("input") ? vm["input"].as<std::string>() : default_model_path(), set_overrides(vm));
   };
   if (kind == "modes") {
     const Model m = model();

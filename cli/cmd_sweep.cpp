@@ -40,8 +40,7 @@ int cmd_sweep(const Args& args) {
       return 0;
     const std::string path = vm.count("model") ? vm["model"].as<std::string>() : default_model_path();
     SweepOptions o;
-    if (vm.count("set"))
-      for (const auto& s : vm["set"].as<std::vector<std::string>>()) o.base_overrides.push_back(parse_override(s));
+    o.base_overrides = set_overrides(vm);
     if (vm.count("solver")) o.solvers = parse_sweep_solvers(vm["solver"].as<std::string>());
     o.threads = vm["threads"].as<unsigned>();
     o.timings = vm.count("timings") > 0;

@@ -75,11 +75,16 @@ bool parse_args(const std::vector<std::string>& args, const std::string& usage, 
   return true;
 }
 
+std::vector<Override> set_overrides(const po::variables_map& vm) {
+  std::vector<Override> out;
+  if (vm.count("set"))
+    for (const auto& s : vm["set"].as<std::vector<std::string>>()) out.push_back(parse_override(s));
+  return out;
+}
+
 Model load_model(const po::variables_map& vm, const std::vector<Shortcut>& shortcuts) {
   const std::string path = vm.count("model") ? vm["model"].as<std::string>() : default_model_path();
-  std::vector<Override> overrides;
-  if (vm.count("set"))
-    for (const auto& s : vm["set"].as<std::vector<std::string>>()) overrides.push_back(parse_override(s));
+  std::vector<Override> overrides = set_overrides(vm);
   // Command-line shortcuts are overrides of [simulation], validated like the file's own values.
   for (const Shortcut& sc : shortcuts)
     if (vm.count(sc.option))

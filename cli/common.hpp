@@ -49,6 +49,9 @@ struct Shortcut {
   const char* key;
 };
 
+/// The --set KEY=VALUE options in the order given (parse_override each; none without --set).
+std::vector<Override> set_overrides(const po::variables_map& vm);
+
 /// Loads MODEL (or the bundled default) with the --set overrides, then the shortcut options that
 /// were given (as overrides "simulation.KEY", validated like the file's own values: a bad value is
 /// reported as "--t-end -1: …").
