@@ -21,6 +21,7 @@
 #include "geardyn/modal_solver.hpp"
 #include "geardyn/model_file.hpp"
 #include "geardyn/solver.hpp"
+#include "geardyn/sweep.hpp"
 
 namespace geardyn {
 namespace {
@@ -146,6 +147,34 @@ TEST(SolverCapabilities, ClosedFormSolversRefuseALawWithContactModes) {
       EXPECT_NE(std::string(e.what()).find(k == SolverKind::Exact ? "is not piecewise affine" : "switches between discrete states"),
                 std::string::npos)
           << e.what();
+    }
+  }
+}
+
+// can_solve / solver_refusal is the one decision of which solver can solve a model: compare's
+// reference and sweep's default solvers follow it, and each solver's refusal is its message.
+TEST(SolverCapabilities, OneDecisionOfWhichSolverCanSolveAModel) {
+  Model linear = paper(0.01), smooth = paper(0.01), modes = paper(0.01);
+  smooth.meshes[0].law = std::make_shared<DoubledStiffnessLaw>(smooth.meshes[0].stiffness, smooth.meshes[0].damping);
+  modes.meshes[0].law = std::make_shared<TwoModeLaw>();
+  const std::vector<SolverKind> all{SolverKind::Cvode, SolverKind::Exact, SolverKind::Modal, SolverKind::Arkode};
+  for (SolverKind k : all) EXPECT_TRUE(can_solve(k, Coordinates::from_model(linear))) << solver_info(k).name;
+  EXPECT_EQ(default_sweep_solvers(linear), (std::vector<SolverKind>{SolverKind::Exact, SolverKind::Modal}));
+  for (const Model* m : {&smooth, &modes}) {
+    const Coordinates co = Coordinates::from_model(*m);
+    EXPECT_TRUE(can_solve(SolverKind::Cvode, co));
+    EXPECT_TRUE(can_solve(SolverKind::Arkode, co));
+    EXPECT_FALSE(can_solve(SolverKind::Exact, co));
+    EXPECT_FALSE(can_solve(SolverKind::Modal, co));
+    EXPECT_EQ(default_sweep_solvers(*m), std::vector<SolverKind>{SolverKind::Cvode});
+    const SolveRequest req = SolveRequest::make(*m, co, m->simulation);
+    for (SolverKind k : {SolverKind::Exact, SolverKind::Modal}) {
+      try {
+        check_solver_supports(k, co, req);
+        FAIL() << "no refusal";
+      } catch (const InputError& e) {
+        EXPECT_EQ(e.what(), solver_refusal(k, co));
+      }
     }
   }
 }

@@ -90,6 +90,11 @@ class Solver {
 std::unique_ptr<Solver> make_solver(SolverKind kind);
 inline std::unique_ptr<Solver> make_solver(const std::string& name) { return make_solver(find_solver(name).kind); }
 
+/// Why solver `kind` cannot represent the element laws of `co` ("" when it can): "<solver> cannot
+/// solve <element>: …". The one place that decides which solver can solve a model (the checks
+/// below, compare's reference, sweep's default solvers, the exact solver's event layout).
+std::string solver_refusal(SolverKind kind, const Coordinates& co);
+inline bool can_solve(SolverKind kind, const Coordinates& co) { return solver_refusal(kind, co).empty(); }
 /// What Solver::check_supports does, for solver `kind` without an instance.
 void check_solver_supports(SolverKind kind, const Coordinates& co, const SolveRequest& req);
 /// check_solver_supports for the solver the settings chose (req.settings.solver), a refusal

@@ -82,9 +82,7 @@ void describe_skipped(CompareReport& rep, const Element& el, bool exact_ok) {
 // A model with contact laws (compare.hpp): exact (or CVODE) against CVODE and ARKODE (or ARKODE).
 CompareReport compare_with_events(const Model& m, const Coordinates& co, const Element& el) {
   const SolveRequest req = SolveRequest::make(m, co, m.simulation);
-  bool exact_ok = true;
-  for (const Element& e : co.elems)
-    if (!e.law->is_linear() && !piecewise_affine_reason(*e.law).empty()) exact_ok = false;
+  const bool exact_ok = can_solve(SolverKind::Exact, co);
   const SolverKind ref_kind = exact_ok ? SolverKind::Exact : SolverKind::Cvode;
   const std::vector<SolverKind> others = exact_ok ? std::vector<SolverKind>{SolverKind::Cvode, SolverKind::Arkode}
                                                   : std::vector<SolverKind>{SolverKind::Arkode};

@@ -568,12 +568,10 @@ bool tune_heap_for_sweeps() {
 
 std::vector<SolverKind> default_sweep_solvers(const Model& m) {
   const Coordinates co = Coordinates::from_model(m);
-  if (!first_element_with_events(co) && !first_nonlinear_element(co)) return {SolverKind::Exact, SolverKind::Modal};
+  if (can_solve(SolverKind::Modal, co)) return {SolverKind::Exact, SolverKind::Modal};
   // Non-linear laws: exact where every one is piecewise affine (backlash, rectangular stiffness),
   // else CVODE; modal solves neither.
-  for (const Element& e : co.elems)
-    if (!e.law->is_linear() && !piecewise_affine_reason(*e.law).empty()) return {SolverKind::Cvode};
-  return {SolverKind::Exact};
+  return {can_solve(SolverKind::Exact, co) ? SolverKind::Exact : SolverKind::Cvode};
 }
 
 namespace {

@@ -27,6 +27,28 @@ std::unique_ptr<Solver> make_solver(SolverKind kind) {
 std::string Solver::name() const { return solver_info(kind()).name; }
 SolverCapabilities Solver::capabilities() const { return solver_info(kind()).capabilities; }
 
+std::string solver_refusal(SolverKind kind, const Coordinates& co) {
+  const SolverInfo& info = solver_info(kind);
+  const SolverCapabilities& c = info.capabilities;
+  auto refusal = [&](const Element& e, const std::string& why) {
+    return std::string(info.name) + " cannot solve " + e.label() + ": its element law '" + e.law->name() + "' " + why;
+  };
+  if (!c.events)
+    if (const Element* e = first_element_with_events(co))
+      return refusal(*e, "switches between discrete states (contact or stiffness: events), and the " + std::string(info.name) +
+                             " solver locates no events");
+  if (!c.nonlinear_laws && c.piecewise_affine) {
+    for (const Element& e : co.elems)
+      if (!e.law->is_linear())
+        if (const std::string why = piecewise_affine_reason(*e.law); !why.empty())
+          return refusal(e, why + ", and the " + std::string(info.name) + " solver propagates affine modes only");
+  } else if (!c.nonlinear_laws) {
+    if (const Element* e = first_nonlinear_element(co))
+      return refusal(*e, "is not linear, and the " + std::string(info.name) + " solver represents linear laws only");
+  }
+  return "";
+}
+
 namespace {
 
 // check_solver_supports, each refusal prefixed with `where` (+ ": ") unless it is empty.
@@ -34,22 +56,7 @@ void check_supports_at(SolverKind kind, const Coordinates& co, const SolveReques
   const SolverInfo& info = solver_info(kind);
   const SolverCapabilities& c = info.capabilities;
   const std::string at = where.empty() ? "" : where + ": ";
-  auto refuse = [&](const Element& e, const std::string& why) {
-    throw InputError(at + info.name + " cannot solve " + e.label() + ": its element law '" + e.law->name() + "' " + why);
-  };
-  if (!c.events)
-    if (const Element* e = first_element_with_events(co))
-      refuse(*e, "switches between discrete states (contact or stiffness: events), and the " + std::string(info.name) +
-                     " solver locates no events");
-  if (!c.nonlinear_laws && c.piecewise_affine) {
-    for (const Element& e : co.elems)
-      if (!e.law->is_linear())
-        if (const std::string why = piecewise_affine_reason(*e.law); !why.empty())
-          refuse(e, why + ", and the " + std::string(info.name) + " solver propagates affine modes only");
-  } else if (!c.nonlinear_laws) {
-    if (const Element* e = first_nonlinear_element(co))
-      refuse(*e, "is not linear, and the " + std::string(info.name) + " solver represents linear laws only");
-  }
+  if (const std::string why = solver_refusal(kind, co); !why.empty()) throw InputError(at + why);
   if (req.explicit_initial_state && !c.explicit_initial_state)
     throw InputError(at + info.name + " cannot start from an explicit initial state");
   if (req.outputs.sensitivity && !c.sensitivity)

@@ -7,6 +7,7 @@
 
 #include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
+#include "geardyn/solver.hpp"
 
 namespace geardyn::detail {
 namespace {
@@ -30,19 +31,15 @@ void add_omegas(const std::vector<ModeAffine::Harmonic>& h, std::vector<double>&
     if (std::find(out.begin(), out.end(), x.omega) == out.end()) out.push_back(x.omega);
 }
 
-// A law's first mode_count() mode numbers represent its modes (a cycle index beyond them changes
-// guard constants only).
-[[noreturn]] void refuse(const Element& el, const std::string& why) {
-  throw InputError("exact cannot solve " + el.label() + ": its element law '" + el.law->name() + "' " + why);
-}
-
 }  // namespace
 
+// A law's first mode_count() mode numbers represent its modes (a cycle index beyond them changes
+// guard constants only).
 EventLayout::EventLayout(const Model& /*m*/, const Coordinates& co) {
+  if (const std::string why = solver_refusal(SolverKind::Exact, co); !why.empty()) throw InputError(why);
   for (std::size_t e = 0; e < co.elems.size(); ++e) {
     const Element& el = co.elems[e];
     if (el.law->is_linear()) continue;
-    if (const std::string why = piecewise_affine_reason(*el.law); !why.empty()) refuse(el, why);
     for (int mode = 0; mode < el.law->mode_count(); ++mode) {
       ModeAffine a;
       el.law->mode_affine(mode, a);
