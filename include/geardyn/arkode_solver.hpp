@@ -83,11 +83,7 @@ struct ArkodeOptions : SimulationSettings {
   bool locate_extrema = true;   ///< extrema of each shaft torque / mesh force inside steps (needs record_steps)
   ProgressFn progress;          ///< may be empty
 
-  static ArkodeOptions from_settings(const SimulationSettings& s) {
-    ArkodeOptions o;
-    static_cast<SimulationSettings&>(o) = s;
-    return o;
-  }
+  static ArkodeOptions from_settings(const SimulationSettings& s) { return options_from_settings<ArkodeOptions>(s); }
 };
 
 /// Integrates `m` (coordinates `co` = Coordinates::from_model(m)) from co.initial_state(m, opt) on

@@ -110,11 +110,7 @@ struct CvodeOptions : SimulationSettings {
   bool locate_extrema = true;
   ProgressFn progress;  ///< may be empty
 
-  static CvodeOptions from_settings(const SimulationSettings& s) {
-    CvodeOptions o;
-    static_cast<SimulationSettings&>(o) = s;
-    return o;
-  }
+  static CvodeOptions from_settings(const SimulationSettings& s) { return options_from_settings<CvodeOptions>(s); }
 };
 
 /// Integrates `m` (coordinates `co` = Coordinates::from_model(m)) from co.initial_state(m, opt) on

@@ -78,11 +78,7 @@ struct ExactOptions : SimulationSettings, ExactTuning {
   bool locate_peaks = true;     ///< find extrema of element loads between samples (see above)
   bool sensitivity = false;     ///< ∂x(t_end)/∂x(0) into Response::final_sensitivity
 
-  static ExactOptions from_settings(const SimulationSettings& s) {
-    ExactOptions o;
-    static_cast<SimulationSettings&>(o) = s;
-    return o;
-  }
+  static ExactOptions from_settings(const SimulationSettings& s) { return options_from_settings<ExactOptions>(s); }
 };
 
 /// Exact response of `m` (coordinates `co` = Coordinates::from_model(m)) from co.initial_state(m)

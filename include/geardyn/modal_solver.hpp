@@ -66,11 +66,7 @@ class ModalSolver final : public Solver {
 
 /// The settings plus the modal solver's knobs (thin wrapper over ModalSolver).
 struct ModalOptions : SimulationSettings, ModalTuning {
-  static ModalOptions from_settings(const SimulationSettings& s) {
-    ModalOptions o;
-    static_cast<SimulationSettings&>(o) = s;
-    return o;
-  }
+  static ModalOptions from_settings(const SimulationSettings& s) { return options_from_settings<ModalOptions>(s); }
 };
 
 /// Modal-superposition response from co.initial_state(m). Response::solver = "modal".

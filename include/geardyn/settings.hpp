@@ -59,6 +59,15 @@ struct SimulationSettings {
   std::map<std::string, double> initial_deflection_rate;
 };
 
+/// A solver's options (CvodeOptions, …: a struct deriving from SimulationSettings) from the
+/// settings `s`, with the solver's own knobs at their defaults: every XOptions::from_settings.
+template <class Options>
+Options options_from_settings(const SimulationSettings& s) {
+  Options o;
+  static_cast<SimulationSettings&>(o) = s;
+  return o;
+}
+
 /// Checks settings built in code (a model file's are checked as they are read, with file and line):
 /// t_end, dt, rtol, atol, max_steps, max_order, max_step, wall_budget and the output-sample count.
 /// Throws InputError "WHO settings: KEY = VALUE …" naming the first bad value.
