@@ -43,19 +43,22 @@ cmds=(
   "damping --json --points 100 --no-time"
   "fit --measured m.csv --param mesh.main.damping_ratio=0.2 --out fit.csv"
 )
-# Timing figures, and each tree's own path, replaced by T and ROOT.
-mask() {
-  python3 -c '
+# Timing figures replaced by T, the work folders by W. Both binaries read this tree's data folder
+# (GEARDYN_DATA_DIR), so the bundled model's path is the same in both outputs.
+export GEARDYN_DATA_DIR="$repo/data"
+mask_py=$(cat <<'PY'
 import re, sys
-root_old, root_new, text = sys.argv[1], sys.argv[2], sys.stdin.read()
-text = text.replace(root_old, "ROOT").replace(root_new, "ROOT")
+work, text = sys.argv[1], sys.stdin.read()
+text = re.sub(re.escape(work) + r"/(old|new)", "W", text)
 num = r"[0-9]+(?:\.[0-9]+)?(?:e[-+]?[0-9]+)?"
 for pat in [r"solve (NUM) s \(excluding", r"\((NUM) us/step\)", r"(NUM) ms\b", r"; (NUM) s$", r", (NUM) s$",
             r"\"(?:solve_seconds|wall_seconds|points_per_second|seconds|us_per_step)\": (NUM)"]:
     text = re.sub(pat.replace("NUM", num), lambda m: m.group(0).replace(m.group(1), "T"), text, flags=re.M)
 text = re.sub(r"(\"wall_time_s\": \{)([^}]*)(\})", lambda m: m.group(1) + re.sub(num, "T", m.group(2)) + m.group(3), text)
-sys.stdout.write(text)' "$(dirname "$(dirname "$old")")" "$(dirname "$(dirname "$new")")"
-}
+sys.stdout.write(text)
+PY
+)
+mask() { python3 -c "$mask_py" "$work"; }
 fail=0
 for side in old new; do
   bin=${!side}; w=$work/$side; rm -rf "$w"; mkdir -p "$w"
