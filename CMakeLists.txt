@@ -46,6 +46,7 @@ add_library(geardyn
   src/model/units.cpp
   src/model/settings.cpp
   src/model/element_law.cpp
+  src/model/contact_state.cpp
   src/laws/mesh_law.cpp
   src/model/damping.cpp
   src/analysis/damping_report.cpp

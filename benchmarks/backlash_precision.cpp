@@ -79,10 +79,9 @@ double first_event_time(const Response& r) { return r.events.empty() ? -1.0 : r.
 // Events that changed the mesh's stiffness state (rectangular stiffness; 0 otherwise).
 long switches(const BacklashProblem& bp, const Response& r) {
   if (!bp.rectangular) return 0;
-  const auto& law = dynamic_cast<const GearMeshLaw&>(*bp.base.co.elems[bp.mesh].law);
   long k = 0;
   for (const ModeEvent& e : r.events)
-    if (!e.graze && law.stiffness_state(e.from) != law.stiffness_state(e.to)) ++k;
+    if (!e.graze && bp.law->stiffness_state(e.from) != bp.law->stiffness_state(e.to)) ++k;
   return k;
 }
 
@@ -127,11 +126,10 @@ int export_peer(const BacklashProblem& bp, const std::string& dir) {
   const int mode0 = ref.initial_modes.at(bp.mesh);
   js << "\"initial_contact\": " << GearMeshLaw::contact(mode0) << ",\n";
   if (bp.rectangular) {
-    const auto& law = dynamic_cast<const GearMeshLaw&>(*co.elems[bp.mesh].law);
     js << "\"stiffness\": {\"k_double\": " << g17(bp.k_double) << ", \"k_single\": " << g17(bp.k_single)
        << ", \"split\": " << g17(bp.split) << ", \"teeth\": " << g17(bp.teeth) << ", \"phase_offset\": "
        << g17(bp.phase_offset) << ", \"phase_row\": " << json_vector(bp.phase_row)
-       << ", \"initial_state\": " << law.stiffness_state(mode0) << ", \"initial_cycle\": " << law.cycle(mode0)
+       << ", \"initial_state\": " << bp.law->stiffness_state(mode0) << ", \"initial_cycle\": " << bp.law->cycle(mode0)
        << ", \"double\": " << GearMeshLaw::kDouble << ", \"single\": " << GearMeshLaw::kSingle << "},\n";
   } else {
     js << "\"stiffness\": null,\n";

@@ -87,6 +87,7 @@ BacklashProblem event_problem(const EventProblemOptions& o) {
   const Element& el = p.co.elems[bp.mesh];
   const auto* law = dynamic_cast<const GearMeshLaw*>(el.law.get());
   if (!law) throw Error("event benchmark: the mesh's law is not a gear mesh law");
+  bp.law = law;
   take_law(bp, *law, p.co, el.reference_rotor);
   const auto n = static_cast<Eigen::Index>(p.co.n);
   bp.G = p.co.G.row(static_cast<Eigen::Index>(bp.mesh)).transpose();

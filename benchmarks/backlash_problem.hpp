@@ -40,6 +40,10 @@
 #include "geardyn/arkode_solver.hpp"
 #include "problem.hpp"
 
+namespace geardyn {
+class GearMeshLaw;
+}
+
 namespace geardyn::bench {
 
 /// The reference's relative tolerance (its atol is geardyn's default, 1e-14 rad).
@@ -64,6 +68,9 @@ struct BacklashProblem {
   /// (exact_seconds: its wall time). LinearOde (problem.hpp) works on it as on the linear problem.
   Problem base;
   std::size_t mesh = 0;        ///< row of co.elems of the backlash mesh
+  /// Its law (shared by base.co, which keeps it alive): the benchmark transcribes its parameters
+  /// and reads its mode numbering (mesh_law.hpp).
+  const GearMeshLaw* law = nullptr;
   double k = 0.0;              ///< N/m
   double c = 0.0;              ///< N·s/m
   double half_backlash = 0.0;  ///< b, m

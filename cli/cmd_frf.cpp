@@ -8,7 +8,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "geardyn/frf.hpp"
-#include "geardyn/mesh_law.hpp"
+#include "geardyn/contact_state.hpp"
 #include "geardyn/report_json.hpp"
 
 namespace geardyn::cli {

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "geardyn/contact_state.hpp"
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/element_loads.hpp"
@@ -171,7 +172,7 @@ int plot(const Args& args) {
       throw InputError("--from/--to: need 0 <= from < to <= t_end = " + std::to_string(m.simulation.t_end) + " s");
     std::string mesh;
     for (const Mesh& g : m.meshes)
-      if (mesh.empty() && dynamic_cast<const GearMeshLaw*>(g.law.get())) mesh = g.name;
+      if (mesh.empty() && g.law && g.law->has_contact()) mesh = g.name;
     solve_to_csv(lin, SolverKind::Exact, plot_data_path(out + "_linear"));
     solve_to_csv(m, SolverKind::Cvode, plot_data_path(out + "_backlash"));
     plot_contact(plot_data_path(out + "_linear"), plot_data_path(out + "_backlash"), mesh, out, t0, t1);

@@ -17,8 +17,6 @@ import sys
 LAYERS = ["support", "model", "laws", "modal", "solvers", "analysis", "report"]
 PUBLIC = {"error": "support", "geardyn": "report", "response": "solvers"}
 KNOWN = {
-    # laws and results depend on each other: contact statistics of a Response live in mesh_law
-    ("src/laws/mesh_law.cpp", "geardyn/response.hpp"),
     # the damping models of damping.hpp are built on the undamped modes
     ("src/model/damping.cpp", "geardyn/modal.hpp"),
     # the reader builds GearMeshLaw/MeshLawSpec itself, and checks solver names on the solver interface

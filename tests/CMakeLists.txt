@@ -27,6 +27,7 @@ set(GEARDYN_TESTS
   alloc_test
   solver_test
   element_law_test
+  contact_state_test
   backlash_test
   mesh_law_test
   exact_events_test

@@ -17,7 +17,7 @@
 
 #include "geardyn/coordinates.hpp"
 #include "geardyn/damping_report.hpp"
-#include "geardyn/mesh_law.hpp"
+#include "geardyn/contact_state.hpp"
 #include "geardyn/exact_solver.hpp"
 #include "geardyn/modal_solver.hpp"
 #include "geardyn/model_file.hpp"

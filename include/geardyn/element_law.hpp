@@ -103,6 +103,14 @@ struct GuardAffine {
   std::vector<ModeAffine::Harmonic> harmonics;  ///< time harmonics, in the guard's unit
 };
 
+/// A state every contact law of a model is held in for linear analyses (modes, FRF): drive-flank
+/// contact at the mean stiffness, apart (a law with a clearance), or a stiffness variation's single-
+/// or double-pair level (in contact). contact_state.hpp applies one to a model.
+enum class ContactState { Drive, Apart, Single, Double };
+
+class ElementLaw;
+using LawPtr = std::shared_ptr<const ElementLaw>;
+
 class ElementLaw {
  public:
   virtual ~ElementLaw() = default;
@@ -195,6 +203,23 @@ class ElementLaw {
   virtual bool mode_affine(int /*mode*/, ModeAffine& /*out*/) const { return false; }
   /// Guard i of `mode` as an affine map; false when it is not affine.
   virtual bool guard_affine(int /*mode*/, int /*i*/, GuardAffine& /*out*/) const { return false; }
+
+  // ---- contact (statistics of a response, linear analyses); a law without contact keeps these ----
+  /// True when the law's modes are contact states (a gear mesh law): a response's summary counts
+  /// its separations and impacts (ContactStats, response.hpp), the event log writes contact_of()
+  /// values, and linear analyses replace it by linear_law_in().
+  virtual bool has_contact() const { return false; }
+  /// True when the law has a clearance: its teeth can separate (ContactState::Apart applies).
+  virtual bool has_clearance() const { return false; }
+  /// True when the law switches stiffness levels while in contact (a rectangular mesh stiffness):
+  /// such switches keep the contact, and ContactState::Single and Double apply.
+  virtual bool has_stiffness_states() const { return false; }
+  /// The contact of `mode` for a has_contact() law: +1 drive flank, 0 apart, −1 back flank. Other
+  /// laws: the mode itself (what an event log writes for them).
+  virtual int contact_of(int mode) const { return mode; }
+  /// The linear law the element has when held in `state` (a has_contact() law; Single and Double
+  /// only when has_stiffness_states()); null for a law without contact states: it keeps its law.
+  virtual LawPtr linear_law_in(ContactState /*state*/) const { return nullptr; }
 };
 
 /// The linear elastic + viscous law F = k·deflection + c·rate.
@@ -215,8 +240,6 @@ class LinearLaw final : public ElementLaw {
  private:
   double k_, c_;
 };
-
-using LawPtr = std::shared_ptr<const ElementLaw>;
 
 /// Why the exact event-driven solver cannot represent `law` ("" when it can): every mode affine
 /// (mode_affine), every guard affine (guard_affine) with a direction.

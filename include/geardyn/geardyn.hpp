@@ -4,6 +4,7 @@
 
 #include "geardyn/arkode_solver.hpp"
 #include "geardyn/compare.hpp"
+#include "geardyn/contact_state.hpp"
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/cvode_solver.hpp"

@@ -97,8 +97,18 @@ class GearMeshLaw final : public ElementLaw {
   double backlash() const { return spec_.backlash; }
   double half_backlash() const { return b_; }
   bool damping_in_clearance() const { return spec_.damping_in_clearance; }
-  bool has_clearance() const { return spec_.clearance; }
   bool rectangular() const { return spec_.variation == MeshLawSpec::Stiffness::Rectangular; }
+
+  /// Contact hooks (element_law.hpp): every gear mesh law reports contact; a clearance with a
+  /// backlash key; stiffness states with a rectangular stiffness.
+  bool has_contact() const override { return true; }
+  bool has_clearance() const override { return spec_.clearance; }
+  bool has_stiffness_states() const override { return rectangular(); }
+  int contact_of(int mode) const override { return contact(mode); }
+  /// Drive: the linear part (k_m, c; the back flank has the same law); apart: no stiffness, and
+  /// the damper c only if damping_in_clearance (a law without a clearance stays in contact);
+  /// single/double: the rectangular stiffness's level (Error without one).
+  LawPtr linear_law_in(ContactState state) const override;
 
   /// Stiffness state of a mode (kDouble, kSingle; kDouble without rectangular stiffness).
   int stiffness_state(int mode) const;
@@ -161,43 +171,5 @@ class GearMeshLaw final : public ElementLaw {
   double b_ = 0.0;
   double two_pi_f_ = 0.0;  // frequency phase: dφ/dt
 };
-
-struct Response;
-struct Model;
-
-/// A state of every non-linear mesh at once, for linear analyses (modes, FRF): drive-flank contact
-/// at the mean stiffness, apart (backlash meshes), or a rectangular stiffness's single- or
-/// double-pair level (in contact).
-enum class ContactState { Drive, Apart, Single, Double };
-/// "drive", "apart", "single" or "double" → ContactState; InputError otherwise.
-ContactState parse_contact_state(const std::string& name);
-/// m with every GearMeshLaw mesh replaced by the linear law of one state: drive — the law's
-/// linear part (k_m, c; the back flank has the same law); apart — no stiffness, and the damper c
-/// only if damping_in_clearance (meshes without a clearance stay in contact); single/double — the
-/// rectangular stiffness's level (InputError for a mesh without one). Other elements unchanged.
-/// The apart model has one more rigid-body mode per separated mesh that cut the network in two.
-Model with_contact_state(const Model& m, ContactState state);
-/// True if m has a mesh with a clearance (backlash key).
-bool has_backlash(const Model& m);
-/// True if m has any GearMeshLaw mesh (backlash, varying stiffness or transmission error).
-bool has_mesh_law(const Model& m);
-
-/// Contact statistics of one backlash mesh over [t0, t1), from a response's initial modes and
-/// events (Response::events): a separation is contact (±1) → apart; an impact apart → contact
-/// (either flank); a back-side impact apart → back flank.
-struct ContactStats {
-  long separations = 0;
-  long impacts = 0;
-  long back_side_impacts = 0;
-  long events = 0;                     ///< every mode switch
-  long stiffness_switches = 0;         ///< switches of a rectangular stiffness (the contact unchanged)
-  long grazes = 0;
-  double time_fraction_apart = 0.0;    ///< share of [t0, t1) with the teeth apart
-  double max_impact_speed_m_s = 0.0;   ///< largest |ẋ| at an impact, m/s
-};
-
-/// `element` is the mesh's row of Coordinates::elems; events at t1 count only when t1 is the end
-/// of the run (last = true).
-ContactStats contact_stats(const Response& r, std::size_t element, double t0, double t1, bool last);
 
 }  // namespace geardyn

@@ -11,7 +11,7 @@
 
 #include "geardyn/compare.hpp"
 #include "geardyn/frf.hpp"
-#include "geardyn/mesh_law.hpp"
+#include "geardyn/contact_state.hpp"
 #include "geardyn/modal.hpp"
 #include "geardyn/model.hpp"
 #include "geardyn/periodic.hpp"

@@ -6,7 +6,6 @@
 #include <string>
 #include <vector>
 
-#include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/model.hpp"
 
@@ -104,6 +103,25 @@ void store_sample(const Coordinates& co, const Eigen::VectorXd& x, Eigen::Index 
 /// Output grid 0, dt, 2dt, … up to t_end (t_end itself included when it is not a multiple).
 /// Throws InputError when it would have more than max_samples rows.
 Eigen::VectorXd output_grid(double t_end, double dt, long max_samples);
+
+/// Contact statistics of one contact-law element (ElementLaw::has_contact; a backlash mesh) over
+/// [t0, t1), from a response's initial modes and events (Response::events), read through the law's
+/// contact_of(): a separation is contact (±1) → apart; an impact apart → contact (either flank); a
+/// back-side impact apart → back flank.
+struct ContactStats {
+  long separations = 0;
+  long impacts = 0;
+  long back_side_impacts = 0;
+  long events = 0;                     ///< every mode switch
+  long stiffness_switches = 0;         ///< switches of a rectangular stiffness (the contact unchanged)
+  long grazes = 0;
+  double time_fraction_apart = 0.0;    ///< share of [t0, t1) with the teeth apart
+  double max_impact_speed_m_s = 0.0;   ///< largest |ẋ| at an impact, m/s
+};
+
+/// `element` is the row of co.elems (its law has_contact()); events at t1 count only when t1 is the
+/// end of the run (last = true).
+ContactStats contact_stats(const Coordinates& co, const Response& r, std::size_t element, double t0, double t1, bool last);
 
 struct SignalSegmentStats {
   double t0 = 0.0, t1 = 0.0;  ///< segment bounds, s

@@ -8,7 +8,7 @@
 #include "geardyn/error.hpp"
 #include "geardyn/exact_solver.hpp"
 #include "geardyn/frf.hpp"
-#include "geardyn/mesh_law.hpp"
+#include "geardyn/contact_state.hpp"
 #include "geardyn/model_file.hpp"
 #include "geardyn/response.hpp"
 #include "geardyn/units.hpp"

@@ -10,7 +10,6 @@
 #include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
-#include "geardyn/mesh_law.hpp"
 #include "geardyn/units.hpp"
 
 #include "analysis/shooting.hpp"

@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "geardyn/error.hpp"
-#include "geardyn/mesh_law.hpp"
 
 namespace geardyn::detail {
 namespace {
@@ -39,12 +38,13 @@ std::vector<ImpactRegime> impact_regimes(const Coordinates& co, const Response& 
   for (std::size_t k = 0; k < co.mesh_rows.size(); ++k) {
     const std::size_t e = co.mesh_rows[k];
     bool apart = false, back = false;
+    const ElementLaw& law = *co.elems[e].law;
     auto visit = [&](int mode) {
-      const int c = GearMeshLaw::contact_state(mode);
-      apart = apart || c == GearMeshLaw::kApart;
-      back = back || c == GearMeshLaw::kBack;
+      const int c = law.contact_of(mode);  // +1 drive, 0 apart, −1 back
+      apart = apart || c == 0;
+      back = back || c == -1;
     };
-    if (dynamic_cast<const GearMeshLaw*>(co.elems[e].law.get())) {
+    if (law.has_contact()) {
       if (e < r.initial_modes.size()) visit(r.initial_modes[e]);
       for (const ModeEvent& ev : r.events)
         if (ev.element == e) visit(ev.to);

@@ -20,7 +20,6 @@
 #endif
 
 #include "analysis/sweep_journal.hpp"
-#include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/element_loads.hpp"
 #include "geardyn/damping.hpp"
@@ -111,11 +110,10 @@ struct MetricLayout {
   std::vector<SolverKind> solvers;  ///< column order
 };
 
-// A mesh with a rectangular stiffness: its sweep rows count the stiffness switches.
-bool has_switches(const Mesh& g) {
-  const auto* law = dynamic_cast<const GearMeshLaw*>(g.law.get());
-  return law && law->rectangular();
-}
+// A mesh with a contact law (backlash): its sweep rows count separations and impacts; with
+// stiffness states (a rectangular stiffness) also the stiffness switches. Null law: LinearLaw.
+bool has_contact(const Mesh& g) { return g.law && g.law->has_contact(); }
+bool has_switches(const Mesh& g) { return has_contact(g) && g.law->has_stiffness_states(); }
 
 MetricLayout layout_for(const Model& m, const ModalAnalysis& a, const SweepOptions& o) {
   MetricLayout l;
@@ -128,7 +126,7 @@ MetricLayout layout_for(const Model& m, const ModalAnalysis& a, const SweepOptio
   }
   for (const Shaft& s : m.shafts) l.names.push_back("peak_shaft_torque_" + s.name + "_Nm");
   for (const Mesh& g : m.meshes)
-    if (dynamic_cast<const GearMeshLaw*>(g.law.get())) {
+    if (has_contact(g)) {
       l.names.push_back("separations_" + g.name);
       l.names.push_back("impacts_" + g.name);
       l.names.push_back("time_fraction_apart_" + g.name);
@@ -189,7 +187,7 @@ void load_metrics(const Model& m, const Response& ref, const Summary& sum, std::
     out.push_back(peak);
   }
   for (std::size_t g = 0; g < m.meshes.size(); ++g)
-    if (dynamic_cast<const GearMeshLaw*>(m.meshes[g].law.get())) {
+    if (has_contact(m.meshes[g])) {
       const ContactStats& c = sum.meshes[g].contact;
       out.push_back(static_cast<double>(c.separations));
       out.push_back(static_cast<double>(c.impacts));

@@ -5,8 +5,6 @@
 #include <cmath>
 
 #include "geardyn/error.hpp"
-#include "geardyn/model.hpp"
-#include "geardyn/response.hpp"
 
 namespace geardyn {
 namespace {
@@ -395,82 +393,17 @@ void GearMeshLaw::outputs(const ElementState& s, double* out) const {
   if (!spec_.transmission_error.empty()) out[i++] = transmission_error(phi);
 }
 
-ContactState parse_contact_state(const std::string& name) {
-  if (name == "drive") return ContactState::Drive;
-  if (name == "apart") return ContactState::Apart;
-  if (name == "single") return ContactState::Single;
-  if (name == "double") return ContactState::Double;
-  throw InputError("--contact " + name + ": expected drive, apart, single or double");
-}
-
-Model with_contact_state(const Model& m, ContactState state) {
-  Model out = m;
-  for (Mesh& g : out.meshes) {
-    const auto* law = dynamic_cast<const GearMeshLaw*>(g.law.get());
-    if (!law) continue;
-    const LinearPart lin = law->linear();
-    double k = lin.stiffness, c = lin.damping;
-    if (state == ContactState::Apart && law->has_clearance()) {
-      k = 0.0;
-      c = law->damping_in_clearance() ? c : 0.0;
-    }
-    if (state == ContactState::Single || state == ContactState::Double) {
-      if (!law->rectangular())
-        throw InputError("--contact " + std::string(state == ContactState::Single ? "single" : "double") + ": mesh '" + g.name +
-                         "' has no rectangular stiffness variation");
-      k = law->rectangular_levels()[state == ContactState::Double ? 0 : 1];
-    }
-    g.law = std::make_shared<LinearLaw>(k, c);
+LawPtr GearMeshLaw::linear_law_in(ContactState state) const {
+  double k = spec_.stiffness, c = spec_.damping;
+  if (state == ContactState::Apart && has_clearance()) {
+    k = 0.0;
+    c = damping_in_clearance() ? c : 0.0;
   }
-  return out;
-}
-
-bool has_backlash(const Model& m) {
-  for (const Mesh& g : m.meshes)
-    if (const auto* law = dynamic_cast<const GearMeshLaw*>(g.law.get()); law && law->has_clearance()) return true;
-  return false;
-}
-
-bool has_mesh_law(const Model& m) {
-  for (const Mesh& g : m.meshes)
-    if (dynamic_cast<const GearMeshLaw*>(g.law.get())) return true;
-  return false;
-}
-
-ContactStats contact_stats(const Response& r, std::size_t element, double t0, double t1, bool last) {
-  ContactStats c;
-  if (element >= r.initial_modes.size() || !(t1 > t0)) return c;
-  using L = GearMeshLaw;
-  int mode = r.initial_modes[element];
-  double t_prev = t0, apart = 0.0;
-  for (const ModeEvent& e : r.events) {
-    if (e.element != element) continue;
-    if (e.t < t0) {
-      mode = e.to;
-      continue;
-    }
-    if (e.t > t1 || (e.t == t1 && !last)) break;
-    if (L::contact_state(mode) == L::kApart) apart += e.t - t_prev;
-    t_prev = e.t;
-    if (e.graze) {
-      ++c.grazes;
-      continue;
-    }
-    ++c.events;
-    const int from = L::contact_state(e.from), to = L::contact_state(e.to);
-    if (from == to) ++c.stiffness_switches;
-    if (from != L::kApart && to == L::kApart) ++c.separations;
-    if (from == L::kApart && to != L::kApart) {
-      ++c.impacts;
-      if (to == L::kBack) ++c.back_side_impacts;
-      c.max_impact_speed_m_s = std::max(c.max_impact_speed_m_s, std::abs(e.rate));
-    }
-    mode = e.to;
+  if (state == ContactState::Single || state == ContactState::Double) {
+    if (!rectangular()) throw Error("GearMeshLaw::linear_law_in: single/double without a rectangular stiffness");
+    k = rectangular_levels()[state == ContactState::Double ? 0 : 1];
   }
-  if (L::contact_state(mode) == L::kApart) apart += t1 - t_prev;
-  c.time_fraction_apart = apart / (t1 - t0);
-  return c;
+  return std::make_shared<LinearLaw>(k, c);
 }
-
 
 }  // namespace geardyn

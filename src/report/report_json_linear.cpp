@@ -6,6 +6,7 @@
 
 #include "geardyn/error.hpp"
 #include "geardyn/io.hpp"
+#include "geardyn/mesh_law.hpp"
 #include "geardyn/report_json.hpp"
 #include "geardyn/solver.hpp"
 

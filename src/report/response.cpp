@@ -240,15 +240,50 @@ Summary summarize(const Model& m, const Coordinates& co, const Response& r) {
   for (std::size_t k = 0; k < n_me; ++k) {
     SignalSummary s = signal(n_sh + k, "mesh_force_" + r.meshes[k] + "_N", "N", true);
     const std::size_t e = co.mesh_rows[k];
-    if (dynamic_cast<const GearMeshLaw*>(co.elems[e].law.get()) && !r.initial_modes.empty() && nseg > 0) {
+    if (co.elems[e].law->has_contact() && !r.initial_modes.empty() && nseg > 0) {
       s.has_contact = true;
       for (std::size_t g = 0; g < nseg; ++g)
-        s.segments[g].contact = contact_stats(r, e, bounds[g], bounds[g + 1], g + 1 == nseg);
-      s.contact = contact_stats(r, e, bounds.front(), bounds.back(), true);
+        s.segments[g].contact = contact_stats(co, r, e, bounds[g], bounds[g + 1], g + 1 == nseg);
+      s.contact = contact_stats(co, r, e, bounds.front(), bounds.back(), true);
     }
     out.meshes.push_back(std::move(s));
   }
   return out;
+}
+
+ContactStats contact_stats(const Coordinates& co, const Response& r, std::size_t element, double t0, double t1, bool last) {
+  ContactStats c;
+  if (element >= r.initial_modes.size() || !(t1 > t0)) return c;
+  const ElementLaw& law = *co.elems[element].law;
+  int mode = r.initial_modes[element];
+  double t_prev = t0, apart = 0.0;
+  for (const ModeEvent& e : r.events) {
+    if (e.element != element) continue;
+    if (e.t < t0) {
+      mode = e.to;
+      continue;
+    }
+    if (e.t > t1 || (e.t == t1 && !last)) break;
+    if (law.contact_of(mode) == 0) apart += e.t - t_prev;
+    t_prev = e.t;
+    if (e.graze) {
+      ++c.grazes;
+      continue;
+    }
+    ++c.events;
+    const int from = law.contact_of(e.from), to = law.contact_of(e.to);
+    if (from == to) ++c.stiffness_switches;
+    if (from != 0 && to == 0) ++c.separations;
+    if (from == 0 && to != 0) {
+      ++c.impacts;
+      if (to == -1) ++c.back_side_impacts;
+      c.max_impact_speed_m_s = std::max(c.max_impact_speed_m_s, std::abs(e.rate));
+    }
+    mode = e.to;
+  }
+  if (law.contact_of(mode) == 0) apart += t1 - t_prev;
+  c.time_fraction_apart = apart / (t1 - t0);
+  return c;
 }
 
 double ErrorMetric::relative() const { return max_ref > 0.0 ? max_abs / max_ref : kNaN; }
@@ -351,15 +386,14 @@ EventTable event_table(const Coordinates& co, const Response& r) {
   // the whole states (e.g. drive/double): its switches keep the contact value.
   EventTable t;
   for (const Element& el : co.elems)
-    if (const auto* law = dynamic_cast<const GearMeshLaw*>(el.law.get())) t.has_states = t.has_states || law->rectangular();
+    t.has_states = t.has_states || el.law->has_stiffness_states();
   for (const ModeEvent& e : r.events) {
     const Element& el = co.elems[e.element];
-    const bool bl = dynamic_cast<const GearMeshLaw*>(el.law.get()) != nullptr;
     EventRow row;
     row.t_s = e.t;
     row.element = el.kind_name() + std::string("_") + el.name;
-    row.from = bl ? GearMeshLaw::contact(e.from) : e.from;
-    row.to = bl ? GearMeshLaw::contact(e.to) : e.to;
+    row.from = el.law->contact_of(e.from);
+    row.to = el.law->contact_of(e.to);
     row.x = e.deflection;
     row.xdot = e.rate;
     row.graze = e.graze;
