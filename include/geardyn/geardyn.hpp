@@ -3,6 +3,7 @@
 #pragma once
 
 #include "geardyn/arkode_solver.hpp"
+#include "geardyn/columns.hpp"
 #include "geardyn/compare.hpp"
 #include "geardyn/contact_state.hpp"
 #include "geardyn/mesh_law.hpp"

@@ -6,6 +6,7 @@
 #include <ostream>
 #include <limits>
 
+#include "geardyn/columns.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/damping.hpp"
 #include "geardyn/element_loads.hpp"
@@ -198,8 +199,8 @@ DampingReport damping_report(const std::string& text, const std::string& path, c
   rep.source = path;
   const std::size_t rotor = opt.rotor.empty() ? 0 : m.rotor_index(opt.rotor);
   rep.input_rotor = m.rotors[rotor].name;
-  for (const Mesh& x : m.meshes) { rep.outputs.push_back("mesh_force_" + x.name); rep.frf_units.push_back("N/(N*m)"); rep.load_units.push_back("N"); }
-  for (const Shaft& x : m.shafts) { rep.outputs.push_back("shaft_torque_" + x.name); rep.frf_units.push_back("N*m/(N*m)"); rep.load_units.push_back("N*m"); }
+  for (const Mesh& x : m.meshes) { rep.outputs.push_back(output_name(kMeshForceColumn, x.name)); rep.frf_units.push_back("N/(N*m)"); rep.load_units.push_back(kMeshForceColumn.unit); }
+  for (const Shaft& x : m.shafts) { rep.outputs.push_back(output_name(kShaftTorqueColumn, x.name)); rep.frf_units.push_back("N*m/(N*m)"); rep.load_units.push_back(kShaftTorqueColumn.unit); }
   const ModalAnalysis a0 = analyze_modes(m);
   for (Index j = 0; j < a0.frequency_hz.size(); ++j)
     if (!a0.rigid[static_cast<std::size_t>(j)]) {

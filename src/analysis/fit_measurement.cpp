@@ -11,6 +11,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "geardyn/columns.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/fit.hpp"
 #include "geardyn/io.hpp"
@@ -53,11 +54,8 @@ std::string time_column_unit(const std::string& name) {
     const std::string x(s);
     return name.size() > x.size() && name.compare(name.size() - x.size(), x.size(), x) == 0;
   };
-  if (starts("theta_")) return "rad";
-  if (starts("omega_")) return "rad/s";
-  if (starts("mesh_deflection_")) return "m";
-  if (starts("mesh_force_")) return "N";
-  if (starts("shaft_torque_") || starts("ground_torque_")) return "N*m";
+  for (const ColumnKind& k : {kThetaColumn, kOmegaColumn, kMeshDeflectionColumn, kMeshForceColumn, kShaftTorqueColumn, kGroundTorqueColumn})
+    if (starts(k.prefix)) return k.unit;
   if (ends("_N_m")) return "N/m";
   if (ends("_m")) return "m";
   return "1";

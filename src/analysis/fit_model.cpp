@@ -8,6 +8,7 @@
 #include "geardyn/error.hpp"
 #include "geardyn/exact_solver.hpp"
 #include "geardyn/frf.hpp"
+#include "geardyn/columns.hpp"
 #include "geardyn/contact_state.hpp"
 #include "geardyn/model_file.hpp"
 #include "geardyn/response.hpp"
@@ -31,24 +32,23 @@ struct ResponseColumn {
 
 std::vector<ResponseColumn> response_columns(const Response& r) {
   std::vector<ResponseColumn> c;
-  auto add = [&](const std::vector<std::string>& names, const char* prefix, const char* suffix, const Eigen::MatrixXd& m) {
-    for (std::size_t i = 0; i < names.size(); ++i)
-      c.push_back({prefix + names[i] + suffix, &m, static_cast<Eigen::Index>(i)});
+  auto add = [&](const std::vector<std::string>& names, const ColumnKind& kind, const Eigen::MatrixXd& m) {
+    for (std::size_t i = 0; i < names.size(); ++i) c.push_back({column_name(kind, names[i]), &m, static_cast<Eigen::Index>(i)});
   };
-  add(r.rotors, "theta_", "_rad", r.theta);
-  add(r.rotors, "omega_", "_rad_s", r.omega);
-  add(r.meshes, "mesh_deflection_", "_m", r.mesh_deflection);
-  add(r.meshes, "mesh_force_", "_N", r.mesh_force);
-  add(r.shafts, "shaft_torque_", "_Nm", r.shaft_torque);
-  add(r.grounds, "ground_torque_", "_Nm", r.ground_torque);
-  add(r.law_columns, "", "", r.law_outputs);
+  add(r.rotors, kThetaColumn, r.theta);
+  add(r.rotors, kOmegaColumn, r.omega);
+  add(r.meshes, kMeshDeflectionColumn, r.mesh_deflection);
+  add(r.meshes, kMeshForceColumn, r.mesh_force);
+  add(r.shafts, kShaftTorqueColumn, r.shaft_torque);
+  add(r.grounds, kGroundTorqueColumn, r.ground_torque);
+  add(r.law_columns, ColumnKind{"", "", ""}, r.law_outputs);  // law columns carry their whole names
   return c;
 }
 
 std::vector<std::string> frf_outputs(const Model& m) {
   std::vector<std::string> o;
-  for (const Mesh& x : m.meshes) o.push_back("mesh_force_" + x.name);
-  for (const Shaft& x : m.shafts) o.push_back("shaft_torque_" + x.name);
+  for (const Mesh& x : m.meshes) o.push_back(output_name(kMeshForceColumn, x.name));
+  for (const Shaft& x : m.shafts) o.push_back(output_name(kShaftTorqueColumn, x.name));
   return o;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <ostream>
 
+#include "geardyn/columns.hpp"
 #include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/units.hpp"
@@ -93,8 +94,8 @@ FrfResult frequency_response(const Model& m, const Coordinates& co, const FrfOpt
   if (opt.points < 2) throw InputError("frf: points must be >= 2, got " + std::to_string(opt.points));
   FrfResult r;
   r.input_rotor = m.rotors[opt.rotor].name;
-  for (const Mesh& x : m.meshes) { r.outputs.push_back("mesh_force_" + x.name); r.units.push_back("N/(N*m)"); }
-  for (const Shaft& x : m.shafts) { r.outputs.push_back("shaft_torque_" + x.name); r.units.push_back("N*m/(N*m)"); }
+  for (const Mesh& x : m.meshes) { r.outputs.push_back(output_name(kMeshForceColumn, x.name)); r.units.push_back("N/(N*m)"); }
+  for (const Shaft& x : m.shafts) { r.outputs.push_back(output_name(kShaftTorqueColumn, x.name)); r.units.push_back("N*m/(N*m)"); }
   const Eigen::MatrixXd Chat = co.Chat;
   const Index np = opt.points, no = static_cast<Index>(r.outputs.size());
   r.frequency_hz.resize(np);

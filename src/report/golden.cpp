@@ -5,6 +5,7 @@
 #include <istream>
 #include <vector>
 
+#include "geardyn/columns.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/exact_solver.hpp"
 #include "geardyn/io.hpp"
@@ -79,22 +80,21 @@ Response read_csv(std::istream& is, const std::string& source) {
   Response r;
   std::vector<std::string> omega_names;
   struct Group {
-    const char* prefix;
-    const char* suffix;
+    ColumnKind kind;
     std::vector<std::string>* names;
   };
-  const Group groups[] = {{"theta_", "_rad", &r.rotors},
-                          {"omega_", "_rad_s", &omega_names},
-                          {"mesh_deflection_", "_m", &r.meshes},
-                          {"mesh_force_", "_N", nullptr},
-                          {"shaft_torque_", "_Nm", &r.shafts},
-                          {"ground_torque_", "_Nm", &r.grounds}};
+  const Group groups[] = {{kThetaColumn, &r.rotors},
+                          {kOmegaColumn, &omega_names},
+                          {kMeshDeflectionColumn, &r.meshes},
+                          {kMeshForceColumn, nullptr},
+                          {kShaftTorqueColumn, &r.shafts},
+                          {kGroundTorqueColumn, &r.grounds}};
   constexpr std::size_t kGroups = sizeof groups / sizeof groups[0];
   std::vector<std::string> force_names;
   std::size_t g = 0;
   for (std::size_t c = 1; c < head.size(); ++c) {
     std::string name;
-    while (g < kGroups && !affix(head[c], groups[g].prefix, groups[g].suffix, name)) ++g;
+    while (g < kGroups && !affix(head[c], groups[g].kind.prefix, groups[g].kind.suffix, name)) ++g;
     if (g == kGroups)
       throw InputError(source + ":1: column " + std::to_string(c + 1) + " '" + head[c] +
                        "' is not a response column in write_csv order");

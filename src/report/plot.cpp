@@ -17,6 +17,7 @@
 #include <sstream>
 #include <utility>
 
+#include "geardyn/columns.hpp"
 #include "geardyn/io.hpp"
 #include "geardyn/loads.hpp"
 #include "geardyn/units.hpp"
@@ -304,7 +305,8 @@ void plot_response(const Model& m, const std::string& csv, const std::string& pr
   g << "set multiplot layout 4,1 title \"" << label(m.name) << ": response (" << label(csv.substr(csv.find_last_of('/') + 1))
     << "); dotted lines: load breakpoints\" noenhanced\n"
     << "set xlabel 't (s)'\nset key outside right top vertical\nset lmargin 12\nset rmargin 22\n" << breakpoint_arrows(bps);
-  auto series = [&](const std::string& prefix_name, const std::string& suffix, const std::string& title_prefix) {
+  auto series = [&](const ColumnKind& kind, const std::string& title_prefix) {
+    const std::string prefix_name = kind.prefix, suffix = kind.suffix;
     std::string s;
     int ls = 1;
     for (std::size_t c = 0; c < h.size(); ++c) {
@@ -318,18 +320,18 @@ void plot_response(const Model& m, const std::string& csv, const std::string& pr
     }
     return s.empty() ? std::string("plot NaN notitle") : s;
   };
-  g << "set ylabel 'speed (rad/s)'\n" << series("omega_", "_rad_s", "") << "\n";
+  g << "set ylabel 'speed (rad/s)'\n" << series(kOmegaColumn, "") << "\n";
   // Shaft twists from absolute angles (a plot needs ~1e-6 rad, far above their round-off).
   std::string tw;
   int ls = 1;
   for (const Shaft& s : m.shafts) {
-    const std::size_t a = column_of(h, "theta_" + m.rotors[s.from].name + "_rad", csv);
-    const std::size_t b = column_of(h, "theta_" + m.rotors[s.to].name + "_rad", csv);
+    const std::size_t a = column_of(h, column_name(kThetaColumn, m.rotors[s.from].name), csv);
+    const std::size_t b = column_of(h, column_name(kThetaColumn, m.rotors[s.to].name), csv);
     tw += (tw.empty() ? "plot " : ", ") + d + " every 5 using 1:((column(" + std::to_string(a) + ")-column(" + std::to_string(b) +
           "))*1e3) axes x1y1 with lines ls " + std::to_string(ls++) + " title 'twist " + s.name + " (mrad)'";
   }
   for (const Mesh& me : m.meshes) {
-    const std::size_t c = column_of(h, "mesh_deflection_" + me.name + "_m", csv);
+    const std::size_t c = column_of(h, column_name(kMeshDeflectionColumn, me.name), csv);
     tw += (tw.empty() ? "plot " : ", ") + d + " every 5 using 1:(column(" + std::to_string(c) + ")*1e6) axes x1y2 with lines ls " +
           std::to_string(ls++) + " title 'mesh " + me.name + " (µm, right)'";
   }
@@ -343,9 +345,9 @@ void plot_response(const Model& m, const std::string& csv, const std::string& pr
   g << "set ylabel 'mesh force (N)'\n";
   if (!contact.empty())
     g << "set y2label 'contact (1 drive, 0 apart, -1 back)'\nset y2range [-1.5:1.5]\nset y2tics 1\nset ytics nomirror\n" << key_above
-      << series("mesh_force_", "_N", "") << ", " << contact << "\nunset y2label\nunset y2tics\nset y2range [*:*]\nset ytics mirror\n" << key_right;
-  else g << series("mesh_force_", "_N", "") << "\n";
-  g << "set ylabel 'shaft torque (N m)'\n" << series("shaft_torque_", "_Nm", "") << "\n";
+      << series(kMeshForceColumn, "") << ", " << contact << "\nunset y2label\nunset y2tics\nset y2range [*:*]\nset ytics mirror\n" << key_right;
+  else g << series(kMeshForceColumn, "") << "\n";
+  g << "set ylabel 'shaft torque (N m)'\n" << series(kShaftTorqueColumn, "") << "\n";
   g << "unset multiplot\n";
   render(prefix, g.str(), 1200, 1300);
 
@@ -357,7 +359,8 @@ void plot_response(const Model& m, const std::string& csv, const std::string& pr
     << ": zoom around the start and each load breakpoint (±" << fmt("%.3g", zoom_s * 1e3)
     << " ms)\\n\" noenhanced\n"  // a second, empty title line: room for the top row's keys
     << "set xlabel 't (s)'\nset key outside top center horizontal\nset format x '%.3f'\nset xtics rotate by -30\n";
-  auto full = [&](const std::string& prefix_name, const std::string& suffix) {
+  auto full = [&](const ColumnKind& kind) {
+    const std::string prefix_name = kind.prefix, suffix = kind.suffix;
     std::string s;
     int k = 1;
     for (std::size_t c = 0; c < h.size(); ++c) {
@@ -381,10 +384,10 @@ void plot_response(const Model& m, const std::string& csv, const std::string& pr
       z << "set xrange [" << num(lo) << ":" << num(hi) << "]\n" << breakpoint_arrows({c})
         << "set title 't = " << fmt("%.4g", c) << " s'\n";
       if (what == "mesh" && !contact.empty())
-        z << "set ylabel 'mesh force (N)'\nset y2range [-1.5:1.5]\nset y2tics 1\nset ytics nomirror\n" << full("mesh_force_", "_N") << ", "
+        z << "set ylabel 'mesh force (N)'\nset y2range [-1.5:1.5]\nset y2tics 1\nset ytics nomirror\n" << full(kMeshForceColumn) << ", "
           << contact_series(h, d, "") << "\nunset y2tics\nset y2range [*:*]\nset ytics mirror\n";
-      else if (what == "mesh") z << "set ylabel 'mesh force (N)'\n" << full("mesh_force_", "_N") << "\n";
-      else z << "set ylabel 'shaft torque (N m)'\n" << full("shaft_torque_", "_Nm") << "\n";
+      else if (what == "mesh") z << "set ylabel 'mesh force (N)'\n" << full(kMeshForceColumn) << "\n";
+      else z << "set ylabel 'shaft torque (N m)'\n" << full(kShaftTorqueColumn) << "\n";
     }
   }
   z << "unset multiplot\n";
@@ -561,8 +564,8 @@ void plot_damping(const DampingReport& r, const std::string& prefix) {
 void plot_contact(const std::string& linear_csv, const std::string& backlash_csv, const std::string& mesh, const std::string& prefix,
                   double t0, double t1) {
   const std::vector<std::string> hl = read_header(linear_csv), hb = read_header(backlash_csv);
-  const std::size_t fl = column_of(hl, "mesh_force_" + mesh + "_N", linear_csv);
-  const std::size_t fb = column_of(hb, "mesh_force_" + mesh + "_N", backlash_csv);
+  const std::size_t fl = column_of(hl, column_name(kMeshForceColumn, mesh), linear_csv);
+  const std::size_t fb = column_of(hb, column_name(kMeshForceColumn, mesh), backlash_csv);
   const std::size_t cb = column_of(hb, "mesh_contact_" + mesh, backlash_csv);
   std::ostringstream g;
   g << "set multiplot layout 2,1 title \"mesh '" << label(mesh) << "': linear mesh vs backlash, " << fmt("%.4g", t0) << " to "
@@ -579,8 +582,8 @@ void plot_contact(const std::string& linear_csv, const std::string& backlash_csv
 void plot_runup(const std::string& response_csv, const std::string& pinion, int teeth_pinion, const std::string& mesh,
                 double mode_hz, const std::string& prefix, double window_s) {
   const std::vector<std::string> h = read_header(response_csv);
-  const std::size_t cw = column_of(h, "omega_" + pinion + "_rad_s", response_csv) - 1;
-  const std::size_t cf = column_of(h, "mesh_force_" + mesh + "_N", response_csv) - 1;
+  const std::size_t cw = column_of(h, column_name(kOmegaColumn, pinion), response_csv) - 1;
+  const std::size_t cf = column_of(h, column_name(kMeshForceColumn, mesh), response_csv) - 1;
   const std::size_t ct = column_of(h, "t_s", response_csv) - 1;
   std::ifstream in(response_csv);
   std::string line;
@@ -625,7 +628,7 @@ void plot_runup(const std::string& response_csv, const std::string& pinion, int 
 void plot_stiffness(const std::string& response_csv, const std::string& mesh, const std::string& prefix, double t0, double t1) {
   const std::vector<std::string> h = read_header(response_csv);
   const std::size_t ck = column_of(h, "mesh_stiffness_" + mesh + "_N_m", response_csv);
-  const std::size_t cf = column_of(h, "mesh_force_" + mesh + "_N", response_csv);
+  const std::size_t cf = column_of(h, column_name(kMeshForceColumn, mesh), response_csv);
   const std::string d = q(response_csv);
   std::ostringstream g;
   g << "set multiplot layout 2,1 title \"mesh '" << label(mesh) << "': stiffness and force, " << fmt("%.6g", t0) << " to "

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <fstream>
 
+#include "geardyn/columns.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/io.hpp"
 #include "geardyn/mesh_law.hpp"
@@ -115,8 +116,8 @@ std::vector<std::size_t> rotor_state_columns(const Model& m, const std::vector<s
     return static_cast<std::size_t>(it - head.begin());
   };
   std::vector<std::size_t> cols{column("t_s")};
-  for (const char* q : {"theta_", "omega_"})
-    for (const Rotor& ro : m.rotors) cols.push_back(column(q + ro.name + (q[0] == 't' ? "_rad" : "_rad_s")));
+  for (const ColumnKind& k : {kThetaColumn, kOmegaColumn})
+    for (const Rotor& ro : m.rotors) cols.push_back(column(column_name(k, ro.name)));
   return cols;
 }
 

@@ -9,6 +9,7 @@
 #include <ostream>
 #include <string>
 
+#include "geardyn/columns.hpp"
 #include "geardyn/element_loads.hpp"
 #include "geardyn/error.hpp"
 #include "geardyn/loads.hpp"
@@ -236,9 +237,9 @@ Summary summarize(const Model& m, const Coordinates& co, const Response& r) {
   };
 
   Summary out;
-  for (std::size_t k = 0; k < n_sh; ++k) out.shafts.push_back(signal(k, "shaft_torque_" + r.shafts[k] + "_Nm", "N*m", false));
+  for (std::size_t k = 0; k < n_sh; ++k) out.shafts.push_back(signal(k, column_name(kShaftTorqueColumn, r.shafts[k]), kShaftTorqueColumn.unit, false));
   for (std::size_t k = 0; k < n_me; ++k) {
-    SignalSummary s = signal(n_sh + k, "mesh_force_" + r.meshes[k] + "_N", "N", true);
+    SignalSummary s = signal(n_sh + k, column_name(kMeshForceColumn, r.meshes[k]), kMeshForceColumn.unit, true);
     const std::size_t e = co.mesh_rows[k];
     if (co.elems[e].law->has_contact() && !r.initial_modes.empty() && nseg > 0) {
       s.has_contact = true;
@@ -326,12 +327,12 @@ ResponseErrors compare_responses(const Response& r, const Response& ref) {
 
 std::vector<std::string> csv_columns(const Response& r) {
   std::vector<std::string> c{"t_s"};
-  for (const auto& n : r.rotors) c.push_back("theta_" + n + "_rad");
-  for (const auto& n : r.rotors) c.push_back("omega_" + n + "_rad_s");
-  for (const auto& n : r.meshes) c.push_back("mesh_deflection_" + n + "_m");
-  for (const auto& n : r.meshes) c.push_back("mesh_force_" + n + "_N");
-  for (const auto& n : r.shafts) c.push_back("shaft_torque_" + n + "_Nm");
-  for (const auto& n : r.grounds) c.push_back("ground_torque_" + n + "_Nm");
+  for (const auto& n : r.rotors) c.push_back(column_name(kThetaColumn, n));
+  for (const auto& n : r.rotors) c.push_back(column_name(kOmegaColumn, n));
+  for (const auto& n : r.meshes) c.push_back(column_name(kMeshDeflectionColumn, n));
+  for (const auto& n : r.meshes) c.push_back(column_name(kMeshForceColumn, n));
+  for (const auto& n : r.shafts) c.push_back(column_name(kShaftTorqueColumn, n));
+  for (const auto& n : r.grounds) c.push_back(column_name(kGroundTorqueColumn, n));
   for (const auto& n : r.law_columns) c.push_back(n);
   return c;
 }
