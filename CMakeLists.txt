@@ -47,6 +47,7 @@ add_library(geardyn
   src/model/settings.cpp
   src/model/element_law.cpp
   src/model/harmonics.cpp
+  src/model/contact_state.cpp
   src/laws/mesh_law.cpp
   src/laws/mesh_law_factory.cpp
   src/model/damping.cpp
