@@ -18,6 +18,7 @@
 namespace geardyn {
 
 inline constexpr double kPi = 3.141592653589793238462643383279502884;
+inline constexpr double kTwoPi = 2.0 * kPi;
 /// A quiet NaN: an undefined value (JSON null, an empty CSV field).
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 

@@ -17,7 +17,6 @@
 namespace geardyn {
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586;
 /// The common period is searched among the first kMaxCycles multiples of the slowest period.
 constexpr int kMaxCycles = 10000;
 /// A ratio within this (relative) of an integer counts as one.

@@ -1,4 +1,5 @@
 // geardyn — the non-linear gear mesh law (mesh_law.hpp).
+#include "geardyn/units.hpp"
 #include "geardyn/mesh_law.hpp"
 
 #include <algorithm>
@@ -9,7 +10,6 @@
 namespace geardyn {
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586476925286766559;
 
 int floor_div(int a, int b) { return a / b - ((a % b != 0) && ((a < 0) != (b < 0)) ? 1 : 0); }
 int floor_mod(int a, int b) { return a - b * floor_div(a, b); }

@@ -1,4 +1,5 @@
 // geardyn — the Fourier series of the mesh cycle (harmonics.hpp).
+#include "geardyn/units.hpp"
 #include "geardyn/harmonics.hpp"
 
 #include <algorithm>
@@ -8,7 +9,6 @@
 namespace geardyn {
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586476925286766559;
 
 }  // namespace
 

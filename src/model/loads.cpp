@@ -8,7 +8,6 @@
 namespace geardyn {
 namespace {
 
-constexpr double kTwoPi = 2.0 * kPi;
 
 // Index of the last point with time ≤ t, or -1 if t is before the first point.
 long last_at_or_before(const TimeSeries& p, double t) {
