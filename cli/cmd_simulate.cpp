@@ -89,7 +89,7 @@ int cmd_simulate(const Args& args) {
         ("t-end", po::value<std::string>(), "end time (s, or with a unit: '500 ms')")
         ("dt", po::value<std::string>(), "output step (s, or with a unit: '0.1 ms')")
         ("rtol", po::value<std::string>(), "CVODE relative tolerance, in [1e-14, 1)")
-        ("atol", po::value<std::string>(), "CVODE absolute tolerance on modal coordinates, rad (see README)")
+        ("atol", po::value<std::string>(), "CVODE absolute tolerance on modal coordinates, rad (see the manual: theory/solvers)")
         ("method", po::value<std::string>(), "CVODE method: bdf or adams")
         ("out", po::value<std::string>(), "write the response CSV here (atomically; units in the header)")
         ("events", po::value<std::string>(), "write the contact-event log CSV here (t_s,element,from,to,x_m,xdot_m_s,graze)")

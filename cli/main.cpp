@@ -26,7 +26,7 @@ const Command kCommands[] = {
     {"damping", geardyn::cli::cmd_damping, "the damping-assumption report: damping models side by side against the element dampers"},
     {"fit", geardyn::cli::cmd_fit, "estimate model values (e.g. damping) from a measured response by nonlinear least squares"},
     {"merge", geardyn::cli::cmd_merge, "reassemble the shard files of a sweep into one CSV"},
-    {"plot", geardyn::cli::cmd_plot, "figures (SVG + PNG, gnuplot): modes, response, compare, sweep, work-precision"},
+    {"plot", geardyn::cli::cmd_plot, "figures (SVG + PNG, gnuplot): modes, response, compare, contact, runup, stiffness, sweep, work-precision, frc, stability"},
 };
 
 void usage(std::ostream& os) {
@@ -38,7 +38,7 @@ void usage(std::ostream& os) {
     for (std::size_t i = std::strlen(c.name); i < 10; ++i) os << ' ';
     os << c.summary << "\n";
   }
-  os << "\n'geardyn COMMAND --help' lists a command's options. Units are SI; see README.md.\n\n"
+  os << "\n'geardyn COMMAND --help' lists a command's options. Units are SI; the manual: docs/ (man geardyn).\n\n"
         "exit status: 0 ok, 1 solver/internal failure, 2 bad input or usage, 3 regression gate exceeded,\n"
         "             4 sweep finished with failed points\n";
 }

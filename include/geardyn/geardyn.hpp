@@ -1,5 +1,5 @@
 // geardyn — umbrella header: every public header of the library. Units are SI throughout
-// (README "Model and conventions"); nothing here exposes a SUNDIALS type.
+// (the manual's theory/conventions); nothing here exposes a SUNDIALS type.
 #pragma once
 
 #include "geardyn/arkode_solver.hpp"

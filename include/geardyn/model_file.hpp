@@ -1,6 +1,6 @@
 // geardyn — reading models from TOML files.
 //
-// See README.md "Model file reference" for every table and key. In short: a bare number is SI, a
+// See the manual's reference/model-file (docs/reference/model-file.md) for every table and key. In short: a bare number is SI, a
 // string "value unit" is converted (units.hpp); unknown tables and keys are errors; every error is a
 // single line "FILE:LINE: key 'K' = V: what is wrong".
 #pragma once

@@ -27,7 +27,7 @@ struct SolverCapabilities {
 struct SolverInfo {
   SolverKind kind;
   const char* name;         ///< "cvode", "exact", "modal", "arkode"
-  const char* summary;      ///< one line for --help and the README table
+  const char* summary;      ///< one line for --help and the manual's command pages
   SolverCapabilities capabilities;
 };
 

@@ -1,4 +1,4 @@
-// TOML model files: parsing, --set overrides, validation, derivations. See README "Model file reference".
+// TOML model files: parsing, --set overrides, validation, derivations. See the manual's reference/model-file.
 #include "geardyn/model_file.hpp"
 
 #include <algorithm>
@@ -597,7 +597,7 @@ std::pair<double, double> gear_material(const Reader& rd, const toml::table& t, 
   return v;
 }
 
-// stiffness_model = "acta2022": the seed paper's formula (README "Model file reference").
+// stiffness_model = "acta2022": the seed paper's formula (the manual's reference/model-file).
 double acta2022_stiffness(const Reader& rd, const toml::table& t, const std::string& p, const ToothGeometry& tooth) {
   const std::string sm = rd.string(t, "stiffness_model", p + ".stiffness_model");
   if (sm != "acta2022") rd.fail(t, "stiffness_model", p + ".stiffness_model", "unknown model (known: acta2022)");
