@@ -19,6 +19,7 @@ add_library(geardyn_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/src/model/harmonics.cpp
   ${PROJECT_SOURCE_DIR}/src/laws/mesh_law.cpp
   ${PROJECT_SOURCE_DIR}/src/laws/mesh_law_factory.cpp
+  ${PROJECT_SOURCE_DIR}/src/model/contact_state.cpp
   ${PROJECT_SOURCE_DIR}/src/model/solver_registry.cpp
   ${PROJECT_SOURCE_DIR}/src/model/damping.cpp
   ${PROJECT_SOURCE_DIR}/src/model/model.cpp

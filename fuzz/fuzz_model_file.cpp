@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 
+#include "geardyn/contact_state.hpp"
 #include "geardyn/mesh_law.hpp"
 #include "geardyn/coordinates.hpp"
 #include "geardyn/error.hpp"
