@@ -104,25 +104,18 @@ int plot(const Args& args) {
     return 0;
   if (!vm.count("kind")) throw InputError("which plot? modes, response, compare, contact, runup, stiffness, sweep, work-precision, frc or stability (see geardyn plot --help)");
   const std::string kind = vm["kind"].as<std::string>();
-  // The inputs a plot reads, which it must never write over: the positional input (a model or a
-  // CSV), --csv, and the model when the kind reads one.
+  // The default prefix is named after the CSV the plot draws (--csv), else its input (the bundled
+  // model for a kind that reads one); without either (a CSV kind not given its CSV) the kind's own
+  // check below says what is missing.
   static const std::set<std::string> kCsvKinds{"sweep", "work-precision", "frc", "stability"};
-  const bool reads_model = !kCsvKinds.count(kind);
-  std::vector<std::string> inputs;
-  if (vm.count("input")) inputs.push_back(vm["input"].as<std::string>());
-  else if (reads_model) inputs.push_back(default_model_path());
-  if (vm.count("csv")) inputs.push_back(vm["csv"].as<std::string>());
-  // The default prefix is named after the CSV the plot draws (--csv), else its input; without
-  // either (a CSV kind not given its CSV) the kind's own check below says what is missing.
-  const std::string main_input = vm.count("csv") ? vm["csv"].as<std::string>() : inputs.empty() ? "" : inputs.front();
+  const std::string main_input = vm.count("csv")     ? vm["csv"].as<std::string>()
+                                 : vm.count("input") ? vm["input"].as<std::string>()
+                                 : kCsvKinds.count(kind) ? ""
+                                                         : default_model_path();
   const std::string out = vm.count("out") ? vm["out"].as<std::string>() : main_input.empty() ? "" : default_prefix(kind, main_input);
   const std::vector<std::string> written = files_written(kind, out, vm.count("csv") > 0);
-  if (vm.count("out") || !out.empty()) {
-    check_outputs_not_inputs(written, inputs);
-    check_writable(out);
-  }
+  if (!out.empty()) check_outputs(vm, written);  // never over the model, the input or --csv
   auto model = [&] {
-    po::variables_map mv = vm;
     return load_model_file(vm.count("input") ? vm["input"].as<std::string>() : default_model_path(), set_overrides(vm));
   };
   if (kind == "modes") {
